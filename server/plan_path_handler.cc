@@ -15,21 +15,11 @@
 namespace palletdock::server {
 namespace {
 
-constexpr double kDefaultSampleStep = 0.05;  // m
-
 Status Prefixed(const std::string& prefix, const Status& status) {
   return Status(status.code(), prefix + status.message());
 }
 
-struct PlanJob {
-  Posture start;
-  std::optional<Posture> goal;
-  std::optional<Pose2d> pallet;
-  PathSolverOptions solver;
-  VelocityProfileOptions velocity;
-  DockingGoalOptions docking;
-  double sample_step = kDefaultSampleStep;
-};
+}  // namespace
 
 StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptions& options) {
   PlanJob job;
@@ -79,8 +69,6 @@ StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptio
     return Status::InvalidArgument("vehicle: " + error);
   return job;
 }
-
-}  // namespace
 
 Status ApplyVehicleParameters(const v1::VehicleParameters& vehicle, const std::string& field,
                               VehicleLimits* limits, VelocityProfileOptions* velocity) {

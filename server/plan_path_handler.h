@@ -3,10 +3,15 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <optional>
 #include <string>
 
 #include "core/common/metrics_sink.h"
 #include "core/common/status.h"
+#include "core/geometry/pose2d.h"
+#include "core/planning/docking_goal.h"
+#include "core/planning/path_solver.h"
+#include "core/planning/posture.h"
 #include "core/planning/vehicle_limits.h"
 #include "core/planning/velocity_profile.h"
 #include "palletdock/v1/palletdock_service.pb.h"
@@ -20,6 +25,21 @@ namespace palletdock::server {
 // set field must be finite and positive (errors name "<field>.max_speed" etc.).
 Status ApplyVehicleParameters(const v1::VehicleParameters& vehicle, const std::string& field,
                               VehicleLimits* limits, VelocityProfileOptions* velocity);
+
+// A PlanPath call translated and validated: what the solver needs.
+struct PlanJob {
+  Posture start;
+  std::optional<Posture> goal;
+  std::optional<Pose2d> pallet;
+  PathSolverOptions solver;
+  VelocityProfileOptions velocity;
+  DockingGoalOptions docking;
+  double sample_step = 0.05;  // m
+};
+
+// Every field of the call checked and translated over the server's defaults;
+// errors are InvalidArgument naming the field ("start.kappa: missing").
+StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptions& options);
 
 // The PlanPath RPC: validate, solve on the work pool (PathSolver or, for a
 // pallet, PlanDockingPath to its docking goal), add the velocity profile.
