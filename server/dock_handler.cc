@@ -134,6 +134,23 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   return params;
 }
 
+StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
+  if (!odometry.has_stamp() || !std::isfinite(odometry.stamp()))
+    return Status::InvalidArgument("odometry.stamp: missing");
+  StatusOr<Posture> posture = PostureFromProto(odometry.posture());
+  if (!posture.ok()) return Prefixed("odometry.posture.", posture.status());
+  if (!posture->IsFinite()) return Status::InvalidArgument("odometry.posture.x: not finite");
+  return posture;
+}
+
+StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits) {
+  if (Status s = CheckBeamLimits(scan, limits, "scan"); !s.ok()) return s;
+  StatusOr<LaserScan> translated = ScanFromProto(scan);
+  if (!translated.ok()) return Prefixed("scan.", translated.status());
+  if (Status s = ValidateScan(*translated); !s.ok()) return s.WithContext("scan");
+  return translated;
+}
+
 DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
                          MetricsSink* metrics)
     : options_(options), pool_(pool), sessions_(sessions), metrics_(metrics) {}
@@ -213,15 +230,9 @@ grpc::Status DockHandler::Handle(
     drain_mailbox();
     if (request.has_odometry()) {
       const v1::Odometry& odometry = request.odometry();
-      if (!odometry.has_stamp() || !std::isfinite(odometry.stamp())) {
-        status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "odometry.stamp: missing");
-        break;
-      }
-      StatusOr<Posture> posture = PostureFromProto(odometry.posture());
-      if (!posture.ok() || !posture->IsFinite()) {
-        status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                              "odometry.posture." + (posture.ok() ? std::string("x: not finite")
-                                                                  : posture.status().message()));
+      StatusOr<Posture> posture = PrepareOdometry(odometry);
+      if (!posture.ok()) {
+        status = ToGrpcStatus(posture.status());
         break;
       }
       session.OnOdometry(*posture, odometry.stamp(), odometry.sequence(), &out);
@@ -230,15 +241,9 @@ grpc::Status DockHandler::Handle(
           "palletdock_control_cycle_seconds", {},
           std::chrono::duration<double>(std::chrono::steady_clock::now() - received).count());
     } else if (request.has_scan()) {
-      Status check = CheckBeamLimits(request.scan(), options_->limits, "scan");
-      StatusOr<LaserScan> scan = Status::InvalidArgument("");
-      if (check.ok()) {
-        scan = ScanFromProto(request.scan());
-        if (!scan.ok()) check = Prefixed("scan.", scan.status());
-      }
-      if (check.ok()) check = ValidateScan(*scan).WithContext("scan");
-      if (!check.ok()) {
-        status = ToGrpcStatus(check);
+      StatusOr<LaserScan> scan = PrepareDockScan(request.scan(), options_->limits);
+      if (!scan.ok()) {
+        status = ToGrpcStatus(scan.status());
         break;
       }
       const double stamp = request.scan().has_stamp() ? request.scan().stamp() : 0.0;

@@ -20,6 +20,14 @@ namespace palletdock::server {
 StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
                                            const ServerOptions& options);
 
+// An odometry message of the stream checked and translated; errors name the
+// field ("odometry.stamp: missing").
+StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry);
+
+// A scan message of the stream checked against `limits` and translated; errors
+// name the field ("scan.ranges: ...").
+StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits);
+
 // The Dock RPC for one truck. The stream's own thread reads the truck's
 // messages in order and answers each odometry update at once; the
 // localizations run on the work pool, and their answers are picked up by the
