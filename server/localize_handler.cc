@@ -10,6 +10,7 @@
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
 #include "server/adapters/calibration_adapter.h"
+#include "server/adapters/encoded_image_size.h"
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/grpc_status.h"
@@ -33,9 +34,17 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
   const std::string& encoding = image.encoding();
   cv::Mat bgr;
   if (encoding.empty()) {
+    // imdecode allocates the whole image before reading the pixels, so the
+    // size the header states is checked first: a 62 KB PNG of zeros claiming
+    // 8000 x 8000 took 250 MB and 2 s before the check on the result.
+    StatusOr<ImageSize> size = EncodedImageSize(data);
+    if (!size.ok()) return Prefixed("image.data: ", size.status());
+    if (size->width * size->height > limits.max_image_pixels)
+      return Status::InvalidArgument("image.data: " + std::to_string(size->width) + " x " +
+                                     std::to_string(size->height) +
+                                     " pixels, more than the limit of " +
+                                     std::to_string(limits.max_image_pixels));
     const cv::Mat bytes(1, static_cast<int>(data.size()), CV_8UC1, const_cast<char*>(data.data()));
-    // OpenCV bounds the decoded size itself (CV_IO_MAX_IMAGE_PIXELS); the
-    // server's own, smaller pixel limit is checked below.
     bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
     if (bgr.empty()) return Status::InvalidArgument("image.data: not a PNG or JPEG image");
   } else {
