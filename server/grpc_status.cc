@@ -12,6 +12,8 @@ grpc::Status ToGrpcStatus(const Status& status) {
       return grpc::Status(grpc::StatusCode::NOT_FOUND, status.message());
     case StatusCode::kFailedPrecondition:
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, status.message());
+    case StatusCode::kCancelled:
+      return grpc::Status(grpc::StatusCode::CANCELLED, status.message());
     case StatusCode::kInternal:
       break;
   }

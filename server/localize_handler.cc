@@ -178,7 +178,9 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
 void ReportLocalization(MetricsSink* metrics, const std::string& model,
                         const StatusOr<LocalizeResult>& result) {
   if (!result.ok()) {
-    metrics->Increment("palletdock_localizations_total", {{"outcome", "error"}, {"model", model}});
+    const bool cancelled = result.status().code() == StatusCode::kCancelled;
+    metrics->Increment("palletdock_localizations_total",
+                       {{"outcome", cancelled ? "cancelled" : "error"}, {"model", model}});
     return;
   }
   const LocalizeDiagnostics& d = result->diagnostics;
@@ -206,11 +208,16 @@ grpc::Status LocalizeHandler::Handle(grpc::ServerContext* context, const v1::Loc
   auto shared_job = std::make_shared<const LocalizeJob>(std::move(job).value());
   std::optional<StatusOr<LocalizeResult>> result;
   double queue_seconds = 0.0;
-  const grpc::Status status = RunOnPool<std::optional<StatusOr<LocalizeResult>>>(
+  const grpc::Status status = RunCancellableOnPool<std::optional<StatusOr<LocalizeResult>>>(
       pool_, context,
-      [shared_job] {
-        return std::optional<StatusOr<LocalizeResult>>(
-            Localizer(shared_job->options).Localize(shared_job->request, *shared_job->model));
+      [shared_job, metrics = metrics_](const std::function<bool()>& abandoned) {
+        StatusOr<LocalizeResult> result = Localizer(shared_job->options)
+                                              .Localize(shared_job->request, *shared_job->model,
+                                                        [&abandoned](long) { return abandoned(); });
+        // Nobody waits for a stopped search: it is counted here or never.
+        if (!result.ok() && result.status().code() == StatusCode::kCancelled)
+          ReportLocalization(metrics, shared_job->model_name, result);
+        return std::optional<StatusOr<LocalizeResult>>(std::move(result));
       },
       &result, &queue_seconds);
   if (!status.ok()) return status;

@@ -19,13 +19,15 @@ namespace palletdock::server {
 // client to give up. A call the client cancelled, or whose deadline passed,
 // returns at once with CANCELLED / DEADLINE_EXCEEDED; if its work has not
 // started yet it never will (the worker skips it), so nobody's cores go to
-// an answer nobody waits for. Work already running finishes (the core
-// algorithms have no interruption points) and is discarded. A full queue is
+// an answer nobody waits for. Work already running is told through the
+// `abandoned` check it is given (the localizer polls it between generations
+// and stops), and its answer is discarded. A full queue is
 // RESOURCE_EXHAUSTED without waiting. `queue_seconds` receives the time the
 // work waited for a worker.
 template <typename T>
-grpc::Status RunOnPool(WorkPool* pool, grpc::ServerContext* context, std::function<T()> work,
-                       T* out, double* queue_seconds) {
+grpc::Status RunCancellableOnPool(WorkPool* pool, grpc::ServerContext* context,
+                                  std::function<T(const std::function<bool()>& abandoned)> work,
+                                  T* out, double* queue_seconds) {
   struct Shared {
     std::mutex mutex;
     std::condition_variable done_cv;
@@ -39,7 +41,8 @@ grpc::Status RunOnPool(WorkPool* pool, grpc::ServerContext* context, std::functi
   const bool accepted = pool->TrySubmit([shared, work = std::move(work), queued] {
     const auto started = std::chrono::steady_clock::now();
     std::optional<T> result;
-    if (!shared->abandoned.load()) result = work();
+    const std::function<bool()> abandoned = [&shared] { return shared->abandoned.load(); };
+    if (!shared->abandoned.load()) result = work(abandoned);
     std::lock_guard<std::mutex> lock(shared->mutex);
     shared->queue_seconds = std::chrono::duration<double>(started - queued).count();
     shared->result = std::move(result);
@@ -72,6 +75,15 @@ grpc::Status RunOnPool(WorkPool* pool, grpc::ServerContext* context, std::functi
   if (!shared->result) return grpc::Status(grpc::StatusCode::CANCELLED, "abandoned");
   *out = std::move(*shared->result);
   return grpc::Status::OK;
+}
+
+// RunCancellableOnPool for work that cannot stop part-way (it runs to its end).
+template <typename T>
+grpc::Status RunOnPool(WorkPool* pool, grpc::ServerContext* context, std::function<T()> work,
+                       T* out, double* queue_seconds) {
+  return RunCancellableOnPool<T>(
+      pool, context, [work = std::move(work)](const std::function<bool()>&) { return work(); }, out,
+      queue_seconds);
 }
 
 }  // namespace palletdock::server

@@ -37,7 +37,7 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   histogram("palletdock_request_duration_seconds",
             "Time from receiving a unary RPC to answering it, by rpc.", latency);
   counter("palletdock_localizations_total",
-          "Localizations run, by outcome (accepted, rejected, error) and model.");
+          "Localizations run, by outcome (accepted, rejected, error, cancelled) and model.");
   histogram("palletdock_localization_duration_seconds", "Time inside the localizer.", latency);
   histogram("palletdock_localization_match_ratio",
             "Acceptance-test match ratio of the best accepted pallet.",

@@ -16,6 +16,7 @@ enum class StatusCode {
   kNotFound,         // a named thing (model, file) does not exist
   kFailedPrecondition,
   kInternal,
+  kCancelled,  // the caller gave up (cancelled, or its deadline passed) mid-way
 };
 
 class Status {
@@ -35,6 +36,9 @@ class Status {
   }
   static Status Internal(std::string message) {
     return Status(StatusCode::kInternal, std::move(message));
+  }
+  static Status Cancelled(std::string message) {
+    return Status(StatusCode::kCancelled, std::move(message));
   }
 
   bool ok() const { return code_ == StatusCode::kOk; }

@@ -56,7 +56,8 @@ GeneticSearch::GeneticSearch(const GeneticSearchOptions& options,
     : options_(options), nelder_mead_(nelder_mead) {}
 
 GeneticSearchSummary GeneticSearch::Run(const EnergyFunction& energy, const SearchRegion& region,
-                                        std::vector<Pose2d> initial, Rng& rng) const {
+                                        std::vector<Pose2d> initial, Rng& rng,
+                                        const std::function<bool()>& stop) const {
   GeneticSearchSummary summary;
   std::vector<Individual>& population = summary.population;
   population.reserve(initial.size());
@@ -74,7 +75,12 @@ GeneticSearchSummary GeneticSearch::Run(const EnergyFunction& energy, const Sear
   double best = std::min_element(population.begin(), population.end(), Better)->energy;
   int stall = 0;
   std::vector<Individual> children;
+  auto stopped = [&] {
+    if (!summary.stopped && stop && stop()) summary.stopped = true;
+    return summary.stopped;
+  };
   for (int generation = 0; generation < options_.max_generations; ++generation) {
+    if (stopped()) break;
     children.clear();
     for (int m = 0; m < options_.matings_per_generation; ++m) {
       const size_t i = rng.UniformIndex(n);
@@ -90,7 +96,7 @@ GeneticSearchSummary GeneticSearch::Run(const EnergyFunction& energy, const Sear
     // competes for a place in the population.
     const int local = std::min<int>(options_.local_searches_per_generation, children.size());
     std::partial_sort(children.begin(), children.begin() + local, children.end(), Better);
-    for (int k = 0; k < local; ++k) {
+    for (int k = 0; k < local && !stopped(); ++k) {
       const NelderMeadResult polished = NelderMeadMinimize(energy, children[k].pose, nelder_mead_);
       const Pose2d pose = region.Clamp(polished.pose);
       if (polished.energy < children[k].energy && region.Contains(polished.pose)) {

@@ -1,6 +1,7 @@
 #ifndef PALLETDOCK_CORE_LOCALIZE_GENETIC_SEARCH_H_
 #define PALLETDOCK_CORE_LOCALIZE_GENETIC_SEARCH_H_
 
+#include <functional>
 #include <vector>
 
 #include "core/common/random.h"
@@ -20,6 +21,7 @@ struct GeneticSearchSummary {
   std::vector<Individual> population;  // final population, best (lowest energy) first
   int generations = 0;
   bool stalled = false;  // stopped because the best stopped improving
+  bool stopped = false;  // stopped because `stop` said so
 };
 
 // Real-coded steady-state genetic algorithm after Ballester & Carter (2003):
@@ -33,8 +35,12 @@ class GeneticSearch {
   GeneticSearch(const GeneticSearchOptions& options, const NelderMeadOptions& nelder_mead);
 
   // `initial` poses (at least 2) are clamped into `region` and evaluated.
+  // `stop`, when set, is asked before each generation and each local search;
+  // true ends the run there (the population is then as far as it got). It
+  // draws no random numbers, so a run it never stops is the same run.
   GeneticSearchSummary Run(const EnergyFunction& energy, const SearchRegion& region,
-                           std::vector<Pose2d> initial, Rng& rng) const;
+                           std::vector<Pose2d> initial, Rng& rng,
+                           const std::function<bool()>& stop = nullptr) const;
 
  private:
   GeneticSearchOptions options_;

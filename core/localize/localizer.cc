@@ -194,9 +194,15 @@ Localizer::Localizer(const LocalizerOptions& options) : options_(options) {
 }
 
 StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
-                                             const PalletModel& model) const {
+                                             const PalletModel& model,
+                                             const CancelCheck& cancelled) const {
   const auto started = std::chrono::steady_clock::now();
   if (Status s = ValidateLocalizeRequest(request); !s.ok()) return s;
+  auto cancellation = [](long evaluations) {
+    return Status::Cancelled("localization cancelled after " + std::to_string(evaluations) +
+                             " energy evaluations");
+  };
+  if (cancelled && cancelled(0)) return cancellation(0);
   // The gate against mixed-pixel flicker must not cut into the scanner's own
   // noise, or a noisier scanner's averages would lose their tails.
   ScanAveragingOptions averaging = options_.averaging;
@@ -264,6 +270,8 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   while (failures < options_.max_attempts &&
          static_cast<int>(result.pallets.size()) < kMaxPallets) {
     if (static_cast<int>(remaining.size()) < options_.acceptance.min_visible_points) break;
+    if (cancelled && cancelled(diag.energy_evaluations))
+      return cancellation(diag.energy_evaluations);
     std::vector<Eigen::Vector2d> positions;
     positions.reserve(remaining.size());
     for (const ScanPoint& p : remaining) positions.push_back(p.position);
@@ -282,7 +290,14 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     std::vector<Pose2d> initial =
         InitialPopulation(region, detection, positions, restarts, options_.genetic, rng);
     restarts.clear();
-    GeneticSearchSummary summary = search.Run(coarse, region, std::move(initial), rng);
+    auto evaluations = [&] {
+      return diag.energy_evaluations + coarse.evaluations() + energy.evaluations();
+    };
+    auto stop = [&] { return cancelled && cancelled(evaluations()); };
+    std::function<bool()> search_stop;
+    if (cancelled) search_stop = stop;
+    GeneticSearchSummary summary = search.Run(coarse, region, std::move(initial), rng, search_stop);
+    if (summary.stopped) return cancellation(evaluations());
     ++diag.attempts;
     diag.generations += summary.generations;
 
@@ -301,6 +316,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       // With a prior only the accepted pallet nearest to it is the answer:
       // candidates no nearer than one already accepted need no test.
       if (!detection && DistanceToPrior(model, *request.prior, optimum) >= found_distance) continue;
+      if (stop()) return cancellation(evaluations());
       ++diag.candidates_tested;
       const NelderMeadResult polished =
           NelderMeadMinimize(energy, optimum, options_.nelder_mead, 0.5);

@@ -2,6 +2,7 @@
 #define PALLETDOCK_CORE_LOCALIZE_LOCALIZER_H_
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -73,6 +74,13 @@ struct LocalizeResult {
   LocalizeDiagnostics diagnostics;
 };
 
+// Asked by a running localization between units of its search (each genetic
+// generation, each local search, each candidate and search round) with the
+// energy evaluations done so far; true stops it with a Cancelled status. It
+// runs on the localizing thread: keep it cheap, e.g. an atomic flag that the
+// thread waiting for the answer sets when its caller gives up.
+using CancelCheck = std::function<bool(long energy_evaluations)>;
+
 // Fits a pallet model to laser scans by the method of §2.1-2.2: energy of
 // eq. (1), real-coded genetic search with Nelder-Mead on the best children,
 // a robust least-squares refinement that also yields the covariance (§2.4),
@@ -87,8 +95,10 @@ class Localizer {
 
   // Bad input gives an InvalidArgument status naming the field. Otherwise a
   // result, accepted or with the reason nothing was accepted. Deterministic
-  // for a given options.seed.
-  StatusOr<LocalizeResult> Localize(const LocalizeRequest& request, const PalletModel& model) const;
+  // for a given options.seed, and the same whether or not `cancelled` is
+  // given as long as it never says true; when it does, a Cancelled status.
+  StatusOr<LocalizeResult> Localize(const LocalizeRequest& request, const PalletModel& model,
+                                    const CancelCheck& cancelled = nullptr) const;
 
  private:
   LocalizerOptions options_;

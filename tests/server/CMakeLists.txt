@@ -8,3 +8,12 @@ target_compile_definitions(server_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
 add_dependencies(server_integration_test palletdockd palletctl)
+
+# Faults: cancelled work, killed servers, broken networks, slow clients, overload.
+palletdock_add_test(fault_integration_test
+  fault_integration_test.cc
+  server_process.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(fault_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(fault_integration_test palletdockd)
