@@ -1,5 +1,6 @@
 #include "core/sim/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -35,6 +36,37 @@ void AddPolygon(const std::vector<Eigen::Vector2d>& corners, int solid, SceneOut
   }
 }
 
+// Whether the ray can meet anything inside `bound` nearer than `best` (in
+// units of the ray's direction vector, as the intersections count): a cheap
+// conservative test.
+bool RayMayMeetCircle(const Ray2d& ray, const Circle2d& bound, double best) {
+  const double scale = ray.direction.norm();
+  if (!(scale > 0.0)) return true;  // degenerate ray: let the exact tests decide
+  const Eigen::Vector2d to_center = bound.center - ray.origin;
+  const double along = to_center.dot(ray.direction) / scale;
+  if (along + bound.radius < 0.0) return false;           // wholly behind the origin
+  if (along - bound.radius > best * scale) return false;  // wholly beyond the best hit
+  const double across_squared = to_center.squaredNorm() - along * along;
+  return across_squared <= bound.radius * bound.radius;
+}
+
+// Groups the segments added since `begin` under one bounding circle (the
+// centroid of their end points and the farthest end point from it).
+void CloseGroup(int begin, SceneOutlines* out) {
+  const int end = static_cast<int>(out->segments.size());
+  if (end <= begin) return;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  for (int i = begin; i < end; ++i) center += out->segments[i].a + out->segments[i].b;
+  center /= 2.0 * (end - begin);
+  double radius = 0.0;
+  for (int i = begin; i < end; ++i) {
+    radius = std::max(
+        {radius, (out->segments[i].a - center).norm(), (out->segments[i].b - center).norm()});
+  }
+  // A hair more, so rounding never culls a grazing hit on a corner.
+  out->groups.push_back({{center, radius * (1.0 + 1e-9) + 1e-9}, begin, end});
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> SceneBox::Corners() const {
@@ -46,12 +78,22 @@ std::vector<Eigen::Vector2d> SceneBox::Corners() const {
 std::optional<RayHit> SceneOutlines::Cast(const Ray2d& ray) const {
   double best = std::numeric_limits<double>::infinity();
   int solid = -1;
-  for (size_t i = 0; i < segments.size(); ++i) {
-    if (const auto t = IntersectSegment(ray, segments[i]); t && *t < best) {
-      best = *t;
-      solid = segment_solids[i];
+  auto cast_segments = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      if (const auto t = IntersectSegment(ray, segments[i]); t && *t < best) {
+        best = *t;
+        solid = segment_solids[i];
+      }
     }
+  };
+  size_t next = 0;  // first segment not yet cast
+  for (const SegmentGroup& group : groups) {
+    cast_segments(next, static_cast<size_t>(group.begin));
+    next = static_cast<size_t>(group.end);
+    if (RayMayMeetCircle(ray, group.bound, best))
+      cast_segments(static_cast<size_t>(group.begin), next);
   }
+  cast_segments(next, segments.size());
   for (size_t i = 0; i < circles.size(); ++i) {
     if (const auto t = IntersectCircle(ray, circles[i].center, circles[i].radius); t && *t < best) {
       best = *t;
@@ -100,13 +142,19 @@ SceneOutlines Scene::Outlines() const {
   for (const ScenePallet& pallet : pallets) {
     // Blocks are separate solids: the gaps between them are the depth edges
     // that make a pallet recognisable (and make mixed pixels).
+    const int begin = static_cast<int>(out.segments.size());
     for (const PalletBlock& block : pallet.model.blocks()) {
       const SceneBox box{Compose(pallet.pose, Pose2d{block.x, block.y, 0.0}), block.depth,
                          block.width};
       AddPolygon(box.Corners(), solid++, &out);
     }
+    CloseGroup(begin, &out);
   }
-  for (const SceneBox& box : boxes) AddPolygon(box.Corners(), solid++, &out);
+  for (const SceneBox& box : boxes) {
+    const int begin = static_cast<int>(out.segments.size());
+    AddPolygon(box.Corners(), solid++, &out);
+    CloseGroup(begin, &out);
+  }
   for (const ScenePipe& pipe : pipes) {
     out.circles.push_back({pipe.center, pipe.radius});
     out.circle_solids.push_back(solid++);

@@ -64,6 +64,17 @@ struct SceneOutlines {
   std::vector<int> circle_solids;  // solid of circles[i]
   int solid_count = 0;
 
+  // A run of segments [begin, end) inside a bounding circle. Most beams of a
+  // scan miss most objects; one circle test then stands for the object's
+  // segments (a pallet has 36), which makes the footprint caster several
+  // times faster. Segments outside every group are tested one by one.
+  struct SegmentGroup {
+    Circle2d bound;
+    int begin = 0;
+    int end = 0;
+  };
+  std::vector<SegmentGroup> groups;  // disjoint, in order, may be empty
+
   // The first surface the ray meets, if any.
   std::optional<RayHit> Cast(const Ray2d& ray) const;
 };

@@ -391,5 +391,44 @@ TEST(SceneGeneratorTest, ImpossibleLayoutFailsInsteadOfLooping) {
   EXPECT_EQ(scene.status().code(), StatusCode::kFailedPrecondition);
 }
 
+// The bounding-circle culling in SceneOutlines::Cast is only a speed-up: over
+// every scene kind, rays from the sensor and from offset origins (as the
+// footprint rays have) hit the same solid at the same range as the plain
+// test of every segment.
+TEST(SceneGeneratorTest, GroupedRayCastingEqualsCastingEverySegment) {
+  const SceneKind kinds[] = {SceneKind::kClean, SceneKind::kBoxes,    SceneKind::kPipes,
+                             SceneKind::kWall,  SceneKind::kAdjacent, SceneKind::kFrontal,
+                             SceneKind::kEmpty};
+  int hits = 0, rays = 0;
+  for (SceneKind kind : kinds) {
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const GeneratedScene generated = Generate(kind, seed);
+      const SceneOutlines grouped = generated.scene.Outlines();
+      const Scene& scene = generated.scene;
+      ASSERT_EQ(grouped.groups.size(), scene.pallets.size() + scene.boxes.size());
+      SceneOutlines plain = grouped;
+      plain.groups.clear();
+      for (int i = 0; i < 400; ++i) {
+        Ray2d ray;
+        ray.origin = Eigen::Vector2d(0.01 * ((i % 7) - 3), 0.005 * ((i % 5) - 2));
+        const double angle = -kPi + 2.0 * kPi * i / 400.0;
+        // Some direction vectors are not unit: the cast must not assume it.
+        ray.direction = (1.0 + 0.5 * (i % 3)) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+        const auto a = grouped.Cast(ray);
+        const auto b = plain.Cast(ray);
+        ++rays;
+        ASSERT_EQ(a.has_value(), b.has_value()) << SceneKindName(kind) << " seed " << seed;
+        if (!a) continue;
+        ++hits;
+        EXPECT_EQ(a->solid, b->solid);
+        EXPECT_EQ(a->range, b->range);
+      }
+    }
+  }
+  // The comparison must have seen plenty of hits and misses both.
+  EXPECT_GT(hits, rays / 10);
+  EXPECT_LT(hits, rays);
+}
+
 }  // namespace
 }  // namespace palletdock
