@@ -1,5 +1,10 @@
 #include "server/work_pool.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <utility>
 
 namespace palletdock::server {
@@ -33,6 +38,16 @@ bool WorkPool::TrySubmit(std::function<void()> task) {
 }
 
 void WorkPool::Run() {
+  // Workers run batch work (localizations of milliseconds) while the gRPC
+  // threads run the control loops of live Dock streams, whose commands must
+  // leave within milliseconds of the odometry. A lower scheduling priority
+  // for the workers lets a waking stream thread preempt a localization at
+  // once instead of waiting for its time slice; the workers still get every
+  // cycle the streams leave. Best effort: where the call is refused the
+  // workers keep the normal priority.
+  const auto thread = static_cast<id_t>(syscall(SYS_gettid));
+  const int inherited = getpriority(PRIO_PROCESS, thread);  // -1 is a valid nice value too
+  (void)setpriority(PRIO_PROCESS, thread, std::min(19, inherited + kWorkerNiceness));
   for (;;) {
     std::function<void()> task;
     {

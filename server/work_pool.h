@@ -38,6 +38,10 @@ class WorkPool {
   int capacity() const { return capacity_; }
 
  private:
+  // Added to the process's nice value for the worker threads (Linux
+  // per-thread priority; see Run()).
+  static constexpr int kWorkerNiceness = 5;
+
   void Run();
 
   const int capacity_;
