@@ -50,11 +50,13 @@ struct ColourFilterOptions {
   double margin_sigmas = 3.0;
   // Keep the returns of other things that stand between the sensor and where
   // the pallet may be (the disc of the pallet's half diagonal about its kept
-  // points' centroid). The localizer takes a removed beam for a no-return, and
-  // its acceptance test counts a no-return where the model shows a block as
-  // missing evidence, but a nearer return as the block being hidden; without
-  // these returns a box shadowing the pallet's side makes the true pose fail.
-  bool keep_occluders = true;
+  // points' centroid). Off by default: the acceptance test takes a removed
+  // beam as unknown, not as a no-return, so a box shadowing the pallet's side
+  // no longer costs the true pose anything, while this rule also kept the
+  // returns of a neighbour beside the pallet (inside the disc) and so let a
+  // pose straddling both pass (adjacent pallets, 300 seeded scenes: 98.3 %
+  // correct with it, 98.7 % without; boxes beside: 99.7 % and 100 %).
+  bool keep_occluders = false;
   // Grey-world white balance before the colour decision (see GreyWorldGains);
   // the colour model must have been learned the same way.
   bool white_balance = true;

@@ -10,11 +10,13 @@ namespace {
 Lighting Nominal(std::uint64_t) { return Lighting(); }
 
 // The issue asks for 99 %; this holds the line the filter reaches today
-// (98.7 % against 97.7 % from LIDAR alone): where the neighbour stands
-// behind the target in the camera's view both are one wood-coloured region.
+// (98.7 % against 97.7 % from LIDAR alone). The four scenes it misses are
+// the ones LIDAR alone misses where the neighbour stands in front of the
+// target: in the camera's view both are one wood-coloured region, and the
+// filter keeps it whole rather than guess which part is the target's.
 TEST(FusionAccuracyTest, AdjacentPallets) {
   const FusionStats s = RunFusion(SceneKind::kAdjacent, 300, 500000, Nominal);
-  EXPECT_GE(s.VisionRate(), 0.98);
+  EXPECT_GE(s.VisionRate(), 0.985);
   EXPECT_GT(s.vision_correct, s.lidar_correct);
 }
 

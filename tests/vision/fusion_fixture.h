@@ -97,7 +97,23 @@ inline FusionStats RunFusion(SceneKind kind, int scenes, std::uint64_t first_see
     const StatusOr<LocalizeResult> with_vision = localizer.Localize(request, euro);
     EXPECT_TRUE(with_vision.ok()) << with_vision.status().ToString();
     if (with_vision.ok()) stats.points_removed += with_vision->diagnostics.points_removed_by_filter;
-    if (correct(with_vision, *scene.target)) ++stats.vision_correct;
+    if (correct(with_vision, *scene.target)) {
+      ++stats.vision_correct;
+    } else if (with_vision.ok()) {
+      // Each failure, to tell the filter's mistakes from the localizer's.
+      const Pose2d& t = *scene.target;
+      std::printf("  %s seed %llu failed with vision: truth (%.3f, %.3f, %.1f deg), ",
+                  SceneKindName(kind), static_cast<unsigned long long>(seed), t.x, t.y,
+                  RadToDeg(t.theta));
+      if (with_vision->pallets.empty()) {
+        std::printf("no pallet");
+      } else {
+        const Pose2d& p = with_vision->pallets[0].pose;
+        std::printf("found (%.3f, %.3f, %.1f deg) %s", p.x, p.y, RadToDeg(p.theta),
+                    with_vision->accepted ? "accepted" : "rejected");
+      }
+      std::printf(", %d points removed\n", with_vision->diagnostics.points_removed_by_filter);
+    }
   }
   std::printf("%s: %d scenes", SceneKindName(kind), stats.scenes);
   if (run_lidar_alone)

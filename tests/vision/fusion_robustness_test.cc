@@ -17,13 +17,16 @@ Lighting Changed(std::uint64_t seed) {
   return light;
 }
 
-TEST(FusionRobustnessTest, BrightnessAndColourTemperatureChanged) {
-  const FusionStats a = RunFusion(SceneKind::kAdjacent, 150, 500000, Changed, false);
-  const FusionStats b = RunFusion(SceneKind::kBoxes, 150, 200000, Changed, false);
-  const double rate =
-      static_cast<double>(a.vision_correct + b.vision_correct) / (a.scenes + b.scenes);
-  std::printf("changed light, cases A and B: %.1f %% correct with vision\n", 100.0 * rate);
-  EXPECT_GE(rate, 0.97);
+// Each case on its own: the bar must hold for adjacent pallets and for boxes
+// beside alike, not only on their mix.
+TEST(FusionRobustnessTest, AdjacentPalletsUnderChangedLight) {
+  const FusionStats a = RunFusion(SceneKind::kAdjacent, 300, 500000, Changed, false);
+  EXPECT_GE(a.VisionRate(), 0.97);
+}
+
+TEST(FusionRobustnessTest, BoxesBesideUnderChangedLight) {
+  const FusionStats b = RunFusion(SceneKind::kBoxes, 300, 200000, Changed, false);
+  EXPECT_GE(b.VisionRate(), 0.97);
 }
 
 TEST(FusionRobustnessTest, NoLossOnCleanScenes) {
