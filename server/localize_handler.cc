@@ -39,7 +39,8 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
     // 8000 x 8000 took 250 MB and 2 s before the check on the result.
     StatusOr<ImageSize> size = EncodedImageSize(data);
     if (!size.ok()) return Prefixed("image.data: ", size.status());
-    if (size->width * size->height > limits.max_image_pixels)
+    // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
+    if (size->width > limits.max_image_pixels / size->height)
       return Status::InvalidArgument("image.data: " + std::to_string(size->width) + " x " +
                                      std::to_string(size->height) +
                                      " pixels, more than the limit of " +
