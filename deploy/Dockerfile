@@ -32,6 +32,11 @@ RUN apt-get update \
  && groupadd --system --gid 10001 palletdock \
  && useradd --system --uid 10001 --gid palletdock --home-dir /nonexistent --shell /usr/sbin/nologin palletdock
 COPY --from=build /out/bin/ /usr/local/bin/
+# The image's config listens on 0.0.0.0 of the container's own network with
+# allow_insecure_plaintext: publish the port on loopback only (compose does),
+# or serve TLS by mounting PEM files and adding --tls-cert FILE --tls-key FILE
+# (and --tls-client-ca FILE for per-truck client certificates) to the command;
+# the HEALTHCHECK then needs the probe's --tls-ca.
 COPY deploy/config/palletdockd.json /etc/palletdock/config.json
 COPY deploy/config/models/ /etc/palletdock/models/
 USER 10001:10001

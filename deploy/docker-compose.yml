@@ -1,8 +1,11 @@
 # palletdockd with Prometheus (scrape + alert rules) and Grafana (provisioned
 # datasource and dashboard). From the repository root:
 #   docker compose -f deploy/docker-compose.yml up --build
-# Ports are published on loopback only: the gRPC port is plaintext until TLS
-# lands. Set PALLETDOCK_BIND=0.0.0.0 to reach it from trucks on a trusted network.
+# Ports are published on loopback only: the image's config serves plaintext
+# (allow_insecure_plaintext, inside the container's network). Set
+# PALLETDOCK_BIND=0.0.0.0 to reach it from trucks on a trusted network, or
+# better serve TLS: mount the PEM files and append
+# --tls-cert ... --tls-key ... [--tls-client-ca ...] to the command below.
 name: palletdock
 
 services:

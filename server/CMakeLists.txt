@@ -12,8 +12,11 @@ add_library(palletdock_server STATIC
   palletdock_service.cc
   plan_path_handler.cc
   prometheus_metrics.cc
+  rate_limiter.cc
   server_options.cc
   session_registry.cc
+  tls_credentials.cc
+  tls_identity.cc
   work_pool.cc
 )
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")

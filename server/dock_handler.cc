@@ -17,6 +17,7 @@
 #include "server/grpc_status.h"
 #include "server/localize_handler.h"
 #include "server/plan_path_handler.h"
+#include "server/tls_identity.h"
 
 namespace palletdock::server {
 namespace {
@@ -152,8 +153,12 @@ StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimi
 }
 
 DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
-                         MetricsSink* metrics)
-    : options_(options), pool_(pool), sessions_(sessions), metrics_(metrics) {}
+                         TruckLimits* truck_limits, MetricsSink* metrics)
+    : options_(options),
+      pool_(pool),
+      sessions_(sessions),
+      truck_limits_(truck_limits),
+      metrics_(metrics) {}
 
 grpc::Status DockHandler::Handle(
     grpc::ServerContext* context,
@@ -170,6 +175,16 @@ grpc::Status DockHandler::Handle(
   if (!params.ok()) return ToGrpcStatus(params.status());
   const std::string truck = params->truck_id;
   log->emplace_back("truck", truck);
+  if (grpc::Status identity =
+          CheckTruckIdentity(options_->tls.mutual(), IdentityOf(*context), "start.truck_id", truck);
+      !identity.ok())
+    return identity;
+  if (!truck_limits_->requests.Admit(truck)) {
+    metrics_->Increment("palletdock_rate_limited_total", {{"rpc", "Dock"}, {"limit", "requests"}});
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        RateLimitMessage(truck, "rate_limits.requests", truck_limits_->requests.limit()));
+  }
   switch (sessions_->Register(truck)) {
     case SessionRegistry::Outcome::kRegistered:
       break;
@@ -227,6 +242,14 @@ grpc::Status DockHandler::Handle(
     const auto received = std::chrono::steady_clock::now();
     metrics_->Increment("palletdock_stream_messages_received_total",
                         {{"kind", KindName(request.kind_case())}});
+    if (!truck_limits_->stream_messages.Admit(truck)) {
+      metrics_->Increment("palletdock_rate_limited_total",
+                          {{"rpc", "Dock"}, {"limit", "stream_messages"}});
+      status = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                            RateLimitMessage(truck, "rate_limits.stream_messages",
+                                             truck_limits_->stream_messages.limit()));
+      break;
+    }
     drain_mailbox();
     if (request.has_odometry()) {
       const v1::Odometry& odometry = request.odometry();
@@ -273,7 +296,9 @@ grpc::Status DockHandler::Handle(
     }
   }
   if (!session.finished()) {
-    session.Cancel(!status.ok()             ? "bad input: " + status.error_message()
+    session.Cancel(status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
+                       ? "rate limited: " + status.error_message()
+                   : !status.ok()           ? "bad input: " + status.error_message()
                    : context->IsCancelled() ? std::string("stream cancelled")
                                             : std::string("stream ended by the truck"),
                    &out);

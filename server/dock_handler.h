@@ -9,6 +9,7 @@
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
 #include "server/docking_session.h"
 #include "server/log.h"
+#include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 #include "server/work_pool.h"
@@ -37,7 +38,7 @@ class DockHandler {
  public:
   // All must outlive the handler.
   DockHandler(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
-              MetricsSink* metrics);
+              TruckLimits* truck_limits, MetricsSink* metrics);
 
   grpc::Status Handle(grpc::ServerContext* context,
                       grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream,
@@ -47,6 +48,7 @@ class DockHandler {
   const ServerOptions* options_;
   WorkPool* pool_;
   SessionRegistry* sessions_;
+  TruckLimits* truck_limits_;
   MetricsSink* metrics_;
 };
 

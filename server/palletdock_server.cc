@@ -7,6 +7,7 @@
 #include <exception>
 
 #include "server/log.h"
+#include "server/tls_credentials.h"
 
 namespace palletdock::server {
 namespace {
@@ -25,6 +26,23 @@ std::string HostOf(const std::string& address) {
   return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
+int Milliseconds(double seconds) { return static_cast<int>(seconds * 1000.0 + 0.5); }
+
+// Max connection age and keepalive (ConnectionOptions).
+void SetConnectionArguments(const ConnectionOptions& c, grpc::ServerBuilder* builder) {
+  if (c.max_connection_age > 0.0) {
+    builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, Milliseconds(c.max_connection_age));
+    builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                                Milliseconds(c.max_connection_age_grace));
+  }
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Milliseconds(c.keepalive_time));
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, Milliseconds(c.keepalive_timeout));
+  // Clients may ping as often as every 10 s, also between calls (a truck
+  // waiting for its next docking), without being told "too many pings".
+  builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder->AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+}
+
 }  // namespace
 
 PalletdockServer::PalletdockServer(const ServerOptions& options)
@@ -32,10 +50,14 @@ PalletdockServer::PalletdockServer(const ServerOptions& options)
       metrics_(PROJECT_VERSION),
       pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_),
       sessions_(options_.limits.max_streams, &metrics_),
-      service_(&options_, &pool_, &sessions_, &metrics_) {}
+      truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
+      service_(&options_, &pool_, &sessions_, &truck_limits_, &metrics_) {}
 
 StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const ServerOptions& options) {
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
+  StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options.tls);
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<PalletdockServer> server(new PalletdockServer(options));
   if (!options.metrics.empty()) {
     // civetweb reports a busy address by throwing; it must not escape.
@@ -54,12 +76,17 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(options.listen, *credentials, &port);
+  SetConnectionArguments(options.connections, &builder);
   builder.RegisterService(&server->service_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || port == 0)
-    return Status::FailedPrecondition("listen: cannot listen on " + options.listen);
+    return Status::FailedPrecondition(
+        "listen: cannot listen on " + options.listen +
+        (options.tls.enabled() ? " (or tls.cert_file and tls.key_file are not a certificate and "
+                                 "its key)"
+                               : ""));
   server->address_ = HostOf(options.listen) + ":" + std::to_string(port);
   server->server_->GetHealthCheckService()->SetServingStatus(true);
   LogEvent("start",
@@ -69,6 +96,9 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                                       std::to_string(server->metrics_port_)},
             {"workers", std::to_string(server->pool_.threads())},
             {"queue_capacity", std::to_string(server->pool_.capacity())},
+            {"tls", !options.tls.enabled() ? "off"
+                    : options.tls.mutual() ? "mutual"
+                                           : "on"},
             {"version", PROJECT_VERSION}});
   return server;
 }

@@ -10,6 +10,7 @@
 #include "core/common/status.h"
 #include "server/palletdock_service.h"
 #include "server/prometheus_metrics.h"
+#include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 #include "server/work_pool.h"
@@ -45,6 +46,7 @@ class PalletdockServer {
   PrometheusMetrics metrics_;
   WorkPool pool_;
   SessionRegistry sessions_;
+  TruckLimits truck_limits_;
   PalletdockService service_;
   std::unique_ptr<prometheus::Exposer> exposer_;
   std::unique_ptr<grpc::Server> server_;

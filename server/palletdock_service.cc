@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "server/grpc_status.h"
+#include "server/tls_identity.h"
 
 namespace palletdock::server {
 namespace {
@@ -15,11 +16,30 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* pool,
-                                     SessionRegistry* sessions, MetricsSink* metrics)
-    : metrics_(metrics),
+                                     SessionRegistry* sessions, TruckLimits* truck_limits,
+                                     MetricsSink* metrics)
+    : options_(options),
+      truck_limits_(truck_limits),
+      metrics_(metrics),
       localize_(options, pool, metrics),
       plan_path_(options, pool, metrics),
-      dock_(options, pool, sessions, metrics) {}
+      dock_(options, pool, sessions, truck_limits, metrics) {}
+
+grpc::Status PalletdockService::AdmitUnary(const std::string& rpc, grpc::ServerContext* context,
+                                           LogFields* log) {
+  // Unary calls name no truck in their messages: only a truck certificate
+  // says whose budget they take. Callers without one are bounded by the
+  // work queue alone.
+  if (!options_->tls.mutual()) return grpc::Status::OK;
+  const PeerIdentity peer = IdentityOf(*context);
+  if (peer.truck_id.empty()) return grpc::Status::OK;
+  log->emplace_back("truck", peer.truck_id);
+  if (truck_limits_->requests.Admit(peer.truck_id)) return grpc::Status::OK;
+  metrics_->Increment("palletdock_rate_limited_total", {{"rpc", rpc}, {"limit", "requests"}});
+  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      RateLimitMessage(peer.truck_id, "rate_limits.requests",
+                                       truck_limits_->requests.limit()));
+}
 
 bool PalletdockService::Enter() {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -62,7 +82,8 @@ grpc::Status PalletdockService::Localize(grpc::ServerContext* context, const v1:
     Finish("Localize", context, SecondsSince(start), refused, std::move(log));
     return refused;
   }
-  const grpc::Status status = localize_.Handle(context, *call, reply, &log);
+  grpc::Status status = AdmitUnary("Localize", context, &log);
+  if (status.ok()) status = localize_.Handle(context, *call, reply, &log);
   Leave();
   const double seconds = SecondsSince(start);
   if (status.ok()) reply->mutable_diagnostics()->set_total_seconds(seconds);
@@ -79,7 +100,8 @@ grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context, const v1:
     Finish("PlanPath", context, SecondsSince(start), refused, std::move(log));
     return refused;
   }
-  const grpc::Status status = plan_path_.Handle(context, *call, reply, &log);
+  grpc::Status status = AdmitUnary("PlanPath", context, &log);
+  if (status.ok()) status = plan_path_.Handle(context, *call, reply, &log);
   Leave();
   Finish("PlanPath", context, SecondsSince(start), status, std::move(log));
   return status;

@@ -14,6 +14,7 @@
 #include "server/dock_handler.h"
 #include "server/localize_handler.h"
 #include "server/plan_path_handler.h"
+#include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 #include "server/work_pool.h"
@@ -27,7 +28,7 @@ class PalletdockService final : public v1::Palletdock::Service {
  public:
   // All must outlive the service.
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
-                    MetricsSink* metrics);
+                    TruckLimits* truck_limits, MetricsSink* metrics);
 
   grpc::Status Localize(grpc::ServerContext* context, const v1::LocalizeCall* call,
                         v1::LocalizeReply* reply) override;
@@ -45,10 +46,17 @@ class PalletdockService final : public v1::Palletdock::Service {
   bool Enter();
   void Leave();
 
+  // A unary call from a truck certificate (mutual TLS) takes a token of the
+  // truck's request bucket: RESOURCE_EXHAUSTED when there is none. Adds the
+  // truck to the log line.
+  grpc::Status AdmitUnary(const std::string& rpc, grpc::ServerContext* context, LogFields* log);
+
   // Counts, times and logs a finished call.
   void Finish(const std::string& rpc, grpc::ServerContext* context, double seconds,
               const grpc::Status& status, LogFields fields) const;
 
+  const ServerOptions* options_;
+  TruckLimits* truck_limits_;
   MetricsSink* metrics_;
   std::mutex mutex_;
   std::condition_variable idle_;

@@ -62,6 +62,9 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   gauge("palletdock_work_busy_workers", "Workers running a task.");
   counter("palletdock_work_rejected_total",
           "Tasks refused because the work queue was full (answered RESOURCE_EXHAUSTED).");
+  counter("palletdock_rate_limited_total",
+          "Calls and Dock streams refused by a per-truck rate limit (RESOURCE_EXHAUSTED), by "
+          "rpc and limit (requests, stream_messages).");
   gauge("palletdock_build_info", "Always 1; the labels say which build runs.");
   counter("palletdock_metrics_unknown_total",
           "Reports under a metric name this server does not register (a bug).");

@@ -20,6 +20,8 @@ bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 constexpr char kUsage[] =
     "usage: palletdockd [--listen HOST:PORT] [--metrics HOST:PORT] [--config FILE]\n"
     "                   [--workers N] [--queue-capacity N] [--drain-seconds S]\n"
+    "                   [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]]\n"
+    "                   [--allow-insecure-plaintext] [rate limit and connection flags]\n"
     "\n"
     "The palletdock gRPC server (service palletdock.v1.Palletdock, standard\n"
     "grpc.health.v1 health checking and server reflection). Runs with no\n"
@@ -37,9 +39,51 @@ constexpr char kUsage[] =
     "                         streams before the server exits (default 10)\n"
     "  --help                 this text\n"
     "\n"
+    "Security:\n"
+    "  --tls-cert FILE        server certificate chain (PEM): serve gRPC over TLS\n"
+    "  --tls-key FILE         the certificate's private key (PEM)\n"
+    "  --tls-client-ca FILE   CA certificates (PEM): mutual TLS, every client must present\n"
+    "                         a certificate this CA signed. A certificate whose subject CN\n"
+    "                         is 'truck:ID' is truck ID: its Dock streams and unary calls\n"
+    "                         act for ID only (another start.truck_id gets\n"
+    "                         PERMISSION_DENIED). Any other CN (a WMS) may make unary\n"
+    "                         calls but may not open Dock streams.\n"
+    "  --allow-insecure-plaintext  serve plaintext gRPC on a non-loopback address; without\n"
+    "                         it palletdockd refuses to start plaintext off loopback\n"
+    "\n"
+    "Per-truck rate limits (token buckets; a rate of 0 disables one). Beyond them the\n"
+    "call, or the Dock stream, ends with RESOURCE_EXHAUSTED naming the truck and the limit:\n"
+    "  --rate-limit-requests R        unary calls per second of a truck certificate, and\n"
+    "                                 Dock stream opens per second of a truck (20)\n"
+    "  --rate-limit-requests-burst B  calls at once after an idle time (40)\n"
+    "  --rate-limit-stream-messages R messages per second in one truck's Dock stream\n"
+    "                                 (1000: 13 x a truck's 25 Hz scans + 50 Hz odometry)\n"
+    "  --rate-limit-stream-burst B    stream messages at once (2000: an unpaced simulated\n"
+    "                                 docking; replay long logs slower or raise it)\n"
+    "\n"
+    "Connections (HTTP/2; seconds):\n"
+    "  --max-connection-age S        connections older than this are asked to go away, so\n"
+    "                                clients reconnect and rebalance onto new pods behind a\n"
+    "                                headless Service (600; 0 = never)\n"
+    "  --max-connection-age-grace S  calls and Dock streams on such a connection get this\n"
+    "                                long to finish (120)\n"
+    "  --keepalive-time S            ping an idle connection this often (60)\n"
+    "  --keepalive-timeout S         close it when a ping gets no answer this long (20)\n"
+    "\n"
     "Config file keys (palletdock.v1.ServerConfig in protobuf's JSON mapping; every\n"
     "key optional, unknown keys are an error):\n"
     "  listen, metrics, workers, queue_capacity, drain_seconds   as the flags\n"
+    "  tls.cert_file, tls.key_file, tls.client_ca_file           as --tls-cert, --tls-key,\n"
+    "                                                            --tls-client-ca\n"
+    "  allow_insecure_plaintext        as the flag (false)\n"
+    "  rate_limits.requests_per_second          (20)\n"
+    "  rate_limits.requests_burst               (40)\n"
+    "  rate_limits.stream_messages_per_second   (1000)\n"
+    "  rate_limits.stream_messages_burst        (2000)\n"
+    "  connections.max_connection_age           (600)\n"
+    "  connections.max_connection_age_grace     (120)\n"
+    "  connections.keepalive_time               (60)\n"
+    "  connections.keepalive_timeout            (20)\n"
     "  limits.max_message_bytes        largest request message (16777216)\n"
     "  limits.max_scans_per_request    scans in one Localize call (100)\n"
     "  limits.max_beams_per_scan       beams in one scan (10000)\n"
@@ -62,7 +106,9 @@ constexpr char kUsage[] =
     "  docking.final_approach_length   straight final approach, m (0.8)\n"
     "  docking.lookahead               PC-Sliding lookahead, m (0.45)\n"
     "\n"
-    "Example: {\"listen\": \"0.0.0.0:50051\", \"workers\": 2, \"limits\": {\"max_streams\": 60}}\n";
+    "Example: {\"listen\": \"0.0.0.0:50051\", \"workers\": 2, \"limits\": {\"max_streams\": 60},\n"
+    "          \"tls\": {\"cert_file\": \"server.pem\", \"key_file\": \"server.key\",\n"
+    "                  \"client_ca_file\": \"fleet-ca.pem\"}}\n";
 
 // Copies the set fields of the config into the options.
 void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
@@ -71,6 +117,23 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (c.has_workers()) o->workers = c.workers();
   if (c.has_queue_capacity()) o->queue_capacity = c.queue_capacity();
   if (c.has_drain_seconds()) o->drain_seconds = c.drain_seconds();
+  if (c.tls().has_cert_file()) o->tls.cert_file = c.tls().cert_file();
+  if (c.tls().has_key_file()) o->tls.key_file = c.tls().key_file();
+  if (c.tls().has_client_ca_file()) o->tls.client_ca_file = c.tls().client_ca_file();
+  if (c.has_allow_insecure_plaintext()) o->allow_insecure_plaintext = c.allow_insecure_plaintext();
+  const v1::RateLimitConfig& r = c.rate_limits();
+  if (r.has_requests_per_second()) o->rate_limits.requests.per_second = r.requests_per_second();
+  if (r.has_requests_burst()) o->rate_limits.requests.burst = r.requests_burst();
+  if (r.has_stream_messages_per_second())
+    o->rate_limits.stream_messages.per_second = r.stream_messages_per_second();
+  if (r.has_stream_messages_burst())
+    o->rate_limits.stream_messages.burst = r.stream_messages_burst();
+  const v1::ConnectionConfig& n = c.connections();
+  if (n.has_max_connection_age()) o->connections.max_connection_age = n.max_connection_age();
+  if (n.has_max_connection_age_grace())
+    o->connections.max_connection_age_grace = n.max_connection_age_grace();
+  if (n.has_keepalive_time()) o->connections.keepalive_time = n.keepalive_time();
+  if (n.has_keepalive_timeout()) o->connections.keepalive_timeout = n.keepalive_timeout();
   const v1::Limits& l = c.limits();
   if (l.has_max_message_bytes()) o->limits.max_message_bytes = l.max_message_bytes();
   if (l.has_max_scans_per_request()) o->limits.max_scans_per_request = l.max_scans_per_request();
@@ -154,6 +217,23 @@ bool RequestLimits::IsValid(std::string* error) const {
   return true;
 }
 
+bool IsLoopbackAddress(const std::string& listen) {
+  if (listen.rfind("unix:", 0) == 0 || listen.rfind("unix-abstract:", 0) == 0) return true;
+  const size_t colon = listen.rfind(':');
+  const std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (host == "localhost" || host == "[::1]") return true;
+  // 127.0.0.0/8, written as a dotted quad.
+  if (host.rfind("127.", 0) != 0) return false;
+  int dots = 0;
+  for (char ch : host) {
+    if (ch == '.')
+      ++dots;
+    else if (ch < '0' || ch > '9')
+      return false;
+  }
+  return dots == 3;
+}
+
 int ServerOptions::EffectiveWorkers() const {
   if (workers > 0) return workers;
   const unsigned cores = std::thread::hardware_concurrency();
@@ -171,6 +251,38 @@ bool ServerOptions::IsValid(std::string* error) const {
     return Fail(error, "queue_capacity: must be in [0, 100000]");
   if (!(std::isfinite(drain_seconds) && drain_seconds >= 0.0))
     return Fail(error, "drain_seconds: must be >= 0");
+  if (tls.enabled() != !tls.key_file.empty())
+    return Fail(error, tls.enabled()
+                           ? "tls.key_file (--tls-key): missing; tls.cert_file needs it"
+                           : "tls.cert_file (--tls-cert): missing; tls.key_file needs it");
+  if (tls.mutual() && !tls.enabled())
+    return Fail(error,
+                "tls.client_ca_file (--tls-client-ca): mutual TLS needs tls.cert_file and "
+                "tls.key_file (--tls-cert, --tls-key) too");
+  if (!tls.enabled() && !allow_insecure_plaintext && !IsLoopbackAddress(listen))
+    return Fail(error, "listen: " + listen +
+                           " is not a loopback address and TLS is off: give tls.cert_file and "
+                           "tls.key_file (--tls-cert, --tls-key), or allow_insecure_plaintext "
+                           "(--allow-insecure-plaintext) on a network you trust");
+  for (const auto& [name, limit] :
+       {std::pair<const char*, RateLimit>{"requests", rate_limits.requests},
+        {"stream_messages", rate_limits.stream_messages}}) {
+    if (!(std::isfinite(limit.per_second) && limit.per_second >= 0.0))
+      return Fail(error, std::string("rate_limits.") + name + "_per_second: must be >= 0");
+    if (limit.enabled() && !(std::isfinite(limit.burst) && limit.burst >= 1.0))
+      return Fail(error, std::string("rate_limits.") + name + "_burst: must be >= 1");
+  }
+  for (const auto& [name, seconds] :
+       {std::pair<const char*, double>{"max_connection_age", connections.max_connection_age},
+        {"max_connection_age_grace", connections.max_connection_age_grace},
+        {"keepalive_time", connections.keepalive_time},
+        {"keepalive_timeout", connections.keepalive_timeout}}) {
+    // gRPC takes milliseconds in an int.
+    if (!(std::isfinite(seconds) && seconds >= 0.0 && seconds <= 2e6))
+      return Fail(error, std::string("connections.") + name + ": must be in [0, 2000000] s");
+  }
+  if (connections.keepalive_time < 1.0 || connections.keepalive_timeout < 1.0)
+    return Fail(error, "connections.keepalive_time, keepalive_timeout: must be >= 1 s");
   std::string sub;
   if (!limits.IsValid(error)) return false;
   if (!localizer.IsValid(&sub)) return Fail(error, "localizer." + sub);
@@ -190,6 +302,10 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
     if (arg.rfind("--", 0) != 0)
       return Status::InvalidArgument("unexpected argument '" + arg + "'");
     std::string name = arg.substr(2), value;
+    if (name == "allow-insecure-plaintext") {
+      flags.emplace_back(name, "true");
+      continue;
+    }
     if (const size_t eq = name.find('='); eq != std::string::npos) {
       value = name.substr(eq + 1);
       name = name.substr(0, eq);
@@ -198,8 +314,23 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
     } else {
       return Status::InvalidArgument("--" + name + ": needs a value");
     }
-    static const char* const kFlags[] = {"listen",  "metrics",        "config",
-                                         "workers", "queue-capacity", "drain-seconds"};
+    static const char* const kFlags[] = {"listen",
+                                         "metrics",
+                                         "config",
+                                         "workers",
+                                         "queue-capacity",
+                                         "drain-seconds",
+                                         "tls-cert",
+                                         "tls-key",
+                                         "tls-client-ca",
+                                         "rate-limit-requests",
+                                         "rate-limit-requests-burst",
+                                         "rate-limit-stream-messages",
+                                         "rate-limit-stream-burst",
+                                         "max-connection-age",
+                                         "max-connection-age-grace",
+                                         "keepalive-time",
+                                         "keepalive-timeout"};
     bool known = false;
     for (const char* f : kFlags) known = known || name == f;
     if (!known) return Status::InvalidArgument("unknown flag --" + name + " (see --help)");
@@ -226,10 +357,25 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
       if (!v.ok()) return v.status();
       options.queue_capacity = *v;
     }
-    if (name == "drain-seconds") {
+    if (name == "tls-cert") options.tls.cert_file = value;
+    if (name == "tls-key") options.tls.key_file = value;
+    if (name == "tls-client-ca") options.tls.client_ca_file = value;
+    if (name == "allow-insecure-plaintext") options.allow_insecure_plaintext = true;
+    const std::pair<const char*, double*> seconds_flags[] = {
+        {"drain-seconds", &options.drain_seconds},
+        {"rate-limit-requests", &options.rate_limits.requests.per_second},
+        {"rate-limit-requests-burst", &options.rate_limits.requests.burst},
+        {"rate-limit-stream-messages", &options.rate_limits.stream_messages.per_second},
+        {"rate-limit-stream-burst", &options.rate_limits.stream_messages.burst},
+        {"max-connection-age", &options.connections.max_connection_age},
+        {"max-connection-age-grace", &options.connections.max_connection_age_grace},
+        {"keepalive-time", &options.connections.keepalive_time},
+        {"keepalive-timeout", &options.connections.keepalive_timeout}};
+    for (const auto& [flag, target] : seconds_flags) {
+      if (name != flag) continue;
       StatusOr<double> v = ParseDouble(name, value);
       if (!v.ok()) return v.status();
-      options.drain_seconds = *v;
+      *target = *v;
     }
   }
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);

@@ -8,6 +8,7 @@
 #include "core/localize/localizer_options.h"
 #include "core/planning/path_solver.h"
 #include "server/docking_session_options.h"
+#include "server/rate_limiter.h"
 
 namespace palletdock::server {
 
@@ -25,6 +26,39 @@ struct RequestLimits {
   bool IsValid(std::string* error) const;
 };
 
+// TLS on the gRPC port (PEM files). With a client CA, mutual TLS: clients
+// must present a certificate that CA signed (see tls_identity.h for what it
+// says about the truck).
+struct TlsOptions {
+  std::string cert_file;
+  std::string key_file;
+  std::string client_ca_file;
+
+  bool enabled() const { return !cert_file.empty(); }
+  bool mutual() const { return !client_ca_file.empty(); }
+};
+
+// Per-truck token buckets (rate <= 0 disables one). `requests`: unary calls
+// from a truck certificate and Dock stream opens; `stream_messages`: the
+// messages of one truck's Dock stream after its start.
+struct RateLimitOptions {
+  RateLimit requests{20.0, 40.0};
+  // 13 x a 25 Hz scan + 50 Hz odometry truck sustained; the burst holds a
+  // whole unpaced simulated docking or a short fast replay (~650 messages).
+  RateLimit stream_messages{1000.0, 2000.0};
+};
+
+// HTTP/2 connection lifetime: a connection older than max_connection_age is
+// asked to go away (clients reconnect, and behind the headless Service
+// re-resolve onto new pods); calls on it get the grace period to finish.
+// Keepalive pings find dead peers (a truck that lost its network).
+struct ConnectionOptions {
+  double max_connection_age = 600.0;        // s, 0 = unlimited
+  double max_connection_age_grace = 120.0;  // s, longer than a docking
+  double keepalive_time = 60.0;             // s between server pings on idle connections
+  double keepalive_timeout = 20.0;          // s without a ping answer before closing
+};
+
 // Everything palletdockd can be told; the defaults run a server with no
 // configuration at all.
 struct ServerOptions {
@@ -33,6 +67,11 @@ struct ServerOptions {
   int workers = 0;                         // 0 = one per core
   int queue_capacity = -1;                 // -1 = 4 per worker
   double drain_seconds = 10.0;
+  TlsOptions tls;
+  // Plaintext gRPC on an address other than loopback (refused by default).
+  bool allow_insecure_plaintext = false;
+  RateLimitOptions rate_limits;
+  ConnectionOptions connections;
   RequestLimits limits;
   LocalizerOptions localizer;
   PathSolverOptions planner;
@@ -44,6 +83,10 @@ struct ServerOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+// Whether `listen` (HOST:PORT, [V6]:PORT or unix:PATH) is reachable from
+// this machine only.
+bool IsLoopbackAddress(const std::string& listen);
 
 // What the command line asked for.
 struct ServerCommandLine {

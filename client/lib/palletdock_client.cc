@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -86,10 +88,47 @@ grpc::Status DockStream::Finish() {
   return status_;
 }
 
-PalletdockClient::PalletdockClient(const std::string& target) {
+grpc::Status ReadTlsFiles(const std::string& ca_file, const std::string& cert_file,
+                          const std::string& key_file, TlsOptions* tls) {
+  auto read = [](const char* what, const std::string& file, std::string* out) {
+    if (file.empty()) return grpc::Status::OK;
+    std::ifstream in(file, std::ios::binary);
+    if (!in)
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          std::string(what) + ": cannot read '" + file + "'");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (text.str().find("-----BEGIN ") == std::string::npos)
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          std::string(what) + ": '" + file + "' holds no PEM block");
+    *out = text.str();
+    return grpc::Status::OK;
+  };
+  if (cert_file.empty() != key_file.empty())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        cert_file.empty() ? "TLS key file '" + key_file + "' without a certificate"
+                                          : "TLS certificate '" + cert_file + "' without its key");
+  if (grpc::Status s = read("TLS CA file", ca_file, &tls->root_certificates); !s.ok()) return s;
+  if (grpc::Status s = read("TLS certificate", cert_file, &tls->certificate_chain); !s.ok())
+    return s;
+  if (grpc::Status s = read("TLS key", key_file, &tls->private_key); !s.ok()) return s;
+  tls->enabled = tls->enabled || !ca_file.empty() || !cert_file.empty();
+  return grpc::Status::OK;
+}
+
+PalletdockClient::PalletdockClient(const std::string& target, const TlsOptions& tls) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(64 << 20);
-  channel_ = grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), arguments);
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (tls.enabled) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = tls.root_certificates;
+    ssl.pem_cert_chain = tls.certificate_chain;
+    ssl.pem_private_key = tls.private_key;
+    credentials = grpc::SslCredentials(ssl);
+    if (!tls.server_name.empty()) arguments.SetSslTargetNameOverride(tls.server_name);
+  }
+  channel_ = grpc::CreateCustomChannel(target, credentials, arguments);
   stub_ = v1::Palletdock::NewStub(channel_);
 }
 

@@ -24,6 +24,26 @@ struct BackoffOptions {
   bool IsValid(std::string* error) const;
 };
 
+// TLS towards palletdockd. Empty: plaintext. PEM contents, not paths (read
+// them with ReadTlsFiles).
+struct TlsOptions {
+  bool enabled = false;
+  // Roots that must have signed the server's certificate ("": the system's).
+  std::string root_certificates;
+  // The client certificate chain and key for mutual TLS ("": none).
+  std::string certificate_chain;
+  std::string private_key;
+  // Name to check the server certificate against instead of the target's
+  // host (when connecting by IP to a certificate for a DNS name).
+  std::string server_name;
+};
+
+// TLS options from PEM files ("" skips one; any file given enables TLS). An
+// error (INVALID_ARGUMENT) names the file: unreadable, no PEM in it, or a
+// certificate without its key.
+grpc::Status ReadTlsFiles(const std::string& ca_file, const std::string& cert_file,
+                          const std::string& key_file, TlsOptions* tls);
+
 // A live Dock stream (see palletdock_service.proto): send scans, odometry and
 // a cancel, read state changes, localizations, the path and commands. Send
 // and Read may run on two threads at once; each by one thread at a time.
@@ -57,7 +77,7 @@ class DockStream {
 class PalletdockClient {
  public:
   // `target` is HOST:PORT. Nothing connects until the first call.
-  explicit PalletdockClient(const std::string& target);
+  explicit PalletdockClient(const std::string& target, const TlsOptions& tls = {});
 
   // Waits up to `seconds` for the channel to connect.
   bool WaitForConnected(double seconds);

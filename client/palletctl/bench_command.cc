@@ -90,8 +90,8 @@ double RunFor(int workers, double seconds, const std::atomic<long>& done, Body b
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-int BenchLocalize(const std::string& target, int concurrency, double seconds, int scenes,
-                  bool baseline) {
+int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
+                  double seconds, int scenes, bool baseline) {
   const std::vector<LocalizeRequest> requests = Scenes(scenes);
   const PalletModel euro = *BuiltinModel("euro");
   double baseline_throughput = 0.0, baseline_median = 0.0;
@@ -121,7 +121,7 @@ int BenchLocalize(const std::string& target, int concurrency, double seconds, in
     *call.mutable_request() = RequestToProto(r, "euro");
     calls.push_back(std::move(call));
   }
-  client::PalletdockClient client(target);
+  client::PalletdockClient client(target, tls);
   if (!client.WaitForConnected(5.0)) {
     std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
     return kExitFailure;
@@ -164,8 +164,9 @@ int BenchLocalize(const std::string& target, int concurrency, double seconds, in
   return all.errors.empty() ? kExitOk : kExitFailure;
 }
 
-int BenchDock(const std::string& target, int trucks, double seconds) {
-  client::PalletdockClient client(target);
+int BenchDock(const std::string& target, const client::TlsOptions& tls, int trucks,
+              double seconds) {
+  client::PalletdockClient client(target, tls);
   if (!client.WaitForConnected(5.0)) {
     std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
     return kExitFailure;
@@ -249,12 +250,17 @@ int RunBench(const std::vector<std::string>& args) {
     std::fprintf(stderr, "palletctl bench: --scenes: must be in [1, 1000]\n");
     return kExitBadInput;
   }
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) {
+    std::fprintf(stderr, "palletctl bench: %s\n", tls.status().message().c_str());
+    return kExitBadInput;
+  }
   const std::string rpc = flags.Value("rpc").value_or("localize");
   if (rpc == "localize")
-    return BenchLocalize(*flags.Value("server"), static_cast<int>(*concurrency), *duration,
+    return BenchLocalize(*flags.Value("server"), *tls, static_cast<int>(*concurrency), *duration,
                          static_cast<int>(*scenes), !flags.Has("no-baseline"));
   if (rpc == "dock")
-    return BenchDock(*flags.Value("server"), static_cast<int>(*concurrency), *duration);
+    return BenchDock(*flags.Value("server"), *tls, static_cast<int>(*concurrency), *duration);
   std::fprintf(stderr, "palletctl bench: --rpc: localize or dock, not '%s'\n", rpc.c_str());
   return kExitBadInput;
 }

@@ -21,7 +21,34 @@ bool ParseDouble(const std::string& text, double* out) {
   return true;
 }
 
+constexpr char kTlsUsage[] =
+    "\nTLS towards --server (plaintext without these):\n"
+    "  --tls-ca FILE           CA certificates (PEM) the server's certificate must chain to\n"
+    "                          (default with --tls-cert: the system's roots)\n"
+    "  --tls-cert FILE         client certificate (PEM) for mutual TLS; a truck's has\n"
+    "                          subject CN 'truck:ID' and may only act for truck ID\n"
+    "  --tls-key FILE          the client certificate's private key (PEM)\n"
+    "  --tls-server-name NAME  check the server certificate for NAME instead of the\n"
+    "                          --server host\n";
+
 }  // namespace
+
+StatusOr<client::TlsOptions> TlsFromFlags(const CommandLine& flags) {
+  client::TlsOptions tls;
+  const std::string ca = flags.Value("tls-ca").value_or("");
+  const std::string cert = flags.Value("tls-cert").value_or("");
+  const std::string key = flags.Value("tls-key").value_or("");
+  if (cert.empty() != key.empty())
+    return Status::InvalidArgument(cert.empty() ? "--tls-key needs --tls-cert"
+                                                : "--tls-cert needs --tls-key");
+  const grpc::Status read = client::ReadTlsFiles(ca, cert, key, &tls);
+  if (!read.ok()) return Status::InvalidArgument("--tls-*: " + read.error_message());
+  if (flags.Has("tls-server-name")) {
+    if (!tls.enabled) return Status::InvalidArgument("--tls-server-name needs --tls-ca");
+    tls.server_name = *flags.Value("tls-server-name");
+  }
+  return tls;
+}
 
 StatusOr<CommandLine> CommandLine::Parse(const std::vector<std::string>& args,
                                          const std::set<std::string>& value_flags,
@@ -114,13 +141,17 @@ std::optional<int> ParseCommandLine(const char* command, const std::vector<std::
                                     std::set<std::string> switches, const char* usage,
                                     CommandLine* out) {
   switches.insert("help");
-  StatusOr<CommandLine> parsed = CommandLine::Parse(args, value_flags, switches);
+  const bool has_server = value_flags.count("server") > 0;
+  std::set<std::string> all_value_flags = value_flags;
+  if (has_server) all_value_flags.insert({"tls-ca", "tls-cert", "tls-key", "tls-server-name"});
+  StatusOr<CommandLine> parsed = CommandLine::Parse(args, all_value_flags, switches);
   if (!parsed.ok()) {
     std::fprintf(stderr, "palletctl %s: %s\n", command, parsed.status().message().c_str());
     return kExitBadInput;
   }
   if (parsed->Has("help")) {
     std::fputs(usage, stdout);
+    if (has_server) std::fputs(kTlsUsage, stdout);
     return kExitOk;
   }
   *out = std::move(*parsed);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "client/lib/palletdock_client.h"
 #include "core/common/status.h"
 
 namespace palletdock::palletctl {
@@ -38,13 +39,18 @@ class CommandLine {
 };
 
 // The common start of every sub-command: parses `args` (adding the --help
-// switch) into `out`. Returns an exit status when the command is already
-// done: bad flags (message on stderr, exit 2) or --help (usage on stdout,
-// exit 0); nullopt when the command should go on.
+// switch, and for commands with a --server flag --tls-ca, --tls-cert,
+// --tls-key and --tls-server-name, whose help follows `usage`) into `out`. Returns an exit status
+// when the command is already done: bad flags (message on stderr, exit 2) or --help (usage on
+// stdout, exit 0); nullopt when the command should go on.
 std::optional<int> ParseCommandLine(const char* command, const std::vector<std::string>& args,
                                     const std::set<std::string>& value_flags,
                                     std::set<std::string> switches, const char* usage,
                                     CommandLine* out);
+
+// The TLS options of --tls-ca/--tls-cert/--tls-key/--tls-server-name
+// (plaintext without them); errors name the flag and the file.
+StatusOr<client::TlsOptions> TlsFromFlags(const CommandLine& flags);
 
 }  // namespace palletdock::palletctl
 

@@ -100,7 +100,12 @@ int Simulate(const CommandLine& flags) {
     }
     options.record = record;
   }
-  client::PalletdockClient client(*flags.Value("server"));
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) {
+    std::fprintf(stderr, "palletctl dock: %s\n", tls.status().message().c_str());
+    return kExitBadInput;
+  }
+  client::PalletdockClient client(*flags.Value("server"), *tls);
   const SimulatedTruckResult r = RunSimulatedTruck(client, options);
   if (record != nullptr) std::fclose(record);
   if (!r.status.ok()) {
@@ -149,7 +154,12 @@ int Replay(const CommandLine& flags) {
     std::fprintf(stderr, "palletctl dock: %s: the first request must be a start\n", path.c_str());
     return kExitBadInput;
   }
-  client::PalletdockClient client(*flags.Value("server"));
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) {
+    std::fprintf(stderr, "palletctl dock: %s\n", tls.status().message().c_str());
+    return kExitBadInput;
+  }
+  client::PalletdockClient client(*flags.Value("server"), *tls);
   std::unique_ptr<client::DockStream> stream;
   v1::DockResponse response;
   grpc::Status status =

@@ -273,8 +273,13 @@ int RunLocalize(const std::vector<std::string>& args) {
   // Built once and reused for every file, as a server holds one localizer for
   // all its requests: the same options and seed answer each file alike.
   const Localizer localizer(*options);
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) {
+    std::fprintf(stderr, "palletctl localize: %s\n", tls.status().message().c_str());
+    return kExitBadInput;
+  }
   std::optional<client::PalletdockClient> server;
-  if (flags.Has("server")) server.emplace(*flags.Value("server"));
+  if (flags.Has("server")) server.emplace(*flags.Value("server"), *tls);
   const bool json = flags.Has("json");
   bool bad_input = false;
   bool failure = false;

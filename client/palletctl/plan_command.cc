@@ -136,7 +136,9 @@ int RunPlan(const std::vector<std::string>& args) {
       return bad(PostureFlag(flags, "goal").status());
     if (flags.Has("pallet") && !flags.Doubles("pallet", 3).ok())
       return bad(flags.Doubles("pallet", 3).status());
-    client::PalletdockClient client(*flags.Value("server"));
+    const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+    if (!tls.ok()) return bad(tls.status());
+    client::PalletdockClient client(*flags.Value("server"), *tls);
     reply.emplace();
     const grpc::Status status =
         client.PlanPath(PlanCall(start, flags, options, docking, sample_step), &*reply);

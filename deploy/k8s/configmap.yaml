@@ -2,6 +2,15 @@
 # and the fleet's pallet model files. workers matches the container's CPU
 # limit: palletdockd's default (one per core) would see the node's cores.
 # drain_seconds must stay below the Deployment's terminationGracePeriodSeconds.
+# allow_insecure_plaintext: the kubelet's native gRPC probes (deployment.yaml)
+# speak plaintext only, so the pod serves plaintext on the cluster network
+# (put a NetworkPolicy or a mesh's mTLS in front). For TLS from palletdockd
+# itself, mount a kubernetes.io/tls Secret and set "tls": {"cert_file",
+# "key_file", "client_ca_file"} to its files, drop allow_insecure_plaintext,
+# and turn the probes into exec probes running palletdock-health-probe
+# --tls-ca FILE --tls-cert FILE --tls-key FILE 127.0.0.1:50051.
+# connections.max_connection_age: clients of the headless Service reconnect
+# (and re-resolve onto new pods) every 5 minutes; streams get the grace.
 apiVersion: v1
 kind: ConfigMap
 metadata:
@@ -16,6 +25,11 @@ data:
       "workers": 2,
       "queue_capacity": 8,
       "drain_seconds": 20,
+      "allow_insecure_plaintext": true,
+      "connections": {
+        "max_connection_age": 300,
+        "max_connection_age_grace": 120
+      },
       "limits": {
         "max_streams": 200
       }
