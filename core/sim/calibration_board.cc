@@ -12,6 +12,7 @@ namespace {
 constexpr int kTries = 500;
 constexpr double kImageMargin = 20.0;
 constexpr double kMinCut = 0.25;
+constexpr double kMaxIncidence = 65.0 * M_PI / 180.0;
 
 double Deg(double d) { return d * M_PI / 180.0; }
 
@@ -34,13 +35,13 @@ StatusOr<CalibrationBoard> SampleCalibrationBoard(const ChessboardSpec& board,
   const Eigen::Vector3d grid_centre(0.5 * (board.columns - 1) * board.square,
                                     0.5 * (board.rows - 1) * board.square, 0.0);
   for (int attempt = 0; attempt < kTries; ++attempt) {
-    const double range = rng.Uniform(0.8, 1.6);
+    const double range = rng.Uniform(0.7, 1.4);
     const double bearing = rng.Uniform(Deg(-20), Deg(20));
     const Eigen::Vector3d centre(range * std::cos(bearing), range * std::sin(bearing), 0.0);
     const Eigen::Matrix3d turn =
-        (Eigen::AngleAxisd(bearing + rng.Uniform(Deg(-50), Deg(50)), Eigen::Vector3d::UnitZ()) *
-         Eigen::AngleAxisd(rng.Uniform(Deg(-45), Deg(45)), Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(rng.Uniform(Deg(-20), Deg(20)), Eigen::Vector3d::UnitX()))
+        (Eigen::AngleAxisd(bearing + rng.Uniform(Deg(-60), Deg(60)), Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(rng.Uniform(Deg(-60), Deg(60)), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rng.Uniform(Deg(-30), Deg(30)), Eigen::Vector3d::UnitX()))
             .toRotationMatrix();
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = turn * facing;
@@ -92,6 +93,10 @@ StatusOr<CalibrationBoard> SampleCalibrationBoard(const ChessboardSpec& board,
         pose * Eigen::Vector3d(q0.x() + s0 * dir.x(), q0.y() + s0 * dir.y(), 0);
     const Eigen::Vector3d b =
         pose * Eigen::Vector3d(q0.x() + s1 * dir.x(), q0.y() + s1 * dir.y(), 0);
+    // Held so that the laser meets it at a usable incidence: grazing beams
+    // spread the board's returns apart and into mixed ranges.
+    const Eigen::Vector3d mid3 = 0.5 * (a + b);
+    if (std::abs(pose.linear().col(2).dot(mid3.normalized())) < std::cos(kMaxIncidence)) continue;
     CalibrationBoard out;
     out.board_in_lidar = pose;
     const Eigen::Vector2d mid = 0.5 * (a + b).head<2>();

@@ -22,10 +22,13 @@ struct CalibrationBoard {
 
 // Draws a board pose from `seed`, standing on or just above the floor
 // (`lidar_height` below the scan plane) so the scan plane cuts it near its
-// lower edge: 0.8 to 1.6 m ahead (near, so the board fills the wide-angle image) within +-20 deg of
-// bearing, turned up to 50 deg about the vertical, tilted up to 45 deg and
-// rolled up to 20 deg (varied normals condition the extrinsics), its whole inner-corner grid at
-// least 20 px inside the image and the scan plane cutting at least 0.25 m of it. FailedPrecondition
+// lower edge: 0.7 to 1.4 m ahead (near, so the board fills the wide-angle
+// image) within +-20 deg of bearing, turned up to 60 deg about the vertical,
+// tilted up to 60 deg and rolled up to 30 deg (widely varied normals
+// condition the extrinsics: with 45 / 50 / 20 deg only two calibrations in
+// three met 5 mm / 0.2 deg), its whole inner-corner grid at least 20 px
+// inside the image, the scan plane cutting at least 0.25 m of it, and the
+// laser meeting it at no more than 65 deg of incidence. FailedPrecondition
 // if no such pose is found (board too large for the camera's view).
 StatusOr<CalibrationBoard> SampleCalibrationBoard(const ChessboardSpec& board,
                                                   const CameraCalibration& camera,

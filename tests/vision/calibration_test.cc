@@ -88,15 +88,18 @@ TEST(ExtrinsicCalibrationTest, ExactDataGiveTheTruth) {
 }
 
 // The bar is 5 mm and 0.2 deg from 10 poses with 10 mm range noise
-// and 0.3 px corner noise. With this 88-degree 640 x 480 camera PnP leaves
-// each board plane about 0.5 deg and 5 mm off; the joint refinement reaches
-// that bar on average and in about two calibrations of three (30 seeded
-// calibrations), which the bounds below hold.
+// and 0.3 px corner noise, for each calibration. The joint refinement of the
+// extrinsics with every board pose reaches it in 47 of these 50 seeded
+// calibrations (96 of 100 on seeds 7000-7099, worst 6 mm / 0.28 deg); the
+// bound asks for 90 %. Its covariance must be honest: the 6-DoF error's squared
+// Mahalanobis distance (NEES) is chi-square with 6 degrees of freedom, so
+// its mean over 50 calibrations lies within about 3 standard errors
+// (sqrt(12 / 50) = 0.49) of 6.
 TEST(ExtrinsicCalibrationTest, NoisyTenPoses) {
   const CameraCalibration camera = SimulatedForkliftCamera();
   int within = 0;
-  double sum_t = 0.0, sum_r = 0.0, worst_t = 0.0, worst_r = 0.0;
-  const int trials = 30;
+  double sum_t = 0.0, sum_r = 0.0, worst_t = 0.0, worst_r = 0.0, sum_nees = 0.0;
+  const int trials = 50;
   for (int k = 0; k < trials; ++k) {
     const StatusOr<ExtrinsicCalibrationResult> r = CalibrateOnce(1000 + k, 10, 0.3, 0.01);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -107,14 +110,21 @@ TEST(ExtrinsicCalibrationTest, NoisyTenPoses) {
     worst_t = std::max(worst_t, t_err);
     worst_r = std::max(worst_r, r_err);
     if (t_err <= 0.005 && r_err <= 0.2) ++within;
+    // 6-DoF error in the covariance's parameters: rotation vector, translation.
+    Eigen::Matrix<double, 6, 1> e;
+    const Eigen::AngleAxisd est(r->rotation), truth(camera.rotation);
+    e.head<3>() = est.angle() * est.axis() - truth.angle() * truth.axis();
+    e.tail<3>() = r->translation - camera.translation;
+    sum_nees += e.dot(r->covariance.ldlt().solve(e));
   }
   std::printf(
       "extrinsics: %d of %d within 5 mm / 0.2 deg; mean %.2f mm %.3f deg, worst %.2f mm "
-      "%.3f deg\n",
-      within, trials, 1e3 * sum_t / trials, sum_r / trials, 1e3 * worst_t, worst_r);
-  EXPECT_LE(sum_t / trials, 0.005);
-  EXPECT_LE(sum_r / trials, 0.2);
-  EXPECT_GE(within, trials / 2);
+      "%.3f deg; mean NEES %.2f (6 expected)\n",
+      within, trials, 1e3 * sum_t / trials, sum_r / trials, 1e3 * worst_t, worst_r,
+      sum_nees / trials);
+  EXPECT_GE(within, 9 * trials / 10);
+  EXPECT_GT(sum_nees / trials, 4.5);
+  EXPECT_LT(sum_nees / trials, 7.5);
 }
 
 TEST(ExtrinsicCalibrationTest, TooFewOrAlikePosesAreRefused) {
