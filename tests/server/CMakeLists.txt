@@ -17,3 +17,17 @@ palletdock_add_test(fault_integration_test
 target_compile_definitions(fault_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_integration_test palletdockd)
+
+# Per-truck token buckets on an injected clock.
+palletdock_add_test(rate_limiter_test rate_limiter_test.cc LIBS palletdock_server)
+
+# TLS, mutual TLS with truck certificates (made with the openssl command at
+# test time), plaintext off loopback, per-truck rate limits: palletdockd
+# started as a user starts it.
+palletdock_add_test(tls_integration_test
+  tls_integration_test.cc
+  server_process.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(tls_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(tls_integration_test palletdockd)
