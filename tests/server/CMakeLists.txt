@@ -29,5 +29,7 @@ palletdock_add_test(tls_integration_test
   server_process.cc
   LIBS palletdock_client palletdock_adapters)
 target_compile_definitions(tls_integration_test PRIVATE
-  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
-add_dependencies(tls_integration_test palletdockd)
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
+  PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
+  HEALTH_PROBE_PATH="$<TARGET_FILE:palletdock_health_probe>")
+add_dependencies(tls_integration_test palletdockd palletctl palletdock_health_probe)

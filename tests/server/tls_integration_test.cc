@@ -213,6 +213,48 @@ TEST_F(TlsTest, DockStreamsMustNameTheCertificatesTruck) {
   EXPECT_TRUE(Contains(docking.error_message(), "names no truck")) << docking.error_message();
 }
 
+TEST_F(TlsTest, PalletctlAndTheHealthProbeSpeakMutualTls) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start(pki().ServerFlags(true), &error)) << error;
+  const std::string target = " --server " + Localhost(server);
+  const std::string t1 = " --tls-ca " + pki().File("ca.pem") + " --tls-cert " +
+                         pki().File("t1.pem") + " --tls-key " + pki().File("t1.key");
+  const std::string palletctl = PALLETCTL_PATH;
+  const std::string probe = HEALTH_PROBE_PATH;
+  std::string out;
+
+  EXPECT_EQ(RunCommand(palletctl + " plan" + target + t1 + " --pallet 3,0,0 2>&1", &out), 0) << out;
+  EXPECT_TRUE(Contains(out, "goal")) << out;
+  EXPECT_EQ(RunCommand(palletctl + " plan" + target + " --pallet 3,0,0 2>&1", &out), 1) << out;
+  EXPECT_TRUE(Contains(out, "UNAVAILABLE")) << out;
+  EXPECT_EQ(RunCommand(palletctl + " plan" + target + " --tls-cert " + pki().File("t1.pem") +
+                           " --pallet 3,0,0 2>&1",
+                       &out),
+            2)
+      << out;
+  EXPECT_TRUE(Contains(out, "--tls-cert needs --tls-key")) << out;
+  EXPECT_EQ(RunCommand(palletctl + " plan" + target + " --tls-ca " + pki().File("missing.pem") +
+                           " --pallet 3,0,0 2>&1",
+                       &out),
+            2)
+      << out;
+  EXPECT_TRUE(Contains(out, "missing.pem")) << out;
+  EXPECT_EQ(RunCommand(palletctl + " dock" + target + t1 + " --simulate --truck t2 2>&1", &out), 1)
+      << out;
+  EXPECT_TRUE(Contains(out, "PERMISSION_DENIED")) << out;
+  EXPECT_EQ(RunCommand(palletctl + " plan --help", &out), 0);
+  EXPECT_TRUE(Contains(out, "--tls-ca FILE")) << out;
+
+  EXPECT_EQ(RunCommand(probe + t1 + " " + Localhost(server) + " 5 2>&1", &out), 0) << out;
+  EXPECT_EQ(
+      RunCommand(probe + " --tls-ca " + pki().File("ca.pem") + " " + Localhost(server) + " 2 2>&1",
+                 &out),
+      1)
+      << out;
+  EXPECT_EQ(RunCommand(probe + " --tls-cert " + pki().File("t1.pem") + " 2>&1", &out), 2) << out;
+}
+
 TEST(PlaintextTest, NonLoopbackPlaintextNeedsTheExplicitFlag) {
   {
     ServerProcess server;
@@ -323,7 +365,11 @@ TEST_F(TlsTest, TruckUnaryCallsAreRateLimitedPerTruckAndRecover) {
   // Dock stream opens take from the same bucket.
   std::unique_ptr<client::DockStream> stream;
   const grpc::Status open = OpenDock(t1, "t1", &stream);
-  if (!open.ok()) EXPECT_EQ(open.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  if (!open.ok()) {
+    EXPECT_EQ(open.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << open.error_message();
+  } else {
+    stream->Cancel();
+  }
 
   // A token is back after a second.
   std::this_thread::sleep_for(std::chrono::milliseconds(2100));
