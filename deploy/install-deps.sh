@@ -11,6 +11,7 @@ packages=(
   prometheus-cpp-dev prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml yamllint
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

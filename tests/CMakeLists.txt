@@ -15,6 +15,7 @@ foreach(dir common geometry model scan localize sim planning vision adapters cli
     add_subdirectory(${dir})
   endif()
 endforeach()
+add_subdirectory(fuzz)
 
 if(PALLETDOCK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
