@@ -10,6 +10,9 @@
 
 #include "core/geometry/angle.h"
 #include "core/model/builtin_models.h"
+#include "core/vision/colour_model.h"
+#include "core/vision/colour_point_filter.h"
+#include "server/adapters/calibration_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/adapters/path_adapter.h"
 #include "server/adapters/pose_adapter.h"
@@ -28,12 +31,6 @@ Status Prefixed(const std::string& prefix, const Status& status) {
   return Status(status.code(), prefix + status.message());
 }
 
-// Finished localizations waiting for the stream thread.
-struct Mailbox {
-  std::mutex mutex;
-  std::deque<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> done;
-};
-
 const char* KindName(v1::DockRequest::KindCase kind) {
   switch (kind) {
     case v1::DockRequest::kStart:
@@ -44,6 +41,10 @@ const char* KindName(v1::DockRequest::KindCase kind) {
       return "odometry";
     case v1::DockRequest::kCancel:
       return "cancel";
+    case v1::DockRequest::kImage:
+      return "image";
+    case v1::DockRequest::kResume:
+      return "resume";
     case v1::DockRequest::KIND_NOT_SET:
       break;
   }
@@ -60,6 +61,8 @@ const char* KindName(v1::DockResponse::KindCase kind) {
       return "path";
     case v1::DockResponse::kCommand:
       return "command";
+    case v1::DockResponse::kSession:
+      return "session";
     case v1::DockResponse::KIND_NOT_SET:
       break;
   }
@@ -74,20 +77,60 @@ std::string StateName(v1::DockState state) {
   return name;
 }
 
+// Images kept per session for matching to scans: a few camera frames
+// cover the time between two localizations' scans at any camera rate.
+constexpr size_t kImagesKept = 4;
+
+// The kept image nearest in time to `stamp`, if any.
+const StampedImage* NearestImage(const std::deque<StampedImage>& images, double stamp) {
+  const StampedImage* best = nullptr;
+  for (const StampedImage& image : images) {
+    if (best == nullptr || std::abs(image.stamp - stamp) < std::abs(best->stamp - stamp))
+      best = &image;
+  }
+  return best;
+}
+
+Status ValidateTruckId(const std::string& truck_id, const std::string& field) {
+  if (truck_id.empty()) return Status::InvalidArgument(field + ": missing");
+  if (truck_id.size() > kMaxTruckIdLength)
+    return Status::InvalidArgument(field + ": longer than " + std::to_string(kMaxTruckIdLength) +
+                                   " characters");
+  for (char c : truck_id) {
+    if (!std::isprint(static_cast<unsigned char>(c)) || c == ' ')
+      return Status::InvalidArgument(field + ": printable characters without spaces only");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
+                                        const std::optional<CameraCalibration>& calibration,
+                                        const RequestLimits& limits) {
+  if (!calibration)
+    return Status::InvalidArgument(
+        "image: the stream's start message gave no calibration (start.calibration)");
+  if (!image.has_stamp() || !std::isfinite(image.stamp()))
+    return Status::InvalidArgument("image.stamp: missing");
+  StatusOr<cv::Mat> bgr = DecodeImage(image.image(), limits);
+  if (!bgr.ok()) return Prefixed("image.", bgr.status());
+  if (bgr->cols != calibration->image_width || bgr->rows != calibration->image_height)
+    return Status::InvalidArgument(
+        "image.image: " + std::to_string(bgr->cols) + " x " + std::to_string(bgr->rows) +
+        " pixels, but start.calibration is for " + std::to_string(calibration->image_width) +
+        " x " + std::to_string(calibration->image_height));
+  StampedImage stamped;
+  stamped.stamp = image.stamp();
+  stamped.bgr = std::make_shared<const cv::Mat>(std::move(bgr).value());
+  return stamped;
+}
 
 StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
                                            const ServerOptions& options) {
   DockStartParams params;
   params.truck_id = start.truck_id();
-  if (params.truck_id.empty()) return Status::InvalidArgument("start.truck_id: missing");
-  if (params.truck_id.size() > kMaxTruckIdLength)
-    return Status::InvalidArgument("start.truck_id: longer than " +
-                                   std::to_string(kMaxTruckIdLength) + " characters");
-  for (char c : params.truck_id) {
-    if (!std::isprint(static_cast<unsigned char>(c)) || c == ' ')
-      return Status::InvalidArgument("start.truck_id: printable characters without spaces only");
-  }
+  if (Status s = ValidateTruckId(params.truck_id, "start.truck_id"); !s.ok()) return s;
   params.limits = options.planner.limits;
   params.velocity = options.docking.controller.velocity;
   if (Status s = ApplyVehicleParameters(start.vehicle(), "start.vehicle", &params.limits,
@@ -132,6 +175,11 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
                                      "' is not a built-in model");
     params.model = std::make_shared<const PalletModel>(std::move(model).value());
   }
+  if (start.has_calibration()) {
+    StatusOr<CameraCalibration> calibration = CalibrationFromProto(start.calibration());
+    if (!calibration.ok()) return Prefixed("start.calibration.", calibration.status());
+    params.calibration = std::move(calibration).value();
+  }
   return params;
 }
 
@@ -160,23 +208,10 @@ DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRe
       truck_limits_(truck_limits),
       metrics_(metrics) {}
 
-grpc::Status DockHandler::Handle(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
-  v1::DockRequest request;
-  if (!stream->Read(&request))
-    return grpc::Status(grpc::StatusCode::CANCELLED, "stream ended before its start message");
-  metrics_->Increment("palletdock_stream_messages_received_total",
-                      {{"kind", KindName(request.kind_case())}});
-  if (!request.has_start())
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        "start: the first message of a Dock stream must be start");
-  StatusOr<DockStartParams> params = PrepareDockStart(request.start(), *options_);
-  if (!params.ok()) return ToGrpcStatus(params.status());
-  const std::string truck = params->truck_id;
-  log->emplace_back("truck", truck);
+grpc::Status DockHandler::Admit(grpc::ServerContext* context, const std::string& field,
+                                const std::string& truck) const {
   if (grpc::Status identity =
-          CheckTruckIdentity(options_->tls.mutual(), IdentityOf(*context), "start.truck_id", truck);
+          CheckTruckIdentity(options_->tls.mutual(), IdentityOf(*context), field, truck);
       !identity.ok())
     return identity;
   if (!truck_limits_->requests.Admit(truck)) {
@@ -185,7 +220,63 @@ grpc::Status DockHandler::Handle(
         grpc::StatusCode::RESOURCE_EXHAUSTED,
         RateLimitMessage(truck, "rate_limits.requests", truck_limits_->requests.limit()));
   }
-  switch (sessions_->Register(truck)) {
+  return grpc::Status::OK;
+}
+
+grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockRequest& request,
+                                 std::shared_ptr<DockSessionSlot>* slot,
+                                 std::vector<v1::DockResponse>* out, LogFields* log) const {
+  if (request.has_resume()) {
+    const v1::DockResume& resume = request.resume();
+    if (Status s = ValidateTruckId(resume.truck_id(), "resume.truck_id"); !s.ok())
+      return ToGrpcStatus(s);
+    if (resume.token().empty())
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "resume.token: missing");
+    const std::string& truck = resume.truck_id();
+    log->emplace_back("truck", truck);
+    if (grpc::Status admitted = Admit(context, "resume.truck_id", truck); !admitted.ok())
+      return admitted;
+    switch (sessions_->Resume(truck, resume.token(), context, slot)) {
+      case SessionRegistry::ResumeOutcome::kResumed:
+        break;
+      case SessionRegistry::ResumeOutcome::kUnknown:
+        return grpc::Status(
+            grpc::StatusCode::NOT_FOUND,
+            "resume.token: truck '" + truck +
+                "' has no session with this token here (the server restarted, or the session "
+                "ended or was not resumed within its " +
+                std::to_string(sessions_->resume_grace_seconds()) +
+                " s grace); start a new docking");
+      case SessionRegistry::ResumeOutcome::kBusy:
+        return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                            "resume: the session's previous stream has not let go yet; retry");
+    }
+    log->emplace_back("resumed", "yes");
+    LogEvent("dock_resume", {{"truck", truck}});
+    v1::DockSession* info = out->emplace_back().mutable_session();
+    info->set_token((*slot)->token);
+    info->set_resume_grace_seconds(sessions_->resume_grace_seconds());
+    info->set_resumed(true);
+    (*slot)->session->Resumed(out);
+    return grpc::Status::OK;
+  }
+  if (!request.has_start())
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "start: the first message of a Dock stream must be start (or resume)");
+  StatusOr<DockStartParams> params = PrepareDockStart(request.start(), *options_);
+  if (!params.ok()) return ToGrpcStatus(params.status());
+  const std::string truck = params->truck_id;
+  log->emplace_back("truck", truck);
+  if (grpc::Status admitted = Admit(context, "start.truck_id", truck); !admitted.ok())
+    return admitted;
+  auto created = std::make_shared<DockSessionSlot>();
+  created->truck_id = truck;
+  created->token = NewSessionToken();
+  created->model_name = params->model_name;
+  created->model = params->model;
+  created->calibration = params->calibration;
+  created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
+  switch (sessions_->Register(created, context)) {
     case SessionRegistry::Outcome::kRegistered:
       break;
     case SessionRegistry::Outcome::kDuplicate:
@@ -197,23 +288,44 @@ grpc::Status DockHandler::Handle(
                           "too many Dock streams (limits.max_streams = " +
                               std::to_string(options_->limits.max_streams) + ")");
   }
-  metrics_->AddToGauge("palletdock_dock_streams_active", {}, 1.0);
-  LogEvent("dock_start", {{"truck", truck}, {"model", params->model_name}});
+  LogEvent("dock_start", {{"truck", truck},
+                          {"model", created->model_name},
+                          {"vision", created->calibration ? "yes" : "no"}});
+  *slot = std::move(created);
+  v1::DockSession* info = out->emplace_back().mutable_session();
+  info->set_token((*slot)->token);
+  info->set_resume_grace_seconds(sessions_->resume_grace_seconds());
+  out->emplace_back().mutable_state()->set_state(v1::DOCK_STATE_LOCALIZING);
+  return grpc::Status::OK;
+}
 
-  const std::string model_name = params->model_name;
-  const std::shared_ptr<const PalletModel> model = params->model;
-  DockingSession session(options_->docking, std::move(params).value());
-  auto mailbox = std::make_shared<Mailbox>();
-  const LocalizerOptions localizer_options = options_->localizer;
+grpc::Status DockHandler::Handle(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
+  v1::DockRequest request;
+  if (!stream->Read(&request))
+    return grpc::Status(grpc::StatusCode::CANCELLED, "stream ended before its start message");
+  metrics_->Increment("palletdock_stream_messages_received_total",
+                      {{"kind", KindName(request.kind_case())}});
+  std::shared_ptr<DockSessionSlot> slot;
   std::vector<v1::DockResponse> out;
+  if (grpc::Status attached = Attach(context, request, &slot, &out, log); !attached.ok())
+    return attached;
+  metrics_->AddToGauge("palletdock_dock_streams_active", {}, 1.0);
+
+  const std::string truck = slot->truck_id;
+  DockingSession& session = *slot->session;
+  const LocalizerOptions localizer_options = options_->localizer;
   bool writable = true;
 
   auto send = [&] {
     for (v1::DockResponse& response : out) {
       if (writable && !stream->Write(response)) writable = false;
-      if (writable)
+      if (writable) {
+        slot->Touch();
         metrics_->Increment("palletdock_stream_messages_sent_total",
                             {{"kind", KindName(response.kind_case())}});
+      }
       if (response.has_state())
         LogEvent("dock_state", {{"truck", truck},
                                 {"state", StateName(response.state().state())},
@@ -224,21 +336,50 @@ grpc::Status DockHandler::Handle(
   auto drain_mailbox = [&] {
     std::deque<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> done;
     {
-      std::lock_guard<std::mutex> lock(mailbox->mutex);
-      done.swap(mailbox->done);
+      std::lock_guard<std::mutex> lock(slot->mailbox->mutex);
+      done.swap(slot->mailbox->done);
     }
     for (auto& [job, result] : done) {
-      ReportLocalization(metrics_, model_name, result);
+      ReportLocalization(metrics_, slot->model_name, result);
       session.OnLocalized(job, result, &out);
     }
   };
+  // Runs a localization of the session on the pool, with the vision filter
+  // of the image nearest in time to its scans when the truck sends images.
+  auto submit = [&](SessionLocalization job) {
+    std::shared_ptr<const cv::Mat> image;
+    if (const StampedImage* nearest = NearestImage(slot->images, job.scan_stamp))
+      image = nearest->bgr;
+    auto shared_job = std::make_shared<SessionLocalization>(std::move(job));
+    return pool_->TrySubmit([shared_job, image, calibration = slot->calibration,
+                             mailbox = slot->mailbox, ended = slot->ended, model = slot->model,
+                             localizer_options] {
+      StatusOr<LocalizeResult> result = Status::Internal("not run");
+      Status filter_status;
+      if (image) {
+        StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
+            *calibration, *image, DefaultPalletColourModel(), ColourFilterOptions(), *model,
+            shared_job->request.prior, shared_job->request.search);
+        if (filter.ok())
+          shared_job->request.point_filter = std::move(filter).value();
+        else
+          filter_status = filter.status().WithContext("vision");
+      }
+      if (filter_status.ok())
+        result = Localizer(localizer_options).Localize(shared_job->request, *model, [&ended](long) {
+          return ended->load();
+        });
+      else
+        result = filter_status;
+      std::lock_guard<std::mutex> lock(mailbox->mutex);
+      mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
+    });
+  };
 
-  v1::DockStateChange* first = out.emplace_back().mutable_state();
-  first->set_state(v1::DOCK_STATE_LOCALIZING);
   send();
-
   grpc::Status status = grpc::Status::OK;
   while (!session.finished() && writable && stream->Read(&request)) {
+    slot->Touch();
     const auto received = std::chrono::steady_clock::now();
     metrics_->Increment("palletdock_stream_messages_received_total",
                         {{"kind", KindName(request.kind_case())}});
@@ -252,13 +393,12 @@ grpc::Status DockHandler::Handle(
     }
     drain_mailbox();
     if (request.has_odometry()) {
-      const v1::Odometry& odometry = request.odometry();
-      StatusOr<Posture> posture = PrepareOdometry(odometry);
+      StatusOr<Posture> posture = PrepareOdometry(request.odometry());
       if (!posture.ok()) {
         status = ToGrpcStatus(posture.status());
         break;
       }
-      session.OnOdometry(*posture, odometry.stamp(), odometry.sequence(), &out);
+      session.OnOdometry(*posture, request.odometry().stamp(), request.odometry().sequence(), &out);
       send();
       metrics_->Observe(
           "palletdock_control_cycle_seconds", {},
@@ -271,48 +411,64 @@ grpc::Status DockHandler::Handle(
       }
       const double stamp = request.scan().has_stamp() ? request.scan().stamp() : 0.0;
       std::optional<SessionLocalization> job = session.OnScan(std::move(scan).value(), stamp);
-      if (job) {
-        auto shared_job = std::make_shared<SessionLocalization>(std::move(*job));
-        const bool queued = pool_->TrySubmit([shared_job, mailbox, model, localizer_options] {
-          StatusOr<LocalizeResult> result =
-              Localizer(localizer_options).Localize(shared_job->request, *model);
-          std::lock_guard<std::mutex> lock(mailbox->mutex);
-          mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
-        });
-        if (!queued) session.OnLocalizationRefused();
-      }
+      if (job && !submit(std::move(*job))) session.OnLocalizationRefused();
       send();
+    } else if (request.has_image()) {
+      StatusOr<StampedImage> image =
+          PrepareDockImage(request.image(), slot->calibration, options_->limits);
+      if (!image.ok()) {
+        status = ToGrpcStatus(image.status());
+        break;
+      }
+      slot->images.push_back(std::move(image).value());
+      if (slot->images.size() > kImagesKept) slot->images.pop_front();
     } else if (request.has_cancel()) {
       session.Cancel(request.cancel().reason().empty() ? "by the truck" : request.cancel().reason(),
                      &out);
       send();
-    } else if (request.has_start()) {
+    } else if (request.has_start() || request.has_resume()) {
       status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                            "start: sent twice (a stream serves one docking)");
+                            request.has_start()
+                                ? "start: sent twice (a stream serves one docking)"
+                                : "resume: only the first message of a stream may be resume");
       break;
     } else {
       status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "kind: empty request");
       break;
     }
   }
-  if (!session.finished()) {
-    session.Cancel(status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
+  // A stream that broke (the network, or the call cancelled) leaves the
+  // session parked for a resume, even a finished one whose end the truck
+  // may not have heard. Bad input, an idle stream and the truck closing its
+  // side end the docking.
+  const bool idle = slot->idle_expired.load();
+  const bool broken = !idle && status.ok() && (context->IsCancelled() || !writable);
+  if (!session.finished() && !broken) {
+    if (idle) {
+      status = grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                            "idle timeout: nothing read from or written to the truck for " +
+                                std::to_string(sessions_->idle_timeout_seconds()) + " s");
+    }
+    session.Cancel(idle ? status.error_message()
+                   : status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
                        ? "rate limited: " + status.error_message()
-                   : !status.ok()           ? "bad input: " + status.error_message()
-                   : context->IsCancelled() ? std::string("stream cancelled")
-                                            : std::string("stream ended by the truck"),
+                   : !status.ok() ? "bad input: " + status.error_message()
+                                  : std::string("stream ended by the truck"),
                    &out);
     send();
   }
-  metrics_->Increment("palletdock_dockings_total",
-                      {{"state", StateName(session.state())},
-                       {"cause", session.final_reason().rfind("cancelled", 0) == 0 ? "cancelled"
-                                 : session.state() == v1::DOCK_STATE_DOCKED        ? "docked"
-                                                                                   : "failure"}});
-  log->emplace_back("state", StateName(session.state()));
-  log->emplace_back("reason", session.final_reason());
+  if (!broken) {
+    metrics_->Increment("palletdock_dockings_total",
+                        {{"state", StateName(session.state())},
+                         {"cause", idle                                                ? "idle"
+                                   : session.final_reason().rfind("cancelled", 0) == 0 ? "cancelled"
+                                   : session.state() == v1::DOCK_STATE_DOCKED          ? "docked"
+                                                                              : "failure"}});
+  }
+  log->emplace_back("state", broken ? "parked" : StateName(session.state()));
+  log->emplace_back("reason", broken ? "stream broke" : session.final_reason());
   metrics_->AddToGauge("palletdock_dock_streams_active", {}, -1.0);
-  sessions_->Unregister(truck);
+  sessions_->Detach(*slot, broken);
   return status;
 }
 

@@ -7,6 +7,7 @@
 #include "core/common/metrics_sink.h"
 #include "core/common/status.h"
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
+#include "server/dock_session_slot.h"
 #include "server/docking_session.h"
 #include "server/log.h"
 #include "server/rate_limiter.h"
@@ -29,11 +30,20 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry);
 // name the field ("scan.ranges: ...").
 StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits);
 
+// An image message of the stream decoded and checked against the stream's
+// calibration (its size must be the calibration's) and `limits`; errors name
+// the field ("image.image: 320 x 240 pixels, but start.calibration ...").
+StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
+                                        const std::optional<CameraCalibration>& calibration,
+                                        const RequestLimits& limits);
+
 // The Dock RPC for one truck. The stream's own thread reads the truck's
 // messages in order and answers each odometry update at once; the
 // localizations run on the work pool, and their answers are picked up by the
 // stream thread with the next message it reads, so only that thread ever
 // writes to the stream (at sensor rate the next message is milliseconds away).
+// The session outlives a broken stream in the registry, parked for the
+// resume grace; a resume attaches it to the new stream where it was.
 class DockHandler {
  public:
   // All must outlive the handler.
@@ -45,6 +55,15 @@ class DockHandler {
                       LogFields* log) const;
 
  private:
+  // The truck may open a stream (certificate identity, rate limit).
+  grpc::Status Admit(grpc::ServerContext* context, const std::string& field,
+                     const std::string& truck) const;
+  // The first message: a new session (start) or a parked one taken over
+  // (resume); `out` receives the first answers.
+  grpc::Status Attach(grpc::ServerContext* context, const v1::DockRequest& request,
+                      std::shared_ptr<DockSessionSlot>* slot, std::vector<v1::DockResponse>* out,
+                      LogFields* log) const;
+
   const ServerOptions* options_;
   WorkPool* pool_;
   SessionRegistry* sessions_;

@@ -1,6 +1,8 @@
 #include "server/docking_session.h"
 
+#include <atomic>
 #include <cmath>
+#include <random>
 #include <utility>
 
 #include "core/planning/docking_goal.h"
@@ -37,6 +39,16 @@ v1::DockState ToProto(DockingState state) {
 }
 
 }  // namespace
+
+std::uint64_t NextPathId() {
+  static std::atomic<std::uint64_t> next{[] {
+    std::random_device device;
+    const std::uint64_t start = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+    return start == 0 ? 1 : start;
+  }()};
+  std::uint64_t id = next++;
+  return id == 0 ? next++ : id;  // 0 means "no path"
+}
 
 DockingSession::DockingSession(const DockingSessionOptions& options, DockStartParams params)
     : options_(options), params_(std::move(params)), solver_([&] {
@@ -80,6 +92,7 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
     if (next != state_) SetState(next, c.reason, stamp, out);
   }
   command.set_state(state_);
+  if (controller_) command.set_path_id(path_id_);
   *out->emplace_back().mutable_command() = std::move(command);
 }
 
@@ -129,6 +142,9 @@ void DockingSession::OnLocalized(const SessionLocalization& job,
     report->mutable_result()->clear_file();
     report->mutable_diagnostics()->set_localize_seconds(result->diagnostics.elapsed_seconds);
     report->mutable_diagnostics()->set_points(result->diagnostics.points);
+    report->mutable_diagnostics()->set_points_removed_by_filter(
+        result->diagnostics.points_removed_by_filter);
+    report->mutable_diagnostics()->set_points_in_region(result->diagnostics.points_in_region);
     report->mutable_diagnostics()->set_generations(result->diagnostics.generations);
     report->mutable_diagnostics()->set_energy_evaluations(result->diagnostics.energy_evaluations);
   }
@@ -197,9 +213,24 @@ void DockingSession::StartFollowing(double stamp, std::vector<v1::DockResponse>*
     return;
   }
   controller_.emplace(std::move(created).value());
-  *out->emplace_back().mutable_path() =
-      PathToProto(*path, goal->entry, kPathSampleStep, &controller_->velocity_profile());
+  path_id_ = NextPathId();
+  path_proto_ = PathToProto(*path, goal->entry, kPathSampleStep, &controller_->velocity_profile());
+  v1::DockResponse& announced = out->emplace_back();
+  *announced.mutable_path() = path_proto_;
+  announced.set_path_id(path_id_);
   SetState(v1::DOCK_STATE_FOLLOWING, "", stamp, out);
+}
+
+void DockingSession::Resumed(std::vector<v1::DockResponse>* out) const {
+  v1::DockStateChange* change = out->emplace_back().mutable_state();
+  change->set_state(state_);
+  change->set_reason(finished() ? final_reason_ : "resumed");
+  change->set_stamp(odometry_stamp_);
+  if (controller_) {
+    v1::DockResponse& announced = out->emplace_back();
+    *announced.mutable_path() = path_proto_;
+    announced.set_path_id(path_id_);
+  }
 }
 
 void DockingSession::Cancel(const std::string& reason, std::vector<v1::DockResponse>* out) {

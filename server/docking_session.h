@@ -15,6 +15,7 @@
 #include "core/planning/posture.h"
 #include "core/planning/velocity_profile.h"
 #include "core/scan/laser_scan.h"
+#include "core/vision/camera_calibration.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/docking_session_options.h"
 
@@ -30,6 +31,8 @@ struct DockStartParams {
   SearchWindow search;
   std::shared_ptr<const PalletModel> model;
   std::string model_name;
+  // The camera's, when the truck streams images.
+  std::optional<CameraCalibration> calibration;
 };
 
 // A localization the session wants run (on the work pool) and what it needs
@@ -71,6 +74,13 @@ class DockingSession {
   // The truck cancelled or went away.
   void Cancel(const std::string& reason, std::vector<v1::DockResponse>* out);
 
+  // A new stream took the session over: what the truck needs to go on where
+  // it was (the current state, and the current path with its id).
+  void Resumed(std::vector<v1::DockResponse>* out) const;
+
+  // The id of the current path, 0 while there is none. Commands carry it.
+  std::uint64_t path_id() const { return path_id_; }
+
   // Docked or aborted: nothing more will be sent.
   bool finished() const {
     return state_ == v1::DOCK_STATE_DOCKED || state_ == v1::DOCK_STATE_ABORTED;
@@ -103,7 +113,14 @@ class DockingSession {
   Pose2d world_from_odometry_;
   std::optional<Pose2d> pallet_;  // in the (corrected) odometry frame
   std::optional<PcSlidingController> controller_;
+  std::uint64_t path_id_ = 0;
+  v1::Path path_proto_;  // the current path as sent
 };
+
+// Ids for planned paths: a random 64-bit start drawn once per process, then
+// consecutive, so that paths of one server never share an id and a
+// restarted server's paths almost surely do not reuse an old one.
+std::uint64_t NextPathId();
 
 }  // namespace palletdock::server
 

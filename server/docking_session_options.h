@@ -29,6 +29,13 @@ struct DockingSessionOptions {
   // these is taken as a wrong match and ignored.
   double max_fix_position_jump = 0.15;  // m
   double max_fix_heading_jump = 0.15;   // rad
+  // A session whose stream broke (network, or the call cancelled) is kept
+  // this long for the truck to resume it (seconds).
+  double resume_grace = 15.0;
+  // A stream from which nothing arrived, or whose answer could not be
+  // written, for this long is cancelled and its session aborted and freed
+  // (seconds): a stalled or non-reading truck holds nothing for longer.
+  double idle_timeout = 10.0;
   DockingGoalOptions goal;
   PathSolverOptions planner;
   PcSlidingOptions controller;

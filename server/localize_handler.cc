@@ -23,7 +23,8 @@ Status Prefixed(const std::string& prefix, const Status& status) {
   return Status(status.code(), prefix + status.message());
 }
 
-// The image of a call as 8-bit BGR, within the limits.
+}  // namespace
+
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limits) {
   const std::string& data = image.data();
   if (data.empty()) return Status::InvalidArgument("image.data: empty");
@@ -41,10 +42,9 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
     if (!size.ok()) return Prefixed("image.data: ", size.status());
     // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
     if (size->width > limits.max_image_pixels / size->height)
-      return Status::InvalidArgument("image.data: " + std::to_string(size->width) + " x " +
-                                     std::to_string(size->height) +
-                                     " pixels, more than the limit of " +
-                                     std::to_string(limits.max_image_pixels));
+      return Status::InvalidArgument(
+          "image.data: " + std::to_string(size->width) + " x " + std::to_string(size->height) +
+          " pixels, more than the limit of " + std::to_string(limits.max_image_pixels));
     const cv::Mat bytes(1, static_cast<int>(data.size()), CV_8UC1, const_cast<char*>(data.data()));
     bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
     if (bgr.empty()) return Status::InvalidArgument("image.data: not a PNG or JPEG image");
@@ -75,8 +75,6 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
                                    std::to_string(limits.max_image_pixels));
   return bgr;
 }
-
-}  // namespace
 
 Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& scans,
                        const RequestLimits& limits, const std::string& field) {

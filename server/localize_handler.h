@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "core/common/metrics_sink.h"
@@ -35,6 +36,10 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
 // ("request.scans" gives "request.scans[3].ranges: ...").
 Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& scans,
                        const RequestLimits& limits, const std::string& field);
+
+// The image of a call as 8-bit BGR, within the limits; errors name the
+// field from the image ("image.data: ...", "image.encoding: ...").
+StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limits);
 
 // Checks one scan's beam count; `field` prefixes messages ("scan.ranges: ...").
 Status CheckBeamLimits(const v1::LaserScan& scan, const RequestLimits& limits,

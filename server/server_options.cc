@@ -105,6 +105,11 @@ constexpr char kUsage[] =
     "  docking.standoff                final posture's distance before the pallet face, m (0.3)\n"
     "  docking.final_approach_length   straight final approach, m (0.8)\n"
     "  docking.lookahead               PC-Sliding lookahead, m (0.45)\n"
+    "  docking.idle_timeout            s a Dock stream may be silent (nothing read, or a\n"
+    "                                  write blocked) before it is cancelled and its\n"
+    "                                  docking aborted (10); flag --dock-idle-timeout\n"
+    "  docking.resume_grace            s a session whose stream broke is kept for the\n"
+    "                                  truck to resume it (15); flag --dock-resume-grace\n"
     "\n"
     "Example: {\"listen\": \"0.0.0.0:50051\", \"workers\": 2, \"limits\": {\"max_streams\": 60},\n"
     "          \"tls\": {\"cert_file\": \"server.pem\", \"key_file\": \"server.key\",\n"
@@ -164,6 +169,8 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
     o->docking.controller.final_approach_distance = d.final_approach_length();
   }
   if (d.has_lookahead()) o->docking.controller.lookahead = d.lookahead();
+  if (d.has_idle_timeout()) o->docking.idle_timeout = d.idle_timeout();
+  if (d.has_resume_grace()) o->docking.resume_grace = d.resume_grace();
 }
 
 StatusOr<int> ParseInt(const std::string& flag, const std::string& text) {
@@ -196,6 +203,10 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
     return Fail(error, "docking.heading_fix_gain: must be in (0, 1]");
   if (!Positive(max_fix_position_jump))
     return Fail(error, "docking.max_fix_position_jump: must be positive");
+  if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
+    return Fail(error, "docking.resume_grace: must be in [0, 3600] seconds");
+  if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
+    return Fail(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
   if (!Positive(max_fix_heading_jump))
     return Fail(error, "docking.max_fix_heading_jump: must be positive");
   std::string sub;
@@ -330,7 +341,9 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
                                          "max-connection-age",
                                          "max-connection-age-grace",
                                          "keepalive-time",
-                                         "keepalive-timeout"};
+                                         "keepalive-timeout",
+                                         "dock-idle-timeout",
+                                         "dock-resume-grace"};
     bool known = false;
     for (const char* f : kFlags) known = known || name == f;
     if (!known) return Status::InvalidArgument("unknown flag --" + name + " (see --help)");
@@ -370,7 +383,9 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
         {"max-connection-age", &options.connections.max_connection_age},
         {"max-connection-age-grace", &options.connections.max_connection_age_grace},
         {"keepalive-time", &options.connections.keepalive_time},
-        {"keepalive-timeout", &options.connections.keepalive_timeout}};
+        {"keepalive-timeout", &options.connections.keepalive_timeout},
+        {"dock-idle-timeout", &options.docking.idle_timeout},
+        {"dock-resume-grace", &options.docking.resume_grace}};
     for (const auto& [flag, target] : seconds_flags) {
       if (name != flag) continue;
       StatusOr<double> v = ParseDouble(name, value);

@@ -1,27 +1,149 @@
 #include "server/session_registry.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "server/log.h"
+
 namespace palletdock::server {
+namespace {
 
-SessionRegistry::SessionRegistry(int max_sessions, MetricsSink* metrics)
-    : max_sessions_(max_sessions), metrics_(metrics) {}
+std::int64_t NowNanos() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
-SessionRegistry::Outcome SessionRegistry::Register(const std::string& truck_id) {
+// A resume that finds the old stream still attached waits this long for it
+// to notice its cancellation and let go.
+constexpr auto kTakeoverWait = std::chrono::seconds(5);
+
+}  // namespace
+
+void DockSessionSlot::Touch() { last_progress = NowNanos(); }
+
+std::string NewSessionToken() {
+  std::random_device device;
+  char text[33];
+  std::snprintf(text, sizeof(text), "%08x%08x%08x%08x", device(), device(), device(), device());
+  return text;
+}
+
+SessionRegistry::SessionRegistry(int max_sessions, double resume_grace_seconds,
+                                 double idle_timeout_seconds, MetricsSink* metrics)
+    : max_sessions_(max_sessions),
+      resume_grace_(resume_grace_seconds),
+      idle_timeout_(idle_timeout_seconds),
+      metrics_(metrics),
+      watchdog_([this] { Watch(); }) {}
+
+SessionRegistry::~SessionRegistry() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  watchdog_.join();
+}
+
+SessionRegistry::Outcome SessionRegistry::Register(std::shared_ptr<DockSessionSlot> slot,
+                                                   grpc::ServerContext* context) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (trucks_.count(truck_id) > 0) return Outcome::kDuplicate;
-  if (static_cast<int>(trucks_.size()) >= max_sessions_) return Outcome::kFull;
-  trucks_.insert(truck_id);
+  auto it = entries_.find(slot->truck_id);
+  if (it != entries_.end()) {
+    if (it->second.context != nullptr) return Outcome::kDuplicate;
+    Erase(it, "the truck started a new docking");
+  }
+  if (static_cast<int>(entries_.size()) >= max_sessions_) return Outcome::kFull;
+  slot->Touch();
+  const std::string truck = slot->truck_id;
+  entries_[truck] = Entry{std::move(slot), context, {}};
   metrics_->AddToGauge("palletdock_trucks_active", {}, 1.0);
   return Outcome::kRegistered;
 }
 
-void SessionRegistry::Unregister(const std::string& truck_id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (trucks_.erase(truck_id) > 0) metrics_->AddToGauge("palletdock_trucks_active", {}, -1.0);
+SessionRegistry::ResumeOutcome SessionRegistry::Resume(const std::string& truck_id,
+                                                       const std::string& token,
+                                                       grpc::ServerContext* context,
+                                                       std::shared_ptr<DockSessionSlot>* slot) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  auto known = [&] {
+    auto it = entries_.find(truck_id);
+    return it != entries_.end() && it->second.slot->token == token;
+  };
+  if (!known()) return ResumeOutcome::kUnknown;
+  if (entries_[truck_id].context != nullptr) {
+    // The truck knows the token, so this is its own reconnect racing the
+    // server's notice of the break: end the old stream.
+    entries_[truck_id].context->TryCancel();
+    const bool released = changed_.wait_for(
+        lock, kTakeoverWait, [&] { return !known() || entries_[truck_id].context == nullptr; });
+    if (!released) return ResumeOutcome::kBusy;
+    if (!known()) return ResumeOutcome::kUnknown;
+  }
+  Entry& entry = entries_[truck_id];
+  entry.context = context;
+  entry.slot->idle_expired = false;
+  entry.slot->Touch();
+  *slot = entry.slot;
+  return ResumeOutcome::kResumed;
+}
+
+void SessionRegistry::Detach(const DockSessionSlot& slot, bool park) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(slot.truck_id);
+    if (it == entries_.end() || it->second.slot.get() != &slot) return;
+    if (park) {
+      it->second.context = nullptr;
+      it->second.parked_at = std::chrono::steady_clock::now();
+      LogEvent("dock_parked",
+               {{"truck", slot.truck_id}, {"grace_s", std::to_string(resume_grace_.count())}});
+    } else {
+      Erase(it, "");
+    }
+  }
+  changed_.notify_all();
+}
+
+void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, const char* why) {
+  *it->second.slot->ended = true;
+  if (why[0] != '\0') LogEvent("dock_dropped", {{"truck", it->first}, {"reason", why}});
+  entries_.erase(it);
+  metrics_->AddToGauge("palletdock_trucks_active", {}, -1.0);
 }
 
 int SessionRegistry::size() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return static_cast<int>(trucks_.size());
+  return static_cast<int>(entries_.size());
+}
+
+void SessionRegistry::Watch() {
+  // Checks a few times per idle timeout, so a stalled stream goes within
+  // about 1.25 timeouts.
+  const auto period = std::chrono::duration_cast<std::chrono::milliseconds>(std::clamp(
+      idle_timeout_ / 4, std::chrono::duration<double>(0.01), std::chrono::duration<double>(0.5)));
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!changed_.wait_for(lock, period, [this] { return stopping_; })) {
+    const auto now = std::chrono::steady_clock::now();
+    const std::int64_t now_ns = NowNanos();
+    const auto idle_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(idle_timeout_).count();
+    for (auto it = entries_.begin(); it != entries_.end();) {
+      Entry& entry = it->second;
+      if (entry.context == nullptr) {
+        if (now - entry.parked_at > resume_grace_) {
+          Erase(it++, "not resumed within the grace period");
+          continue;
+        }
+      } else if (!entry.slot->idle_expired && now_ns - entry.slot->last_progress > idle_ns) {
+        entry.slot->idle_expired = true;
+        entry.context->TryCancel();
+      }
+      ++it;
+    }
+  }
 }
 
 }  // namespace palletdock::server

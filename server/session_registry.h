@@ -1,37 +1,86 @@
 #ifndef PALLETDOCK_SERVER_SESSION_REGISTRY_H_
 #define PALLETDOCK_SERVER_SESSION_REGISTRY_H_
 
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <memory>
 #include <mutex>
-#include <set>
 #include <string>
+#include <thread>
 
 #include "core/common/metrics_sink.h"
+#include "server/dock_session_slot.h"
 
 namespace palletdock::server {
 
-// The trucks that have a Dock stream now, keyed by truck id. One stream per
-// truck: a second one is refused rather than replacing the first, because
-// two controllers steering one truck, or a stale stream silently losing
-// control mid-approach, is worse than a clear refusal the truck can act on
-// (it may retry once its old stream has ended).
+// The trucks' docking sessions, keyed by truck id, each attached to its
+// Dock stream or parked after the stream broke. One stream per truck: a
+// second start is refused rather than replacing the first, because two
+// controllers steering one truck, or a stale stream silently losing control
+// mid-approach, is worse than a clear refusal the truck can act on. Only a
+// resume with the session's token takes over (the truck's own reconnect,
+// which may come before the server has noticed the old stream break).
+//
+// A watchdog thread cancels attached streams idle for longer than the idle
+// timeout (the stream's thread then aborts and frees the session) and drops
+// parked sessions older than the resume grace.
 class SessionRegistry {
  public:
-  // `max_sessions` >= 1; `metrics` (palletdock_trucks_active) must outlive it.
-  SessionRegistry(int max_sessions, MetricsSink* metrics);
+  // `max_sessions` >= 1 counts attached and parked sessions; `metrics`
+  // (palletdock_trucks_active) must outlive the registry.
+  SessionRegistry(int max_sessions, double resume_grace_seconds, double idle_timeout_seconds,
+                  MetricsSink* metrics);
+  ~SessionRegistry();
+
+  SessionRegistry(const SessionRegistry&) = delete;
+  SessionRegistry& operator=(const SessionRegistry&) = delete;
 
   enum class Outcome { kRegistered, kDuplicate, kFull };
 
-  // Registers `truck_id` unless it already is or the registry is full.
-  Outcome Register(const std::string& truck_id);
-  void Unregister(const std::string& truck_id);
+  // A new docking for slot->truck_id, attached to `context`. A parked
+  // session of the same truck is dropped (the truck started over).
+  Outcome Register(std::shared_ptr<DockSessionSlot> slot, grpc::ServerContext* context);
+
+  enum class ResumeOutcome { kResumed, kUnknown, kBusy };
+
+  // The session of `truck_id` whose token is `token`, attached to `context`.
+  // If its old stream is still attached it is cancelled and, once it has
+  // let go, taken over (kBusy if it does not within seconds). kUnknown: no
+  // such session (never was, expired, or the server restarted).
+  ResumeOutcome Resume(const std::string& truck_id, const std::string& token,
+                       grpc::ServerContext* context, std::shared_ptr<DockSessionSlot>* slot);
+
+  // The stream of `slot` ended. `park`: keep the session for the resume
+  // grace period; otherwise it is over and freed.
+  void Detach(const DockSessionSlot& slot, bool park);
 
   int size() const;
+  double resume_grace_seconds() const { return resume_grace_.count(); }
+  double idle_timeout_seconds() const { return idle_timeout_.count(); }
 
  private:
+  struct Entry {
+    std::shared_ptr<DockSessionSlot> slot;
+    grpc::ServerContext* context = nullptr;  // the attached stream; null when parked
+    std::chrono::steady_clock::time_point parked_at;
+  };
+
+  void Watch();
+  // Removes `it`, ending its session; mutex_ held.
+  void Erase(std::map<std::string, Entry>::iterator it, const char* why);
+
   const int max_sessions_;
+  const std::chrono::duration<double> resume_grace_;
+  const std::chrono::duration<double> idle_timeout_;
   MetricsSink* const metrics_;
   mutable std::mutex mutex_;
-  std::set<std::string> trucks_;
+  std::condition_variable changed_;
+  std::map<std::string, Entry> entries_;
+  bool stopping_ = false;
+  std::thread watchdog_;
 };
 
 }  // namespace palletdock::server

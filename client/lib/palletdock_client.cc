@@ -187,6 +187,15 @@ grpc::Status PalletdockClient::PlanPath(const v1::PlanPathCall& call, v1::PlanPa
 grpc::Status PalletdockClient::OpenDock(const v1::DockStart& start, const BackoffOptions& backoff,
                                         std::unique_ptr<DockStream>* stream,
                                         v1::DockResponse* first) {
+  v1::DockRequest opening;
+  *opening.mutable_start() = start;
+  return OpenDockWith(opening, backoff, stream, first);
+}
+
+grpc::Status PalletdockClient::OpenDockWith(const v1::DockRequest& opening,
+                                            const BackoffOptions& backoff,
+                                            std::unique_ptr<DockStream>* stream,
+                                            v1::DockResponse* first) {
   if (std::string error; !backoff.IsValid(&error))
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, error);
   double wait = backoff.initial_seconds;
@@ -194,13 +203,18 @@ grpc::Status PalletdockClient::OpenDock(const v1::DockStart& start, const Backof
   for (int attempt = 1;; ++attempt) {
     std::unique_ptr<DockStream> s(new DockStream());
     s->stream_ = stub_->Dock(&s->context_);
-    v1::DockRequest request;
-    *request.mutable_start() = start;
-    if (s->Send(request) && s->Read(first)) {
-      *stream = std::move(s);
-      return grpc::Status::OK;
+    v1::DockResponse response;
+    if (s->Send(opening) && s->Read(&response) && response.has_session()) {
+      s->session_ = response.session();
+      if (s->Read(first)) {
+        *stream = std::move(s);
+        return grpc::Status::OK;
+      }
     }
     status = s->Finish();
+    if (status.ok())
+      status = grpc::Status(grpc::StatusCode::INTERNAL,
+                            "the server ended the Dock stream without its session answer");
     const bool retry = status.error_code() == grpc::StatusCode::UNAVAILABLE ||
                        status.error_code() == grpc::StatusCode::ALREADY_EXISTS;
     if (!retry || attempt >= backoff.max_attempts) return status;

@@ -62,6 +62,9 @@ class DockStream {
   // The final status; call after Read returned false.
   grpc::Status Finish();
 
+  // The server's first answer: the session's resume token.
+  const v1::DockSession& session() const { return session_; }
+
  private:
   friend class PalletdockClient;
   DockStream() = default;
@@ -70,6 +73,7 @@ class DockStream {
   std::unique_ptr<grpc::ClientReaderWriter<v1::DockRequest, v1::DockResponse>> stream_;
   bool finished_ = false;
   grpc::Status status_;
+  v1::DockSession session_;
 };
 
 // The C++ client of palletdockd for AGV onboard code and WMS integrations.
@@ -96,10 +100,18 @@ class PalletdockClient {
   // server is unreachable or not yet up (UNAVAILABLE) and while the truck's
   // previous stream is still registered (ALREADY_EXISTS, as after a
   // reconnect the server has not yet seen the old stream end). On success the
-  // stream's first response (the LOCALIZING state) is in `first`. Other
+  // session's token is in stream->session() and the first response after it
+  // (the LOCALIZING state) in `first`. Other
   // errors (bad start, overload) are returned at once.
   grpc::Status OpenDock(const v1::DockStart& start, const BackoffOptions& backoff,
                         std::unique_ptr<DockStream>* stream, v1::DockResponse* first);
+
+  // OpenDock with any first request: `start`, or `resume` to continue a
+  // session whose stream broke (then `first` is its current state, and a
+  // NOT_FOUND status means the server no longer knows the session). Retries
+  // UNAVAILABLE and ALREADY_EXISTS as OpenDock does.
+  grpc::Status OpenDockWith(const v1::DockRequest& opening, const BackoffOptions& backoff,
+                            std::unique_ptr<DockStream>* stream, v1::DockResponse* first);
 
  private:
   std::shared_ptr<grpc::Channel> channel_;

@@ -3,15 +3,20 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <thread>
 
 #include "core/common/random.h"
 #include "core/model/builtin_models.h"
 #include "core/planning/docking_goal.h"
+#include "core/sim/camera_renderer.h"
 #include "core/sim/differential_drive_model.h"
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scanner.h"
+#include "core/sim/scene_appearance.h"
 #include "core/sim/tricycle_forklift_model.h"
+#include "server/adapters/calibration_adapter.h"
 #include "server/adapters/json_io.h"
 #include "server/adapters/path_adapter.h"
 #include "server/adapters/pose_adapter.h"
@@ -65,8 +70,29 @@ bool SimulatedTruckOptions::IsValid(std::string* error) const {
     return fail("odometry rate: must be in [scan rate, 1000] Hz");
   if (!(max_time > 0.0 && std::isfinite(max_time))) return fail("max time: must be positive");
   if (footprint_rays < 2 || footprint_rays > 64) return fail("footprint rays: must be in [2, 64]");
+  if (!(image_rate >= 0.0 && image_rate <= scan_rate))
+    return fail("image rate: must be in [0, scan rate] Hz");
+  if (std::string e; !resume.IsValid(&e)) return fail("resume: invalid backoff");
   return true;
 }
+
+namespace {
+
+// The scene as the truck's sensors see it from `sensor` (the LIDAR frame):
+// the camera renderer takes scenes in that frame.
+Scene SceneFrom(const Scene& world, const Pose2d& sensor) {
+  const Pose2d inverse = sensor.Inverse();
+  Scene local = world;
+  for (ScenePallet& p : local.pallets) p.pose = Compose(inverse, p.pose);
+  for (SceneBox& b : local.boxes) b.pose = Compose(inverse, b.pose);
+  return local;
+}
+
+// While the link is down the truck brakes to a stand for this long (truck
+// time) before it reconnects: nothing steers it.
+constexpr double kStandStillSeconds = 1.0;
+
+}  // namespace
 
 SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
                                        const SimulatedTruckOptions& options) {
@@ -75,9 +101,22 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
   const PalletModel model = *BuiltinModel("euro");
   Scene scene;
   scene.pallets.push_back({model, options.pallet});
+  scene.boxes = options.boxes;
   ScannerSpec scanner = SickS3000();
   scanner.footprint_rays = options.footprint_rays;
   Rng scan_rng(Rng::Derive(options.seed, 7));
+  std::optional<CameraRenderer> camera;
+  SceneAppearance appearance;
+  if (options.image_rate > 0.0) {
+    StatusOr<CameraRenderer> renderer = CameraRenderer::Create(SimulatedForkliftCamera());
+    if (!renderer.ok()) {
+      result.status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                   "simulated camera: " + renderer.status().message());
+      return result;
+    }
+    camera.emplace(std::move(renderer).value());
+    appearance = DrawAppearance(scene, Rng::Derive(options.seed, 11));
+  }
 
   v1::DockStart start;
   start.set_truck_id(options.truck_id);
@@ -86,10 +125,13 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
       PoseToProto({options.pallet.x + options.prior_position_error, options.pallet.y,
                    options.pallet.theta + options.prior_heading_error});
   *start.mutable_sensor_mounting() = PoseToProto({});
+  if (camera) *start.mutable_calibration() = CalibrationToProto(camera->calibration());
 
-  std::unique_ptr<client::DockStream> stream;
+  std::unique_ptr<client::ResumableDockStream> stream;
   v1::DockResponse response;
-  result.status = client.OpenDock(start, client::BackoffOptions{}, &stream, &response);
+  client::ResumeOptions resume = options.resume;
+  if (!options.reconnect) resume.restart_when_unknown = false;
+  result.status = client::ResumableDockStream::Open(&client, start, resume, &stream, &response);
   if (!result.status.ok()) return result;
   auto record = [&](const v1::DockRequest& request) {
     if (options.record != nullptr)
@@ -104,9 +146,15 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
   const double dt = 1.0 / options.odometry_rate;
   const int scan_every =
       std::max(1, static_cast<int>(std::lround(options.odometry_rate / options.scan_rate)));
+  const int image_every =
+      options.image_rate > 0.0
+          ? std::max(1, static_cast<int>(std::lround(options.odometry_rate / options.image_rate)))
+          : 0;
   const auto wall_start = std::chrono::steady_clock::now();
   bool ended = false;
+  result.streams.emplace_back();
   auto handle = [&](const v1::DockResponse& r) {
+    if (options.observer) options.observer(r);
     if (r.has_state()) {
       result.final_state = StateName(r.state().state());
       result.reason = r.state().reason();
@@ -114,55 +162,97 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
       ++result.localizations;
       if (!r.localization().initial() && r.localization().applied())
         ++result.relocalizations_applied;
+      result.max_points_removed_by_vision =
+          std::max(result.max_points_removed_by_vision,
+                   r.localization().diagnostics().points_removed_by_filter());
+    } else if (r.has_path()) {
+      result.streams.back().paths.push_back(r.path_id());
     }
   };
   handle(response);
   std::uint64_t tick = 0;
+  const VehicleCommand stop;
   for (; !ended; ++tick) {
     const double t = static_cast<double>(tick) * dt;
     if (t > options.max_time) break;
+    bool link_up = true;
     if (tick % scan_every == 0) {
       const Posture truth = vehicle->truth();
       StatusOr<LidarSimulator> lidar = LidarSimulator::Create(scene, scanner, truth.pose());
       if (!lidar.ok()) {
         result.status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                                      "simulated LIDAR: " + lidar.status().message());
-        stream->Cancel();
+        stream->CloseSend();
         stream->Finish();
         return result;
       }
       v1::DockRequest request;
       *request.mutable_scan() = ScanToProto(lidar->Scan(scan_rng, t));
       record(request);
-      if (!stream->Send(request)) break;
-      ++result.scans_sent;
+      link_up = stream->Send(request);
+      if (link_up) ++result.scans_sent;
     }
-    v1::DockRequest request;
-    v1::Odometry* odometry = request.mutable_odometry();
-    odometry->set_stamp(t);
-    odometry->set_sequence(tick);
-    *odometry->mutable_posture() = PostureToProto(vehicle->odometry());
-    record(request);
-    const auto sent = std::chrono::steady_clock::now();
-    if (!stream->Send(request)) break;
-    ++result.odometry_sent;
+    if (link_up && camera && tick % image_every == 0) {
+      StatusOr<RenderedImage> image = camera->Render(SceneFrom(scene, vehicle->truth().pose()),
+                                                     appearance, Lighting(), options.seed + tick);
+      std::vector<unsigned char> png;
+      if (image.ok() && cv::imencode(".png", image->bgr, png)) {
+        v1::DockRequest request;
+        request.mutable_image()->set_stamp(t);
+        request.mutable_image()->mutable_image()->set_data(png.data(), png.size());
+        link_up = stream->Send(request);
+        if (link_up) ++result.images_sent;
+      }
+    }
     VehicleCommand command;
-    bool answered = false;
-    while (!answered) {
-      if (!stream->Read(&response)) {
-        ended = true;
-        break;
+    if (link_up) {
+      v1::DockRequest request;
+      v1::Odometry* odometry = request.mutable_odometry();
+      odometry->set_stamp(t);
+      odometry->set_sequence(tick);
+      *odometry->mutable_posture() = PostureToProto(vehicle->odometry());
+      record(request);
+      const auto sent = std::chrono::steady_clock::now();
+      link_up = stream->Send(request);
+      if (link_up) ++result.odometry_sent;
+      bool answered = false;
+      while (link_up && !answered) {
+        if (!stream->Read(&response)) {
+          link_up = false;
+          break;
+        }
+        if (response.has_command() && response.command().sequence() == tick) {
+          answered = true;
+          ++result.commands_received;
+          if (options.commands_counter != nullptr) ++*options.commands_counter;
+          result.command_latencies.push_back(
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count());
+          command.speed = response.command().speed();
+          command.curvature = response.command().curvature();
+          if (command.speed != 0.0)
+            result.streams.back().driven_paths.insert(response.command().path_id());
+        }
+        handle(response);
       }
-      if (response.has_command() && response.command().sequence() == tick) {
-        answered = true;
-        ++result.commands_received;
-        if (options.commands_counter != nullptr) ++*options.commands_counter;
-        result.command_latencies.push_back(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count());
-        command.speed = response.command().speed();
-        command.curvature = response.command().curvature();
+    }
+    if (!link_up) {
+      if (!options.reconnect || !stream->link_broken()) break;  // the stream is over
+      ++result.link_breaks;
+      const int stand = static_cast<int>(std::lround(kStandStillSeconds / dt));
+      for (int k = 0; k < stand; ++k, ++tick)
+        for (double s = 0.0; s < dt - 1e-9; s += kPhysicsStep) vehicle->Step(stop, kPhysicsStep);
+      const int restarts_before = stream->restarts();
+      const grpc::Status reconnected = stream->Reconnect(&response);
+      if (!reconnected.ok()) {
+        result.status = reconnected;
+        result.reason = "reconnect failed: " + reconnected.error_message();
+        result.duration = static_cast<double>(tick) * dt;
+        return result;
       }
+      result.streams.emplace_back();
+      result.streams.back().restarted = stream->restarts() > restarts_before;
       handle(response);
+      continue;
     }
     if (result.final_state == "docked" || result.final_state == "aborted") ended = true;
     for (double s = 0.0; s < dt - 1e-9; s += kPhysicsStep) vehicle->Step(command, kPhysicsStep);
@@ -174,6 +264,9 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
   result.duration = static_cast<double>(tick) * dt;
   stream->CloseSend();
   result.status = stream->Finish();
+  result.resumes = stream->resumes();
+  result.restarts = stream->restarts();
+  result.stale_commands_dropped = stream->stale_commands_dropped();
 
   const StatusOr<DockingGoal> goal = ComputeDockingGoal(options.pallet, DockingGoalOptions{});
   if (goal.ok()) {

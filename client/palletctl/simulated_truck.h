@@ -4,12 +4,16 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "client/lib/palletdock_client.h"
+#include "client/lib/resumable_dock_stream.h"
 #include "core/geometry/pose2d.h"
 #include "core/sim/docking_simulation.h"
+#include "core/sim/scene.h"
 
 namespace palletdock::palletctl {
 
@@ -40,6 +44,20 @@ struct SimulatedTruckOptions {
   std::FILE* record = nullptr;
   // When set, incremented for every command received (progress of a load test).
   std::atomic<long>* commands_counter = nullptr;
+  // Boxes standing in the scene besides the pallet (truck-start frame).
+  std::vector<SceneBox> boxes;
+  // Stream the simulated forklift camera's images (rendered from the true
+  // pose) at this rate with its calibration, so that the server's
+  // localizations use the vision filter; 0: no camera.
+  double image_rate = 0.0;  // Hz
+  // After a broken stream: reconnect and resume, or start over when the
+  // server no longer knows the session (the client library's policy);
+  // false ends the run at the first break.
+  bool reconnect = true;
+  client::ResumeOptions resume;
+  // When set, called with every response the truck reads (after the
+  // client library's stale-path filter).
+  std::function<void(const v1::DockResponse&)> observer;
 
   bool IsValid(std::string* error) const;
 };
@@ -61,6 +79,22 @@ struct SimulatedTruckResult {
   int relocalizations_applied = 0;
   // Wall time from sending each odometry update to receiving its command.
   std::vector<double> command_latencies;
+  int images_sent = 0;
+  // Most points the vision filter removed in one localization.
+  int max_points_removed_by_vision = 0;
+  int link_breaks = 0;
+  int resumes = 0;
+  int restarts = 0;  // new dockings after the server forgot the session
+  long stale_commands_dropped = 0;
+  // One per stream the docking used (the first, then one per reconnect):
+  // the paths announced on it, and the paths of the commands the truck
+  // drove by (speed != 0) while on it.
+  struct StreamRecord {
+    bool restarted = false;
+    std::vector<std::uint64_t> paths;
+    std::set<std::uint64_t> driven_paths;
+  };
+  std::vector<StreamRecord> streams;
 };
 
 // Runs one docking to its end (docked, aborted, stream failure or max_time).

@@ -1,21 +1,34 @@
 // Faults against palletdockd started as a user starts it: cancelled work,
 // killed servers, broken networks, slow and stalled clients, overload.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <random>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "client/lib/palletdock_client.h"
+#include "client/palletctl/simulated_truck.h"
+#include "core/common/random.h"
 #include "core/geometry/angle.h"
+#include "core/sim/lidar_simulator.h"
+#include "core/sim/scene_generator.h"
 #include "server/adapters/localize_adapter.h"
+#include "server/adapters/path_adapter.h"
 #include "server/adapters/pose_adapter.h"
 #include "tests/server/server_process.h"
 
@@ -84,6 +97,392 @@ TEST(FaultTest, CancellingARunningLocalizationFreesTheWorker) {
   // and discarded: each ended as a cancelled localization.
   EXPECT_EQ(Metric(server, "palletdock_localizations_total", {"outcome=\"cancelled\""}), 2.0);
   EXPECT_EQ(Metric(server, "palletdock_localizations_total", {"outcome=\"rejected\""}), 2.0);
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+// A TCP relay between the client and the server, whose connections the test
+// can cut: a network break that neither side causes.
+class CuttableRelay {
+ public:
+  explicit CuttableRelay(int target_port) : target_port_(target_port) {
+    listener_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = 0;
+    inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
+    bind(listener_, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+    listen(listener_, 16);
+    socklen_t length = sizeof(address);
+    getsockname(listener_, reinterpret_cast<sockaddr*>(&address), &length);
+    port_ = ntohs(address.sin_port);
+    acceptor_ = std::thread([this] { Accept(); });
+  }
+  ~CuttableRelay() {
+    stopping_ = true;
+    shutdown(listener_, SHUT_RDWR);
+    close(listener_);
+    acceptor_.join();
+    Cut();
+    for (std::thread& t : pumps_) t.join();
+  }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  // Breaks every connection relayed so far; new ones are relayed again.
+  void Cut() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (int fd : sockets_) shutdown(fd, SHUT_RDWR);
+    ++cuts_;
+  }
+
+ private:
+  void Accept() {
+    while (!stopping_) {
+      const int client = accept(listener_, nullptr, nullptr);
+      if (client < 0) continue;
+      const int server = socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in address{};
+      address.sin_family = AF_INET;
+      address.sin_port = htons(static_cast<uint16_t>(target_port_));
+      inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
+      if (connect(server, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
+        close(client);
+        close(server);
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      sockets_.push_back(client);
+      sockets_.push_back(server);
+      pumps_.emplace_back([client, server] { Pump(client, server); });
+    }
+  }
+  static void Pump(int a, int b) {
+    pollfd fds[2] = {{a, POLLIN, 0}, {b, POLLIN, 0}};
+    char buffer[16384];
+    for (;;) {
+      if (poll(fds, 2, 200) < 0) break;
+      bool open = true;
+      for (int k = 0; k < 2 && open; ++k) {
+        if (fds[k].revents == 0) continue;
+        const ssize_t n = read(fds[k].fd, buffer, sizeof(buffer));
+        open = n > 0 && write(fds[1 - k].fd, buffer, n) == n;
+      }
+      if (!open) break;
+    }
+    shutdown(a, SHUT_RDWR);
+    shutdown(b, SHUT_RDWR);
+  }
+
+  const int target_port_;
+  int listener_ = -1;
+  int port_ = 0;
+  std::atomic<bool> stopping_{false};
+  std::thread acceptor_;
+  std::mutex mutex_;
+  std::vector<int> sockets_;
+  std::vector<std::thread> pumps_;
+  int cuts_ = 0;
+};
+
+int PortOf(const std::string& address) {
+  return std::atoi(address.c_str() + address.rfind(':') + 1);
+}
+
+// Every command the truck drove by belongs to a path announced on the same
+// stream, and after a restart no path of an earlier stream is driven.
+void ExpectNoStalePath(const palletctl::SimulatedTruckResult& r) {
+  std::set<std::uint64_t> earlier;
+  for (size_t i = 0; i < r.streams.size(); ++i) {
+    const auto& stream = r.streams[i];
+    const std::set<std::uint64_t> announced(stream.paths.begin(), stream.paths.end());
+    for (std::uint64_t driven : stream.driven_paths) {
+      EXPECT_NE(driven, 0u) << "stream " << i << " drove with no path";
+      EXPECT_TRUE(announced.count(driven))
+          << "stream " << i << " drove path " << driven << " not announced on it";
+      if (stream.restarted) {
+        EXPECT_FALSE(earlier.count(driven)) << "stream " << i << " drove a stale path";
+      }
+    }
+    earlier.insert(announced.begin(), announced.end());
+  }
+}
+
+// A truck docking in real time on its own thread, and when its first path
+// arrived.
+struct RunningTruck {
+  std::atomic<bool> following{false};
+  std::atomic<int> initial_localizations{0};
+  std::future<palletctl::SimulatedTruckResult> result;
+
+  void Start(client::PalletdockClient* client, palletctl::SimulatedTruckOptions options) {
+    options.realtime = true;
+    options.observer = [this](const v1::DockResponse& r) {
+      if (r.has_path()) following = true;
+      if (r.has_localization() && r.localization().initial()) ++initial_localizations;
+    };
+    result = std::async(std::launch::async, [client, options] {
+      return palletctl::RunSimulatedTruck(*client, options);
+    });
+  }
+  bool WaitFollowing(double seconds) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (!following && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return following;
+  }
+};
+
+TEST(FaultTest, ServerKilledMidStreamAndRestartedTheTruckDocksAfterRelocalizing) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  const std::string address = server.address();
+  client::PalletdockClient client(address);
+  ASSERT_TRUE(client.WaitForConnected(5.0));
+  palletctl::SimulatedTruckOptions options;
+  options.truck_id = "killed";
+  options.seed = 31;
+  RunningTruck truck;
+  truck.Start(&client, options);
+  ASSERT_TRUE(truck.WaitFollowing(30.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));  // on the way
+  EXPECT_EQ(server.Stop(SIGKILL, 5.0), 128 + SIGKILL);
+  // The same port, as a supervisor restarts it.
+  ASSERT_TRUE(server.Start({"--listen", address}, &error)) << error;
+  ASSERT_EQ(server.address(), address);
+
+  const palletctl::SimulatedTruckResult r = truck.result.get();
+  ASSERT_TRUE(r.status.ok()) << client::DescribeStatus(r.status);
+  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  // The new server did not know the session: the truck started over,
+  // standing, from a new localization, and drove only the new path.
+  EXPECT_GE(r.link_breaks, 1);
+  EXPECT_EQ(r.restarts, 1);
+  EXPECT_EQ(r.resumes, 0);
+  EXPECT_EQ(truck.initial_localizations.load(), 2);
+  ASSERT_EQ(r.streams.size(), 2u);
+  EXPECT_TRUE(r.streams[1].restarted);
+  ASSERT_FALSE(r.streams[1].paths.empty());
+  ExpectNoStalePath(r);
+  EXPECT_LT(std::abs(r.lateral_error), 0.03);
+  EXPECT_LT(std::abs(r.longitudinal_error), 0.04);
+  EXPECT_NE(server.Log().find("event=dock_start truck=killed"), std::string::npos);
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+TEST(FaultTest, NetworkBreakResumesTheSameSessionAndPath) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  CuttableRelay relay(PortOf(server.address()));
+  client::PalletdockClient client(relay.address());
+  ASSERT_TRUE(client.WaitForConnected(5.0));
+  palletctl::SimulatedTruckOptions options;
+  options.truck_id = "cut";
+  options.seed = 32;
+  RunningTruck truck;
+  truck.Start(&client, options);
+  ASSERT_TRUE(truck.WaitFollowing(30.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  relay.Cut();
+
+  const palletctl::SimulatedTruckResult r = truck.result.get();
+  ASSERT_TRUE(r.status.ok()) << client::DescribeStatus(r.status);
+  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  EXPECT_EQ(r.link_breaks, 1);
+  EXPECT_EQ(r.resumes, 1);
+  EXPECT_EQ(r.restarts, 0);
+  // The session went on: no second first localization, the same path.
+  EXPECT_EQ(truck.initial_localizations.load(), 1);
+  ASSERT_EQ(r.streams.size(), 2u);
+  ASSERT_EQ(r.streams[0].paths.size(), 1u);
+  EXPECT_EQ(r.streams[1].paths, r.streams[0].paths);
+  EXPECT_FALSE(r.streams[1].driven_paths.empty());
+  ExpectNoStalePath(r);
+  EXPECT_LT(std::abs(r.lateral_error), 0.03);
+  EXPECT_LT(std::abs(r.longitudinal_error), 0.04);
+  const std::string log = server.Log();
+  EXPECT_NE(log.find("event=dock_parked truck=cut"), std::string::npos) << log;
+  EXPECT_NE(log.find("event=dock_resume truck=cut"), std::string::npos) << log;
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+TEST(FaultTest, ResumeOfAnUnknownSessionIsRefusedWithNotFound) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  client::PalletdockClient client(server.address());
+  v1::DockRequest resume;
+  resume.mutable_resume()->set_truck_id("nobody");
+  resume.mutable_resume()->set_token("0123456789abcdef0123456789abcdef");
+  std::unique_ptr<client::DockStream> stream;
+  v1::DockResponse first;
+  client::BackoffOptions once;
+  once.max_attempts = 1;
+  const grpc::Status status = client.OpenDockWith(resume, once, &stream, &first);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND) << status.error_message();
+  EXPECT_EQ(status.error_message().rfind("resume.token", 0), 0u) << status.error_message();
+  resume.mutable_resume()->clear_token();
+  EXPECT_EQ(client.OpenDockWith(resume, once, &stream, &first).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+long RssKilobytes(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  }
+  return -1;
+}
+
+v1::DockStart StartFor(const std::string& truck) {
+  v1::DockStart start;
+  start.set_truck_id(truck);
+  *start.mutable_pallet_prior() = PoseToProto({3.0, 0.4, 0.1});
+  return start;
+}
+
+TEST(FaultTest, StalledAndNonReadingClientsAreCutOffByTheIdleTimeout) {
+  ServerProcess server;
+  std::string error;
+  // No per-truck message rate limit: the flood must meet flow control, not
+  // the limiter.
+  ASSERT_TRUE(server.Start(
+      {"--workers", "1", "--dock-idle-timeout", "1", "--rate-limit-stream-messages", "0"}, &error))
+      << error;
+  client::PalletdockClient client(server.address());
+  ASSERT_TRUE(client.WaitForConnected(5.0));
+  const long rss_before = RssKilobytes(server.pid());
+  auto stub = v1::Palletdock::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+
+  // A start and then nothing.
+  grpc::ClientContext stalled_context;
+  auto stalled = stub->Dock(&stalled_context);
+  v1::DockRequest request;
+  *request.mutable_start() = StartFor("stalled");
+  ASSERT_TRUE(stalled->Write(request));
+  // Odometry as fast as it goes, never reading an answer.
+  grpc::ClientContext deaf_context;
+  auto deaf = stub->Dock(&deaf_context);
+  *request.mutable_start() = StartFor("deaf");
+  ASSERT_TRUE(deaf->Write(request));
+  auto flood = std::async(std::launch::async, [&] {
+    v1::DockRequest odometry;
+    odometry.mutable_odometry()->set_stamp(0.0);
+    *odometry.mutable_odometry()->mutable_posture() = PostureToProto({});
+    long written = 0;
+    while (deaf->Write(odometry)) {
+      odometry.mutable_odometry()->set_sequence(++written);
+      odometry.mutable_odometry()->set_stamp(0.02 * written);
+    }
+    return written;
+  });
+
+  // Meanwhile other clients are served.
+  v1::LocalizeCall quick = LongCall();
+  quick.mutable_request()->mutable_search()->set_radius(0.2);
+  quick.mutable_request()->mutable_scans(0)->mutable_ranges()->Truncate(300);
+  for (int i = 0; i < 3; ++i) {
+    v1::LocalizeReply reply;
+    EXPECT_TRUE(client.Localize(quick, &reply, 30.0).ok());
+  }
+  // Both streams end without the test doing anything more.
+  v1::DockResponse response;
+  while (stalled->Read(&response)) {
+  }
+  EXPECT_FALSE(stalled->Finish().ok());
+  ASSERT_EQ(flood.wait_for(std::chrono::seconds(60)), std::future_status::ready);
+  const long written = flood.get();
+  while (deaf->Read(&response)) {
+  }
+  EXPECT_FALSE(deaf->Finish().ok());
+  EXPECT_GT(written, 0);
+
+  // Their sessions were aborted, said why, and were freed: the trucks may
+  // start again, and nothing is held.
+  for (const char* truck : {"stalled", "deaf"}) {
+    // The client may see its stream end a moment before the server logs it.
+    const std::string line = std::string("event=dock_state truck=") + truck +
+                             " state=aborted reason=\"cancelled: idle timeout";
+    for (int i = 0; i < 200 && server.Log().find(line) == std::string::npos; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    EXPECT_NE(server.Log().find(line), std::string::npos) << truck << "\n" << server.Log();
+    std::unique_ptr<client::DockStream> again;
+    v1::DockResponse first;
+    client::BackoffOptions once;
+    once.max_attempts = 1;
+    EXPECT_TRUE(client.OpenDock(StartFor(truck), once, &again, &first).ok()) << truck;
+    again->CloseSend();
+    again->Finish();
+  }
+  EXPECT_EQ(Metric(server, "palletdock_dockings_total", {"cause=\"idle\""}), 2.0);
+  EXPECT_EQ(Metric(server, "palletdock_dock_streams_active"), 0.0);
+  EXPECT_EQ(Metric(server, "palletdock_trucks_active"), 0.0);
+  // The flood's messages were not buffered without bound: the server's
+  // writes blocked on flow control and the stream was cut.
+  const long rss_after = RssKilobytes(server.pid());
+  EXPECT_LT(rss_after - rss_before, 100 * 1024) << rss_before << " kB -> " << rss_after << " kB";
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+TEST(FaultTest, BurstOfTenTimesTheSustainableLoadIsRejectedFastAndTheServerRecovers) {
+  ServerProcess server;
+  std::string error;
+  // Sustainable: one running and two waiting. The burst is ten times that.
+  ASSERT_TRUE(server.Start({"--workers", "1", "--queue-capacity", "2"}, &error)) << error;
+  client::PalletdockClient client(server.address());
+  ASSERT_TRUE(client.WaitForConnected(5.0));
+  v1::LocalizeCall call = LongCall();
+  call.mutable_request()->mutable_scans(0)->mutable_ranges()->Truncate(2000);
+  constexpr int kBurst = 30;
+  struct Outcome {
+    grpc::Status status;
+    std::chrono::steady_clock::time_point ended;
+  };
+  std::vector<std::future<Outcome>> calls;
+  for (int i = 0; i < kBurst; ++i) {
+    calls.push_back(std::async(std::launch::async, [&] {
+      v1::LocalizeReply reply;
+      grpc::Status status = client.Localize(call, &reply, 120.0);
+      return Outcome{status, std::chrono::steady_clock::now()};
+    }));
+  }
+  int served = 0, rejected = 0, other = 0;
+  auto first_served = std::chrono::steady_clock::time_point::max();
+  auto last_rejected = std::chrono::steady_clock::time_point::min();
+  for (auto& c : calls) {
+    ASSERT_EQ(c.wait_for(std::chrono::seconds(120)), std::future_status::ready);
+    const Outcome o = c.get();
+    if (o.status.ok()) {
+      ++served;
+      first_served = std::min(first_served, o.ended);
+    } else if (o.status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      ++rejected;
+      last_rejected = std::max(last_rejected, o.ended);
+    } else {
+      ++other;
+    }
+  }
+  // Every call ended, most were refused, and those that were had their
+  // answer before the first accepted call had its localization.
+  EXPECT_EQ(served + rejected, kBurst);
+  EXPECT_EQ(other, 0);
+  EXPECT_GE(served, 3);
+  EXPECT_GT(rejected, kBurst / 2);
+  EXPECT_LT(last_rejected, first_served);
+  EXPECT_EQ(Metric(server, "palletdock_work_rejected_total"), static_cast<double>(rejected));
+  // Right after, the server serves normally: a clean scene is found.
+  const GeneratedScene scene = *GenerateScene(SceneKind::kClean, 3);
+  LocalizeRequest clean;
+  clean.scans = *SimulateScans(scene.scene, SickS3000(), 5, Rng::Derive(3, 1));
+  clean.prior = scene.prior;
+  clean.search = scene.search;
+  v1::LocalizeCall normal;
+  *normal.mutable_request() = RequestToProto(clean, "euro");
+  v1::LocalizeReply reply;
+  ASSERT_TRUE(client.Localize(normal, &reply, 30.0).ok());
+  EXPECT_TRUE(reply.result().accepted());
+  EXPECT_NEAR(reply.result().pose().x(), scene.target->x, 0.02);
   EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
 }
 

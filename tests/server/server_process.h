@@ -28,6 +28,8 @@ class ServerProcess {
   int Wait(double timeout_seconds);
 
   const std::string& address() const { return address_; }
+  // The process id while it runs, else -1.
+  pid_t pid() const { return pid_; }
   int metrics_port() const { return metrics_port_; }
   // Everything the server logged so far.
   std::string Log() const;
