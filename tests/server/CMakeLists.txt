@@ -34,3 +34,23 @@ target_compile_definitions(tls_integration_test PRIVATE
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
   HEALTH_PROBE_PATH="$<TARGET_FILE:palletdock_health_probe>")
 add_dependencies(tls_integration_test palletdockd palletctl palletdock_health_probe)
+
+# Server reflection, through a client of the reflection protocol.
+add_library(reflection_client_proto STATIC proto/reflection_client.proto)
+protobuf_generate(TARGET reflection_client_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET reflection_client_proto LANGUAGE grpc
+  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=\$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(reflection_client_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(reflection_client_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
+palletdock_add_test(reflection_integration_test
+  reflection_integration_test.cc
+  server_process.cc
+  LIBS reflection_client_proto palletdock_client)
+target_compile_definitions(reflection_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(reflection_integration_test palletdockd)
