@@ -76,6 +76,7 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
     proto.set_reason(result.reason.empty() ? "no pallet accepted" : result.reason);
   }
   proto.set_elapsed_ms(result.diagnostics.elapsed_seconds * 1e3);
+  proto.set_points_removed_by_filter(result.diagnostics.points_removed_by_filter);
   return proto;
 }
 
