@@ -54,3 +54,13 @@ palletdock_add_test(reflection_integration_test
 target_compile_definitions(reflection_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(reflection_integration_test palletdockd)
+
+# Dock streams with camera images and the vision filter.
+palletdock_add_test(dock_vision_integration_test
+  dock_vision_integration_test.cc
+  server_process.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(dock_vision_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(dock_vision_integration_test palletdockd)
