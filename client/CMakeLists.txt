@@ -14,5 +14,6 @@ add_executable(palletctl
   palletctl/bench_command.cc
   palletctl/simulated_truck.cc
   palletctl/calibrate_command.cc
+  palletctl/tls_flags.cc
 )
 target_link_libraries(palletctl PRIVATE palletdock_core palletdock_adapters palletdock_client)

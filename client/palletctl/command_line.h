@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "client/lib/palletdock_client.h"
 #include "core/common/status.h"
 
 namespace palletdock::palletctl {
@@ -47,10 +46,6 @@ std::optional<int> ParseCommandLine(const char* command, const std::vector<std::
                                     const std::set<std::string>& value_flags,
                                     std::set<std::string> switches, const char* usage,
                                     CommandLine* out);
-
-// The TLS options of --tls-ca/--tls-cert/--tls-key/--tls-server-name
-// (plaintext without them); errors name the flag and the file.
-StatusOr<client::TlsOptions> TlsFromFlags(const CommandLine& flags);
 
 }  // namespace palletdock::palletctl
 

@@ -11,6 +11,7 @@
 #include "client/palletctl/command_line.h"
 #include "client/palletctl/commands.h"
 #include "client/palletctl/simulated_truck.h"
+#include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
 #include "server/adapters/json_io.h"
 
@@ -21,6 +22,7 @@ constexpr char kUsage[] =
     "usage: palletctl dock --server HOST:PORT --simulate [--vehicle forklift|diff]\n"
     "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
     "                      [--truck ID] [--realtime] [--record LOG]\n"
+    "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
     "       palletctl dock --server HOST:PORT --replay LOG\n"
     "\n"
     "Docks a truck through a live Dock stream. --simulate drives a simulated truck\n"
@@ -38,9 +40,17 @@ constexpr char kUsage[] =
     "  --truck ID           truck id of the session (default sim-1)\n"
     "  --realtime           pace the truck to the wall clock (25 Hz scans, 50 Hz\n"
     "                       odometry); without it each update waits only for its command\n"
+    "  --camera-rate HZ     also stream the simulated forklift camera's images (and\n"
+    "                       its calibration) at HZ: the server then localizes with the\n"
+    "                       vision filter (default 0: no camera)\n"
+    "  --box x,y,theta,sx,sy  a box of sx by sy metres standing in the scene\n"
     "  --record LOG         write every request sent to LOG, for --replay\n"
     "  --replay LOG         replay a recorded log\n"
     "  --help               this text\n"
+    "\n"
+    "A broken stream is resumed (the server keeps the session for its resume grace);\n"
+    "if the server no longer knows it (restarted), the docking starts over from\n"
+    "localization. The truck stands while disconnected.\n"
     "\n"
     "Exit status: 0 when docked, 2 for bad input, 1 otherwise (aborted, stream failed).\n";
 
@@ -86,6 +96,26 @@ int Simulate(const CommandLine& flags) {
   }
   options.seed = static_cast<std::uint64_t>(*seed);
   options.realtime = flags.Has("realtime");
+  if (flags.Has("camera-rate")) {
+    const StatusOr<std::vector<double>> rate = flags.Doubles("camera-rate", 1);
+    if (!rate.ok()) {
+      std::fprintf(stderr, "palletctl dock: %s\n", rate.status().message().c_str());
+      return kExitBadInput;
+    }
+    options.image_rate = (*rate)[0];
+  }
+  if (flags.Has("box")) {
+    const StatusOr<std::vector<double>> b = flags.Doubles("box", 5);
+    if (!b.ok() || !((*b)[3] > 0.0 && (*b)[4] > 0.0)) {
+      std::fprintf(stderr, "palletctl dock: --box: x,y,theta,size_x,size_y with positive sizes\n");
+      return kExitBadInput;
+    }
+    SceneBox box;
+    box.pose = {(*b)[0], (*b)[1], (*b)[2]};
+    box.size_x = (*b)[3];
+    box.size_y = (*b)[4];
+    options.boxes.push_back(box);
+  }
   if (std::string error; !options.IsValid(&error)) {
     std::fprintf(stderr, "palletctl dock: %s\n", error.c_str());
     return kExitBadInput;
@@ -123,6 +153,12 @@ int Simulate(const CommandLine& flags) {
       "applied)\n",
       r.scans_sent, r.odometry_sent, r.commands_received, r.localizations,
       r.relocalizations_applied);
+  if (r.images_sent > 0)
+    std::printf("vision: %d images sent, up to %d laser points removed in one localization\n",
+                r.images_sent, r.max_points_removed_by_vision);
+  if (r.link_breaks > 0)
+    std::printf("link: %d breaks, %d resumed, %d started over, %ld stale commands dropped\n",
+                r.link_breaks, r.resumes, r.restarts, r.stale_commands_dropped);
   std::printf("command latency: p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
               1e3 * Percentile(r.command_latencies, 0.5),
               1e3 * Percentile(r.command_latencies, 0.99),
@@ -211,10 +247,11 @@ int Replay(const CommandLine& flags) {
 
 int RunDock(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "dock", args,
-          {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record", "replay"},
-          {"simulate", "realtime"}, kUsage, &flags))
+  if (const std::optional<int> done =
+          ParseCommandLine("dock", args,
+                           {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record",
+                            "replay", "camera-rate", "box"},
+                           {"simulate", "realtime"}, kUsage, &flags))
     return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {
     std::fprintf(stderr, "palletctl dock: give --server and one of --simulate, --replay\n\n%s",
