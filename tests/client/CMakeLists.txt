@@ -3,3 +3,5 @@ foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test)
   target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
   add_dependencies(${name} palletctl)
 endforeach()
+
+palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
