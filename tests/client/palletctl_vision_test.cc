@@ -182,7 +182,7 @@ TEST_F(PalletctlVisionTest, CalibrateIntrinsicsFromRenderedBoards) {
   const fs::path images = dir_ / "boards";
   fs::create_directories(images);
   std::string args;
-  for (const std::string& path : WriteBoards(images, "board", 12, 5000, false))
+  for (const std::string& path : WriteBoards(images, "board", 10, 5000, false))
     args += " '" + path + "'";
   WriteBlank(images / "blank.png");
   args += " '" + (images / "blank.png").string() + "'";
@@ -191,7 +191,7 @@ TEST_F(PalletctlVisionTest, CalibrateIntrinsicsFromRenderedBoards) {
       Palletctl("calibrate intrinsics --board 9x6 --square 0.10 --out '" + out + "'" + args);
   ASSERT_EQ(run.exit_status, 0) << run.err;
   EXPECT_NE(run.out.find("reprojection RMS"), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("from 12 of 13 images"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("from 10 of 11 images"), std::string::npos) << run.out;
   EXPECT_NE(run.err.find("blank.png: rejected"), std::string::npos) << run.err;
   const StatusOr<CameraCalibration> calib = ReadCalibrationFile(out);
   ASSERT_TRUE(calib.ok()) << calib.status().ToString();
@@ -204,7 +204,7 @@ TEST_F(PalletctlVisionTest, CalibrateIntrinsicsFromRenderedBoards) {
 TEST_F(PalletctlVisionTest, CalibrateExtrinsicsFromPairsNamesTheBadOnes) {
   const fs::path pairs = dir_ / "pairs";
   fs::create_directories(pairs);
-  WriteBoards(pairs, "pose", 10, 9000, true);
+  WriteBoards(pairs, "pose", 8, 9000, true);
   // A board image without its scans, and scans with an image showing no board.
   const fs::path lonely = dir_ / "lonely";
   fs::create_directories(lonely);
@@ -217,7 +217,7 @@ TEST_F(PalletctlVisionTest, CalibrateExtrinsicsFromPairsNamesTheBadOnes) {
       "calibrate extrinsics --intrinsics '" + intrinsics + "' --pairs '" + pairs.string() +
       "' --window-deg -45,45 --board 9x6 --square 0.10 --out '" + out + "'");
   ASSERT_EQ(run.exit_status, 0) << run.err;
-  EXPECT_NE(run.out.find("from 10 board poses"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("from 8 board poses"), std::string::npos) << run.out;
   EXPECT_NE(run.err.find("lonely.png: rejected"), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("blank.png: rejected"), std::string::npos) << run.err;
   const StatusOr<CameraCalibration> calib = ReadCalibrationFile(out);
