@@ -303,8 +303,14 @@ grpc::Status DockHandler::Handle(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
   v1::DockRequest request;
-  if (!stream->Read(&request))
-    return grpc::Status(grpc::StatusCode::CANCELLED, "stream ended before its start message");
+  sessions_->Opening(context);
+  const bool opened = stream->Read(&request);
+  sessions_->Opened(context);
+  if (!opened)
+    return grpc::Status(grpc::StatusCode::CANCELLED,
+                        context->IsCancelled()
+                            ? "stream ended before its start message (or idle timeout before it)"
+                            : "stream ended before its start message");
   metrics_->Increment("palletdock_stream_messages_received_total",
                       {{"kind", KindName(request.kind_case())}});
   std::shared_ptr<DockSessionSlot> slot;

@@ -114,6 +114,16 @@ void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, const cha
   metrics_->AddToGauge("palletdock_trucks_active", {}, -1.0);
 }
 
+void SessionRegistry::Opening(grpc::ServerContext* context) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  openings_[context] = std::chrono::steady_clock::now();
+}
+
+void SessionRegistry::Opened(grpc::ServerContext* context) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  openings_.erase(context);
+}
+
 int SessionRegistry::size() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return static_cast<int>(entries_.size());
@@ -130,6 +140,14 @@ void SessionRegistry::Watch() {
     const std::int64_t now_ns = NowNanos();
     const auto idle_ns =
         std::chrono::duration_cast<std::chrono::nanoseconds>(idle_timeout_).count();
+    for (auto it = openings_.begin(); it != openings_.end();) {
+      if (now - it->second > idle_timeout_) {
+        it->first->TryCancel();
+        it = openings_.erase(it);
+      } else {
+        ++it;
+      }
+    }
     for (auto it = entries_.begin(); it != entries_.end();) {
       Entry& entry = it->second;
       if (entry.context == nullptr) {

@@ -57,6 +57,13 @@ class SessionRegistry {
   // grace period; otherwise it is over and freed.
   void Detach(const DockSessionSlot& slot, bool park);
 
+  // A stream that has sent nothing yet is watched too, so that a client
+  // that opens Dock streams and stays silent holds no thread for longer
+  // than the idle timeout: call Opening before the first read and Opened
+  // after it.
+  void Opening(grpc::ServerContext* context);
+  void Opened(grpc::ServerContext* context);
+
   int size() const;
   double resume_grace_seconds() const { return resume_grace_.count(); }
   double idle_timeout_seconds() const { return idle_timeout_.count(); }
@@ -79,6 +86,7 @@ class SessionRegistry {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::map<std::string, Entry> entries_;
+  std::map<grpc::ServerContext*, std::chrono::steady_clock::time_point> openings_;
   bool stopping_ = false;
   std::thread watchdog_;
 };

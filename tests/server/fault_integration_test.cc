@@ -384,6 +384,10 @@ TEST(FaultTest, StalledAndNonReadingClientsAreCutOffByTheIdleTimeout) {
     return written;
   });
 
+  // A stream that never says anything at all.
+  grpc::ClientContext mute_context;
+  auto mute = stub->Dock(&mute_context);
+
   // Meanwhile other clients are served.
   v1::LocalizeCall quick = LongCall();
   quick.mutable_request()->mutable_search()->set_radius(0.2);
@@ -397,6 +401,9 @@ TEST(FaultTest, StalledAndNonReadingClientsAreCutOffByTheIdleTimeout) {
   while (stalled->Read(&response)) {
   }
   EXPECT_FALSE(stalled->Finish().ok());
+  while (mute->Read(&response)) {
+  }
+  EXPECT_FALSE(mute->Finish().ok());
   ASSERT_EQ(flood.wait_for(std::chrono::seconds(60)), std::future_status::ready);
   const long written = flood.get();
   while (deaf->Read(&response)) {
