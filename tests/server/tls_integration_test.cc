@@ -385,6 +385,56 @@ TEST_F(TlsTest, TruckUnaryCallsAreRateLimitedPerTruckAndRecover) {
             MetricSum(metrics, "palletdock_rate_limited_total", {"rpc=\"PlanPath\""}));
 }
 
+TEST(ConnectionOptionsTest, ConnectionsOlderThanTheMaxAgeAreClosedAndClientsReconnect) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(
+      server.Start({"--max-connection-age", "1", "--max-connection-age-grace", "1"}, &error))
+      << error;
+  // A bare channel, to watch its connection state.
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  ASSERT_TRUE(
+      channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(10)));
+  // The server's GOAWAY after 1 s (+ jitter) and 1 s of grace takes the
+  // channel out of READY; gRPC allows up to 10 % jitter on the age.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (channel->GetState(false) == GRPC_CHANNEL_READY &&
+         std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_NE(channel->GetState(false), GRPC_CHANNEL_READY) << "still connected after 10 s";
+  std::fprintf(
+      stderr, "connection left READY after %.1f s\n",
+      10.0 - std::chrono::duration<double>(give_up - std::chrono::steady_clock::now()).count());
+  // The client library's calls go on over a new connection.
+  client::PalletdockClient client(server.address());
+  v1::PlanPathReply reply;
+  for (int i = 0; i < 3; ++i) {
+    const grpc::Status s = client.PlanPath(Plan(), &reply, 10.0);
+    EXPECT_TRUE(s.ok()) << client::DescribeStatus(s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  }
+}
+
+TEST(ConnectionOptionsTest, BadSecurityAndConnectionValuesAreNamed) {
+  const std::string palletdockd = PALLETDOCKD_PATH;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--rate-limit-requests -1", "rate_limits.requests_per_second"},
+      {"--rate-limit-stream-messages 5 --rate-limit-stream-burst 0.5",
+       "rate_limits.stream_messages_burst"},
+      {"--rate-limit-requests x", "--rate-limit-requests"},
+      {"--max-connection-age -3", "connections.max_connection_age"},
+      {"--keepalive-time 0", "connections.keepalive_time"},
+      {"--tls-key /nonexistent.key", "tls.cert_file"},
+  };
+  for (const auto& [flags, expected] : cases) {
+    std::string out;
+    EXPECT_EQ(
+        RunCommand(palletdockd + " --listen 127.0.0.1:0 --metrics '' " + flags + " 2>&1", &out), 2)
+        << flags << ": " << out;
+    EXPECT_TRUE(Contains(out, expected)) << flags << ": " << out;
+  }
+}
+
 TEST(StreamRateLimitTest, FloodingDockStreamEndsWithResourceExhaustedAndTheTruckMayComeBack) {
   ServerProcess server;
   std::string error;
