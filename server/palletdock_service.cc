@@ -36,9 +36,9 @@ grpc::Status PalletdockService::AdmitUnary(const std::string& rpc, grpc::ServerC
   log->emplace_back("truck", peer.truck_id);
   if (truck_limits_->requests.Admit(peer.truck_id)) return grpc::Status::OK;
   metrics_->Increment("palletdock_rate_limited_total", {{"rpc", rpc}, {"limit", "requests"}});
-  return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                      RateLimitMessage(peer.truck_id, "rate_limits.requests",
-                                       truck_limits_->requests.limit()));
+  return grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      RateLimitMessage(peer.truck_id, "rate_limits.requests", truck_limits_->requests.limit()));
 }
 
 bool PalletdockService::Enter() {

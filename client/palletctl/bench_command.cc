@@ -12,9 +12,9 @@
 
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
-#include "client/palletctl/tls_flags.h"
 #include "client/palletctl/commands.h"
 #include "client/palletctl/simulated_truck.h"
+#include "client/palletctl/tls_flags.h"
 #include "core/common/random.h"
 #include "core/localize/localizer.h"
 #include "core/model/builtin_models.h"

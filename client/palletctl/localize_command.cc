@@ -13,8 +13,8 @@
 
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
-#include "client/palletctl/tls_flags.h"
 #include "client/palletctl/commands.h"
+#include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
 #include "core/localize/localizer.h"
 #include "core/model/builtin_models.h"

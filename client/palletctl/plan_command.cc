@@ -8,8 +8,8 @@
 
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
-#include "client/palletctl/tls_flags.h"
 #include "client/palletctl/commands.h"
+#include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
 #include "core/planning/docking_goal.h"
 #include "core/planning/path_solver.h"
