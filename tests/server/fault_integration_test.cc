@@ -209,14 +209,15 @@ void ExpectNoStalePath(const palletctl::SimulatedTruckResult& r) {
 // arrived.
 struct RunningTruck {
   std::atomic<bool> following{false};
-  std::atomic<int> initial_localizations{0};
+  std::atomic<int> initial_localizations{0};  // first fits a path was planned on
   std::future<palletctl::SimulatedTruckResult> result;
 
   void Start(client::PalletdockClient* client, palletctl::SimulatedTruckOptions options) {
     options.realtime = true;
     options.observer = [this](const v1::DockResponse& r) {
       if (r.has_path()) following = true;
-      if (r.has_localization() && r.localization().initial()) ++initial_localizations;
+      if (r.has_localization() && r.localization().initial() && r.localization().applied())
+        ++initial_localizations;
     };
     result = std::async(std::launch::async, [client, options] {
       return palletctl::RunSimulatedTruck(*client, options);
