@@ -25,7 +25,7 @@ while [ $# -gt 0 ]; do
     --prebuilt) prebuilt=$2; shift 2 ;;
     --build-dir) build_dir=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "run-fuzzers.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
     *) seconds=$1; shift ;;
   esac
