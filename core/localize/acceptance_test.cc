@@ -84,10 +84,6 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
   for (int i = 0; i < g.beam_count; ++i) {
     const double rel = AngleDifference(g.BeamAngle(i), centre_bearing);
     if (rel < lo - g.angle_increment || rel > hi + g.angle_increment) continue;
-    // A beam whose return the point filter removed hit something that is
-    // not the pallet (vision says so): what it would show of the model is
-    // unknown, evidence neither way.
-    if (scan.IsFiltered(i)) continue;
     const double a = g.BeamAngle(i);
     const Ray2d ray{Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}};
     std::optional<double> hit;
@@ -98,6 +94,20 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
         hit = t;
         hit_block = block_of_segment[k];
       }
+    }
+    // A beam whose return the point filter removed hit something that is
+    // not the pallet (vision says so). Nearer than the model, or where the
+    // model has nothing, it is evidence neither way. Beyond the model's face
+    // it is: the beam went through where the pose puts a block, whatever it
+    // met behind (the neighbour a pose straddling two pallets was fitted to).
+    if (scan.IsFiltered(i)) {
+      const bool inside_model_range = hit && *hit >= g.range_min && *hit <= g.range_max;
+      if (inside_model_range && !scan.removed_ranges.empty() &&
+          scan.removed_ranges[i] > *hit + options.match_distance) {
+        ++result.simulated_points;
+        ++result.see_through;
+      }
+      continue;
     }
     if (!hit || *hit < g.range_min || *hit > g.range_max) {
       // The beam passes through the pallet's openings: a real return inside

@@ -101,8 +101,10 @@ StatusOr<int> ApplyPointFilter(const PointFilter& filter, AveragedScan* scan) {
                             " flags for " + std::to_string(scan->ranges.size()) + " beams");
   int removed = 0;
   scan->filtered.assign(scan->ranges.size(), false);
+  scan->removed_ranges.assign(scan->ranges.size(), std::numeric_limits<double>::quiet_NaN());
   for (size_t i = 0; i < scan->ranges.size(); ++i) {
     if ((*keep)[i] || !scan->IsReturn(static_cast<int>(i))) continue;
+    scan->removed_ranges[i] = scan->ranges[i];
     scan->ranges[i] = std::numeric_limits<double>::quiet_NaN();
     scan->return_count[i] = 0;
     scan->filtered[i] = true;
@@ -266,9 +268,21 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   std::vector<LocalizedPallet> doubtful;      // accepted, but with systematic misfits
   std::vector<Pose2d> restarts;               // §2.2 shifted poses of rejected candidates
   std::string last_reason = "no candidate pose found";
+  // Case A of §2.2 with the neighbour just outside the window: its points
+  // pull the search to the window's edge, where poses straddle both pallets,
+  // and the target (often half hidden by the nearer neighbour) is missed.
+  // After a failed search with a prior, one search over the window widened
+  // by the pallet's reach finds such neighbours; they are not answers, but
+  // their points are explained away before the window is searched again.
+  const SearchRegion widened{region.center, region.radius + model.BoundingRadius(), kPi};
+  bool neighbour_pass_done = detection;  // detection has no window to look beside
+  bool neighbour_pass = false;
+  std::vector<Pose2d> window_restarts;  // kept for the window's search after the widened one
   int failures = 0;
   while (failures < options_.max_attempts &&
          static_cast<int>(result.pallets.size()) < kMaxPallets) {
+    const SearchRegion& attempt_region = neighbour_pass ? widened : region;
+    std::vector<LocalizedPallet> neighbours;  // accepted in the widened window only
     if (static_cast<int>(remaining.size()) < options_.acceptance.min_visible_points) break;
     if (cancelled && cancelled(diag.energy_evaluations))
       return cancellation(diag.energy_evaluations);
@@ -288,7 +302,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     EnergyFunction energy(*field, positions, sigma, options_.energy_k);
 
     std::vector<Pose2d> initial =
-        InitialPopulation(region, detection, positions, restarts, options_.genetic, rng);
+        InitialPopulation(attempt_region, detection, positions, restarts, options_.genetic, rng);
     restarts.clear();
     auto evaluations = [&] {
       return diag.energy_evaluations + coarse.evaluations() + energy.evaluations();
@@ -296,7 +310,8 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     auto stop = [&] { return cancelled && cancelled(evaluations()); };
     std::function<bool()> search_stop;
     if (cancelled) search_stop = stop;
-    GeneticSearchSummary summary = search.Run(coarse, region, std::move(initial), rng, search_stop);
+    GeneticSearchSummary summary =
+        search.Run(coarse, attempt_region, std::move(initial), rng, search_stop);
     if (summary.stopped) return cancellation(evaluations());
     ++diag.attempts;
     diag.generations += summary.generations;
@@ -315,7 +330,9 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     for (const Pose2d& optimum : optima) {
       // With a prior only the accepted pallet nearest to it is the answer:
       // candidates no nearer than one already accepted need no test.
-      if (!detection && DistanceToPrior(model, *request.prior, optimum) >= found_distance) continue;
+      if (!detection && !neighbour_pass &&
+          DistanceToPrior(model, *request.prior, optimum) >= found_distance)
+        continue;
       if (stop()) return cancellation(evaluations());
       ++diag.candidates_tested;
       const NelderMeadResult polished =
@@ -336,12 +353,14 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       const AcceptanceResult acceptance = TestAcceptance(model, pose, scan, options_.acceptance);
       const bool in_region =
           detection || region.Contains(pose) || region.Contains(model.EquivalentPose(pose));
-      if (!acceptance.accepted || !fit.covariance_ok || !in_region) {
+      const bool in_attempt_region = in_region || (neighbour_pass && widened.Contains(pose));
+      if (!acceptance.accepted || !fit.covariance_ok || !in_attempt_region) {
         last_reason = !acceptance.accepted ? acceptance.reason
                       : !in_region         ? "best fit lies outside the search window"
                                    : "the fit does not determine the pose (degenerate view)";
-        restarts.push_back({pose.x + acceptance.centroid_offset.x(),
-                            pose.y + acceptance.centroid_offset.y(), pose.theta});
+        if (!neighbour_pass)
+          restarts.push_back({pose.x + acceptance.centroid_offset.x(),
+                              pose.y + acceptance.centroid_offset.y(), pose.theta});
         continue;
       }
       LocalizedPallet pallet;
@@ -351,6 +370,14 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       pallet.energy = region_energy.Evaluate(pose);
       pallet.points_fitted = fit.points_fitted;
       pallet.variance_factor = fit.variance_factor;
+      if (!in_region) {
+        // A neighbour beside the window (only the widened pass gets here).
+        if (fit.variance_factor <= options_.acceptance.max_variance_factor &&
+            std::none_of(neighbours.begin(), neighbours.end(),
+                         [&](const LocalizedPallet& n) { return Overlaps(model, n.pose, pose); }))
+          neighbours.push_back(pallet);
+        continue;
+      }
       if (options_.uncertainty.monte_carlo) {
         Rng mc_rng(Rng::Derive(options_.seed, 1000 + result.pallets.size()));
         pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
@@ -386,6 +413,18 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     }
     diag.energy_evaluations += coarse.evaluations() + energy.evaluations();
 
+    if (neighbour_pass) {
+      neighbour_pass = false;
+      std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining, neighbours, *field);
+      remaining.swap(unexplained);
+      restarts.swap(window_restarts);
+      if (!found) continue;  // the widened pass is no failure of the window's search
+    } else if (!found && !neighbour_pass_done && failures + 1 < options_.max_attempts) {
+      ++failures;
+      neighbour_pass = neighbour_pass_done = true;
+      window_restarts.swap(restarts);
+      continue;
+    }
     if (!found) {
       ++failures;
       continue;

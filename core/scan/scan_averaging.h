@@ -15,8 +15,11 @@ struct AveragedScan {
   std::vector<double> ranges;     // NaN where the beam does not count
   std::vector<int> return_count;  // how many scans' returns went into ranges[i]
   // Beams whose return a point filter removed (empty when none was applied):
-  // not a no-return but unknown, since something was there.
+  // not a no-return but unknown, since something was there...
   std::vector<bool> filtered;
+  // ...at this range (NaN for beams not filtered; empty with `filtered`):
+  // something beyond where a pose puts the pallet still contradicts it.
+  std::vector<double> removed_ranges;
   int scan_count = 0;
 
   bool IsReturn(int i) const { return return_count[i] > 0; }

@@ -9,14 +9,14 @@ namespace {
 
 Lighting Nominal(std::uint64_t) { return Lighting(); }
 
-// The issue asks for 99 %; this holds the line the filter reaches today
-// (98.7 % against 97.7 % from LIDAR alone). The four scenes it misses are
-// the ones LIDAR alone misses where the neighbour stands in front of the
-// target: in the camera's view both are one wood-coloured region, and the
-// filter keeps it whole rather than guess which part is the target's.
+// Case A of §2.2: >= 99 % with vision, and better than LIDAR alone (100 %
+// against 99.7 % when this was written). The filter cannot split a
+// neighbour standing in front of the target from it (one wood-coloured
+// region in the camera's view); the localizer's search beside the window
+// finds such neighbours and explains their points away.
 TEST(FusionAccuracyTest, AdjacentPallets) {
   const FusionStats s = RunFusion(SceneKind::kAdjacent, 300, 500000, Nominal);
-  EXPECT_GE(s.VisionRate(), 0.985);
+  EXPECT_GE(s.VisionRate(), 0.99);
   EXPECT_GT(s.vision_correct, s.lidar_correct);
 }
 
