@@ -13,11 +13,18 @@ add_dependencies(server_integration_test palletdockd palletctl)
 palletdock_add_test(fault_integration_test
   fault_integration_test.cc
   server_process.cc
-  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
   LIBS palletdock_client palletdock_adapters)
 target_compile_definitions(fault_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_integration_test palletdockd)
+palletdock_add_test(fault_resume_integration_test
+  fault_resume_integration_test.cc
+  server_process.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(fault_resume_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(fault_resume_integration_test palletdockd)
 
 # Per-truck token buckets on an injected clock.
 palletdock_add_test(rate_limiter_test rate_limiter_test.cc LIBS palletdock_server)
