@@ -48,7 +48,7 @@ class PalletctlVisionTest : public PalletctlTest {
     render.supersampling = 2;
     const CameraRenderer renderer = *CameraRenderer::Create(camera, render);
     std::vector<std::string> paths;
-    for (std::uint64_t seed = first_seed; seed < first_seed + 3 * count && paths.size() < count;
+    for (std::uint64_t seed = first_seed; seed < first_seed + 3 * count && static_cast<int>(paths.size()) < count;
          ++seed) {
       const StatusOr<CalibrationBoard> held =
           SampleCalibrationBoard(Board(), camera, render.lidar_height, seed);
@@ -162,7 +162,9 @@ TEST_F(PalletctlVisionTest, LocalizeWithAnImageFindsThePallet) {
     const std::string stem = "scene-000" + std::to_string(i + 1);
     EXPECT_EQ(fs::path(r.file()).stem().string(), stem);
     ExpectNear(r, Truth(dir / (stem + ".truth.json")));
-    if (i == 0) EXPECT_EQ(r.points_removed_by_filter(), with_image.points_removed_by_filter());
+    if (i == 0) {
+      EXPECT_EQ(r.points_removed_by_filter(), with_image.points_removed_by_filter());
+    }
   }
 }
 

@@ -46,7 +46,9 @@ TEST(EncodedImageSize, RefusesOtherFormatsAndBrokenHeaders) {
         jpeg.substr(0, 4), jpeg.substr(0, 2) + std::string("\xff\xda\x00\x02", 4)}) {
     StatusOr<ImageSize> size = EncodedImageSize(bad);
     EXPECT_FALSE(size.ok()) << bad.size() << " bytes";
-    if (!size.ok()) EXPECT_EQ(size.status().code(), StatusCode::kInvalidArgument);
+    if (!size.ok()) {
+      EXPECT_EQ(size.status().code(), StatusCode::kInvalidArgument);
+    }
   }
   std::string zero_width = png;
   for (int i = 16; i < 20; ++i) zero_width[i] = 0;
