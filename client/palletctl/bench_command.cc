@@ -35,8 +35,10 @@ constexpr char kUsage[] =
     "  --rpc localize  (default) N callers send Localize back to back for S seconds,\n"
     "                  cycling over K seeded simulated scenes (10 scans of a SICK S3000\n"
     "                  each, with a prior; default K = 16). First, unless --no-baseline,\n"
-    "                  the same requests run in this process on one thread for S seconds,\n"
-    "                  and the server's figures are compared with it.\n"
+    "                  the same requests run in this process for S seconds on one thread,\n"
+    "                  then on one thread per core, and the server's figures are compared\n"
+    "                  with both (against all cores: the RPC path's cost, when the server\n"
+    "                  runs on this machine).\n"
     "  --rpc dock      N simulated trucks each dock in real time (25 Hz scans, 50 Hz\n"
     "                  odometry) again and again for S seconds; prints command latency\n"
     "                  (odometry sent to command received), messages sent and answered,\n"
@@ -95,26 +97,46 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
                   double seconds, int scenes, bool baseline) {
   const std::vector<LocalizeRequest> requests = Scenes(scenes);
   const PalletModel euro = *BuiltinModel("euro");
-  double baseline_throughput = 0.0, baseline_median = 0.0;
-  if (baseline) {
-    const Localizer localizer{LocalizerOptions{}};
+  // The same requests localized in this process on `threads` threads, one
+  // Localizer each: throughput, median and p99 latency.
+  struct InProcess {
+    double throughput = 0.0, median = 0.0, p99 = 0.0;
+  };
+  auto run_in_process = [&](int threads) {
+    std::vector<std::vector<double>> latencies(threads);
     std::atomic<long> done{0};
-    std::vector<double> latencies;
-    std::fprintf(stderr, "in-process, 1 thread:\n");
-    const double elapsed = RunFor(1, seconds, done, [&](int, const std::atomic<bool>& stop) {
-      for (size_t i = 0; !stop; ++i) {
-        const auto t0 = std::chrono::steady_clock::now();
-        (void)localizer.Localize(requests[i % requests.size()], euro);
-        latencies.push_back(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        ++done;
-      }
-    });
-    baseline_throughput = done / elapsed;
-    baseline_median = Percentile(latencies, 0.5);
+    std::fprintf(stderr, "in-process, %d thread%s:\n", threads, threads == 1 ? "" : "s");
+    const double elapsed =
+        RunFor(threads, seconds, done, [&](int w, const std::atomic<bool>& stop) {
+          const Localizer localizer{LocalizerOptions{}};
+          for (size_t i = w; !stop; i += threads) {
+            const auto t0 = std::chrono::steady_clock::now();
+            (void)localizer.Localize(requests[i % requests.size()], euro);
+            latencies[w].push_back(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+            ++done;
+          }
+        });
+    std::vector<double> all;
+    for (const std::vector<double>& l : latencies) all.insert(all.end(), l.begin(), l.end());
+    return InProcess{done / elapsed, Percentile(all, 0.5), Percentile(all, 0.99)};
+  };
+  InProcess one, cores;
+  const int core_count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (baseline) {
+    one = run_in_process(1);
     std::printf("in-process 1 thread: %.1f localizations/s, p50 %.2f ms, p99 %.2f ms\n",
-                baseline_throughput, 1e3 * baseline_median, 1e3 * Percentile(latencies, 0.99));
+                one.throughput, 1e3 * one.median, 1e3 * one.p99);
+    // What the machine itself gives with every core busy: against it the
+    // server's figure is the RPC path's cost alone (with the server on this
+    // machine, as palletdockd's default of one worker per core).
+    if (core_count > 1) {
+      cores = run_in_process(core_count);
+      std::printf("in-process %d threads: %.1f localizations/s (%.2fx 1 thread)\n", core_count,
+                  cores.throughput, cores.throughput / one.throughput);
+    }
   }
+  const double baseline_throughput = one.throughput, baseline_median = one.median;
 
   std::vector<v1::LocalizeCall> calls;
   for (const LocalizeRequest& r : requests) {
@@ -155,6 +177,8 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
   std::printf("server %d callers: %.1f localizations/s", concurrency, throughput);
   if (baseline_throughput > 0.0)
     std::printf(" (%.2fx in-process 1 thread)", throughput / baseline_throughput);
+  if (cores.throughput > 0.0)
+    std::printf(" (%.2fx in-process %d threads)", throughput / cores.throughput, core_count);
   std::printf("\nlatency: p50 %.2f ms, p90 %.2f ms, p99 %.2f ms, max %.2f ms",
               1e3 * Percentile(all.latencies, 0.5), 1e3 * Percentile(all.latencies, 0.9),
               1e3 * Percentile(all.latencies, 0.99), 1e3 * Percentile(all.latencies, 1.0));

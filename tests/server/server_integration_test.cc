@@ -442,6 +442,28 @@ TEST_F(ServerTest, SimulatedTruckDocksThroughPalletctl) {
   EXPECT_LT(std::abs(heading_deg), 1.0);
 }
 
+// The load generator runs its in-process baselines and the server phase and
+// reports figures it measured: every call answered, throughputs positive.
+TEST_F(ServerTest, BenchReportsInProcessAndServerThroughput) {
+  std::string out;
+  const int status =
+      RunCommand(std::string(PALLETCTL_PATH) + " bench --server " + server_->address() +
+                     " --concurrency 2 --duration 1 --scenes 2 2>/dev/null",
+                 &out);
+  ASSERT_EQ(status, 0) << out;
+  double one = 0, server = 0;
+  const size_t at_one = out.find("in-process 1 thread:");
+  const size_t at_server = out.find("server 2 callers:");
+  ASSERT_NE(at_one, std::string::npos) << out;
+  ASSERT_NE(at_server, std::string::npos) << out;
+  ASSERT_EQ(std::sscanf(out.c_str() + at_one, "in-process 1 thread: %lf", &one), 1) << out;
+  ASSERT_EQ(std::sscanf(out.c_str() + at_server, "server 2 callers: %lf", &server), 1) << out;
+  EXPECT_GT(one, 0.0);
+  EXPECT_GT(server, 0.0);
+  EXPECT_EQ(out.find("errors"), std::string::npos) << out;
+  EXPECT_NE(out.find("latency: p50"), std::string::npos) << out;
+}
+
 TEST_F(ServerTest, TwoTrucksAtOnceDockIndependentlyAndOneStreamPerTruck) {
   client::PalletdockClient client = Client();
   palletctl::SimulatedTruckOptions a, b;
