@@ -3,6 +3,7 @@ add_subdirectory(adapters)
 # palletdockd: the gRPC service over the adapters and core. Everything but
 # main() is a library so the tests can run the pieces in-process too.
 add_library(palletdock_server STATIC
+  allocator_tuning.cc
   dock_handler.cc
   docking_session.cc
   grpc_status.cc

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "server/allocator_tuning.h"
 #include "server/log.h"
 #include "server/palletdock_server.h"
 #include "server/server_options.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
     std::fputs(ServerUsage().c_str(), stdout);
     return 0;
   }
+  TuneAllocatorForServing();
   // Block the stop signals in every thread (gRPC's included, created after
   // this) so that only sigwait below sees them.
   sigset_t stop_signals;
