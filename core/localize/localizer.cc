@@ -381,7 +381,8 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       if (options_.uncertainty.monte_carlo) {
         Rng mc_rng(Rng::Derive(options_.seed, 1000 + result.pallets.size()));
         pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
-            remaining, fit, options_.uncertainty.monte_carlo_samples, mc_rng);
+            remaining, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
+        if (!pallet.monte_carlo_covariance) return cancellation(evaluations());
       }
       // Residuals much larger than the sensor model allows mean a pose that
       // passes the acceptance distance with systematic misfits, typically one

@@ -269,9 +269,9 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   return fit;
 }
 
-Eigen::Matrix3d PoseRefinement::MonteCarloCovariance(const std::vector<ScanPoint>& points,
-                                                     const PoseFit& fit, int samples,
-                                                     Rng& rng) const {
+std::optional<Eigen::Matrix3d> PoseRefinement::MonteCarloCovariance(
+    const std::vector<ScanPoint>& points, const PoseFit& fit, int samples, Rng& rng,
+    const std::function<bool()>& stop) const {
   std::vector<Eigen::Vector3d> poses;
   poses.reserve(samples);
   std::vector<ScanPoint> perturbed = points;
@@ -280,6 +280,7 @@ Eigen::Matrix3d PoseRefinement::MonteCarloCovariance(const std::vector<ScanPoint
   // with that larger uncertainty.
   const double noise_scale = std::sqrt(std::max(1.0, fit.variance_factor));
   for (int k = 0; k < samples; ++k) {
+    if (stop && stop()) return std::nullopt;
     for (size_t i = 0; i < points.size(); ++i) {
       const double dr = rng.Normal(0.0, noise_scale * points[i].range_sigma);
       perturbed[i].position = points[i].position + dr * points[i].position.normalized();

@@ -2,6 +2,8 @@
 #define PALLETDOCK_CORE_LOCALIZE_POSE_REFINEMENT_H_
 
 #include <Eigen/Core>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/common/random.h"
@@ -45,9 +47,12 @@ class PoseRefinement {
 
   // GUM Supplement 1: the covariance of `samples` fits of the points with
   // their ranges perturbed by their own standard uncertainty and the face
-  // ends' bearings drawn within their beam gaps, from `fit`.
-  Eigen::Matrix3d MonteCarloCovariance(const std::vector<ScanPoint>& points, const PoseFit& fit,
-                                       int samples, Rng& rng) const;
+  // ends' bearings drawn within their beam gaps, from `fit`. `stop`, when
+  // given, is asked between fits (thousands of samples take seconds);
+  // nullopt when it said stop.
+  std::optional<Eigen::Matrix3d> MonteCarloCovariance(
+      const std::vector<ScanPoint>& points, const PoseFit& fit, int samples, Rng& rng,
+      const std::function<bool()>& stop = nullptr) const;
 
  private:
   const PalletModel& model_;

@@ -108,6 +108,35 @@ TEST_F(LocalizerCancellationTest, TokenFlippedFromAnotherThreadStopsTheSearch) {
   }
 }
 
+TEST_F(LocalizerCancellationTest, MonteCarloUncertaintyIsAskedBetweenSamplesAndStops) {
+  const LocalizeRequest request = Request(3);
+  LocalizerOptions with_mc;
+  with_mc.uncertainty.monte_carlo = true;
+  with_mc.uncertainty.monte_carlo_samples = 400;
+  const Localizer mc_localizer(with_mc);
+  long plain_asks = 0, mc_asks = 0;
+  const auto plain = localizer_.Localize(request, euro_, [&](long) { return ++plain_asks < 0; });
+  const auto full = mc_localizer.Localize(request, euro_, [&](long) { return ++mc_asks < 0; });
+  ASSERT_TRUE(plain.ok() && full.ok());
+  ASSERT_TRUE(full->accepted);
+  ASSERT_TRUE(full->pallets.front().monte_carlo_covariance.has_value());
+  // Thousands of samples take seconds: each one asks first.
+  EXPECT_GE(mc_asks, plain_asks + 400);
+
+  // A stop asked for during the samples (past every check of the run
+  // without them) ends the localization there.
+  long asks = 0, asked_after_stop = 0;
+  bool stopped = false;
+  const auto cancelled = mc_localizer.Localize(request, euro_, [&](long) {
+    if (stopped) ++asked_after_stop;
+    stopped = stopped || ++asks >= plain_asks + 10;
+    return stopped;
+  });
+  ASSERT_FALSE(cancelled.ok());
+  EXPECT_EQ(cancelled.status().code(), StatusCode::kCancelled);
+  EXPECT_EQ(asked_after_stop, 0);
+}
+
 TEST_F(LocalizerCancellationTest, ATokenThatNeverCancelsChangesNothing) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     LocalizeRequest request = Request(seed, seed % 2 ? SceneKind::kClean : SceneKind::kAdjacent);
