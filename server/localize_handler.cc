@@ -15,6 +15,7 @@
 #include "server/adapters/model_adapter.h"
 #include "server/grpc_status.h"
 #include "server/pool_call.h"
+#include "server/unary_call_reactor.h"
 
 namespace palletdock::server {
 namespace {
@@ -197,51 +198,63 @@ void ReportLocalization(MetricsSink* metrics, const std::string& model,
 LocalizeHandler::LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics)
     : options_(options), pool_(pool), metrics_(metrics) {}
 
-grpc::Status LocalizeHandler::Handle(grpc::ServerContext* context, const v1::LocalizeCall& call,
-                                     v1::LocalizeReply* reply, LogFields* log) const {
+void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+                            std::shared_ptr<const std::atomic<bool>> cancelled,
+                            std::chrono::system_clock::time_point deadline, UnaryDone done) const {
   StatusOr<LocalizeJob> job = PrepareLocalizeJob(call, *options_);
-  if (!job.ok()) return ToGrpcStatus(job.status());
-  log->emplace_back("model", job->model_name);
-  log->emplace_back("scans", std::to_string(job->request.scans.size()));
-
+  if (!job.ok()) {
+    done(ToGrpcStatus(job.status()), {});
+    return;
+  }
+  LogFields log = {{"model", job->model_name},
+                   {"scans", std::to_string(job->request.scans.size())}};
   auto shared_job = std::make_shared<const LocalizeJob>(std::move(job).value());
-  std::optional<StatusOr<LocalizeResult>> result;
-  double queue_seconds = 0.0;
-  const grpc::Status status = RunCancellableOnPool<std::optional<StatusOr<LocalizeResult>>>(
-      pool_, context,
-      [shared_job, metrics = metrics_](const std::function<bool()>& abandoned) {
-        StatusOr<LocalizeResult> result = Localizer(shared_job->options)
-                                              .Localize(shared_job->request, *shared_job->model,
-                                                        [&abandoned](long) { return abandoned(); });
-        // Nobody waits for a stopped search: it is counted here or never.
-        if (!result.ok() && result.status().code() == StatusCode::kCancelled)
-          ReportLocalization(metrics, shared_job->model_name, result);
-        return std::optional<StatusOr<LocalizeResult>>(std::move(result));
+  using Outcome = PoolOutcome<StatusOr<LocalizeResult>>;
+  RunOnPoolThen<StatusOr<LocalizeResult>>(
+      pool_, std::move(cancelled),
+      [shared_job](const std::function<bool()>& abandoned) {
+        return Localizer(shared_job->options)
+            .Localize(shared_job->request, *shared_job->model,
+                      [&abandoned](long) { return abandoned(); });
       },
-      &result, &queue_seconds);
-  if (!status.ok()) return status;
-  ReportLocalization(metrics_, shared_job->model_name, *result);
-  if (!result->ok()) return ToGrpcStatus(result->status());
-  const LocalizeResult& r = **result;
-  log->emplace_back("outcome", r.accepted ? "accepted" : "rejected");
-  if (!r.accepted) log->emplace_back("reason", r.reason);
-  log->emplace_back("queue_ms", Millis(queue_seconds));
+      [metrics = metrics_, shared_job, reply, deadline, log = std::move(log),
+       done = std::move(done)](Outcome outcome) mutable {
+        if (!outcome.status.ok()) {
+          done(outcome.status, std::move(log));
+          return;
+        }
+        // Every search that ran is counted, a stopped one as cancelled.
+        if (outcome.result) ReportLocalization(metrics, shared_job->model_name, *outcome.result);
+        if (outcome.cancelled) {
+          done(CancellationStatus(deadline), std::move(log));
+          return;
+        }
+        const StatusOr<LocalizeResult>& result = *outcome.result;
+        if (!result.ok()) {
+          done(ToGrpcStatus(result.status()), std::move(log));
+          return;
+        }
+        const LocalizeResult& r = *result;
+        log.emplace_back("outcome", r.accepted ? "accepted" : "rejected");
+        if (!r.accepted) log.emplace_back("reason", r.reason);
+        log.emplace_back("queue_ms", Millis(outcome.queue_seconds));
 
-  *reply->mutable_result() = ResultToProto("", r);
-  reply->mutable_result()->clear_file();
-  v1::LocalizeDiagnostics* d = reply->mutable_diagnostics();
-  d->set_beams(r.diagnostics.beams);
-  d->set_scans(r.diagnostics.scans);
-  d->set_points(r.diagnostics.points);
-  d->set_points_removed_by_filter(r.diagnostics.points_removed_by_filter);
-  d->set_points_in_region(r.diagnostics.points_in_region);
-  d->set_attempts(r.diagnostics.attempts);
-  d->set_generations(r.diagnostics.generations);
-  d->set_energy_evaluations(r.diagnostics.energy_evaluations);
-  d->set_candidates_tested(r.diagnostics.candidates_tested);
-  d->set_localize_seconds(r.diagnostics.elapsed_seconds);
-  d->set_queue_seconds(queue_seconds);
-  return grpc::Status::OK;
+        *reply->mutable_result() = ResultToProto("", r);
+        reply->mutable_result()->clear_file();
+        v1::LocalizeDiagnostics* d = reply->mutable_diagnostics();
+        d->set_beams(r.diagnostics.beams);
+        d->set_scans(r.diagnostics.scans);
+        d->set_points(r.diagnostics.points);
+        d->set_points_removed_by_filter(r.diagnostics.points_removed_by_filter);
+        d->set_points_in_region(r.diagnostics.points_in_region);
+        d->set_attempts(r.diagnostics.attempts);
+        d->set_generations(r.diagnostics.generations);
+        d->set_energy_evaluations(r.diagnostics.energy_evaluations);
+        d->set_candidates_tested(r.diagnostics.candidates_tested);
+        d->set_localize_seconds(r.diagnostics.elapsed_seconds);
+        d->set_queue_seconds(outcome.queue_seconds);
+        done(grpc::Status::OK, std::move(log));
+      });
 }
 
 }  // namespace palletdock::server

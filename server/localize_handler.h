@@ -3,6 +3,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -14,6 +17,7 @@
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
+#include "server/unary_call_reactor.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {
@@ -55,9 +59,13 @@ class LocalizeHandler {
   // All must outlive the handler.
   LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics);
 
-  // Adds what the log line of the call should say (outcome, model, ...) to `log`.
-  grpc::Status Handle(grpc::ServerContext* context, const v1::LocalizeCall& call,
-                      v1::LocalizeReply* reply, LogFields* log) const;
+  // Validates `call` here and localizes on the pool; `done` runs exactly
+  // once, here (bad input, full queue) or on the worker, after `reply` is
+  // filled. `cancelled` is the call's cancel flag (a passed `deadline`
+  // raises it too); the search stops when it rises.
+  void Start(const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+             std::shared_ptr<const std::atomic<bool>> cancelled,
+             std::chrono::system_clock::time_point deadline, UnaryDone done) const;
 
  private:
   const ServerOptions* options_;

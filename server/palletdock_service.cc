@@ -25,13 +25,13 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
       plan_path_(options, pool, metrics),
       dock_(options, pool, sessions, truck_limits, metrics) {}
 
-grpc::Status PalletdockService::AdmitUnary(const std::string& rpc, grpc::ServerContext* context,
-                                           LogFields* log) {
+grpc::Status PalletdockService::AdmitUnary(const std::string& rpc,
+                                           const grpc::ServerContextBase& context, LogFields* log) {
   // Unary calls name no truck in their messages: only a truck certificate
   // says whose budget they take. Callers without one are bounded by the
   // work queue alone.
   if (!options_->tls.mutual()) return grpc::Status::OK;
-  const PeerIdentity peer = IdentityOf(*context);
+  const PeerIdentity peer = IdentityOf(context);
   if (peer.truck_id.empty()) return grpc::Status::OK;
   log->emplace_back("truck", peer.truck_id);
   if (truck_limits_->requests.Admit(peer.truck_id)) return grpc::Status::OK;
@@ -60,51 +60,74 @@ bool PalletdockService::Drain(double seconds) {
                         [this] { return in_flight_ == 0; });
 }
 
-void PalletdockService::Finish(const std::string& rpc, grpc::ServerContext* context, double seconds,
-                               const grpc::Status& status, LogFields fields) const {
+void PalletdockService::Finish(const std::string& rpc, const grpc::ServerContextBase& context,
+                               double seconds, const grpc::Status& status, LogFields fields) const {
   const std::string code = GrpcCodeName(status.error_code());
   metrics_->Increment("palletdock_requests_total", {{"rpc", rpc}, {"code", code}});
   if (rpc != "Dock")
     metrics_->Observe("palletdock_request_duration_seconds", {{"rpc", rpc}}, seconds);
   LogFields line = {
-      {"rpc", rpc}, {"peer", context->peer()}, {"code", code}, {"ms", Millis(seconds)}};
+      {"rpc", rpc}, {"peer", context.peer()}, {"code", code}, {"ms", Millis(seconds)}};
   for (auto& field : fields) line.push_back(std::move(field));
   if (!status.ok()) line.emplace_back("error", status.error_message());
   LogEvent("rpc", line);
 }
 
-grpc::Status PalletdockService::Localize(grpc::ServerContext* context, const v1::LocalizeCall* call,
-                                         v1::LocalizeReply* reply) {
-  const auto start = std::chrono::steady_clock::now();
-  LogFields log;
+grpc::ServerUnaryReactor* PalletdockService::RunUnary(
+    const std::string& rpc, grpc::CallbackServerContext* context,
+    const std::function<void(std::shared_ptr<const std::atomic<bool>>, UnaryDone)>& start,
+    std::function<void(double seconds)> on_ok) {
+  const auto started = std::chrono::steady_clock::now();
+  auto* reactor = new UnaryCallReactor();
+  LogFields admission;
+  grpc::Status refused;
   if (!Enter()) {
-    const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down");
-    Finish("Localize", context, SecondsSince(start), refused, std::move(log));
-    return refused;
+    refused = grpc::Status(grpc::StatusCode::UNAVAILABLE, "server is shutting down");
+  } else if (refused = AdmitUnary(rpc, *context, &admission); !refused.ok()) {
+    Leave();
   }
-  grpc::Status status = AdmitUnary("Localize", context, &log);
-  if (status.ok()) status = localize_.Handle(context, *call, reply, &log);
-  Leave();
-  const double seconds = SecondsSince(start);
-  if (status.ok()) reply->mutable_diagnostics()->set_total_seconds(seconds);
-  Finish("Localize", context, seconds, status, std::move(log));
-  return status;
+  if (!refused.ok()) {
+    Finish(rpc, *context, SecondsSince(started), refused, std::move(admission));
+    reactor->Finish(refused);
+    return reactor;
+  }
+  // Runs once, on this thread or a worker; the call (context, reply) lives
+  // until reactor->Finish.
+  start(reactor->cancelled(),
+        [this, rpc, context, reactor, started, on_ok = std::move(on_ok),
+         admission = std::move(admission)](const grpc::Status& status, LogFields log) mutable {
+          Leave();
+          const double seconds = SecondsSince(started);
+          if (status.ok() && on_ok) on_ok(seconds);
+          for (auto& field : log) admission.push_back(std::move(field));
+          Finish(rpc, *context, seconds, status, std::move(admission));
+          reactor->Finish(status);
+        });
+  return reactor;
 }
 
-grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
-                                         v1::PlanPathReply* reply) {
-  const auto start = std::chrono::steady_clock::now();
-  LogFields log;
-  if (!Enter()) {
-    const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down");
-    Finish("PlanPath", context, SecondsSince(start), refused, std::move(log));
-    return refused;
-  }
-  grpc::Status status = AdmitUnary("PlanPath", context, &log);
-  if (status.ok()) status = plan_path_.Handle(context, *call, reply, &log);
-  Leave();
-  Finish("PlanPath", context, SecondsSince(start), status, std::move(log));
-  return status;
+grpc::ServerUnaryReactor* PalletdockService::Localize(grpc::CallbackServerContext* context,
+                                                      const v1::LocalizeCall* call,
+                                                      v1::LocalizeReply* reply) {
+  return RunUnary(
+      "Localize", context,
+      [this, context, call, reply](std::shared_ptr<const std::atomic<bool>> cancelled,
+                                   UnaryDone done) {
+        localize_.Start(*call, reply, std::move(cancelled), context->deadline(), std::move(done));
+      },
+      [reply](double seconds) { reply->mutable_diagnostics()->set_total_seconds(seconds); });
+}
+
+grpc::ServerUnaryReactor* PalletdockService::PlanPath(grpc::CallbackServerContext* context,
+                                                      const v1::PlanPathCall* call,
+                                                      v1::PlanPathReply* reply) {
+  return RunUnary(
+      "PlanPath", context,
+      [this, context, call, reply](std::shared_ptr<const std::atomic<bool>> cancelled,
+                                   UnaryDone done) {
+        plan_path_.Start(*call, reply, std::move(cancelled), context->deadline(), std::move(done));
+      },
+      nullptr);
 }
 
 grpc::Status PalletdockService::Dock(
@@ -114,12 +137,12 @@ grpc::Status PalletdockService::Dock(
   LogFields log;
   if (!Enter()) {
     const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down");
-    Finish("Dock", context, SecondsSince(start), refused, std::move(log));
+    Finish("Dock", *context, SecondsSince(start), refused, std::move(log));
     return refused;
   }
   const grpc::Status status = dock_.Handle(context, stream, &log);
   Leave();
-  Finish("Dock", context, SecondsSince(start), status, std::move(log));
+  Finish("Dock", *context, SecondsSince(start), status, std::move(log));
   return status;
 }
 

@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -17,6 +19,7 @@
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
+#include "server/unary_call_reactor.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {
@@ -24,16 +27,26 @@ namespace palletdock::server {
 // palletdock.v1.Palletdock: each RPC goes to its handler; this class only
 // does what every call shares (the request counter and latency histogram by
 // rpc and code, and the call's log line).
-class PalletdockService final : public v1::Palletdock::Service {
+//
+// The unary calls use gRPC's callback API: their work runs on the pool and
+// the worker finishes the call, so no gRPC thread is held while a
+// localization runs and a client's cancel arrives as an event. Dock keeps
+// the synchronous API: a live stream is a control loop that holds its
+// thread for the whole docking anyway.
+class PalletdockService final
+    : public v1::Palletdock::WithCallbackMethod_Localize<
+          v1::Palletdock::WithCallbackMethod_PlanPath<v1::Palletdock::Service>> {
  public:
   // All must outlive the service.
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
                     TruckLimits* truck_limits, MetricsSink* metrics);
 
-  grpc::Status Localize(grpc::ServerContext* context, const v1::LocalizeCall* call,
-                        v1::LocalizeReply* reply) override;
-  grpc::Status PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
-                        v1::PlanPathReply* reply) override;
+  grpc::ServerUnaryReactor* Localize(grpc::CallbackServerContext* context,
+                                     const v1::LocalizeCall* call,
+                                     v1::LocalizeReply* reply) override;
+  grpc::ServerUnaryReactor* PlanPath(grpc::CallbackServerContext* context,
+                                     const v1::PlanPathCall* call,
+                                     v1::PlanPathReply* reply) override;
   grpc::Status Dock(grpc::ServerContext* context,
                     grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) override;
 
@@ -49,10 +62,19 @@ class PalletdockService final : public v1::Palletdock::Service {
   // A unary call from a truck certificate (mutual TLS) takes a token of the
   // truck's request bucket: RESOURCE_EXHAUSTED when there is none. Adds the
   // truck to the log line.
-  grpc::Status AdmitUnary(const std::string& rpc, grpc::ServerContext* context, LogFields* log);
+  grpc::Status AdmitUnary(const std::string& rpc, const grpc::ServerContextBase& context,
+                          LogFields* log);
+
+  // The steps every unary call shares: Enter, admission, then `start` (the
+  // handler), whose answer is counted, logged and finishes the call.
+  // `on_ok` runs first on a successful answer (the total time is filled in).
+  grpc::ServerUnaryReactor* RunUnary(
+      const std::string& rpc, grpc::CallbackServerContext* context,
+      const std::function<void(std::shared_ptr<const std::atomic<bool>>, UnaryDone)>& start,
+      std::function<void(double seconds)> on_ok);
 
   // Counts, times and logs a finished call.
-  void Finish(const std::string& rpc, grpc::ServerContext* context, double seconds,
+  void Finish(const std::string& rpc, const grpc::ServerContextBase& context, double seconds,
               const grpc::Status& status, LogFields fields) const;
 
   const ServerOptions* options_;

@@ -102,18 +102,20 @@ Status ApplyVehicleParameters(const v1::VehicleParameters& vehicle, const std::s
 PlanPathHandler::PlanPathHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics)
     : options_(options), pool_(pool), metrics_(metrics) {}
 
-grpc::Status PlanPathHandler::Handle(grpc::ServerContext* context, const v1::PlanPathCall& call,
-                                     v1::PlanPathReply* reply, LogFields* log) const {
+void PlanPathHandler::Start(const v1::PlanPathCall& call, v1::PlanPathReply* reply,
+                            std::shared_ptr<const std::atomic<bool>> cancelled,
+                            std::chrono::system_clock::time_point deadline, UnaryDone done) const {
   StatusOr<PlanJob> prepared = PreparePlanJob(call, *options_);
-  if (!prepared.ok()) return ToGrpcStatus(prepared.status());
+  if (!prepared.ok()) {
+    done(ToGrpcStatus(prepared.status()), {});
+    return;
+  }
   auto job = std::make_shared<const PlanJob>(std::move(prepared).value());
 
-  using Answer = std::optional<StatusOr<v1::PlanPathReply>>;
-  Answer answer;
-  double queue_seconds = 0.0;
-  const grpc::Status status = RunOnPool<Answer>(
-      pool_, context,
-      [job]() -> Answer {
+  using Answer = StatusOr<v1::PlanPathReply>;
+  RunOnPoolThen<Answer>(
+      pool_, std::move(cancelled),
+      [job](const std::function<bool()>&) -> Answer {
         const auto started = std::chrono::steady_clock::now();
         const PathSolver solver(job->solver);
         PathSolveSummary summary;
@@ -124,18 +126,18 @@ grpc::Status PlanPathHandler::Handle(grpc::ServerContext* context, const v1::Pla
           path = solver.Solve(job->start, goal, &summary);
         } else {
           StatusOr<DockingGoal> docking = ComputeDockingGoal(*job->pallet, job->docking);
-          if (!docking.ok()) return Answer(docking.status());
+          if (!docking.ok()) return docking.status();
           goal = docking->entry;
           path = PlanDockingPath(solver, job->start, *docking);
         }
         v1::PlanPathReply reply;
         if (!path.ok()) {
-          if (path.status().code() != StatusCode::kFailedPrecondition) return Answer(path.status());
+          if (path.status().code() != StatusCode::kFailedPrecondition) return path.status();
           reply.set_feasible(false);
           reply.set_reason(path.status().message());
         } else {
           StatusOr<VelocityProfile> profile = VelocityProfile::Compute(*path, job->velocity);
-          if (!profile.ok()) return Answer(profile.status());
+          if (!profile.ok()) return profile.status();
           reply.set_feasible(true);
           reply.set_method(summary.method);
           reply.set_newton_iterations(summary.newton_iterations);
@@ -143,21 +145,30 @@ grpc::Status PlanPathHandler::Handle(grpc::ServerContext* context, const v1::Pla
         }
         reply.set_elapsed_seconds(
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-        return Answer(std::move(reply));
+        return reply;
       },
-      &answer, &queue_seconds);
-  if (!status.ok()) return status;
-  if (!answer->ok()) {
-    metrics_->Increment("palletdock_plans_total", {{"outcome", "error"}});
-    return ToGrpcStatus(answer->status());
-  }
-  *reply = std::move(**answer);
-  metrics_->Increment("palletdock_plans_total",
-                      {{"outcome", reply->feasible() ? "planned" : "infeasible"}});
-  log->emplace_back("outcome", reply->feasible() ? "planned" : "infeasible");
-  if (!reply->feasible()) log->emplace_back("reason", reply->reason());
-  log->emplace_back("queue_ms", Millis(queue_seconds));
-  return grpc::Status::OK;
+      [metrics = metrics_, reply, deadline, done = std::move(done)](PoolOutcome<Answer> outcome) {
+        if (!outcome.status.ok()) {
+          done(outcome.status, {});
+          return;
+        }
+        if (outcome.cancelled) {
+          done(CancellationStatus(deadline), {});
+          return;
+        }
+        if (!outcome.result->ok()) {
+          metrics->Increment("palletdock_plans_total", {{"outcome", "error"}});
+          done(ToGrpcStatus(outcome.result->status()), {});
+          return;
+        }
+        *reply = std::move(**outcome.result);
+        metrics->Increment("palletdock_plans_total",
+                           {{"outcome", reply->feasible() ? "planned" : "infeasible"}});
+        LogFields log = {{"outcome", reply->feasible() ? "planned" : "infeasible"}};
+        if (!reply->feasible()) log.emplace_back("reason", reply->reason());
+        log.emplace_back("queue_ms", Millis(outcome.queue_seconds));
+        done(grpc::Status::OK, std::move(log));
+      });
 }
 
 }  // namespace palletdock::server

@@ -3,6 +3,9 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <chrono>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -17,6 +20,7 @@
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
+#include "server/unary_call_reactor.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {
@@ -50,8 +54,14 @@ class PlanPathHandler {
   // All must outlive the handler.
   PlanPathHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics);
 
-  grpc::Status Handle(grpc::ServerContext* context, const v1::PlanPathCall& call,
-                      v1::PlanPathReply* reply, LogFields* log) const;
+  // Validates `call` here and plans on the pool; `done` runs exactly once,
+  // here (bad input, full queue) or on the worker, after `reply` is filled.
+  // Planning takes milliseconds and is not interrupted: a call cancelled
+  // while it plans gets its answer discarded, one cancelled before never
+  // plans.
+  void Start(const v1::PlanPathCall& call, v1::PlanPathReply* reply,
+             std::shared_ptr<const std::atomic<bool>> cancelled,
+             std::chrono::system_clock::time_point deadline, UnaryDone done) const;
 
  private:
   const ServerOptions* options_;

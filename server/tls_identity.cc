@@ -4,7 +4,7 @@
 
 namespace palletdock::server {
 
-PeerIdentity IdentityOf(const grpc::ServerContext& context) {
+PeerIdentity IdentityOf(const grpc::ServerContextBase& context) {
   PeerIdentity peer;
   const std::shared_ptr<const grpc::AuthContext> auth = context.auth_context();
   if (!auth || !auth->IsPeerAuthenticated()) return peer;

@@ -22,7 +22,7 @@ struct PeerIdentity {
   std::string truck_id;
 };
 
-PeerIdentity IdentityOf(const grpc::ServerContext& context);
+PeerIdentity IdentityOf(const grpc::ServerContextBase& context);
 
 // With mutual TLS (`mutual_tls`), the truck a call names must be the truck
 // of the caller's certificate: PERMISSION_DENIED naming both otherwise, and
