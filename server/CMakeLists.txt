@@ -12,6 +12,7 @@ add_library(palletdock_server STATIC
   palletdock_server.cc
   palletdock_service.cc
   plan_path_handler.cc
+  process_metrics.cc
   prometheus_metrics.cc
   rate_limiter.cc
   server_options.cc

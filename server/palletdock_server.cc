@@ -69,6 +69,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                         e.what());
     }
     server->exposer_->RegisterCollectable(server->metrics_.registry());
+    server->exposer_->RegisterCollectable(server->process_metrics_);
     const std::vector<int> ports = server->exposer_->GetListeningPorts();
     server->metrics_port_ = ports.empty() ? 0 : ports.front();
   }

@@ -9,6 +9,7 @@
 
 #include "core/common/status.h"
 #include "server/palletdock_service.h"
+#include "server/process_metrics.h"
 #include "server/prometheus_metrics.h"
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
@@ -48,6 +49,7 @@ class PalletdockServer {
   SessionRegistry sessions_;
   TruckLimits truck_limits_;
   PalletdockService service_;
+  std::shared_ptr<ProcessMetrics> process_metrics_ = std::make_shared<ProcessMetrics>();
   std::unique_ptr<prometheus::Exposer> exposer_;
   std::unique_ptr<grpc::Server> server_;
   std::string address_;

@@ -535,6 +535,26 @@ TEST_F(ServerTest, MetricsParseAsPrometheusTextAndCountRequests) {
   EXPECT_EQ(MetricSum(after, "palletdock_build_info"), 1.0);
   EXPECT_EQ(MetricSum(after, "palletdock_metrics_unknown_total"), 0.0);
 
+  // The standard process metrics, against what the kernel says of the
+  // server's process from outside it.
+  const double cpu_before = MetricSum(before, "process_cpu_seconds_total");
+  const double cpu_after = MetricSum(after, "process_cpu_seconds_total");
+  EXPECT_GT(cpu_after, cpu_before);  // a localization ran in between
+  std::ifstream status_file("/proc/" + std::to_string(server_->pid()) + "/status");
+  double resident_kb = 0.0;
+  for (std::string line; std::getline(status_file, line);)
+    if (line.rfind("VmRSS:", 0) == 0) resident_kb = std::atof(line.c_str() + 6);
+  ASSERT_GT(resident_kb, 0.0);
+  const double resident = MetricSum(after, "process_resident_memory_bytes");
+  EXPECT_NEAR(resident / (1024.0 * resident_kb), 1.0, 0.25);
+  EXPECT_GE(MetricSum(after, "process_open_fds"), 3.0);
+  EXPECT_GT(MetricSum(after, "process_max_fds"), MetricSum(after, "process_open_fds"));
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const double started = MetricSum(after, "process_start_time_seconds");
+  EXPECT_LT(started, now);
+  EXPECT_GT(started, now - 600.0);  // the suite's server, started minutes ago at most
+
   // A real parser: Prometheus' own promtool (Debian package prometheus).
   const std::string file = ::testing::TempDir() + "/palletdock_metrics.txt";
   std::ofstream(file) << after;
