@@ -1,5 +1,6 @@
 # The C++ client of palletdockd (AGV onboard code, WMS integrations, palletctl).
-add_library(palletdock_client STATIC lib/palletdock_client.cc lib/resumable_dock_stream.cc)
+add_library(palletdock_client STATIC
+  lib/metrics_scrape.cc lib/palletdock_client.cc lib/resumable_dock_stream.cc)
 target_include_directories(palletdock_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(palletdock_client PUBLIC palletdock_grpc gRPC::grpc++)
 

@@ -116,9 +116,13 @@ grpc::Status ReadTlsFiles(const std::string& ca_file, const std::string& cert_fi
   return grpc::Status::OK;
 }
 
-PalletdockClient::PalletdockClient(const std::string& target, const TlsOptions& tls) {
+PalletdockClient::PalletdockClient(const std::string& target, const TlsOptions& tls,
+                                   Connection connection) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(64 << 20);
+  // gRPC pools subchannels (connections) across the process's channels; a
+  // channel of its own pool connects on its own.
+  if (connection == Connection::kOwn) arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (tls.enabled) {
     grpc::SslCredentialsOptions ssl;

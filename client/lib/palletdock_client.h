@@ -76,12 +76,19 @@ class DockStream {
   v1::DockSession session_;
 };
 
+// Whether a client's calls may travel on a TCP connection it shares with
+// the other clients of the same target and settings in this process
+// (gRPC's default), or on its own: a load test's callers each on their own
+// connection, as separate trucks and WMS hosts are.
+enum class Connection { kShared, kOwn };
+
 // The C++ client of palletdockd for AGV onboard code and WMS integrations.
 // Thread-safe: one client may serve many threads' calls and streams.
 class PalletdockClient {
  public:
   // `target` is HOST:PORT. Nothing connects until the first call.
-  explicit PalletdockClient(const std::string& target, const TlsOptions& tls = {});
+  explicit PalletdockClient(const std::string& target, const TlsOptions& tls = {},
+                            Connection connection = Connection::kShared);
 
   // Waits up to `seconds` for the channel to connect.
   bool WaitForConnected(double seconds);

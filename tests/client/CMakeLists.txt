@@ -5,3 +5,4 @@ foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test)
 endforeach()
 
 palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
+palletdock_add_test(metrics_scrape_test metrics_scrape_test.cc LIBS palletdock_client)

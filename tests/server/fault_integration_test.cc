@@ -28,7 +28,7 @@
 namespace palletdock {
 namespace {
 
-using testing::HttpGet;
+using testing::MetricsText;
 using testing::MetricSum;
 using testing::ServerProcess;
 
@@ -56,7 +56,7 @@ v1::LocalizeCall LongCall() {
 
 double Metric(const ServerProcess& server, const std::string& name,
               const std::vector<std::string>& labels = {}) {
-  return MetricSum(HttpGet(server.metrics_port(), "/metrics"), name, labels);
+  return MetricSum(MetricsText(server.metrics_port()), name, labels);
 }
 
 TEST(FaultTest, CancellingARunningLocalizationFreesTheWorker) {

@@ -98,44 +98,9 @@ std::string ServerProcess::Log() const {
   return text.str();
 }
 
-std::string HttpGet(int port, const std::string& path) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
-    close(fd);
-    return "";
-  }
-  const std::string request =
-      "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-  if (write(fd, request.data(), request.size()) != static_cast<ssize_t>(request.size())) {
-    close(fd);
-    return "";
-  }
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = read(fd, buffer, sizeof(buffer))) > 0;) response.append(buffer, n);
-  close(fd);
-  const size_t body = response.find("\r\n\r\n");
-  return body == std::string::npos ? "" : response.substr(body + 4);
-}
-
-double MetricSum(const std::string& text, const std::string& metric,
-                 const std::vector<std::string>& labels) {
-  double sum = 0.0;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    const size_t name_end = line.find_first_of("{ ");
-    if (line.substr(0, name_end) != metric) continue;
-    bool match = true;
-    for (const std::string& label : labels) match = match && line.find(label) != std::string::npos;
-    if (!match) continue;
-    sum += std::atof(line.c_str() + line.rfind(' ') + 1);
-  }
-  return sum;
+std::string MetricsText(int port) {
+  std::string text, error;
+  return client::ScrapeMetrics("127.0.0.1:" + std::to_string(port), &text, &error) ? text : "";
 }
 
 int RunCommand(const std::string& command, std::string* out) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "client/lib/metrics_scrape.h"
+
 namespace palletdock::testing {
 
 // palletdockd started the way a user starts it: the built binary, on free
@@ -41,13 +43,12 @@ class ServerProcess {
   std::string log_path_;
 };
 
-// GET http://127.0.0.1:port/path; the body, or "" on failure.
-std::string HttpGet(int port, const std::string& path);
+// The /metrics text of a server on 127.0.0.1:port, or "" on failure.
+std::string MetricsText(int port);
 
-// The sum of every sample of `metric` whose label set contains `labels`
-// (e.g. `rpc="Localize"`), in Prometheus text format.
-double MetricSum(const std::string& text, const std::string& metric,
-                 const std::vector<std::string>& labels = {});
+// Sums samples of Prometheus text (the client library's, which palletctl
+// bench uses too).
+using client::MetricSum;
 
 // Runs a command line through the shell; its exit status and stdout.
 int RunCommand(const std::string& command, std::string* out);

@@ -18,7 +18,7 @@
 namespace palletdock {
 namespace {
 
-using testing::HttpGet;
+using testing::MetricsText;
 using testing::MetricSum;
 using testing::RunCommand;
 using testing::ServerProcess;
@@ -376,7 +376,7 @@ TEST_F(TlsTest, TruckUnaryCallsAreRateLimitedPerTruckAndRecover) {
   const grpc::Status again = t1.PlanPath(Plan(), &reply, 10.0);
   EXPECT_TRUE(again.ok()) << client::DescribeStatus(again);
 
-  const std::string metrics = HttpGet(server.metrics_port(), "/metrics");
+  const std::string metrics = MetricsText(server.metrics_port());
   EXPECT_GE(MetricSum(metrics, "palletdock_rate_limited_total",
                       {"rpc=\"PlanPath\"", "limit=\"requests\""}),
             1.0);
@@ -474,7 +474,7 @@ TEST(StreamRateLimitTest, FloodingDockStreamEndsWithResourceExhaustedAndTheTruck
   EXPECT_TRUE(commanded) << client::DescribeStatus(stream->Finish());
   stream->Cancel();
 
-  const std::string metrics = HttpGet(server.metrics_port(), "/metrics");
+  const std::string metrics = MetricsText(server.metrics_port());
   EXPECT_EQ(MetricSum(metrics, "palletdock_rate_limited_total",
                       {"rpc=\"Dock\"", "limit=\"stream_messages\""}),
             1.0);
