@@ -1,15 +1,21 @@
 // palletctl bench: a load generator for palletdockd.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "client/lib/metrics_scrape.h"
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
 #include "client/palletctl/commands.h"
@@ -28,17 +34,23 @@ namespace {
 constexpr char kUsage[] =
     "usage: palletctl bench --server HOST:PORT --concurrency N --duration S\n"
     "                       [--rpc localize|dock] [--scenes K] [--no-baseline]\n"
+    "                       [--rounds R] [--metrics HOST:PORT]\n"
     "\n"
     "Loads a palletdockd server and prints throughput and latency percentiles, with a\n"
     "progress line on stderr while it runs.\n"
     "\n"
-    "  --rpc localize  (default) N callers send Localize back to back for S seconds,\n"
-    "                  cycling over K seeded simulated scenes (10 scans of a SICK S3000\n"
-    "                  each, with a prior; default K = 16). First, unless --no-baseline,\n"
-    "                  the same requests run in this process for S seconds on one thread,\n"
-    "                  then on one thread per core, and the server's figures are compared\n"
-    "                  with both (against all cores: the RPC path's cost, when the server\n"
-    "                  runs on this machine).\n"
+    "  --rpc localize  (default) N callers, each on its own connection, send Localize\n"
+    "                  back to back for S seconds, cycling over K seeded simulated\n"
+    "                  scenes (10 scans of a SICK S3000 each, with a prior; default\n"
+    "                  K = 16). Unless --no-baseline, the same requests also run in this\n"
+    "                  process on one thread and on one thread per core, and the\n"
+    "                  server's figures are compared with both (against all cores: the\n"
+    "                  RPC path's cost, when the server runs on this machine). The three\n"
+    "                  take turns in R rounds (default 3) of S/R seconds each, so a\n"
+    "                  shared machine's drifting speed falls on all of them alike.\n"
+    "  --metrics HOST:PORT  the server's /metrics address: also prints the server's CPU\n"
+    "                  time per call against the in-process CPU time per localization,\n"
+    "                  the RPC path's own cost without the load generator's.\n"
     "  --rpc dock      N simulated trucks each dock in real time (25 Hz scans, 50 Hz\n"
     "                  odometry) again and again for S seconds; prints command latency\n"
     "                  (odometry sent to command received), messages sent and answered,\n"
@@ -72,9 +84,10 @@ std::vector<LocalizeRequest> Scenes(int count) {
 }
 
 // Runs `body(worker)` on `workers` threads until `seconds` pass, printing
-// progress from `done` once a second.
+// progress from `done` once a second under `label`.
 template <typename Body>
-double RunFor(int workers, double seconds, const std::atomic<long>& done, Body body) {
+double RunFor(const std::string& label, int workers, double seconds, const std::atomic<long>& done,
+              Body body) {
   std::atomic<bool> stop{false};
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::thread> threads;
@@ -83,8 +96,8 @@ double RunFor(int workers, double seconds, const std::atomic<long>& done, Body b
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "\r[%5.1f / %.0f s] %ld done, %.1f /s   ", elapsed, seconds, done.load(),
-                 done.load() / elapsed);
+    std::fprintf(stderr, "\r%s [%5.1f / %.1f s] %ld done, %.1f /s   ", label.c_str(), elapsed,
+                 seconds, done.load(), done.load() / elapsed);
     if (elapsed >= seconds) break;
   }
   stop = true;
@@ -93,22 +106,86 @@ double RunFor(int workers, double seconds, const std::atomic<long>& done, Body b
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The CPU time this thread has used, in seconds.
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+// The CPU time this whole process has used, in seconds.
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 + usage.ru_stime.tv_sec +
+         usage.ru_stime.tv_usec * 1e-6;
+}
+
+// One phase of the localize bench (in-process on K threads, or the server),
+// summed over its rounds.
+struct Phase {
+  long done = 0;
+  double seconds = 0.0;
+  double cpu_seconds = 0.0;      // of the threads that localized, or of the server process
+  long cpu_calls = 0;            // the calls cpu_seconds covers
+  double own_cpu_seconds = 0.0;  // of this process (the load generator), server phase
+  Stats stats;
+  double throughput() const { return seconds > 0.0 ? done / seconds : 0.0; }
+  double cpu_per_call() const { return cpu_calls > 0 ? cpu_seconds / cpu_calls : 0.0; }
+};
+
+// The server's CPU seconds and finished Localize calls, from its /metrics.
+bool ServerCounters(const std::string& metrics, double* cpu_seconds, double* calls,
+                    std::string* error) {
+  std::string text;
+  if (!client::ScrapeMetrics(metrics, &text, error)) return false;
+  if (text.find("process_cpu_seconds_total") == std::string::npos) {
+    *error = "metrics: " + metrics + " has no process_cpu_seconds_total (not palletdockd?)";
+    return false;
+  }
+  *cpu_seconds = client::MetricSum(text, "process_cpu_seconds_total");
+  *calls = client::MetricSum(text, "palletdock_requests_total", {"rpc=\"Localize\""});
+  return true;
+}
+
 int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
-                  double seconds, int scenes, bool baseline) {
+                  double seconds, int scenes, bool baseline, int rounds,
+                  const std::optional<std::string>& metrics) {
   const std::vector<LocalizeRequest> requests = Scenes(scenes);
   const PalletModel euro = *BuiltinModel("euro");
+  std::vector<v1::LocalizeCall> calls;
+  for (const LocalizeRequest& r : requests) {
+    v1::LocalizeCall call;
+    *call.mutable_request() = RequestToProto(r, "euro");
+    calls.push_back(std::move(call));
+  }
+  // Each caller on its own connection, as separate trucks and WMS hosts are.
+  std::vector<std::unique_ptr<client::PalletdockClient>> clients;
+  for (int w = 0; w < concurrency; ++w) {
+    clients.push_back(
+        std::make_unique<client::PalletdockClient>(target, tls, client::Connection::kOwn));
+    if (!clients.back()->WaitForConnected(5.0)) {
+      std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
+      return kExitFailure;
+    }
+  }
+  std::string error;
+  double cpu_mark = 0.0, calls_mark = 0.0;
+  if (metrics && !ServerCounters(*metrics, &cpu_mark, &calls_mark, &error)) {
+    std::fprintf(stderr, "palletctl bench: --metrics: %s\n", error.c_str());
+    return kExitFailure;
+  }
+
   // The same requests localized in this process on `threads` threads, one
-  // Localizer each: throughput, median and p99 latency.
-  struct InProcess {
-    double throughput = 0.0, median = 0.0, p99 = 0.0;
-  };
-  auto run_in_process = [&](int threads) {
+  // Localizer each.
+  auto in_process = [&](int threads, double slice, const std::string& label, Phase* phase) {
     std::vector<std::vector<double>> latencies(threads);
+    std::vector<double> cpu(threads, 0.0);
     std::atomic<long> done{0};
-    std::fprintf(stderr, "in-process, %d thread%s:\n", threads, threads == 1 ? "" : "s");
-    const double elapsed =
-        RunFor(threads, seconds, done, [&](int w, const std::atomic<bool>& stop) {
+    phase->seconds +=
+        RunFor(label, threads, slice, done, [&](int w, const std::atomic<bool>& stop) {
           const Localizer localizer{LocalizerOptions{}};
+          const double cpu_start = ThreadCpuSeconds();
           for (size_t i = w; !stop; i += threads) {
             const auto t0 = std::chrono::steady_clock::now();
             (void)localizer.Localize(requests[i % requests.size()], euro);
@@ -116,77 +193,115 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
             ++done;
           }
+          cpu[w] = ThreadCpuSeconds() - cpu_start;
         });
-    std::vector<double> all;
-    for (const std::vector<double>& l : latencies) all.insert(all.end(), l.begin(), l.end());
-    return InProcess{done / elapsed, Percentile(all, 0.5), Percentile(all, 0.99)};
-  };
-  InProcess one, cores;
-  const int core_count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (baseline) {
-    one = run_in_process(1);
-    std::printf("in-process 1 thread: %.1f localizations/s, p50 %.2f ms, p99 %.2f ms\n",
-                one.throughput, 1e3 * one.median, 1e3 * one.p99);
-    // What the machine itself gives with every core busy: against it the
-    // server's figure is the RPC path's cost alone (with the server on this
-    // machine, as palletdockd's default of one worker per core).
-    if (core_count > 1) {
-      cores = run_in_process(core_count);
-      std::printf("in-process %d threads: %.1f localizations/s (%.2fx 1 thread)\n", core_count,
-                  cores.throughput, cores.throughput / one.throughput);
+    phase->done += done;
+    phase->cpu_calls += done;
+    for (int w = 0; w < threads; ++w) {
+      phase->cpu_seconds += cpu[w];
+      phase->stats.latencies.insert(phase->stats.latencies.end(), latencies[w].begin(),
+                                    latencies[w].end());
     }
-  }
-  const double baseline_throughput = one.throughput, baseline_median = one.median;
-
-  std::vector<v1::LocalizeCall> calls;
-  for (const LocalizeRequest& r : requests) {
-    v1::LocalizeCall call;
-    *call.mutable_request() = RequestToProto(r, "euro");
-    calls.push_back(std::move(call));
-  }
-  client::PalletdockClient client(target, tls);
-  if (!client.WaitForConnected(5.0)) {
-    std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
-    return kExitFailure;
-  }
-  std::vector<Stats> stats(concurrency);
-  std::atomic<long> done{0};
-  std::fprintf(stderr, "server, %d concurrent callers:\n", concurrency);
-  const double elapsed =
-      RunFor(concurrency, seconds, done, [&](int w, const std::atomic<bool>& stop) {
-        for (size_t i = w; !stop; i += concurrency) {
-          v1::LocalizeReply reply;
-          const auto t0 = std::chrono::steady_clock::now();
-          const grpc::Status status = client.Localize(calls[i % calls.size()], &reply);
-          const double latency =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          if (status.ok()) {
-            stats[w].latencies.push_back(latency);
-            ++done;
-          } else {
-            ++stats[w].errors[client::DescribeStatus(grpc::Status(status.error_code(), ""))];
+  };
+  auto through_server = [&](double slice, const std::string& label, Phase* phase) {
+    std::vector<Stats> stats(concurrency);
+    std::atomic<long> done{0};
+    const double own_cpu_start = ProcessCpuSeconds();
+    phase->seconds +=
+        RunFor(label, concurrency, slice, done, [&](int w, const std::atomic<bool>& stop) {
+          for (size_t i = w; !stop; i += concurrency) {
+            v1::LocalizeReply reply;
+            const auto t0 = std::chrono::steady_clock::now();
+            const grpc::Status status = clients[w]->Localize(calls[i % calls.size()], &reply);
+            const double latency =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            if (status.ok()) {
+              stats[w].latencies.push_back(latency);
+              ++done;
+            } else {
+              ++stats[w].errors[client::DescribeStatus(grpc::Status(status.error_code(), ""))];
+            }
           }
-        }
-      });
-  Stats all;
-  for (Stats& s : stats) {
-    all.latencies.insert(all.latencies.end(), s.latencies.begin(), s.latencies.end());
-    for (const auto& [code, n] : s.errors) all.errors[code] += n;
+        });
+    phase->own_cpu_seconds += ProcessCpuSeconds() - own_cpu_start;
+    phase->done += done;
+    for (Stats& st : stats) {
+      phase->stats.latencies.insert(phase->stats.latencies.end(), st.latencies.begin(),
+                                    st.latencies.end());
+      for (const auto& [code, n] : st.errors) phase->stats.errors[code] += n;
+    }
+    double cpu = 0.0, finished = 0.0;
+    if (metrics && ServerCounters(*metrics, &cpu, &finished, &error)) {
+      phase->cpu_seconds += cpu - cpu_mark;
+      phase->cpu_calls += std::lround(finished - calls_mark);
+      cpu_mark = cpu;
+      calls_mark = finished;
+    }
+  };
+
+  // The phases take turns, `rounds` times, so that the slow drifts of a
+  // shared machine's speed (seen here: one thread's figure moving 30 %
+  // between runs a minute apart) fall on all of them alike.
+  const int core_count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Phase one, cores, server;
+  for (int round = 1; round <= rounds; ++round) {
+    const std::string of =
+        rounds > 1 ? " (round " + std::to_string(round) + "/" + std::to_string(rounds) + ")" : "";
+    if (baseline) {
+      in_process(1, seconds / rounds, "in-process, 1 thread" + of, &one);
+      // What the machine itself gives with every core busy: against it the
+      // server's figure is the RPC path's cost alone (with the server on this
+      // machine, as palletdockd's default of one worker per core).
+      if (core_count > 1)
+        in_process(core_count, seconds / rounds,
+                   "in-process, " + std::to_string(core_count) + " threads" + of, &cores);
+    }
+    through_server(seconds / rounds, "server, " + std::to_string(concurrency) + " callers" + of,
+                   &server);
   }
-  const double throughput = done / elapsed;
-  std::printf("server %d callers: %.1f localizations/s", concurrency, throughput);
-  if (baseline_throughput > 0.0)
-    std::printf(" (%.2fx in-process 1 thread)", throughput / baseline_throughput);
-  if (cores.throughput > 0.0)
-    std::printf(" (%.2fx in-process %d threads)", throughput / cores.throughput, core_count);
+
+  const double baseline_median = Percentile(one.stats.latencies, 0.5);
+  if (baseline) {
+    std::printf(
+        "in-process 1 thread: %.1f localizations/s, p50 %.2f ms, p99 %.2f ms, CPU %.2f ms "
+        "per localization\n",
+        one.throughput(), 1e3 * baseline_median, 1e3 * Percentile(one.stats.latencies, 0.99),
+        1e3 * one.cpu_per_call());
+    if (core_count > 1)
+      std::printf("in-process %d threads: %.1f localizations/s (%.2fx 1 thread)\n", core_count,
+                  cores.throughput(), cores.throughput() / one.throughput());
+  }
+  std::printf("server %d callers: %.1f localizations/s", concurrency, server.throughput());
+  if (baseline) {
+    std::printf(" (%.2fx in-process 1 thread)", server.throughput() / one.throughput());
+    if (core_count > 1)
+      std::printf(" (%.2fx in-process %d threads)", server.throughput() / cores.throughput(),
+                  core_count);
+  }
+  std::vector<double>& latencies = server.stats.latencies;
   std::printf("\nlatency: p50 %.2f ms, p90 %.2f ms, p99 %.2f ms, max %.2f ms",
-              1e3 * Percentile(all.latencies, 0.5), 1e3 * Percentile(all.latencies, 0.9),
-              1e3 * Percentile(all.latencies, 0.99), 1e3 * Percentile(all.latencies, 1.0));
-  if (baseline_median > 0.0)
-    std::printf(" (p99 = %.2fx in-process p50)", Percentile(all.latencies, 0.99) / baseline_median);
+              1e3 * Percentile(latencies, 0.5), 1e3 * Percentile(latencies, 0.9),
+              1e3 * Percentile(latencies, 0.99), 1e3 * Percentile(latencies, 1.0));
+  if (baseline && baseline_median > 0.0)
+    std::printf(" (p99 = %.2fx in-process p50)", Percentile(latencies, 0.99) / baseline_median);
   std::printf("\n");
-  for (const auto& [code, n] : all.errors) std::printf("errors %s: %d\n", code.c_str(), n);
-  return all.errors.empty() ? kExitOk : kExitFailure;
+  if (metrics && server.cpu_calls > 0) {
+    // The server's own cost beside the localization, without the load
+    // generator's share of a machine both run on.
+    std::printf("server CPU: %.2f ms per call", 1e3 * server.cpu_per_call());
+    if (baseline && one.cpu_per_call() > 0.0)
+      std::printf(" (in-process %.2f ms: the RPC path adds %.0f %%)", 1e3 * one.cpu_per_call(),
+                  100.0 * (server.cpu_per_call() / one.cpu_per_call() - 1.0));
+    std::printf("\n");
+    // The rest of the machine's time: the load generator, and idle cores.
+    if (server.done > 0)
+      std::printf("load generator CPU: %.2f ms per call\n",
+                  1e3 * server.own_cpu_seconds / server.done);
+  } else if (metrics) {
+    std::fprintf(stderr, "palletctl bench: --metrics: %s\n", error.c_str());
+  }
+  for (const auto& [code, n] : server.stats.errors) std::printf("errors %s: %d\n", code.c_str(), n);
+  return server.stats.errors.empty() ? kExitOk : kExitFailure;
 }
 
 int BenchDock(const std::string& target, const client::TlsOptions& tls, int trucks,
@@ -204,7 +319,7 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
   std::atomic<long> done{0};
   std::fprintf(stderr, "%d simulated trucks:\n", trucks);
   const auto start = std::chrono::steady_clock::now();
-  RunFor(trucks, seconds, done, [&](int w, const std::atomic<bool>& stop) {
+  RunFor("trucks", trucks, seconds, done, [&](int w, const std::atomic<bool>& stop) {
     for (int run = 0; !stop; ++run) {
       SimulatedTruckOptions options;
       options.truck_id = "bench-" + std::to_string(w);
@@ -252,9 +367,10 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
 
 int RunBench(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done =
-          ParseCommandLine("bench", args, {"server", "concurrency", "duration", "rpc", "scenes"},
-                           {"no-baseline"}, kUsage, &flags))
+  if (const std::optional<int> done = ParseCommandLine(
+          "bench", args,
+          {"server", "concurrency", "duration", "rpc", "scenes", "rounds", "metrics"},
+          {"no-baseline"}, kUsage, &flags))
     return *done;
   if (!flags.Has("server")) {
     std::fprintf(stderr, "palletctl bench: --server HOST:PORT is required\n\n%s", kUsage);
@@ -263,6 +379,7 @@ int RunBench(const std::vector<std::string>& args) {
   const StatusOr<long long> concurrency = flags.Integer("concurrency", 2);
   const StatusOr<double> duration = flags.Double("duration", 10.0);
   const StatusOr<long long> scenes = flags.Integer("scenes", 16);
+  const StatusOr<long long> rounds = flags.Integer("rounds", 3);
   if (!concurrency.ok() || *concurrency < 1 || *concurrency > 1000) {
     std::fprintf(stderr, "palletctl bench: --concurrency: must be in [1, 1000]\n");
     return kExitBadInput;
@@ -275,6 +392,10 @@ int RunBench(const std::vector<std::string>& args) {
     std::fprintf(stderr, "palletctl bench: --scenes: must be in [1, 1000]\n");
     return kExitBadInput;
   }
+  if (!rounds.ok() || *rounds < 1 || *rounds > 100) {
+    std::fprintf(stderr, "palletctl bench: --rounds: must be in [1, 100]\n");
+    return kExitBadInput;
+  }
   const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
   if (!tls.ok()) {
     std::fprintf(stderr, "palletctl bench: %s\n", tls.status().message().c_str());
@@ -283,7 +404,9 @@ int RunBench(const std::vector<std::string>& args) {
   const std::string rpc = flags.Value("rpc").value_or("localize");
   if (rpc == "localize")
     return BenchLocalize(*flags.Value("server"), *tls, static_cast<int>(*concurrency), *duration,
-                         static_cast<int>(*scenes), !flags.Has("no-baseline"));
+                         static_cast<int>(*scenes), !flags.Has("no-baseline"),
+                         flags.Has("no-baseline") ? 1 : static_cast<int>(*rounds),
+                         flags.Value("metrics"));
   if (rpc == "dock")
     return BenchDock(*flags.Value("server"), *tls, static_cast<int>(*concurrency), *duration);
   std::fprintf(stderr, "palletctl bench: --rpc: localize or dock, not '%s'\n", rpc.c_str());

@@ -35,7 +35,7 @@
 namespace palletdock {
 namespace {
 
-using testing::HttpGet;
+using testing::MetricsText;
 using testing::MetricSum;
 using testing::RunCommand;
 using testing::ServerProcess;
@@ -448,7 +448,8 @@ TEST_F(ServerTest, BenchReportsInProcessAndServerThroughput) {
   std::string out;
   const int status =
       RunCommand(std::string(PALLETCTL_PATH) + " bench --server " + server_->address() +
-                     " --concurrency 2 --duration 1 --scenes 2 2>/dev/null",
+                     " --metrics 127.0.0.1:" + std::to_string(server_->metrics_port()) +
+                     " --concurrency 2 --duration 1 --rounds 2 --scenes 2 2>/dev/null",
                  &out);
   ASSERT_EQ(status, 0) << out;
   double one = 0, server = 0;
@@ -462,6 +463,20 @@ TEST_F(ServerTest, BenchReportsInProcessAndServerThroughput) {
   EXPECT_GT(server, 0.0);
   EXPECT_EQ(out.find("errors"), std::string::npos) << out;
   EXPECT_NE(out.find("latency: p50"), std::string::npos) << out;
+  // With --metrics: the server's CPU per call, read from its counters, and
+  // the in-process CPU per localization it is compared with.
+  double server_cpu = 0, in_process_cpu = 0;
+  const size_t at_cpu = out.find("server CPU:");
+  ASSERT_NE(at_cpu, std::string::npos) << out;
+  ASSERT_EQ(std::sscanf(out.c_str() + at_cpu, "server CPU: %lf ms per call (in-process %lf",
+                        &server_cpu, &in_process_cpu),
+            2)
+      << out;
+  // A localization of these scenes takes milliseconds either way.
+  EXPECT_GT(server_cpu, 0.3);
+  EXPECT_LT(server_cpu, 100.0);
+  EXPECT_GT(in_process_cpu, 0.3);
+  EXPECT_NE(out.find("load generator CPU:"), std::string::npos) << out;
 }
 
 TEST_F(ServerTest, TwoTrucksAtOnceDockIndependentlyAndOneStreamPerTruck) {
@@ -508,14 +523,14 @@ TEST_F(ServerTest, TwoTrucksAtOnceDockIndependentlyAndOneStreamPerTruck) {
 }
 
 TEST_F(ServerTest, MetricsParseAsPrometheusTextAndCountRequests) {
-  const std::string before = HttpGet(server_->metrics_port(), "/metrics");
+  const std::string before = MetricsText(server_->metrics_port());
   ASSERT_FALSE(before.empty());
   client::PalletdockClient client = Client();
   v1::LocalizeReply reply;
   ASSERT_TRUE(client.Localize(CallOf(MakeScenario(4).request), &reply).ok());
   v1::LocalizeCall bad;
   ASSERT_EQ(client.Localize(bad, &reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  const std::string after = HttpGet(server_->metrics_port(), "/metrics");
+  const std::string after = MetricsText(server_->metrics_port());
 
   const std::vector<std::string> ok = {"rpc=\"Localize\"", "code=\"OK\""};
   const std::vector<std::string> invalid = {"rpc=\"Localize\"", "code=\"INVALID_ARGUMENT\""};
@@ -602,7 +617,7 @@ TEST(ServerLimitsTest, FullQueueIsRefusedAtOnceAndAbandonedWorkIsSkipped) {
   EXPECT_EQ(client.Localize(slow, &reply, 0.1).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_TRUE(running.get().ok());
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const std::string metrics = HttpGet(server.metrics_port(), "/metrics");
+  const std::string metrics = MetricsText(server.metrics_port());
   EXPECT_EQ(MetricSum(metrics, "palletdock_localizations_total"), 3.0);  // 2 + 1, not 4
   EXPECT_EQ(MetricSum(metrics, "palletdock_work_rejected_total"), 2.0);
   EXPECT_EQ(MetricSum(metrics, "palletdock_requests_total", {"code=\"DEADLINE_EXCEEDED\""}), 1.0);
