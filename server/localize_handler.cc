@@ -24,6 +24,35 @@ Status Prefixed(const std::string& prefix, const Status& status) {
   return Status(status.code(), prefix + status.message());
 }
 
+// The status of a localization that ran (`result` empty when its call was
+// cancelled before it started), with `reply` and the log filled on success.
+grpc::Status LocalizeAnswer(const std::optional<StatusOr<LocalizeResult>>& result, bool cancelled,
+                            std::chrono::system_clock::time_point deadline, double queue_seconds,
+                            v1::LocalizeReply* reply, LogFields* log) {
+  if (cancelled || !result) return CancellationStatus(deadline);
+  if (!result->ok()) return ToGrpcStatus(result->status());
+  const LocalizeResult& r = **result;
+  log->emplace_back("outcome", r.accepted ? "accepted" : "rejected");
+  if (!r.accepted) log->emplace_back("reason", r.reason);
+  log->emplace_back("queue_ms", Millis(queue_seconds));
+
+  *reply->mutable_result() = ResultToProto("", r);
+  reply->mutable_result()->clear_file();
+  v1::LocalizeDiagnostics* d = reply->mutable_diagnostics();
+  d->set_beams(r.diagnostics.beams);
+  d->set_scans(r.diagnostics.scans);
+  d->set_points(r.diagnostics.points);
+  d->set_points_removed_by_filter(r.diagnostics.points_removed_by_filter);
+  d->set_points_in_region(r.diagnostics.points_in_region);
+  d->set_attempts(r.diagnostics.attempts);
+  d->set_generations(r.diagnostics.generations);
+  d->set_energy_evaluations(r.diagnostics.energy_evaluations);
+  d->set_candidates_tested(r.diagnostics.candidates_tested);
+  d->set_localize_seconds(r.diagnostics.elapsed_seconds);
+  d->set_queue_seconds(queue_seconds);
+  return grpc::Status::OK;
+}
+
 }  // namespace
 
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limits) {
@@ -223,37 +252,12 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
           done(outcome.status, std::move(log));
           return;
         }
-        // Every search that ran is counted, a stopped one as cancelled.
+        const grpc::Status status = LocalizeAnswer(outcome.result, outcome.cancelled, deadline,
+                                                   outcome.queue_seconds, reply, &log);
+        done(status, std::move(log));
+        // Counted after the answer left. Every search that ran is counted, a
+        // stopped one as cancelled.
         if (outcome.result) ReportLocalization(metrics, shared_job->model_name, *outcome.result);
-        if (outcome.cancelled) {
-          done(CancellationStatus(deadline), std::move(log));
-          return;
-        }
-        const StatusOr<LocalizeResult>& result = *outcome.result;
-        if (!result.ok()) {
-          done(ToGrpcStatus(result.status()), std::move(log));
-          return;
-        }
-        const LocalizeResult& r = *result;
-        log.emplace_back("outcome", r.accepted ? "accepted" : "rejected");
-        if (!r.accepted) log.emplace_back("reason", r.reason);
-        log.emplace_back("queue_ms", Millis(outcome.queue_seconds));
-
-        *reply->mutable_result() = ResultToProto("", r);
-        reply->mutable_result()->clear_file();
-        v1::LocalizeDiagnostics* d = reply->mutable_diagnostics();
-        d->set_beams(r.diagnostics.beams);
-        d->set_scans(r.diagnostics.scans);
-        d->set_points(r.diagnostics.points);
-        d->set_points_removed_by_filter(r.diagnostics.points_removed_by_filter);
-        d->set_points_in_region(r.diagnostics.points_in_region);
-        d->set_attempts(r.diagnostics.attempts);
-        d->set_generations(r.diagnostics.generations);
-        d->set_energy_evaluations(r.diagnostics.energy_evaluations);
-        d->set_candidates_tested(r.diagnostics.candidates_tested);
-        d->set_localize_seconds(r.diagnostics.elapsed_seconds);
-        d->set_queue_seconds(outcome.queue_seconds);
-        done(grpc::Status::OK, std::move(log));
       });
 }
 

@@ -118,6 +118,9 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   LogEvent("drained", {{"complete", drained ? "yes" : "no, cancelling the rest"}});
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
+  // A worker may still be past its call's Finish (counting and logging it)
+  // when gRPC is done; the service it reports to is destroyed after this.
+  pool_.Stop();
   LogEvent("stopped", {});
 }
 

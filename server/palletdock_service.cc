@@ -60,14 +60,13 @@ bool PalletdockService::Drain(double seconds) {
                         [this] { return in_flight_ == 0; });
 }
 
-void PalletdockService::Finish(const std::string& rpc, const grpc::ServerContextBase& context,
-                               double seconds, const grpc::Status& status, LogFields fields) const {
+void PalletdockService::Finish(const std::string& rpc, const std::string& peer, double seconds,
+                               const grpc::Status& status, LogFields fields) const {
   const std::string code = GrpcCodeName(status.error_code());
   metrics_->Increment("palletdock_requests_total", {{"rpc", rpc}, {"code", code}});
   if (rpc != "Dock")
     metrics_->Observe("palletdock_request_duration_seconds", {{"rpc", rpc}}, seconds);
-  LogFields line = {
-      {"rpc", rpc}, {"peer", context.peer()}, {"code", code}, {"ms", Millis(seconds)}};
+  LogFields line = {{"rpc", rpc}, {"peer", peer}, {"code", code}, {"ms", Millis(seconds)}};
   for (auto& field : fields) line.push_back(std::move(field));
   if (!status.ok()) line.emplace_back("error", status.error_message());
   LogEvent("rpc", line);
@@ -87,7 +86,7 @@ grpc::ServerUnaryReactor* PalletdockService::RunUnary(
     Leave();
   }
   if (!refused.ok()) {
-    Finish(rpc, *context, SecondsSince(started), refused, std::move(admission));
+    Finish(rpc, context->peer(), SecondsSince(started), refused, std::move(admission));
     reactor->Finish(refused);
     return reactor;
   }
@@ -96,12 +95,15 @@ grpc::ServerUnaryReactor* PalletdockService::RunUnary(
   start(reactor->cancelled(),
         [this, rpc, context, reactor, started, on_ok = std::move(on_ok),
          admission = std::move(admission)](const grpc::Status& status, LogFields log) mutable {
-          Leave();
           const double seconds = SecondsSince(started);
           if (status.ok() && on_ok) on_ok(seconds);
-          for (auto& field : log) admission.push_back(std::move(field));
-          Finish(rpc, *context, seconds, status, std::move(admission));
+          const std::string peer = context->peer();
+          // The answer leaves first; counting and the log line's write follow
+          // it instead of delaying it. The call (context, reply) is gone now.
           reactor->Finish(status);
+          for (auto& field : log) admission.push_back(std::move(field));
+          Finish(rpc, peer, seconds, status, std::move(admission));
+          Leave();
         });
   return reactor;
 }
@@ -137,12 +139,12 @@ grpc::Status PalletdockService::Dock(
   LogFields log;
   if (!Enter()) {
     const grpc::Status refused(grpc::StatusCode::UNAVAILABLE, "server is shutting down");
-    Finish("Dock", *context, SecondsSince(start), refused, std::move(log));
+    Finish("Dock", context->peer(), SecondsSince(start), refused, std::move(log));
     return refused;
   }
   const grpc::Status status = dock_.Handle(context, stream, &log);
   Leave();
-  Finish("Dock", *context, SecondsSince(start), status, std::move(log));
+  Finish("Dock", context->peer(), SecondsSince(start), status, std::move(log));
   return status;
 }
 

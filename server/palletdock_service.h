@@ -74,7 +74,7 @@ class PalletdockService final
       std::function<void(double seconds)> on_ok);
 
   // Counts, times and logs a finished call.
-  void Finish(const std::string& rpc, const grpc::ServerContextBase& context, double seconds,
+  void Finish(const std::string& rpc, const std::string& peer, double seconds,
               const grpc::Status& status, LogFields fields) const;
 
   const ServerOptions* options_;

@@ -10,17 +10,20 @@
 namespace palletdock::server {
 
 WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics)
-    : capacity_(capacity), metrics_(metrics) {
+    : capacity_(capacity), thread_count_(threads), metrics_(metrics) {
   for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Run(); });
 }
 
-WorkPool::~WorkPool() {
+WorkPool::~WorkPool() { Stop(); }
+
+void WorkPool::Stop() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
   }
   wake_.notify_all();
-  for (std::thread& t : threads_) t.join();
+  for (std::thread& t : threads_)
+    if (t.joinable()) t.join();
 }
 
 bool WorkPool::TrySubmit(std::function<void()> task) {

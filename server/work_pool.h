@@ -25,7 +25,13 @@ class WorkPool {
   // palletdock_work_rejected_total); it must outlive the pool.
   WorkPool(int threads, int capacity, MetricsSink* metrics);
   // Runs what is queued, then joins the threads.
+  // Stop()s.
   ~WorkPool();
+
+  // Refuses new tasks, runs the queued ones to their end and joins the
+  // workers. Afterwards no task runs: what they reference may be destroyed.
+  // Idempotent.
+  void Stop();
 
   WorkPool(const WorkPool&) = delete;
   WorkPool& operator=(const WorkPool&) = delete;
@@ -34,7 +40,7 @@ class WorkPool {
   // already wait. Tasks must not throw.
   bool TrySubmit(std::function<void()> task);
 
-  int threads() const { return static_cast<int>(threads_.size()); }
+  int threads() const { return thread_count_; }
   int capacity() const { return capacity_; }
 
  private:
@@ -45,6 +51,7 @@ class WorkPool {
   void Run();
 
   const int capacity_;
+  const int thread_count_;
   MetricsSink* const metrics_;
   std::mutex mutex_;
   std::condition_variable wake_;
