@@ -34,7 +34,7 @@ constexpr char kUsage[] =
     "longitudinal, lateral and heading errors and the largest following error.\n"
     "\n"
     "  --local                  simulate in this process\n"
-    "  --server HOST:PORT       (not available yet: use --local)\n"
+    "  (through a server: palletctl dock --server HOST:PORT --simulate)\n"
     "  --pallet x,y,theta       pallet pose (conventions' pallet frame), metres, radians\n"
     "  --goal x,y,theta,kappa   follow a path to this posture instead (e.g. Fig. 11)\n"
     "  --start x,y,theta,kappa  true start posture (default 0,0,0,0)\n"
@@ -175,19 +175,23 @@ bool WritePlot(const std::string& file, const DockingSimulationResult& r,
 }  // namespace
 
 int RunSimulateDock(const std::vector<std::string>& args) {
+  // The networked version of this simulation is its own command.
+  for (const std::string& arg : args) {
+    if (arg == "--server" || arg.rfind("--server=", 0) == 0) {
+      std::fprintf(stderr,
+                   "palletctl simulate-dock: simulates in this process only (--local); to dock "
+                   "a simulated truck through a server use palletctl dock --server HOST:PORT "
+                   "--simulate\n");
+      return kExitBadInput;
+    }
+  }
   CommandLine flags;
   if (const std::optional<int> done =
           ParseCommandLine("simulate-dock", args,
-                           {"server", "pallet", "goal", "start", "vehicle", "slip",
-                            "odometry-noise", "seed", "plot", "trajectory", "localization-period"},
+                           {"pallet", "goal", "start", "vehicle", "slip", "odometry-noise", "seed",
+                            "plot", "trajectory", "localization-period"},
                            {"local", "json"}, kUsage, &flags))
     return *done;
-  if (flags.Has("server")) {
-    std::fprintf(stderr,
-                 "palletctl simulate-dock: --server is not available yet; only --local (the "
-                 "simulation in this process) is\n");
-    return kExitBadInput;
-  }
   if (!flags.Has("local")) {
     std::fprintf(stderr, "palletctl simulate-dock: give --local to simulate in this process\n\n%s",
                  kUsage);

@@ -93,5 +93,16 @@ TEST_F(PalletctlPlanTest, SimulateDockWritesPlotAndTrajectory) {
   EXPECT_GT(rows.size(), 10u);
 }
 
+TEST_F(PalletctlPlanTest, SimulateDockPointsServerUsersToTheDockCommand) {
+  const Outcome run = Palletctl("simulate-dock --server 127.0.0.1:1 --pallet 4,0.5,0.2");
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("palletctl dock --server HOST:PORT --simulate"), std::string::npos)
+      << run.err;
+  // Its help offers no server-side flags (TLS) it would not take.
+  const Outcome help = Palletctl("simulate-dock --help");
+  EXPECT_EQ(help.exit_status, 0);
+  EXPECT_EQ(help.out.find("--tls-ca"), std::string::npos) << help.out;
+}
+
 }  // namespace
 }  // namespace palletdock
