@@ -252,12 +252,11 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
           done(outcome.status, std::move(log));
           return;
         }
+        // Every search that ran is counted, a stopped one as cancelled.
+        if (outcome.result) ReportLocalization(metrics, shared_job->model_name, *outcome.result);
         const grpc::Status status = LocalizeAnswer(outcome.result, outcome.cancelled, deadline,
                                                    outcome.queue_seconds, reply, &log);
         done(status, std::move(log));
-        // Counted after the answer left. Every search that ran is counted, a
-        // stopped one as cancelled.
-        if (outcome.result) ReportLocalization(metrics, shared_job->model_name, *outcome.result);
       });
 }
 

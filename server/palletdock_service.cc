@@ -97,13 +97,13 @@ grpc::ServerUnaryReactor* PalletdockService::RunUnary(
          admission = std::move(admission)](const grpc::Status& status, LogFields log) mutable {
           const double seconds = SecondsSince(started);
           if (status.ok() && on_ok) on_ok(seconds);
-          const std::string peer = context->peer();
-          // The answer leaves first; counting and the log line's write follow
-          // it instead of delaying it. The call (context, reply) is gone now.
-          reactor->Finish(status);
+          // Counted and logged before the answer leaves: a client that has
+          // its answer finds it in /metrics (measured: answering first gains
+          // nothing beyond this VM's noise).
           for (auto& field : log) admission.push_back(std::move(field));
-          Finish(rpc, peer, seconds, status, std::move(admission));
+          Finish(rpc, context->peer(), seconds, status, std::move(admission));
           Leave();
+          reactor->Finish(status);
         });
   return reactor;
 }
