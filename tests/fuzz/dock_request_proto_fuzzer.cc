@@ -1,7 +1,9 @@
 // Dock stream messages as palletdockd receives them: binary v1::DockRequest ->
 // the handler's validation of each kind: PrepareDockStart for the start
 // message (truck id, vehicle, mounting, prior, search, model),
-// PrepareDockScan and PrepareOdometry for the messages that follow.
+// PrepareDockScan, PrepareDockImage and PrepareOdometry for the messages that
+// follow (images against a small calibration, as a stream with a camera has).
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -29,6 +31,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::Require(ValidateScan(*scan).ok(), "an accepted scan is valid");
     fuzz::Require(static_cast<int>(scan->ranges.size()) <= options.limits.max_beams_per_scan,
                   "an accepted scan is within limits.max_beams_per_scan");
+  } else if (request.has_image()) {
+    // A 64 x 48 camera: small enough that accepted images decode quickly.
+    static const CameraCalibration camera = [] {
+      CameraCalibration c;
+      c.image_width = 64;
+      c.image_height = 48;
+      c.camera_matrix << 50.0, 0.0, 32.0, 0.0, 50.0, 24.0, 0.0, 0.0, 1.0;
+      return c;
+    }();
+    StatusOr<server::StampedImage> image =
+        server::PrepareDockImage(request.image(), camera, options.limits);
+    if (!image.ok()) return fuzz::ExpectRejection(image.status()), 0;
+    fuzz::Require(image->bgr != nullptr && image->bgr->cols == camera.image_width &&
+                      image->bgr->rows == camera.image_height && image->bgr->type() == CV_8UC3,
+                  "an accepted image is 8-bit BGR of the calibration's size");
+    fuzz::Require(std::isfinite(image->stamp), "an accepted image has a finite stamp");
   } else if (request.has_odometry()) {
     StatusOr<Posture> posture = server::PrepareOdometry(request.odometry());
     if (!posture.ok()) return fuzz::ExpectRejection(posture.status()), 0;
