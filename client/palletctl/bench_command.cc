@@ -172,7 +172,7 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
   std::string error;
   double cpu_mark = 0.0, calls_mark = 0.0;
   if (metrics && !ServerCounters(*metrics, &cpu_mark, &calls_mark, &error)) {
-    std::fprintf(stderr, "palletctl bench: --metrics: %s\n", error.c_str());
+    std::fprintf(stderr, "palletctl bench: --%s\n", error.c_str());
     return kExitFailure;
   }
 
@@ -298,7 +298,7 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
       std::printf("load generator CPU: %.2f ms per call\n",
                   1e3 * server.own_cpu_seconds / server.done);
   } else if (metrics) {
-    std::fprintf(stderr, "palletctl bench: --metrics: %s\n", error.c_str());
+    std::fprintf(stderr, "palletctl bench: --%s\n", error.c_str());
   }
   for (const auto& [code, n] : server.stats.errors) std::printf("errors %s: %d\n", code.c_str(), n);
   return server.stats.errors.empty() ? kExitOk : kExitFailure;
