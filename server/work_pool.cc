@@ -10,7 +10,7 @@
 namespace palletdock::server {
 
 WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics)
-    : capacity_(capacity), thread_count_(threads), metrics_(metrics) {
+    : capacity_(capacity), metrics_(metrics) {
   for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Run(); });
 }
 

@@ -40,7 +40,7 @@ class WorkPool {
   // already wait. Tasks must not throw.
   bool TrySubmit(std::function<void()> task);
 
-  int threads() const { return thread_count_; }
+  int threads() const { return static_cast<int>(threads_.size()); }
   int capacity() const { return capacity_; }
 
  private:
@@ -51,7 +51,6 @@ class WorkPool {
   void Run();
 
   const int capacity_;
-  const int thread_count_;
   MetricsSink* const metrics_;
   std::mutex mutex_;
   std::condition_variable wake_;
