@@ -373,6 +373,7 @@ grpc::Status DockHandler::Handle(
       }
       if (filter_status.ok())
         result = Localizer(localizer_options).Localize(shared_job->request, *model, [&ended](long) {
+          WorkPool::HandleEventsWhileBusy();  // the worker's own calls' events
           return ended->load();
         });
       else

@@ -5,6 +5,9 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #include "server/log.h"
 #include "server/tls_credentials.h"
@@ -82,7 +85,27 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   SetConnectionArguments(options.connections, &builder);
   builder.RegisterService(&server->service_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
+  // One completion queue per worker, then the pool's receiver's: not
+  // "frequently polled", so gRPC never makes it a connection's first choice
+  // for its calls (see WorkPool).
+  std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues;
+  for (int i = 0; i < server->pool_.threads(); ++i) queues.push_back(builder.AddCompletionQueue());
+  queues.push_back(builder.AddCompletionQueue(/*is_frequently_polled=*/false));
   server->server_ = builder.BuildAndStart();
+  if (server->server_) {  // even without a port: Shutdown() then stops the pool
+    server->pool_.Start(std::move(queues),
+                        [service = &server->service_](grpc::ServerCompletionQueue* queue) {
+                          service->RequestCalls(queue);
+                        });
+  } else {  // nothing was built on the queues
+    for (const auto& queue : queues) {
+      queue->Shutdown();
+      void* tag = nullptr;
+      bool ok = false;
+      while (queue->Next(&tag, &ok)) {
+      }
+    }
+  }
   if (!server->server_ || port == 0)
     return Status::FailedPrecondition(
         "listen: cannot listen on " + options.listen +
@@ -116,10 +139,13 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   // after a call the client cancelled.
   const bool drained = service_.Drain(drain_seconds);
   LogEvent("drained", {{"complete", drained ? "yes" : "no, cancelling the rest"}});
+  // No call is asked for from here on; those asked for end with the server.
+  pool_.StopReceiving();
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
-  // A worker may still be past its call's Finish (counting and logging it)
-  // when gRPC is done; the service it reports to is destroyed after this.
+  // The workers take the last events of their queues (gRPC requires the
+  // queues to be shut down after the server) and end; the service they
+  // report to is destroyed after this.
   pool_.Stop();
   LogEvent("stopped", {});
 }

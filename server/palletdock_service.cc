@@ -21,6 +21,11 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
     : options_(options),
       truck_limits_(truck_limits),
       metrics_(metrics),
+      request_localize_(
+          [this](grpc::ServerContext* context, v1::LocalizeCall* call,
+                 LocalizeCall::Responder* responder, grpc::ServerCompletionQueue* queue,
+                 void* tag) { RequestLocalize(context, call, responder, queue, queue, tag); }),
+      serve_localize_([this](LocalizeCall* call) { ServeLocalize(call); }),
       localize_(options, pool, metrics),
       plan_path_(options, pool, metrics),
       dock_(options, pool, sessions, truck_limits, metrics) {}
@@ -72,12 +77,25 @@ void PalletdockService::Finish(const std::string& rpc, const std::string& peer, 
   LogEvent("rpc", line);
 }
 
-grpc::ServerUnaryReactor* PalletdockService::RunUnary(
-    const std::string& rpc, grpc::CallbackServerContext* context,
+std::atomic<bool>* PalletdockService::RequestedOn(grpc::ServerCompletionQueue* queue) {
+  std::lock_guard<std::mutex> lock(requested_mutex_);
+  std::unique_ptr<std::atomic<bool>>& requested = requested_[queue];
+  if (!requested) requested = std::make_unique<std::atomic<bool>>(false);
+  return requested.get();
+}
+
+void PalletdockService::RequestCalls(grpc::ServerCompletionQueue* queue) {
+  std::atomic<bool>* requested = RequestedOn(queue);
+  if (!requested->exchange(true))
+    LocalizeCall::Await(request_localize_, &serve_localize_, queue, requested);
+}
+
+void PalletdockService::RunUnary(
+    const std::string& rpc, grpc::ServerContextBase* context,
+    std::shared_ptr<const std::atomic<bool>> cancelled,
     const std::function<void(std::shared_ptr<const std::atomic<bool>>, UnaryDone)>& start,
-    std::function<void(double seconds)> on_ok) {
+    std::function<void(double seconds)> on_ok, std::function<void(const grpc::Status&)> finish) {
   const auto started = std::chrono::steady_clock::now();
-  auto* reactor = new UnaryCallReactor();
   LogFields admission;
   grpc::Status refused;
   if (!Enter()) {
@@ -87,13 +105,13 @@ grpc::ServerUnaryReactor* PalletdockService::RunUnary(
   }
   if (!refused.ok()) {
     Finish(rpc, context->peer(), SecondsSince(started), refused, std::move(admission));
-    reactor->Finish(refused);
-    return reactor;
+    finish(refused);
+    return;
   }
   // Runs once, on this thread or a worker; the call (context, reply) lives
-  // until reactor->Finish.
-  start(reactor->cancelled(),
-        [this, rpc, context, reactor, started, on_ok = std::move(on_ok),
+  // until `finish`.
+  start(std::move(cancelled),
+        [this, rpc, context, started, on_ok = std::move(on_ok), finish = std::move(finish),
          admission = std::move(admission)](const grpc::Status& status, LogFields log) mutable {
           const double seconds = SecondsSince(started);
           if (status.ok() && on_ok) on_ok(seconds);
@@ -103,33 +121,33 @@ grpc::ServerUnaryReactor* PalletdockService::RunUnary(
           for (auto& field : log) admission.push_back(std::move(field));
           Finish(rpc, context->peer(), seconds, status, std::move(admission));
           Leave();
-          reactor->Finish(status);
+          finish(status);
         });
-  return reactor;
 }
 
-grpc::ServerUnaryReactor* PalletdockService::Localize(grpc::CallbackServerContext* context,
-                                                      const v1::LocalizeCall* call,
-                                                      v1::LocalizeReply* reply) {
-  return RunUnary(
-      "Localize", context,
-      [this, context, call, reply](std::shared_ptr<const std::atomic<bool>> cancelled,
-                                   UnaryDone done) {
-        localize_.Start(*call, reply, std::move(cancelled), context->deadline(), std::move(done));
+void PalletdockService::ServeLocalize(LocalizeCall* call) {
+  RunUnary(
+      "Localize", call->context(), call->cancelled(),
+      [this, call](std::shared_ptr<const std::atomic<bool>> cancelled, UnaryDone done) {
+        localize_.Start(call->request(), call->reply(), std::move(cancelled),
+                        call->context()->deadline(), std::move(done));
       },
-      [reply](double seconds) { reply->mutable_diagnostics()->set_total_seconds(seconds); });
+      [call](double seconds) { call->reply()->mutable_diagnostics()->set_total_seconds(seconds); },
+      [call](const grpc::Status& status) { call->Finish(status); });
 }
 
 grpc::ServerUnaryReactor* PalletdockService::PlanPath(grpc::CallbackServerContext* context,
                                                       const v1::PlanPathCall* call,
                                                       v1::PlanPathReply* reply) {
-  return RunUnary(
-      "PlanPath", context,
+  auto* reactor = new UnaryCallReactor();
+  RunUnary(
+      "PlanPath", context, reactor->cancelled(),
       [this, context, call, reply](std::shared_ptr<const std::atomic<bool>> cancelled,
                                    UnaryDone done) {
         plan_path_.Start(*call, reply, std::move(cancelled), context->deadline(), std::move(done));
       },
-      nullptr);
+      nullptr, [reactor](const grpc::Status& status) { reactor->Finish(status); });
+  return reactor;
 }
 
 grpc::Status PalletdockService::Dock(

@@ -7,12 +7,14 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 
 #include "core/common/metrics_sink.h"
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
+#include "server/async_unary_call.h"
 #include "server/dock_handler.h"
 #include "server/localize_handler.h"
 #include "server/plan_path_handler.h"
@@ -28,25 +30,29 @@ namespace palletdock::server {
 // does what every call shares (the request counter and latency histogram by
 // rpc and code, and the call's log line).
 //
-// The unary calls use gRPC's callback API: their work runs on the pool and
-// the worker finishes the call, so no gRPC thread is held while a
-// localization runs and a client's cancel arrives as an event. Dock keeps
-// the synchronous API: a live stream is a control loop that holds its
-// thread for the whole docking anyway.
+// Localize, the call a fleet makes most, uses gRPC's async API: the work
+// pool's threads ask for it on their own completion queues (RequestCalls)
+// and an idle worker that takes a call runs it itself (see WorkPool).
+// PlanPath uses the callback API: its work runs on the pool, a worker
+// finishes the call, and a cancel arrives as an event. Dock keeps the
+// synchronous API: a live stream is a control loop that holds its thread for
+// the whole docking anyway.
 class PalletdockService final
-    : public v1::Palletdock::WithCallbackMethod_Localize<
+    : public v1::Palletdock::WithAsyncMethod_Localize<
           v1::Palletdock::WithCallbackMethod_PlanPath<v1::Palletdock::Service>> {
  public:
   // All must outlive the service.
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
                     TruckLimits* truck_limits, MetricsSink* metrics);
 
-  grpc::ServerUnaryReactor* Localize(grpc::CallbackServerContext* context,
-                                     const v1::LocalizeCall* call,
-                                     v1::LocalizeReply* reply) override;
+  // Asks gRPC for the next Localize call on `queue` unless asked for there
+  // already. Any thread.
+  void RequestCalls(grpc::ServerCompletionQueue* queue);
+
   grpc::ServerUnaryReactor* PlanPath(grpc::CallbackServerContext* context,
                                      const v1::PlanPathCall* call,
                                      v1::PlanPathReply* reply) override;
+
   grpc::Status Dock(grpc::ServerContext* context,
                     grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) override;
 
@@ -65,13 +71,20 @@ class PalletdockService final
   grpc::Status AdmitUnary(const std::string& rpc, const grpc::ServerContextBase& context,
                           LogFields* log);
 
+  using LocalizeCall = AsyncUnaryCall<v1::LocalizeCall, v1::LocalizeReply>;
+  // Whether a Localize call is asked for on a completion queue.
+  std::atomic<bool>* RequestedOn(grpc::ServerCompletionQueue* queue);
+
+  void ServeLocalize(LocalizeCall* call);
+
   // The steps every unary call shares: Enter, admission, then `start` (the
-  // handler), whose answer is counted, logged and finishes the call.
+  // handler), whose answer is counted, logged and handed to `finish`.
   // `on_ok` runs first on a successful answer (the total time is filled in).
-  grpc::ServerUnaryReactor* RunUnary(
-      const std::string& rpc, grpc::CallbackServerContext* context,
+  void RunUnary(
+      const std::string& rpc, grpc::ServerContextBase* context,
+      std::shared_ptr<const std::atomic<bool>> cancelled,
       const std::function<void(std::shared_ptr<const std::atomic<bool>>, UnaryDone)>& start,
-      std::function<void(double seconds)> on_ok);
+      std::function<void(double seconds)> on_ok, std::function<void(const grpc::Status&)> finish);
 
   // Counts, times and logs a finished call.
   void Finish(const std::string& rpc, const std::string& peer, double seconds,
@@ -84,6 +97,11 @@ class PalletdockService final
   std::condition_variable idle_;
   bool draining_ = false;
   int in_flight_ = 0;
+  std::mutex requested_mutex_;
+  std::map<grpc::ServerCompletionQueue*, std::unique_ptr<std::atomic<bool>>> requested_;
+  // Bound once: a call keeps a pointer to serve_localize_.
+  const LocalizeCall::RequestFn request_localize_;
+  const LocalizeCall::ServeFn serve_localize_;
   LocalizeHandler localize_;
   PlanPathHandler plan_path_;
   DockHandler dock_;

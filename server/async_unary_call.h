@@ -1,0 +1,119 @@
+#ifndef PALLETDOCK_SERVER_ASYNC_UNARY_CALL_H_
+#define PALLETDOCK_SERVER_ASYNC_UNARY_CALL_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <utility>
+
+#include "server/completion_event.h"
+
+namespace palletdock::server {
+
+// One unary call on gRPC's async API, from asking gRPC for it to its end.
+//
+// Why the async API: the thread that takes a call from its completion queue
+// can also run it and send the answer, so a localization asked of an idle
+// worker goes from the socket to the localizer and back without waking
+// another thread. The callback API needed two hand-offs per call (gRPC's
+// thread to a worker, and back for the call's end): under load the server
+// switched threads 13 times per Localize then, 8 now, and serves 1-5 % more.
+//
+// All of a call's events (arrival, done or cancelled, answer sent) come to
+// the completion queue it was asked for on and are handled by that queue's
+// one thread; the call deletes itself there once its answer has left and
+// gRPC reports it done. (Sending the later events to a thread of their own,
+// so a cancel is seen at once, cost about 6 % of the throughput in that
+// thread's wake-ups; a busy worker looks at its queue instead, see
+// WorkPool::HandleEventsWhileBusy.)
+template <typename Request, typename Reply>
+class AsyncUnaryCall {
+ public:
+  using Responder = grpc::ServerAsyncResponseWriter<Reply>;
+  // The generated Request<Method> of the async service, bound to it.
+  using RequestFn = std::function<void(grpc::ServerContext*, Request*, Responder*,
+                                       grpc::ServerCompletionQueue*, void* tag)>;
+  using ServeFn = std::function<void(AsyncUnaryCall*)>;
+
+  // Asks gRPC for the method's next call on `queue`; when it arrives,
+  // `armed` is cleared (the next one may be asked for) and `serve` runs on
+  // the queue's thread. If the server shuts down first, nothing runs.
+  static void Await(const RequestFn& request, const ServeFn* serve,
+                    grpc::ServerCompletionQueue* queue, std::atomic<bool>* armed) {
+    auto* call = new AsyncUnaryCall(serve, armed);
+    call->context_.AsyncNotifyWhenDone(&call->done_);
+    request(&call->context_, &call->request_, &call->responder_, queue, &call->arrived_);
+  }
+
+  AsyncUnaryCall(const AsyncUnaryCall&) = delete;
+  AsyncUnaryCall& operator=(const AsyncUnaryCall&) = delete;
+
+  grpc::ServerContext* context() { return &context_; }
+  const Request& request() const { return request_; }
+  Reply* reply() { return &reply_; }
+
+  // Raised once the client cancelled or the deadline passed (when the
+  // queue's thread sees the event). Shared so work may keep it beyond the
+  // call's life.
+  std::shared_ptr<const std::atomic<bool>> cancelled() const { return cancelled_; }
+
+  // Sends the answer: the reply with OK, or the error status alone. Exactly
+  // once; the call may be gone when it returns.
+  void Finish(const grpc::Status& status) {
+    if (status.ok())
+      responder_.Finish(reply_, status, &finished_);
+    else
+      responder_.FinishWithError(status, &finished_);
+  }
+
+ private:
+  class Event final : public CompletionEvent {
+   public:
+    Event(AsyncUnaryCall* call, void (AsyncUnaryCall::*handler)(bool))
+        : call_(call), handler_(handler) {}
+    void Complete(bool ok) override { (call_->*handler_)(ok); }
+
+   private:
+    AsyncUnaryCall* call_;
+    void (AsyncUnaryCall::*handler_)(bool);
+  };
+
+  AsyncUnaryCall(const ServeFn* serve, std::atomic<bool>* armed)
+      : serve_(serve), armed_(armed), cancelled_(std::make_shared<std::atomic<bool>>(false)) {}
+
+  void Arrived(bool ok) {
+    armed_->store(false);
+    if (!ok) {  // no call came: the done event never does either
+      delete this;
+      return;
+    }
+    (*serve_)(this);
+  }
+  void Done(bool /*ok*/) {
+    cancelled_->store(context_.IsCancelled());
+    Release();
+  }
+  void Finished(bool /*ok*/) { Release(); }
+  // Both come to the queue's one thread, so a plain count suffices.
+  void Release() {
+    if (--unreleased_ == 0) delete this;
+  }
+
+  const ServeFn* serve_;
+  std::atomic<bool>* armed_;
+  std::shared_ptr<std::atomic<bool>> cancelled_;
+  grpc::ServerContext context_;
+  Request request_;
+  Reply reply_;
+  Responder responder_{&context_};
+  Event arrived_{this, &AsyncUnaryCall::Arrived};
+  Event done_{this, &AsyncUnaryCall::Done};
+  Event finished_{this, &AsyncUnaryCall::Finished};
+  int unreleased_ = 2;  // the done and the finished events
+};
+
+}  // namespace palletdock::server
+
+#endif  // PALLETDOCK_SERVER_ASYNC_UNARY_CALL_H_
