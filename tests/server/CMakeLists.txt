@@ -26,6 +26,9 @@ target_compile_definitions(fault_resume_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_resume_integration_test palletdockd)
 
+# The work pool's wake-ups, bound and drain on a portless gRPC server.
+palletdock_add_test(work_pool_test work_pool_test.cc LIBS palletdock_server)
+
 # Per-truck token buckets on an injected clock.
 palletdock_add_test(rate_limiter_test rate_limiter_test.cc LIBS palletdock_server)
 

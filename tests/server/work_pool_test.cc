@@ -1,0 +1,119 @@
+// The work pool on completion queues of a real (portless) gRPC server: the
+// wake-ups, the bound and the drain that the server relies on, checked
+// without calls (the loopback tests cover the calls).
+#include "server/work_pool.h"
+
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "core/common/metrics_sink.h"
+
+namespace palletdock::server {
+namespace {
+
+// A gRPC server with no port and no service, owning the pool's queues.
+class PoolOnServer {
+ public:
+  PoolOnServer(int threads, int capacity) : pool_(threads, capacity, &metrics_) {
+    grpc::ServerBuilder builder;
+    std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues;
+    for (int i = 0; i < threads; ++i) queues.push_back(builder.AddCompletionQueue());
+    queues.push_back(builder.AddCompletionQueue(false));
+    server_ = builder.BuildAndStart();
+    pool_.Start(std::move(queues), [](grpc::ServerCompletionQueue*) {});
+  }
+  ~PoolOnServer() { Stop(); }
+  WorkPool& pool() { return pool_; }
+  void Stop() {
+    if (!server_) return;
+    pool_.StopReceiving();
+    server_->Shutdown();
+    server_->Wait();
+    pool_.Stop();
+    server_.reset();
+  }
+
+ private:
+  NullMetricsSink metrics_;
+  WorkPool pool_;
+  std::unique_ptr<grpc::Server> server_;
+};
+
+bool WaitFor(const std::atomic<int>& value, int expected) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (value.load() != expected) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+TEST(WorkPoolTest, QueuedTaskWakesAnIdleWorkerAndAFullQueueRefusesAtOnce) {
+  PoolOnServer server(/*threads=*/1, /*capacity=*/2);
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<int> started{0}, finished{0};
+  // From a thread that is not a worker: queued, and the idle worker wakes.
+  ASSERT_TRUE(server.pool().TrySubmit([&, released] {
+    ++started;
+    released.wait();
+    ++finished;
+  }));
+  ASSERT_TRUE(WaitFor(started, 1));
+  // The one worker is busy: two tasks wait, the third is refused now.
+  EXPECT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
+  EXPECT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
+  bool refused_ran = false;
+  EXPECT_FALSE(server.pool().TrySubmit([&] { refused_ran = true; }));
+  EXPECT_EQ(finished.load(), 0);
+  release.set_value();
+  EXPECT_TRUE(WaitFor(finished, 3));
+  server.Stop();
+  EXPECT_FALSE(refused_ran);
+}
+
+TEST(WorkPoolTest, WorkersWokenOneEachRunTasksSideBySide) {
+  PoolOnServer server(/*threads=*/2, /*capacity=*/4);
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<int> running{0};
+  for (int i = 0; i < 2; ++i)
+    ASSERT_TRUE(server.pool().TrySubmit([&, released] {
+      ++running;
+      released.wait();
+    }));
+  // Both run at once: each task woke a worker of its own.
+  EXPECT_TRUE(WaitFor(running, 2));
+  release.set_value();
+}
+
+TEST(WorkPoolTest, StopRunsTheQueuedTasksAndThenRefusesNewOnes) {
+  PoolOnServer server(/*threads=*/1, /*capacity=*/8);
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  std::atomic<int> started{0}, finished{0};
+  ASSERT_TRUE(server.pool().TrySubmit([&, released] {
+    ++started;
+    released.wait();
+  }));
+  ASSERT_TRUE(WaitFor(started, 1));
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
+  std::thread releaser([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    release.set_value();
+  });
+  server.Stop();  // returns only once the queue is run
+  releaser.join();
+  EXPECT_EQ(finished.load(), 5);
+  EXPECT_FALSE(server.pool().TrySubmit([] {}));
+}
+
+}  // namespace
+}  // namespace palletdock::server
