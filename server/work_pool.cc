@@ -18,7 +18,11 @@ struct WorkPool::Worker {
   std::thread thread;
   bool idle = false;            // waiting for an event of its queue; under mutex_
   bool taking_arrival = false;  // handling an event taken while idle; own thread only
-  std::chrono::steady_clock::time_point last_look;  // at its queue, while busy
+  // A call may arrive on its queue: asked for since its last call came.
+  // Own thread only (a hint for how often to look, not a guarantee).
+  bool asked = false;
+  std::chrono::steady_clock::duration look_interval{};  // while busy
+  std::chrono::steady_clock::time_point last_look;      // at its queue, while busy
 };
 
 // Tells an idle worker that a task waits: an alarm due now on its queue.
@@ -85,7 +89,13 @@ void WorkPool::OnWorkerBusy() {
 }
 
 void WorkPool::RunTask(const std::function<void()>& task) {
-  if (current_worker_ != nullptr) current_worker_->last_look = std::chrono::steady_clock::now();
+  if (Worker* worker = current_worker_; worker != nullptr) {
+    worker->last_look = std::chrono::steady_clock::now();
+    // A worker running queued work while a call may arrive on its queue
+    // looks often, so that call moves on to an idle worker instead of
+    // waiting for this work to end.
+    worker->look_interval = worker->asked ? kArrivalLookInterval : kCancelLookInterval;
+  }
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, 1.0);
   task();
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, -1.0);
@@ -95,6 +105,7 @@ bool WorkPool::TrySubmit(std::function<void()> task) {
   Worker* self = current_worker_;
   if (self != nullptr && self->pool == this && self->taking_arrival) {
     self->taking_arrival = false;
+    self->asked = false;  // the call it asked for came: this one
     OnWorkerBusy();
     RunTask(task);
     return true;
@@ -123,7 +134,7 @@ void WorkPool::HandleEventsWhileBusy() {
   Worker* worker = current_worker_;
   if (worker == nullptr) return;
   const auto now = std::chrono::steady_clock::now();
-  if (now - worker->last_look < kBusyPollInterval) return;
+  if (now - worker->last_look < worker->look_interval) return;
   worker->last_look = now;
   void* tag = nullptr;
   bool ok = false;
@@ -163,7 +174,10 @@ void WorkPool::RunWorker(Worker* worker) {
       } else {
         worker->idle = true;
         // Under the lock: no call is asked for after StopReceiving returns.
-        if (receiving_) request_calls_(worker->queue);
+        if (receiving_) {
+          request_calls_(worker->queue);
+          worker->asked = true;
+        }
       }
     }
     if (task) {
