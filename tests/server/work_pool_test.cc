@@ -8,8 +8,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -55,17 +57,34 @@ bool WaitFor(const std::atomic<int>& value, int expected) {
   return true;
 }
 
+// Holds the tasks it makes until it opens; it opens when destroyed too, so a
+// failed assertion cannot leave a worker waiting forever.
+class Gate {
+ public:
+  ~Gate() { Open(); }
+  void Open() {
+    std::call_once(opened_, [this] { release_.set_value(); });
+  }
+  // A task that counts itself in `started`, then waits for the gate.
+  std::function<void()> HeldTask(std::atomic<int>* started) {
+    return [started, released = released_] {
+      ++*started;
+      released.wait();
+    };
+  }
+
+ private:
+  std::promise<void> release_;
+  std::shared_future<void> released_ = release_.get_future().share();
+  std::once_flag opened_;
+};
+
 TEST(WorkPoolTest, QueuedTaskWakesAnIdleWorkerAndAFullQueueRefusesAtOnce) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/2);
-  std::promise<void> release;
-  std::shared_future<void> released = release.get_future().share();
+  Gate gate;
   std::atomic<int> started{0}, finished{0};
   // From a thread that is not a worker: queued, and the idle worker wakes.
-  ASSERT_TRUE(server.pool().TrySubmit([&, released] {
-    ++started;
-    released.wait();
-    ++finished;
-  }));
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
   ASSERT_TRUE(WaitFor(started, 1));
   // The one worker is busy: two tasks wait, the third is refused now.
   EXPECT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
@@ -73,44 +92,34 @@ TEST(WorkPoolTest, QueuedTaskWakesAnIdleWorkerAndAFullQueueRefusesAtOnce) {
   bool refused_ran = false;
   EXPECT_FALSE(server.pool().TrySubmit([&] { refused_ran = true; }));
   EXPECT_EQ(finished.load(), 0);
-  release.set_value();
-  EXPECT_TRUE(WaitFor(finished, 3));
+  gate.Open();
+  EXPECT_TRUE(WaitFor(finished, 2));
   server.Stop();
   EXPECT_FALSE(refused_ran);
 }
 
 TEST(WorkPoolTest, WorkersWokenOneEachRunTasksSideBySide) {
   PoolOnServer server(/*threads=*/2, /*capacity=*/4);
-  std::promise<void> release;
-  std::shared_future<void> released = release.get_future().share();
+  Gate gate;
   std::atomic<int> running{0};
-  for (int i = 0; i < 2; ++i)
-    ASSERT_TRUE(server.pool().TrySubmit([&, released] {
-      ++running;
-      released.wait();
-    }));
+  for (int i = 0; i < 2; ++i) ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&running)));
   // Both run at once: each task woke a worker of its own.
   EXPECT_TRUE(WaitFor(running, 2));
-  release.set_value();
 }
 
 TEST(WorkPoolTest, StopRunsTheQueuedTasksAndThenRefusesNewOnes) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/8);
-  std::promise<void> release;
-  std::shared_future<void> released = release.get_future().share();
+  Gate gate;
   std::atomic<int> started{0}, finished{0};
-  ASSERT_TRUE(server.pool().TrySubmit([&, released] {
-    ++started;
-    released.wait();
-  }));
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
   ASSERT_TRUE(WaitFor(started, 1));
   for (int i = 0; i < 5; ++i) ASSERT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
-  std::thread releaser([&] {
+  std::thread opener([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    release.set_value();
+    gate.Open();
   });
   server.Stop();  // returns only once the queue is run
-  releaser.join();
+  opener.join();
   EXPECT_EQ(finished.load(), 5);
   EXPECT_FALSE(server.pool().TrySubmit([] {}));
 }
