@@ -66,8 +66,8 @@ void WorkPool::StopReceiving() {
 void WorkPool::Stop() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (stopped_) return;
-    stopped_ = stopping_ = true;
+    if (stopping_) return;  // Stop() ran
+    stopping_ = true;
     receiving_ = false;
   }
   // The workers take the events left, then run the tasks left, then end.

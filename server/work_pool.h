@@ -121,8 +121,7 @@ class WorkPool {
   std::mutex mutex_;
   std::deque<std::function<void()>> tasks_;
   bool receiving_ = false;
-  bool stopping_ = false;
-  bool stopped_ = false;
+  bool stopping_ = false;  // Stop() ran: no new tasks
 };
 
 }  // namespace palletdock::server
