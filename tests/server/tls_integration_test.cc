@@ -92,9 +92,12 @@ class Pki {
   std::string errors_;
 };
 
+// Made once per test process, and destroyed at its exit so that its
+// directory goes too (ctest runs every test in a process of its own, and a
+// leaked heap object left one directory in /tmp per test).
 const Pki& TestPki() {
-  static const Pki* pki = new Pki();
-  return *pki;
+  static const Pki pki;
+  return pki;
 }
 
 // The server's address by the name in its certificate.
