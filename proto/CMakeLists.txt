@@ -16,13 +16,15 @@ protobuf_generate(TARGET palletdock_proto LANGUAGE cpp
 target_include_directories(palletdock_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(palletdock_proto PUBLIC protobuf::libprotobuf)
 
-# The gRPC service (messages and stubs) and palletdockd's config file, apart
+# The gRPC services (messages and stubs: palletdock.v1 and the standard
+# grpc.health.v1) and palletdockd's config file, apart
 # so that palletdock_proto, which palletctl --local and the adapters use,
 # stays free of gRPC.
 add_library(palletdock_grpc STATIC)
 target_sources(palletdock_grpc PRIVATE
   palletdock/v1/palletdock_service.proto
   palletdock/v1/server_config.proto
+  grpc/health/v1/health.proto
 )
 protobuf_generate(TARGET palletdock_grpc LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -7,6 +7,7 @@ add_library(palletdock_server STATIC
   dock_handler.cc
   docking_session.cc
   grpc_status.cc
+  health_service.cc
   localize_handler.cc
   log.cc
   palletdock_server.cc

@@ -1,7 +1,6 @@
 #include "server/palletdock_server.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/health_check_service_interface.h>
 
 #include <chrono>
 #include <exception>
@@ -77,13 +76,13 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
     server->metrics_port_ = ports.empty() ? 0 : ports.front();
   }
 
-  grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(options.listen, *credentials, &port);
   SetConnectionArguments(options.connections, &builder);
   builder.RegisterService(&server->service_);
+  builder.RegisterService(&server->health_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
   // One completion queue per worker, then the pool's receiver's: not
   // "frequently polled", so gRPC never makes it a connection's first choice
@@ -113,7 +112,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                  "its key)"
                                : ""));
   server->address_ = HostOf(options.listen) + ":" + std::to_string(port);
-  server->server_->GetHealthCheckService()->SetServingStatus(true);
+  server->health_.SetServing(true);
   LogEvent("start",
            {{"listen", server->address_},
             {"metrics", options.metrics.empty() ? std::string("off")
@@ -131,7 +130,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
 void PalletdockServer::Shutdown(double drain_seconds) {
   if (shut_down_) return;
   shut_down_ = true;
-  server_->GetHealthCheckService()->SetServingStatus(false);
+  health_.SetServing(false);
   LogEvent("draining", {{"seconds", std::to_string(drain_seconds)},
                         {"dock_streams", std::to_string(sessions_.size())}});
   // The service refuses new calls and waits for those in flight itself:
@@ -141,6 +140,7 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   LogEvent("drained", {{"complete", drained ? "yes" : "no, cancelling the rest"}});
   // No call is asked for from here on; those asked for end with the server.
   pool_.StopReceiving();
+  health_.Shutdown();
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
   // The workers take the last events of their queues (gRPC requires the

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/common/status.h"
+#include "server/health_service.h"
 #include "server/palletdock_service.h"
 #include "server/process_metrics.h"
 #include "server/prometheus_metrics.h"
@@ -49,6 +50,7 @@ class PalletdockServer {
   SessionRegistry sessions_;
   TruckLimits truck_limits_;
   PalletdockService service_;
+  HealthService health_;
   std::shared_ptr<ProcessMetrics> process_metrics_ = std::make_shared<ProcessMetrics>();
   std::unique_ptr<prometheus::Exposer> exposer_;
   std::unique_ptr<grpc::Server> server_;
