@@ -15,7 +15,7 @@
 #include "server/adapters/model_adapter.h"
 #include "server/grpc_status.h"
 #include "server/pool_call.h"
-#include "server/unary_call_reactor.h"
+#include "server/unary_done.h"
 
 namespace palletdock::server {
 namespace {

@@ -17,7 +17,7 @@
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
-#include "server/unary_call_reactor.h"
+#include "server/unary_done.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {

@@ -1,6 +1,9 @@
 #include "server/palletdock_service.h"
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
 #include <utility>
 
 #include "server/grpc_status.h"
@@ -136,18 +139,37 @@ void PalletdockService::ServeLocalize(LocalizeCall* call) {
       [call](const grpc::Status& status) { call->Finish(status); });
 }
 
-grpc::ServerUnaryReactor* PalletdockService::PlanPath(grpc::CallbackServerContext* context,
-                                                      const v1::PlanPathCall* call,
-                                                      v1::PlanPathReply* reply) {
-  auto* reactor = new UnaryCallReactor();
+grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context,
+                                         const v1::PlanPathCall* call, v1::PlanPathReply* reply) {
+  // The answer, from whichever thread knows it; shared because that thread
+  // may still be leaving `finish` when this one returns.
+  struct Answer {
+    std::mutex mutex;
+    std::condition_variable known;
+    std::optional<grpc::Status> status;
+  };
+  auto answer = std::make_shared<Answer>();
+  auto cancelled = std::make_shared<std::atomic<bool>>(false);
   RunUnary(
-      "PlanPath", context, reactor->cancelled(),
+      "PlanPath", context, cancelled,
       [this, context, call, reply](std::shared_ptr<const std::atomic<bool>> cancelled,
                                    UnaryDone done) {
         plan_path_.Start(*call, reply, std::move(cancelled), context->deadline(), std::move(done));
       },
-      nullptr, [reactor](const grpc::Status& status) { reactor->Finish(status); });
-  return reactor;
+      nullptr,
+      [answer](const grpc::Status& status) {
+        std::lock_guard<std::mutex> lock(answer->mutex);
+        answer->status = status;
+        answer->known.notify_one();
+      });
+  // A synchronous call hears of its cancel only by asking: while the work
+  // waits for a worker, a cancelled call is dropped within one look.
+  constexpr std::chrono::milliseconds kCancelLookInterval{10};
+  std::unique_lock<std::mutex> lock(answer->mutex);
+  while (!answer->known.wait_for(lock, kCancelLookInterval, [&] { return answer->status.has_value(); })) {
+    if (context->IsCancelled()) cancelled->store(true);
+  }
+  return *answer->status;
 }
 
 grpc::Status PalletdockService::Dock(

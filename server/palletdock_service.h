@@ -21,7 +21,7 @@
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
-#include "server/unary_call_reactor.h"
+#include "server/unary_done.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {
@@ -31,15 +31,17 @@ namespace palletdock::server {
 // rpc and code, and the call's log line).
 //
 // Localize, the call a fleet makes most, uses gRPC's async API: the work
-// pool's threads ask for it on their own completion queues (RequestCalls)
+// pool keeps the next call asked for on its queue (RequestCalls)
 // and an idle worker that takes a call runs it itself (see WorkPool).
-// PlanPath uses the callback API: its work runs on the pool, a worker
-// finishes the call, and a cancel arrives as an event. Dock keeps the
-// synchronous API: a live stream is a control loop that holds its thread for
-// the whole docking anyway.
+// PlanPath and Dock use the synchronous API. PlanPath is rare and takes a
+// millisecond: its gRPC thread hands the work to the pool and waits. A Dock
+// stream is a control loop that holds its thread for the whole docking
+// anyway. No method uses the callback API: its threads would be gRPC
+// pollers too, and take the reading of Localize calls from the workers (see
+// WorkPool); the synchronous API's queues are not
+// polled in a server that also has async queues.
 class PalletdockService final
-    : public v1::Palletdock::WithAsyncMethod_Localize<
-          v1::Palletdock::WithCallbackMethod_PlanPath<v1::Palletdock::Service>> {
+    : public v1::Palletdock::WithAsyncMethod_Localize<v1::Palletdock::Service> {
  public:
   // All must outlive the service.
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
@@ -49,9 +51,8 @@ class PalletdockService final
   // already. Any thread.
   void RequestCalls(grpc::ServerCompletionQueue* queue);
 
-  grpc::ServerUnaryReactor* PlanPath(grpc::CallbackServerContext* context,
-                                     const v1::PlanPathCall* call,
-                                     v1::PlanPathReply* reply) override;
+  grpc::Status PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
+                        v1::PlanPathReply* reply) override;
 
   grpc::Status Dock(grpc::ServerContext* context,
                     grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) override;
