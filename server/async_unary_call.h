@@ -18,16 +18,12 @@ namespace palletdock::server {
 // can also run it and send the answer, so a localization asked of an idle
 // worker goes from the socket to the localizer and back without waking
 // another thread. The callback API needed two hand-offs per call (gRPC's
-// thread to a worker, and back for the call's end): under load the server
-// switched threads 13 times per Localize then, 8 now, and serves 1-5 % more.
+// thread to a worker, and back for the call's end).
 //
 // All of a call's events (arrival, done or cancelled, answer sent) come to
-// the completion queue it was asked for on and are handled by that queue's
-// one thread; the call deletes itself there once its answer has left and
-// gRPC reports it done. (Sending the later events to a thread of their own,
-// so a cancel is seen at once, cost about 6 % of the throughput in that
-// thread's wake-ups; a busy worker looks at its queue instead, see
-// WorkPool::HandleEventsWhileBusy.)
+// the completion queue it was asked for on, and any of the threads waiting
+// on or looking at that queue may handle them (see WorkPool); the call
+// deletes itself once its answer has left and gRPC reports it done.
 template <typename Request, typename Reply>
 class AsyncUnaryCall {
  public:
@@ -39,7 +35,8 @@ class AsyncUnaryCall {
 
   // Asks gRPC for the method's next call on `queue`; when it arrives,
   // `armed` is cleared (the next one may be asked for) and `serve` runs on
-  // the queue's thread. If the server shuts down first, nothing runs.
+  // the thread that takes the arrival. If the server shuts down first,
+  // nothing runs.
   static void Await(const RequestFn& request, const ServeFn* serve,
                     grpc::ServerCompletionQueue* queue, std::atomic<bool>* armed) {
     auto* call = new AsyncUnaryCall(serve, armed);
@@ -54,8 +51,8 @@ class AsyncUnaryCall {
   const Request& request() const { return request_; }
   Reply* reply() { return &reply_; }
 
-  // Raised once the client cancelled or the deadline passed (when the
-  // queue's thread sees the event). Shared so work may keep it beyond the
+  // Raised once the client cancelled or the deadline passed (when a thread
+  // of the queue sees the event). Shared so work may keep it beyond the
   // call's life.
   std::shared_ptr<const std::atomic<bool>> cancelled() const { return cancelled_; }
 
@@ -96,9 +93,9 @@ class AsyncUnaryCall {
     Release();
   }
   void Finished(bool /*ok*/) { Release(); }
-  // Both come to the queue's one thread, so a plain count suffices.
+  // Each may come on another thread.
   void Release() {
-    if (--unreleased_ == 0) delete this;
+    if (unreleased_.fetch_sub(1) == 1) delete this;
   }
 
   const ServeFn* serve_;
@@ -111,7 +108,7 @@ class AsyncUnaryCall {
   Event arrived_{this, &AsyncUnaryCall::Arrived};
   Event done_{this, &AsyncUnaryCall::Done};
   Event finished_{this, &AsyncUnaryCall::Finished};
-  int unreleased_ = 2;  // the done and the finished events
+  std::atomic<int> unreleased_{2};  // the done and the finished events
 };
 
 }  // namespace palletdock::server

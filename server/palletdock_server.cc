@@ -84,25 +84,19 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   builder.RegisterService(&server->service_);
   builder.RegisterService(&server->health_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
-  // One completion queue per worker, then the pool's receiver's: not
-  // "frequently polled", so gRPC never makes it a connection's first choice
-  // for its calls (see WorkPool).
-  std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues;
-  for (int i = 0; i < server->pool_.threads(); ++i) queues.push_back(builder.AddCompletionQueue());
-  queues.push_back(builder.AddCompletionQueue(/*is_frequently_polled=*/false));
+  // The workers' completion queue (see WorkPool).
+  std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
   server->server_ = builder.BuildAndStart();
   if (server->server_) {  // even without a port: Shutdown() then stops the pool
-    server->pool_.Start(std::move(queues),
+    server->pool_.Start(std::move(queue),
                         [service = &server->service_](grpc::ServerCompletionQueue* queue) {
                           service->RequestCalls(queue);
                         });
-  } else {  // nothing was built on the queues
-    for (const auto& queue : queues) {
-      queue->Shutdown();
-      void* tag = nullptr;
-      bool ok = false;
-      while (queue->Next(&tag, &ok)) {
-      }
+  } else {  // nothing was built on the queue
+    queue->Shutdown();
+    void* tag = nullptr;
+    bool ok = false;
+    while (queue->Next(&tag, &ok)) {
     }
   }
   if (!server->server_ || port == 0)
@@ -143,8 +137,8 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   health_.Shutdown();
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
-  // The workers take the last events of their queues (gRPC requires the
-  // queues to be shut down after the server) and end; the service they
+  // The workers take the last events of their queue (gRPC requires the
+  // queue to be shut down after the server) and end; the service they
   // report to is destroyed after this.
   pool_.Stop();
   LogEvent("stopped", {});

@@ -14,22 +14,33 @@ namespace palletdock::server {
 
 struct WorkPool::Worker {
   WorkPool* pool = nullptr;
-  grpc::ServerCompletionQueue* queue = nullptr;
   std::thread thread;
-  bool idle = false;            // waiting for an event of its queue; under mutex_
-  bool taking_arrival = false;  // handling an event taken while idle; own thread only
-  // A call may arrive on its queue: asked for since its last call came.
-  // Own thread only (a hint for how often to look, not a guarantee).
-  bool asked = false;
-  std::chrono::steady_clock::duration look_interval{};  // while busy
-  std::chrono::steady_clock::time_point last_look;      // at its queue, while busy
+  // Own thread only:
+  bool taking_arrival = false;   // handling an event taken while idle
+  bool looking = false;          // handling events taken while busy
+  bool wake_after_look = false;  // took a wake meant for an idle worker
+  std::chrono::steady_clock::time_point last_look;  // at the queue, while busy
 };
 
-// Tells an idle worker that a task waits: an alarm due now on its queue.
+// Tells an idle worker that a task waits: an alarm due now on the queue.
 class WorkPool::WakeEvent final : public CompletionEvent {
  public:
-  void Complete(bool /*ok*/) override { delete this; }
+  explicit WakeEvent(WorkPool* pool) : pool_(pool) {}
+  void Complete(bool ok) override {
+    // A busy worker's look may take the wake before the idle worker it was
+    // for: then it is passed on, or that worker would sleep beside the task.
+    // (After the look, so that it cannot take its own wake again.)
+    Worker* self = current_worker_;
+    if (ok && self != nullptr && self->looking)
+      self->wake_after_look = true;
+    else if (ok && (self == nullptr || !self->taking_arrival))
+      pool_->WakeIdleWorker();
+    delete this;
+  }
   grpc::Alarm alarm;
+
+ private:
+  WorkPool* pool_;
 };
 
 thread_local WorkPool::Worker* WorkPool::current_worker_ = nullptr;
@@ -39,23 +50,21 @@ WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics)
 
 WorkPool::~WorkPool() { Stop(); }
 
-void WorkPool::Start(std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues,
+void WorkPool::Start(std::unique_ptr<grpc::ServerCompletionQueue> queue,
                      RequestCalls request_calls) {
   request_calls_ = std::move(request_calls);
-  queues_ = std::move(queues);
-  receiver_queue_ = queues_.back().get();
+  queue_ = std::move(queue);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     receiving_ = true;
+    AskForCalls();
     for (int i = 0; i < thread_count_; ++i) {
       workers_.push_back(std::make_unique<Worker>());
       workers_.back()->pool = this;
-      workers_.back()->queue = queues_[static_cast<size_t>(i)].get();
     }
   }
   for (const auto& worker : workers_)
     worker->thread = std::thread([this, w = worker.get()] { RunWorker(w); });
-  receiver_thread_ = std::thread([this] { RunReceiver(); });
 }
 
 void WorkPool::StopReceiving() {
@@ -71,31 +80,41 @@ void WorkPool::Stop() {
     receiving_ = false;
   }
   // The workers take the events left, then run the tasks left, then end.
-  for (const auto& queue : queues_) queue->Shutdown();
+  if (queue_) queue_->Shutdown();
   for (const auto& worker : workers_) worker->thread.join();
-  if (receiver_thread_.joinable()) receiver_thread_.join();
   // Never started: what was queued runs here.
   for (std::function<void()>& task : tasks_) task();
   tasks_.clear();
 }
 
-bool WorkPool::AnyWorkerIdle() const {
-  return std::any_of(workers_.begin(), workers_.end(), [](const auto& w) { return w->idle; });
+void WorkPool::AskForCalls() {
+  if (receiving_) request_calls_(queue_.get());
 }
 
-void WorkPool::OnWorkerBusy() {
+void WorkPool::Handle(void* tag, bool ok) {
+  static_cast<CompletionEvent*>(tag)->Complete(ok);
+  // After an arrival: the next call (the request is used up).
   std::lock_guard<std::mutex> lock(mutex_);
-  if (receiving_ && !AnyWorkerIdle()) request_calls_(receiver_queue_);
+  AskForCalls();
+}
+
+void WorkPool::WakeIdleWorker() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!tasks_.empty()) WakeIdleWorkerLocked();
+}
+
+void WorkPool::WakeIdleWorkerLocked() {
+  // Set under the lock, so it is never set on a queue Stop() shut down. An
+  // idle worker may take the task before its wake: the wake then finds
+  // nothing and it waits again (never too few wakes, sometimes one more).
+  if (idle_ == 0 || stopping_) return;
+  auto* wake = new WakeEvent(this);
+  wake->alarm.Set(queue_.get(), std::chrono::system_clock::now(), wake);
 }
 
 void WorkPool::RunTask(const std::function<void()>& task) {
-  if (Worker* worker = current_worker_; worker != nullptr) {
+  if (Worker* worker = current_worker_; worker != nullptr)
     worker->last_look = std::chrono::steady_clock::now();
-    // A worker running queued work while a call may arrive on its queue
-    // looks often, so that call moves on to an idle worker instead of
-    // waiting for this work to end.
-    worker->look_interval = worker->asked ? kArrivalLookInterval : kCancelLookInterval;
-  }
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, 1.0);
   task();
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, -1.0);
@@ -105,8 +124,11 @@ bool WorkPool::TrySubmit(std::function<void()> task) {
   Worker* self = current_worker_;
   if (self != nullptr && self->pool == this && self->taking_arrival) {
     self->taking_arrival = false;
-    self->asked = false;  // the call it asked for came: this one
-    OnWorkerBusy();
+    {
+      // The next call may go to another idle worker while this one runs.
+      std::lock_guard<std::mutex> lock(mutex_);
+      AskForCalls();
+    }
     RunTask(task);
     return true;
   }
@@ -117,14 +139,7 @@ bool WorkPool::TrySubmit(std::function<void()> task) {
       return false;
     }
     tasks_.push_back(std::move(task));
-    // Set under the lock, so it is never set on a queue Stop() shut down.
-    for (const auto& worker : workers_) {
-      if (!worker->idle) continue;
-      worker->idle = false;  // one wake per task
-      auto* wake = new WakeEvent();
-      wake->alarm.Set(worker->queue, std::chrono::system_clock::now(), wake);
-      break;
-    }
+    WakeIdleWorkerLocked();
   }
   metrics_->AddToGauge("palletdock_work_queue_depth", {}, 1.0);
   return true;
@@ -134,15 +149,21 @@ void WorkPool::HandleEventsWhileBusy() {
   Worker* worker = current_worker_;
   if (worker == nullptr) return;
   const auto now = std::chrono::steady_clock::now();
-  if (now - worker->last_look < worker->look_interval) return;
+  if (now - worker->last_look < kLookInterval) return;
   worker->last_look = now;
   void* tag = nullptr;
   bool ok = false;
   // A deadline long past, not "now": gRPC rounds deadlines up to the next
   // millisecond and would wait that long for an event.
-  while (worker->queue->AsyncNext(&tag, &ok, gpr_inf_past(GPR_CLOCK_MONOTONIC)) ==
+  worker->looking = true;
+  while (worker->pool->queue_->AsyncNext(&tag, &ok, gpr_inf_past(GPR_CLOCK_MONOTONIC)) ==
          grpc::CompletionQueue::GOT_EVENT)
-    static_cast<CompletionEvent*>(tag)->Complete(ok);
+    worker->pool->Handle(tag, ok);
+  worker->looking = false;
+  if (worker->wake_after_look) {
+    worker->wake_after_look = false;
+    worker->pool->WakeIdleWorker();
+  }
 }
 
 void WorkPool::RunWorker(Worker* worker) {
@@ -172,30 +193,24 @@ void WorkPool::RunWorker(Worker* worker) {
         task = std::move(tasks_.front());
         tasks_.pop_front();
       } else {
-        worker->idle = true;
-        // Under the lock: no call is asked for after StopReceiving returns.
-        if (receiving_) {
-          request_calls_(worker->queue);
-          worker->asked = true;
-        }
+        ++idle_;
       }
     }
     if (task) {
       metrics_->AddToGauge("palletdock_work_queue_depth", {}, -1.0);
-      OnWorkerBusy();
       RunTask(task);
       continue;
     }
     void* tag = nullptr;
     bool ok = false;
-    const bool got = worker->queue->Next(&tag, &ok);
+    const bool got = queue_->Next(&tag, &ok);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      worker->idle = false;
+      --idle_;
     }
     if (!got) break;  // shut down by Stop()
     worker->taking_arrival = true;
-    static_cast<CompletionEvent*>(tag)->Complete(ok);
+    Handle(tag, ok);
     worker->taking_arrival = false;
   }
   std::function<void()> task;
@@ -204,16 +219,6 @@ void WorkPool::RunWorker(Worker* worker) {
     RunTask(task);
   }
   current_worker_ = nullptr;
-}
-
-void WorkPool::RunReceiver() {
-  void* tag = nullptr;
-  bool ok = false;
-  while (receiver_queue_->Next(&tag, &ok)) {
-    static_cast<CompletionEvent*>(tag)->Complete(ok);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (receiving_ && !AnyWorkerIdle()) request_calls_(receiver_queue_);
-  }
 }
 
 }  // namespace palletdock::server

@@ -20,22 +20,32 @@ namespace palletdock::server {
 // cores however many calls arrive, and a full queue refuses new work at once
 // instead of letting it pile up behind work that will miss its deadline.
 //
-// Each worker waits on its own gRPC completion queue, on which the service
-// asks for the next Localize call while the worker is idle. The worker that
-// takes a call from its queue runs it there and then (TrySubmit from the
-// call's arrival runs the work inline), so an idle server answers without a
-// thread hand-off. One more thread, the receiver, asks for calls on a queue
-// of its own only while every worker is busy: those wait in the bounded
-// queue, or are refused at once when it is full. Other work (PlanPath, Dock
-// streams' localizations) is queued and wakes an idle worker.
+// The workers share one gRPC completion queue, on which the service always
+// has the next Localize call asked for (RequestCalls, again after every
+// arrival). An idle worker waits on that queue; the one that takes a call
+// runs it there and then (TrySubmit from the call's arrival runs the work
+// inline), so an idle server answers without a thread hand-off. Other work
+// (PlanPath, Dock streams' localizations) is queued and wakes an idle
+// worker.
 //
-// A call's later events (a cancel, its answer sent) come to the queue it
-// arrived on; a worker busy with work looks at its queue every
-// kCancelLookInterval (HandleEventsWhileBusy), so a cancelled search stops
-// within that.
+// Why no other thread waits on the queue: every thread waiting on a
+// completion queue is one of gRPC's pollers, and the pollers take turns
+// reading every connection, so a thread that is not the worker to run a
+// call would read it and hand it over (a thread switch each way). With the
+// workers the only pollers, an idle worker reads its own next call.
+// Measured against a receiver thread waiting on a queue of its own (and the
+// callback API's threads): 13-16 % more Localize throughput.
+//
+// While every worker is busy, a call that arrives waits on the queue until
+// a worker looks at it (HandleEventsWhileBusy, every kLookInterval from the
+// localizers' cancel checks) or becomes idle; then it waits in the bounded
+// queue, or is refused when that is full. A call's later events (a cancel,
+// its answer sent) are seen the same way, so a cancelled search stops within
+// that interval.
 class WorkPool {
  public:
-  // Asks gRPC for the next calls on `queue` (unless asked for already).
+  // Asks gRPC for the next calls on `queue` unless asked for already. Runs
+  // with the pool's lock held: it must not call back into the pool.
   using RequestCalls = std::function<void(grpc::ServerCompletionQueue* queue)>;
 
   // `threads` >= 1, `capacity` >= 0 waiting tasks. Queue depth, busy workers
@@ -49,18 +59,15 @@ class WorkPool {
   WorkPool(const WorkPool&) = delete;
   WorkPool& operator=(const WorkPool&) = delete;
 
-  // Starts the workers. `queues` holds threads() + 1 completion queues from
-  // the server's builder: one per worker, then the receiver's (added as not
-  // frequently polled, so gRPC never makes it a connection's first choice).
-  // `request_calls` must be safe to call from any thread.
-  void Start(std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues,
-             RequestCalls request_calls);
+  // Starts the workers on `queue`, a completion queue from the server's
+  // builder. `request_calls` must be safe to call from any thread.
+  void Start(std::unique_ptr<grpc::ServerCompletionQueue> queue, RequestCalls request_calls);
 
   // No more calls are asked for: before the server shuts down.
   void StopReceiving();
 
   // Refuses new tasks, runs the queued ones to their end, shuts the
-  // completion queues down and joins the threads (after the server's
+  // completion queue down and joins the threads (after the server's
   // Shutdown and Wait). Afterwards no task runs: what they reference may be
   // destroyed. Idempotent.
   void Stop();
@@ -71,10 +78,10 @@ class WorkPool {
   bool TrySubmit(std::function<void()> task);
 
   // From work running on a worker: handles the events that reached the
-  // worker's completion queue meanwhile (a cancel raises its call's flag; a
-  // call that arrived goes to the queue or is refused), at most once per
-  // look interval of the work. Anywhere else it does nothing. The
-  // localizers' cancel checks call it between generations.
+  // completion queue meanwhile (a cancel raises its call's flag; a call that
+  // arrived goes to the queue or is refused), at most once per kLookInterval
+  // of the work. Anywhere else it does nothing. The localizers' cancel
+  // checks call it between generations.
   static void HandleEventsWhileBusy();
 
   int threads() const { return thread_count_; }
@@ -87,24 +94,22 @@ class WorkPool {
   // Added to the process's nice value for the worker threads (Linux
   // per-thread priority; see RunWorker()).
   static constexpr int kWorkerNiceness = 5;
-  // How often a busy worker looks at its completion queue. Looking costs
+  // How often a busy worker looks at the completion queue. Looking costs
   // little (measured: every 1 ms lost about 1 % of the throughput, every
-  // 10 ms nothing measurable). Running a call that arrived on its queue, it
-  // looks for a cancel, and most localizations end before the first look;
-  // running queued work while a call may still arrive on its queue (asked
-  // for while it was idle), it looks often, so such a call moves on to an
-  // idle worker within a millisecond.
-  static constexpr std::chrono::milliseconds kCancelLookInterval{10};
-  static constexpr std::chrono::milliseconds kArrivalLookInterval{1};
+  // 10 ms nothing measurable), and most localizations end before the first
+  // look.
+  static constexpr std::chrono::milliseconds kLookInterval{10};
 
   void RunWorker(Worker* worker);
-  void RunReceiver();
   // Runs `task` on the calling worker, counted busy.
   void RunTask(const std::function<void()>& task);
-  // A worker is about to run work: when none is idle any more, the receiver
-  // asks for the calls that arrive meanwhile.
-  void OnWorkerBusy();
-  bool AnyWorkerIdle() const;  // mutex_ held
+  // The next call is asked for, unless StopReceiving ran (mutex_ held).
+  void AskForCalls();
+  // Handles an event taken from the queue, then asks for the next call.
+  void Handle(void* tag, bool ok);
+  // An alarm on the queue for an idle worker, if any, while tasks wait.
+  void WakeIdleWorker();
+  void WakeIdleWorkerLocked();  // mutex_ held
 
   // The worker the calling thread is, if any.
   static thread_local Worker* current_worker_;
@@ -113,13 +118,12 @@ class WorkPool {
   const int capacity_;
   MetricsSink* const metrics_;
   RequestCalls request_calls_;
-  std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues_;
+  std::unique_ptr<grpc::ServerCompletionQueue> queue_;
   std::vector<std::unique_ptr<Worker>> workers_;
-  grpc::ServerCompletionQueue* receiver_queue_ = nullptr;
-  std::thread receiver_thread_;
 
   std::mutex mutex_;
   std::deque<std::function<void()>> tasks_;
+  int idle_ = 0;  // workers waiting on the queue
   bool receiving_ = false;
   bool stopping_ = false;  // Stop() ran: no new tasks
 };

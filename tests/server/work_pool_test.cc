@@ -1,4 +1,4 @@
-// The work pool on completion queues of a real (portless) gRPC server: the
+// The work pool on a completion queue of a real (portless) gRPC server: the
 // wake-ups, the bound and the drain that the server relies on, checked
 // without calls (the loopback tests cover the calls).
 #include "server/work_pool.h"
@@ -20,16 +20,14 @@
 namespace palletdock::server {
 namespace {
 
-// A gRPC server with no port and no service, owning the pool's queues.
+// A gRPC server with no port and no service, owning the pool's queue.
 class PoolOnServer {
  public:
   PoolOnServer(int threads, int capacity) : pool_(threads, capacity, &metrics_) {
     grpc::ServerBuilder builder;
-    std::vector<std::unique_ptr<grpc::ServerCompletionQueue>> queues;
-    for (int i = 0; i < threads; ++i) queues.push_back(builder.AddCompletionQueue());
-    queues.push_back(builder.AddCompletionQueue(false));
+    std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
     server_ = builder.BuildAndStart();
-    pool_.Start(std::move(queues), [](grpc::ServerCompletionQueue*) {});
+    pool_.Start(std::move(queue), [](grpc::ServerCompletionQueue*) {});
   }
   ~PoolOnServer() { Stop(); }
   WorkPool& pool() { return pool_; }
