@@ -188,6 +188,16 @@ grpc::Status PalletdockClient::PlanPath(const v1::PlanPathCall& call, v1::PlanPa
   return stub_->PlanPath(&context, call, reply);
 }
 
+std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>>
+PalletdockClient::StartLocalize(grpc::ClientContext* context, const v1::LocalizeCall& call,
+                                v1::LocalizeReply* reply, grpc::Status* status,
+                                grpc::CompletionQueue* queue, void* tag) {
+  std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader =
+      stub_->AsyncLocalize(context, call, queue);
+  reader->Finish(reply, status, tag);
+  return reader;
+}
+
 grpc::Status PalletdockClient::OpenDock(const v1::DockStart& start, const BackoffOptions& backoff,
                                         std::unique_ptr<DockStream>* stream,
                                         v1::DockResponse* first) {

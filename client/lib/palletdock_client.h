@@ -103,6 +103,15 @@ class PalletdockClient {
   grpc::Status PlanPath(const v1::PlanPathCall& call, v1::PlanPathReply* reply,
                         double timeout_seconds = 30.0);
 
+  // Starts a Localize call that ends on `queue`: its Next() returns `tag`
+  // once `*reply` and `*status` are filled. Many calls in flight on one
+  // thread, as a WMS or a load generator has them; `context` (set its
+  // deadline), `reply` and `status` must live until then, and so must the
+  // returned reader.
+  std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> StartLocalize(
+      grpc::ClientContext* context, const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+      grpc::Status* status, grpc::CompletionQueue* queue, void* tag);
+
   // Opens a Dock stream and sends `start`, retrying with backoff while the
   // server is unreachable or not yet up (UNAVAILABLE) and while the truck's
   // previous stream is still registered (ALREADY_EXISTS, as after a

@@ -121,6 +121,53 @@ TEST_F(ServerTest, LocalizeFindsEachSimulatedPalletAsInProcess) {
   }
 }
 
+TEST_F(ServerTest, CallsInFlightOnOneQueueAnswerAsInProcess) {
+  client::PalletdockClient client = Client();
+  const Localizer local{LocalizerOptions{}};
+  const PalletModel euro = *BuiltinModel("euro");
+  // Three calls in flight at once from this one thread; they may end in any
+  // order, each with its own scene's answer.
+  struct Call {
+    Scenario scene;
+    grpc::ClientContext context;
+    v1::LocalizeReply reply;
+    grpc::Status status;
+    std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader;
+    bool ended = false;
+  };
+  grpc::CompletionQueue queue;
+  std::vector<std::unique_ptr<Call>> calls;
+  for (std::uint64_t seed = 21; seed <= 23; ++seed) {
+    calls.push_back(std::make_unique<Call>());
+    Call& c = *calls.back();
+    c.scene = MakeScenario(seed);
+    c.context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    c.reader = client.StartLocalize(&c.context, CallOf(c.scene.request), &c.reply, &c.status,
+                                    &queue, &c);
+  }
+  for (size_t n = 0; n < calls.size(); ++n) {
+    void* tag = nullptr;
+    bool ok = false;
+    ASSERT_TRUE(queue.Next(&tag, &ok));
+    ASSERT_TRUE(ok);
+    static_cast<Call*>(tag)->ended = true;
+  }
+  for (const auto& c : calls) {
+    ASSERT_TRUE(c->ended);
+    ASSERT_TRUE(c->status.ok()) << c->status.error_message();
+    const LocalizeResult in_process = *local.Localize(c->scene.request, euro);
+    ASSERT_TRUE(in_process.accepted);
+    ASSERT_TRUE(c->reply.result().accepted()) << c->reply.result().reason();
+    EXPECT_EQ(c->reply.result().pose().x(), in_process.pallets.front().pose.x);
+    EXPECT_EQ(c->reply.result().pose().theta(), in_process.pallets.front().pose.theta);
+  }
+  queue.Shutdown();
+  void* tag = nullptr;
+  bool ok = false;
+  while (queue.Next(&tag, &ok)) {
+  }
+}
+
 // Strips "elapsed_ms":N, the only field allowed to differ.
 std::string WithoutElapsed(std::string json) {
   const size_t at = json.find("\"elapsed_ms\":");
