@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <map>
@@ -39,8 +40,9 @@ constexpr char kUsage[] =
     "Loads a palletdockd server and prints throughput and latency percentiles, with a\n"
     "progress line on stderr while it runs.\n"
     "\n"
-    "  --rpc localize  (default) N callers, each on its own connection, send Localize\n"
-    "                  back to back for S seconds, cycling over K seeded simulated\n"
+    "  --rpc localize  (default) N callers, each on its own connection (all driven\n"
+    "                  by one thread), send Localize back to back for S seconds,\n"
+    "                  cycling over K seeded simulated\n"
     "                  scenes (10 scans of a SICK S3000 each, with a prior; default\n"
     "                  K = 16). Unless --no-baseline, the same requests also run in this\n"
     "                  process on one thread and on one thread per core, and the\n"
@@ -203,26 +205,65 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
                                     latencies[w].end());
     }
   };
+  // All callers' calls from one thread on one completion queue. One thread
+  // because every thread of a process that waits on a gRPC queue is one of
+  // its pollers, and pollers take turns reading every connection: with a
+  // thread per caller, one often read another's answer and woke it (measured
+  // on this 2-core VM: 2 futex calls per call, and the load generator's CPU
+  // taken from the server it loads).
   auto through_server = [&](double slice, const std::string& label, Phase* phase) {
     std::vector<Stats> stats(concurrency);
     std::atomic<long> done{0};
     const double own_cpu_start = ProcessCpuSeconds();
-    phase->seconds +=
-        RunFor(label, concurrency, slice, done, [&](int w, const std::atomic<bool>& stop) {
-          for (size_t i = w; !stop; i += concurrency) {
-            v1::LocalizeReply reply;
-            const auto t0 = std::chrono::steady_clock::now();
-            const grpc::Status status = clients[w]->Localize(calls[i % calls.size()], &reply);
-            const double latency =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            if (status.ok()) {
-              stats[w].latencies.push_back(latency);
-              ++done;
-            } else {
-              ++stats[w].errors[client::DescribeStatus(grpc::Status(status.error_code(), ""))];
-            }
-          }
-        });
+    phase->seconds += RunFor(label, 1, slice, done, [&](int, const std::atomic<bool>& stop) {
+      struct InFlight {
+        std::unique_ptr<grpc::ClientContext> context;
+        v1::LocalizeReply reply;
+        grpc::Status status;
+        std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader;
+        std::chrono::steady_clock::time_point sent;
+        size_t next = 0;  // request index
+      };
+      grpc::CompletionQueue queue;
+      std::vector<InFlight> calls_in_flight(static_cast<size_t>(concurrency));
+      auto send = [&](int w) {
+        InFlight& c = calls_in_flight[static_cast<size_t>(w)];
+        c.context = std::make_unique<grpc::ClientContext>();
+        c.context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+        c.reply.Clear();
+        c.sent = std::chrono::steady_clock::now();
+        c.reader = clients[static_cast<size_t>(w)]->StartLocalize(
+            c.context.get(), calls[c.next % calls.size()], &c.reply, &c.status, &queue,
+            reinterpret_cast<void*>(static_cast<intptr_t>(w)));
+        c.next += static_cast<size_t>(concurrency);
+      };
+      for (int w = 0; w < concurrency; ++w) {
+        calls_in_flight[static_cast<size_t>(w)].next = static_cast<size_t>(w);
+        send(w);
+      }
+      int running = concurrency;
+      void* tag = nullptr;
+      bool ok = false;
+      while (running > 0 && queue.Next(&tag, &ok)) {
+        const int w = static_cast<int>(reinterpret_cast<intptr_t>(tag));
+        InFlight& c = calls_in_flight[static_cast<size_t>(w)];
+        const double latency =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - c.sent).count();
+        if (c.status.ok()) {
+          stats[w].latencies.push_back(latency);
+          ++done;
+        } else {
+          ++stats[w].errors[client::DescribeStatus(grpc::Status(c.status.error_code(), ""))];
+        }
+        if (stop)
+          --running;
+        else
+          send(w);
+      }
+      queue.Shutdown();
+      while (queue.Next(&tag, &ok)) {
+      }
+    });
     phase->own_cpu_seconds += ProcessCpuSeconds() - own_cpu_start;
     phase->done += done;
     for (Stats& st : stats) {
