@@ -151,18 +151,22 @@ void WorkPool::HandleEventsWhileBusy() {
   const auto now = std::chrono::steady_clock::now();
   if (now - worker->last_look < kLookInterval) return;
   worker->last_look = now;
+  worker->pool->TakeEventsWithoutWaiting(worker);
+}
+
+void WorkPool::TakeEventsWithoutWaiting(Worker* worker) {
   void* tag = nullptr;
   bool ok = false;
   // A deadline long past, not "now": gRPC rounds deadlines up to the next
   // millisecond and would wait that long for an event.
   worker->looking = true;
-  while (worker->pool->queue_->AsyncNext(&tag, &ok, gpr_inf_past(GPR_CLOCK_MONOTONIC)) ==
+  while (queue_->AsyncNext(&tag, &ok, gpr_inf_past(GPR_CLOCK_MONOTONIC)) ==
          grpc::CompletionQueue::GOT_EVENT)
-    worker->pool->Handle(tag, ok);
+    Handle(tag, ok);
   worker->looking = false;
   if (worker->wake_after_look) {
     worker->wake_after_look = false;
-    worker->pool->WakeIdleWorker();
+    WakeIdleWorker();
   }
 }
 
@@ -186,6 +190,10 @@ void WorkPool::RunWorker(Worker* worker) {
     return true;
   };
   for (;;) {
+    // The calls that arrived while every worker was busy go to the bounded
+    // queue now (or are refused when it is full), behind the tasks already
+    // there: calls wait there, never unbounded inside gRPC.
+    TakeEventsWithoutWaiting(worker);
     std::function<void()> task;
     {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -37,11 +37,11 @@ namespace palletdock::server {
 // callback API's threads): 13-16 % more Localize throughput.
 //
 // While every worker is busy, a call that arrives waits on the queue until
-// a worker looks at it (HandleEventsWhileBusy, every kLookInterval from the
-// localizers' cancel checks) or becomes idle; then it waits in the bounded
-// queue, or is refused when that is full. A call's later events (a cancel,
-// its answer sent) are seen the same way, so a cancelled search stops within
-// that interval.
+// a worker looks at it: when it ends a task, and every kLookInterval of a
+// long task (HandleEventsWhileBusy, from the localizers' cancel checks). It
+// then goes to the bounded queue, or is refused when that is full. A call's
+// later events (a cancel, its answer sent) are seen the same way, so a
+// cancelled search stops within that interval.
 class WorkPool {
  public:
   // Asks gRPC for the next calls on `queue` unless asked for already. Runs
@@ -107,6 +107,9 @@ class WorkPool {
   void AskForCalls();
   // Handles an event taken from the queue, then asks for the next call.
   void Handle(void* tag, bool ok);
+  // Handles every event already on the queue, without waiting for more
+  // (arrivals go to the bounded queue or are refused).
+  void TakeEventsWithoutWaiting(Worker* worker);
   // An alarm on the queue for an idle worker, if any, while tasks wait.
   void WakeIdleWorker();
   void WakeIdleWorkerLocked();  // mutex_ held
