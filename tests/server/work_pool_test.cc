@@ -3,6 +3,7 @@
 // without calls (the loopback tests cover the calls).
 #include "server/work_pool.h"
 
+#include <grpcpp/alarm.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
@@ -12,10 +13,12 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "core/common/metrics_sink.h"
+#include "server/completion_event.h"
 
 namespace palletdock::server {
 namespace {
@@ -26,11 +29,14 @@ class PoolOnServer {
   PoolOnServer(int threads, int capacity) : pool_(threads, capacity, &metrics_) {
     grpc::ServerBuilder builder;
     std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
+    queue_ = queue.get();
     server_ = builder.BuildAndStart();
     pool_.Start(std::move(queue), [](grpc::ServerCompletionQueue*) {});
   }
   ~PoolOnServer() { Stop(); }
   WorkPool& pool() { return pool_; }
+  // The pool's completion queue (events for it stand in for calls).
+  grpc::ServerCompletionQueue* queue() { return queue_; }
   void Stop() {
     if (!server_) return;
     pool_.StopReceiving();
@@ -43,6 +49,7 @@ class PoolOnServer {
  private:
   NullMetricsSink metrics_;
   WorkPool pool_;
+  grpc::ServerCompletionQueue* queue_ = nullptr;
   std::unique_ptr<grpc::Server> server_;
 };
 
@@ -103,6 +110,54 @@ TEST(WorkPoolTest, WorkersWokenOneEachRunTasksSideBySide) {
   for (int i = 0; i < 2; ++i) ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&running)));
   // Both run at once: each task woke a worker of its own.
   EXPECT_TRUE(WaitFor(running, 2));
+}
+
+// An event on the pool's queue, as a call's arrival is: runs `handle` on
+// the thread that takes it.
+class TestEvent final : public CompletionEvent {
+ public:
+  explicit TestEvent(std::function<void()> handle) : handle_(std::move(handle)) {}
+  void Complete(bool ok) override {
+    if (ok) handle_();
+    delete this;
+  }
+  grpc::Alarm alarm;
+
+ private:
+  std::function<void()> handle_;
+};
+
+TEST(WorkPoolTest, WhatArrivedWhileEveryWorkerWasBusyIsTakenBeforeTheNextTask) {
+  PoolOnServer server(/*threads=*/1, /*capacity=*/4);
+  Gate gate;
+  std::atomic<int> started{0};
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
+  ASSERT_TRUE(WaitFor(started, 1));
+  std::mutex mutex;
+  std::vector<std::string> order;
+  auto note = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex);
+    order.push_back(what);
+  };
+  // While the one worker is busy: a task waits, then a "call" arrives.
+  std::atomic<int> finished{0};
+  ASSERT_TRUE(server.pool().TrySubmit([&] {
+    note("queued task");
+    ++finished;
+  }));
+  auto* arrival = new TestEvent([&] { note("arrival"); });
+  arrival->alarm.Set(server.queue(), std::chrono::system_clock::now(), arrival);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_TRUE(order.empty()) << "handled while the only worker was busy";
+  }
+  // The task ends: the arrival is taken (into the bounded queue, where a
+  // call would wait) before the worker runs the next task.
+  gate.Open();
+  ASSERT_TRUE(WaitFor(finished, 1));
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(order, (std::vector<std::string>{"arrival", "queued task"}));
 }
 
 TEST(WorkPoolTest, StopRunsTheQueuedTasksAndThenRefusesNewOnes) {
