@@ -33,8 +33,11 @@ namespace palletdock::server {
 // reading every connection, so a thread that is not the worker to run a
 // call would read it and hand it over (a thread switch each way). With the
 // workers the only pollers, an idle worker reads its own next call.
-// Measured against a receiver thread waiting on a queue of its own (and the
-// callback API's threads): 13-16 % more Localize throughput.
+// Measured on a 2-core VM against the previous design (a queue per worker,
+// a receiver thread waiting on a queue of its own, the callback API's
+// threads): about 10 % more Localize throughput at 2 callers, p99 latency
+// 1.8-2.2x the in-process median instead of 2.1-2.7x, and 5 system calls
+// per call instead of 11.
 //
 // While every worker is busy, a call that arrives waits on the queue until
 // a worker looks at it: when it ends a task, and every kLookInterval of a
