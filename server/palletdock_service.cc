@@ -80,17 +80,9 @@ void PalletdockService::Finish(const std::string& rpc, const std::string& peer, 
   LogEvent("rpc", line);
 }
 
-std::atomic<bool>* PalletdockService::RequestedOn(grpc::ServerCompletionQueue* queue) {
-  std::lock_guard<std::mutex> lock(requested_mutex_);
-  std::unique_ptr<std::atomic<bool>>& requested = requested_[queue];
-  if (!requested) requested = std::make_unique<std::atomic<bool>>(false);
-  return requested.get();
-}
-
 void PalletdockService::RequestCalls(grpc::ServerCompletionQueue* queue) {
-  std::atomic<bool>* requested = RequestedOn(queue);
-  if (!requested->exchange(true))
-    LocalizeCall::Await(request_localize_, &serve_localize_, queue, requested);
+  if (!localize_asked_.exchange(true))
+    LocalizeCall::Await(request_localize_, &serve_localize_, queue, &localize_asked_);
 }
 
 void PalletdockService::RunUnary(

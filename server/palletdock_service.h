@@ -7,7 +7,6 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -47,8 +46,8 @@ class PalletdockService final
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
                     TruckLimits* truck_limits, MetricsSink* metrics);
 
-  // Asks gRPC for the next Localize call on `queue` unless asked for there
-  // already. Any thread.
+  // Asks gRPC for the next Localize call on `queue`, the work pool's one
+  // queue, unless asked for already. Any thread.
   void RequestCalls(grpc::ServerCompletionQueue* queue);
 
   grpc::Status PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
@@ -73,8 +72,6 @@ class PalletdockService final
                           LogFields* log);
 
   using LocalizeCall = AsyncUnaryCall<v1::LocalizeCall, v1::LocalizeReply>;
-  // Whether a Localize call is asked for on a completion queue.
-  std::atomic<bool>* RequestedOn(grpc::ServerCompletionQueue* queue);
 
   void ServeLocalize(LocalizeCall* call);
 
@@ -98,8 +95,7 @@ class PalletdockService final
   std::condition_variable idle_;
   bool draining_ = false;
   int in_flight_ = 0;
-  std::mutex requested_mutex_;
-  std::map<grpc::ServerCompletionQueue*, std::unique_ptr<std::atomic<bool>>> requested_;
+  std::atomic<bool> localize_asked_{false};  // a Localize call is asked for
   // Bound once: a call keeps a pointer to serve_localize_.
   const LocalizeCall::RequestFn request_localize_;
   const LocalizeCall::ServeFn serve_localize_;
