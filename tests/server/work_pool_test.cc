@@ -84,13 +84,21 @@ class Gate {
   std::once_flag opened_;
 };
 
+// Gives a one-worker pool a task held by `gate` (submitted from a thread
+// that is not a worker: queued, and the idle worker wakes for it); true once
+// it runs.
+bool OccupyTheWorker(WorkPool& pool, Gate& gate) {
+  auto started = std::make_shared<std::atomic<int>>(0);
+  // The task keeps the counter alive: it may start after a wait that failed.
+  return pool.TrySubmit([started, held = gate.HeldTask(started.get())] { held(); }) &&
+         WaitFor(*started, 1);
+}
+
 TEST(WorkPoolTest, QueuedTaskWakesAnIdleWorkerAndAFullQueueRefusesAtOnce) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/2);
   Gate gate;
-  std::atomic<int> started{0}, finished{0};
-  // From a thread that is not a worker: queued, and the idle worker wakes.
-  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
-  ASSERT_TRUE(WaitFor(started, 1));
+  std::atomic<int> finished{0};
+  ASSERT_TRUE(OccupyTheWorker(server.pool(), gate));
   // The one worker is busy: two tasks wait, the third is refused now.
   EXPECT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
   EXPECT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
@@ -130,9 +138,7 @@ class TestEvent final : public CompletionEvent {
 TEST(WorkPoolTest, WhatArrivedWhileEveryWorkerWasBusyIsTakenBeforeTheNextTask) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/4);
   Gate gate;
-  std::atomic<int> started{0};
-  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
-  ASSERT_TRUE(WaitFor(started, 1));
+  ASSERT_TRUE(OccupyTheWorker(server.pool(), gate));
   std::mutex mutex;
   std::vector<std::string> order;
   auto note = [&](const std::string& what) {
@@ -163,9 +169,8 @@ TEST(WorkPoolTest, WhatArrivedWhileEveryWorkerWasBusyIsTakenBeforeTheNextTask) {
 TEST(WorkPoolTest, StopRunsTheQueuedTasksAndThenRefusesNewOnes) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/8);
   Gate gate;
-  std::atomic<int> started{0}, finished{0};
-  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started)));
-  ASSERT_TRUE(WaitFor(started, 1));
+  std::atomic<int> finished{0};
+  ASSERT_TRUE(OccupyTheWorker(server.pool(), gate));
   for (int i = 0; i < 5; ++i) ASSERT_TRUE(server.pool().TrySubmit([&] { ++finished; }));
   std::thread opener([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
