@@ -1,1 +1,1 @@
-target_sources(palletdock_core PRIVATE pallet_model.cc builtin_models.cc)
+target_sources(palletdock_core PRIVATE pallet_model.cc builtin_models.cc model_deviation.cc)

@@ -1,0 +1,140 @@
+#include "core/localize/deviation_estimator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "core/model/model_deviation.h"
+
+namespace palletdock {
+namespace {
+
+// Distance from q to the faces of `b` shifted by `dx` that a sensor at `s`
+// (both in the pallet frame) can see; `front_residual` is set to the signed
+// x-distance to the front face when that face is the nearest one.
+double VisibleBlockDistance(const PalletBlock& b, double dx, const Eigen::Vector2d& q,
+                            const Eigen::Vector2d& s, double* front_residual) {
+  const double x0 = b.x + dx - 0.5 * b.depth, x1 = b.x + dx + 0.5 * b.depth;
+  const double y0 = b.y - 0.5 * b.width, y1 = b.y + 0.5 * b.width;
+  double best = std::numeric_limits<double>::infinity();
+  *front_residual = std::numeric_limits<double>::quiet_NaN();
+  auto along_y = [&](double face_x) {  // face x = face_x, spanning y0..y1
+    const double cy = std::clamp(q.y(), y0, y1);
+    return std::hypot(q.x() - face_x, q.y() - cy);
+  };
+  auto along_x = [&](double face_y) {
+    const double cx = std::clamp(q.x(), x0, x1);
+    return std::hypot(q.x() - cx, q.y() - face_y);
+  };
+  if (s.x() < x0) {
+    best = along_y(x0);
+    if (q.y() >= y0 && q.y() <= y1) *front_residual = q.x() - x0;
+  }
+  if (s.x() > x1) best = std::min(best, along_y(x1));
+  double side = std::numeric_limits<double>::infinity();
+  if (s.y() < y0) side = along_x(y0);
+  if (s.y() > y1) side = std::min(side, along_x(y1));
+  if (side < best) {
+    best = side;
+    *front_residual = std::numeric_limits<double>::quiet_NaN();
+  }
+  return best;
+}
+
+// Points of `near` within `match_distance` of the visible faces of any of
+// `blocks` of `model` shifted by `dx` and scaled across by `scale`; with
+// `front_residuals`, the signed x-residuals of those on a front face.
+int CountNear(const PalletModel& model, const std::vector<int>& blocks, double dx, double scale,
+              const std::vector<Eigen::Vector2d>& near, const Eigen::Vector2d& sensor,
+              double match_distance, std::vector<double>* front_residuals = nullptr) {
+  int count = 0;
+  for (const Eigen::Vector2d& q : near) {
+    for (const int b : blocks) {
+      PalletBlock block = model.blocks()[b];
+      block.y *= 1.0 + scale;
+      double front;
+      if (VisibleBlockDistance(block, dx, q, sensor, &front) < match_distance) {
+        ++count;
+        if (front_residuals && std::isfinite(front)) front_residuals->push_back(front);
+        break;
+      }
+    }
+  }
+  return count;
+}
+
+// Of the grid values -bound..bound, the middle of those with the most
+// points near; nullopt when that is fewer than min_points.
+template <typename Count>
+std::optional<double> BestOnGrid(double bound, double step, int min_points, const Count& count) {
+  const int steps = static_cast<int>(std::floor(bound / step + 1e-9));
+  int best = -1;
+  std::vector<double> plateau;
+  for (int k = -steps; k <= steps; ++k) {
+    const int c = count(k * step);
+    if (c > best) {
+      best = c;
+      plateau.clear();
+    }
+    if (c == best) plateau.push_back(k * step);
+  }
+  if (best < min_points) return std::nullopt;
+  return plateau[plateau.size() / 2];
+}
+
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+}  // namespace
+
+ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
+                                 const std::vector<ScanPoint>& points, double match_distance,
+                                 const DeviationOptions& options) {
+  const std::vector<BlockRow> rows = BlockRows(model);
+  ModelDeviation deviation;
+  deviation.row_offsets.assign(rows.size(), 0.0);
+  if (!options.enabled || rows.empty()) return deviation;
+  const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
+  const double reach_x = match_distance + options.min_row_bound +
+                         options.max_row_fraction * (rows.back().x - rows.front().x);
+  const double reach_y = match_distance + options.max_width_scale *
+                                              std::max(std::abs(model.min_y()), std::abs(model.max_y()));
+  std::vector<Eigen::Vector2d> near;  // pallet frame, within reach of the footprint
+  for (const ScanPoint& p : points) {
+    const Eigen::Vector2d q = pose.InverseTransform(p.position);
+    if (q.x() > model.min_x() - reach_x && q.x() < model.max_x() + reach_x &&
+        q.y() > model.min_y() - reach_y && q.y() < model.max_y() + reach_y)
+      near.push_back(q);
+  }
+
+  if (rows.front().blocks.size() >= 2 && options.max_width_scale > 0.0) {
+    const std::optional<double> scale =
+        BestOnGrid(options.max_width_scale, options.step, options.min_points, [&](double s) {
+          return CountNear(model, rows.front().blocks, 0.0, s, near, sensor, match_distance);
+        });
+    if (scale) deviation.width_scale = *scale;
+  }
+  for (size_t r = 1; r < rows.size(); ++r) {
+    const double bound =
+        std::max(options.min_row_bound, options.max_row_fraction * (rows[r].x - rows.front().x));
+    const std::optional<double> dx =
+        BestOnGrid(bound, options.step, options.min_points, [&](double d) {
+          return CountNear(model, rows[r].blocks, d, deviation.width_scale, near, sensor,
+                           match_distance);
+        });
+    if (!dx) continue;
+    // The grid's plateau is as wide as the match distance: the median
+    // residual on the row's front faces puts the row where its faces are.
+    std::vector<double> residuals;
+    CountNear(model, rows[r].blocks, *dx, deviation.width_scale, near, sensor, match_distance,
+              &residuals);
+    const double refined = residuals.empty() ? *dx : *dx + Median(residuals);
+    deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
+  }
+  return deviation;
+}
+
+}  // namespace palletdock

@@ -1,0 +1,43 @@
+#ifndef PALLETDOCK_CORE_MODEL_MODEL_DEVIATION_H_
+#define PALLETDOCK_CORE_MODEL_MODEL_DEVIATION_H_
+
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/model/pallet_model.h"
+
+namespace palletdock {
+
+// The blocks of a model that stand side by side across the entry direction
+// (equal centre x), nearest to the front face first. A EUR pallet has three
+// rows of three blocks; a stringer pallet one row of three stringers.
+struct BlockRow {
+  double x = 0.0;                 // the row's block-centre x in the model
+  std::vector<int> blocks;        // indices into PalletModel::blocks()
+};
+
+// Rows of `model`, front row first. Blocks whose centres lie within 1 cm of
+// each other along x share a row.
+std::vector<BlockRow> BlockRows(const PalletModel& model);
+
+// How a real pallet, as one scanner sees it, departs from its model's
+// drawing. On real S3000 scans of EUR pallets the rows behind the front face
+// stood 4-9 cm deeper than the EPAL figures (wear, non-EPAL copies) and, at
+// close range, the blocks across the face stood up to 6 % wider apart (the
+// scanner's range offset on dark wood stretches what it sees sideways),
+// while the block sizes held.
+struct ModelDeviation {
+  // Offset along x of each row of BlockRows (front row first, always 0 so
+  // that the pallet frame stays on the front face), metres.
+  std::vector<double> row_offsets;
+  // Block centres across the face are at y * (1 + width_scale).
+  double width_scale = 0.0;
+};
+
+// `model` with `deviation` applied. An empty row_offsets means none.
+// Errors: a wrong count, a non-finite value, or blocks moved into each other.
+StatusOr<PalletModel> WithDeviation(const PalletModel& model, const ModelDeviation& deviation);
+
+}  // namespace palletdock
+
+#endif  // PALLETDOCK_CORE_MODEL_MODEL_DEVIATION_H_
