@@ -1,11 +1,13 @@
 target_sources(palletdock_core PRIVATE
   acceptance_test.cc
   energy_function.cc
+  front_row_hypotheses.cc
   genetic_search.cc
   localizer.cc
   localizer_options.cc
   model_distance_field.cc
   nelder_mead.cc
   pose_refinement.cc
+  deviation_estimator.cc
   search_region.cc
 )

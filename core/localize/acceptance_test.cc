@@ -8,6 +8,7 @@
 
 #include "core/geometry/angle.h"
 #include "core/geometry/ray_cast.h"
+#include "core/model/model_deviation.h"
 
 namespace palletdock {
 namespace {
@@ -20,6 +21,10 @@ constexpr double kCouplingReach = 0.30;
 // A block counts as seen when at least this many of its simulated points
 // are matched.
 constexpr int kMinPointsPerSeenBlock = 2;
+
+// Cosine of the steepest incidence at which a beam passing through a face is
+// counted as passing through the block.
+constexpr double kMinSeeThroughIncidence = 0.5;
 
 // Whether `q` (pallet frame) lies within the footprint (along x up to
 // `margin` beyond it: the mouth of an opening is in the front face's plane)
@@ -43,6 +48,14 @@ Eigen::Vector2d BeamPoint(const BeamGeometry& g, int beam, double range) {
 
 }  // namespace
 
+std::vector<int> AcceptanceResult::BlocksMatched() const {
+  std::vector<int> blocks;
+  for (size_t b = 0; b < matched_per_block.size(); ++b) {
+    if (matched_per_block[b] >= kMinPointsPerSeenBlock) blocks.push_back(static_cast<int>(b));
+  }
+  return blocks;
+}
+
 AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
                                 const AveragedScan& scan, const AcceptanceOptions& options) {
   AcceptanceResult result;
@@ -57,7 +70,10 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
       block_of_segment.push_back(static_cast<int>(k / 4));  // four faces per block
     }
   }
-  std::vector<int> matched_per_block(model.blocks().size(), 0);
+  std::vector<int>& matched_per_block = result.matched_per_block;
+  matched_per_block.assign(model.blocks().size(), 0);
+  std::vector<int> simulated_per_block(model.blocks().size(), 0);
+  std::vector<int> see_through_per_block(model.blocks().size(), 0);
 
   // Only beams whose bearing falls within the model's angular extent can hit
   // it. Bearings are taken relative to the pose's bearing to stay clear of
@@ -88,11 +104,13 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     const Ray2d ray{Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}};
     std::optional<double> hit;
     int hit_block = -1;
+    int hit_segment = -1;
     for (size_t k = 0; k < segments.size(); ++k) {
       const auto t = IntersectSegment(ray, segments[k]);
       if (t && (!hit || *t < *hit)) {
         hit = t;
         hit_block = block_of_segment[k];
+        hit_segment = static_cast<int>(k);
       }
     }
     // A beam whose return the point filter removed hit something that is
@@ -106,6 +124,8 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
           scan.removed_ranges[i] > *hit + options.match_distance) {
         ++result.simulated_points;
         ++result.see_through;
+        result.simulated.push_back(BeamPoint(g, i, *hit));
+        result.simulated_matched.push_back(false);
       }
       continue;
     }
@@ -118,6 +138,8 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
                     options.match_distance)) {
         ++result.simulated_points;
         ++result.in_openings;
+        result.simulated.push_back(BeamPoint(g, i, scan.ranges[i]));
+        result.simulated_matched.push_back(false);
       }
       continue;
     }
@@ -138,9 +160,19 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
         continue;
       }
     }
-    ++result.simulated_points;
     const Eigen::Vector2d simulated = BeamPoint(g, i, *hit);
-    if (scan.IsReturn(i) && scan.ranges[i] > *hit + options.match_distance) ++result.see_through;
+    // A beam meeting a face at a grazing angle often returns nothing or
+    // passes its chamfered edge on a real block: only beams within 60 deg of
+    // the face's normal are evidence that the block is not there.
+    const bool passes = scan.IsReturn(i) && scan.ranges[i] > *hit + options.match_distance &&
+                        std::abs(ray.direction.dot(segments[hit_segment].normal)) >=
+                            kMinSeeThroughIncidence;
+    ++result.simulated_points;
+    ++simulated_per_block[hit_block];
+    if (passes) {
+      ++result.see_through;
+      ++see_through_per_block[hit_block];
+    }
 
     const int reach = static_cast<int>(std::ceil(kCouplingReach / (*hit * g.angle_increment))) + 1;
     double best = std::numeric_limits<double>::infinity();
@@ -158,12 +190,58 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
       ++result.matched_points;
       ++matched_per_block[hit_block];
     }
+    result.simulated.push_back(simulated);
+    result.simulated_matched.push_back(best <= options.match_distance);
     if (best <= kCouplingReach) {
       offset_sum += best_point - simulated;
       ++coupled;
     }
   }
   if (coupled > 0) result.centroid_offset = offset_sum / coupled;
+
+  // Beams passing through where the pose puts a block count against it only
+  // where they are most of that block's beams: the block is then not where
+  // the pose has it (a pose straddling a gap, a wall seen through an
+  // opening). A real block narrower than drawn lets some edge beams pass and
+  // is still there. A block behind the front row that the beams mostly pass
+  // through may be missing or displaced on this pallet (broken, repaired, a
+  // non-EPAL copy): it leaves the tally, for at most a third of those
+  // blocks. The front row, which the forks meet, is never excused.
+  const std::vector<BlockRow> rows = BlockRows(model);
+  std::vector<bool> front(model.blocks().size(), false);
+  for (const int b : rows.front().blocks) front[b] = true;
+  const int behind = static_cast<int>(model.blocks().size() - rows.front().blocks.size());
+  std::vector<std::pair<double, int>> absent;  // (share passed through, block)
+  int passed_through = 0;
+  for (size_t b = 0; b < model.blocks().size(); ++b) {
+    if (simulated_per_block[b] == 0 ||
+        see_through_per_block[b] < 0.5 * simulated_per_block[b])
+      continue;
+    if (front[b] || simulated_per_block[b] < kMinPointsPerSeenBlock) {
+      passed_through += see_through_per_block[b];
+    } else {
+      absent.push_back(
+          {static_cast<double>(see_through_per_block[b]) / simulated_per_block[b], static_cast<int>(b)});
+    }
+  }
+  std::sort(absent.rbegin(), absent.rend());
+  std::vector<int> row_of(model.blocks().size(), 0);
+  for (size_t r = 0; r < rows.size(); ++r)
+    for (const int b : rows[r].blocks) row_of[b] = static_cast<int>(r);
+  std::vector<bool> row_excused(rows.size(), false);
+  for (size_t k = 0; k < absent.size(); ++k) {
+    const int b = absent[k].second;
+    if (static_cast<int>(result.missing_blocks.size()) >= behind / 3 || row_excused[row_of[b]]) {
+      passed_through += see_through_per_block[b];
+      continue;
+    }
+    row_excused[row_of[b]] = true;
+    result.missing_blocks.push_back(b);
+    result.simulated_points -= simulated_per_block[b];
+    result.matched_points -= matched_per_block[b];
+    matched_per_block[b] = 0;
+  }
+  result.see_through = passed_through;
   if (result.simulated_points > 0) {
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   }
@@ -173,7 +251,26 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
   }
   const int blocks_needed =
       std::min<int>(options.min_blocks_seen, static_cast<int>(model.blocks().size()));
-  if (result.blocks_seen < blocks_needed) {
+  // Every row the pose shows must be there: a wall, a rack or a box front
+  // matches one or two rows of a pallet's pattern, a real pallet shows the
+  // rows behind its front through the fork openings as well.
+  int missing_row = -1;
+  for (size_t r = 0; r < rows.size() && missing_row < 0; ++r) {
+    int simulated = 0, matched_blocks = 0;
+    for (const int b : rows[r].blocks) {
+      if (std::find(result.missing_blocks.begin(), result.missing_blocks.end(), b) !=
+          result.missing_blocks.end())
+        continue;
+      simulated += simulated_per_block[b];
+      matched_blocks += matched_per_block[b] >= kMinPointsPerSeenBlock;
+    }
+    if (simulated >= 2 * kMinPointsPerSeenBlock && matched_blocks == 0)
+      missing_row = static_cast<int>(r);
+  }
+  if (missing_row >= 0) {
+    result.reason = "row " + std::to_string(missing_row) +
+                    " of the model's block rows would be in view but none of its blocks matched";
+  } else if (result.blocks_seen < blocks_needed) {
     result.reason = "only " + std::to_string(result.blocks_seen) +
                     " of the model's blocks matched (need " + std::to_string(blocks_needed) +
                     "): one flat face is not a pallet";

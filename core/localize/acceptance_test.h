@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer_options.h"
@@ -19,6 +20,14 @@ struct AcceptanceResult {
   int matched_points = 0;    // of those, with a real point within match_distance
   int see_through = 0;       // beams whose real return lies beyond the model
   int blocks_seen = 0;       // blocks with matched simulated points
+  // Blocks behind the front row left out as missing or displaced on this
+  // pallet: most beams towards them passed through.
+  std::vector<int> missing_blocks;
+  // Matched simulated points per block of the model.
+  std::vector<int> matched_per_block;
+  // Every simulated point that counted (LIDAR frame) and whether it matched.
+  std::vector<Eigen::Vector2d> simulated;
+  std::vector<bool> simulated_matched;
   // Beams the model lets through its openings whose real return lies in an
   // opening; counted as unmatched simulated points.
   int in_openings = 0;
@@ -26,6 +35,9 @@ struct AcceptanceResult {
   // shift of §2.2 that moves a rejected pose towards the data.
   Eigen::Vector2d centroid_offset = Eigen::Vector2d::Zero();
   std::string reason;  // why not accepted
+
+  // Indices of the blocks counted as seen (blocks_seen of them).
+  std::vector<int> BlocksMatched() const;
 };
 
 // The ray-cast acceptance test of §2.1: a virtual scan of the model at `pose`

@@ -11,10 +11,13 @@
 #include "core/common/random.h"
 #include "core/localize/acceptance_test.h"
 #include "core/localize/energy_function.h"
+#include "core/localize/front_row_hypotheses.h"
 #include "core/localize/genetic_search.h"
 #include "core/localize/model_distance_field.h"
 #include "core/localize/nelder_mead.h"
 #include "core/localize/pose_refinement.h"
+#include "core/localize/deviation_estimator.h"
+#include "core/model/model_deviation.h"
 #include "core/localize/search_region.h"
 #include "core/scan/scan_averaging.h"
 #include "core/scan/scan_points.h"
@@ -169,6 +172,21 @@ std::vector<ScanPoint> UnexplainedPoints(const std::vector<ScanPoint>& points,
   return unexplained;
 }
 
+// Keeps the rejected candidate that came nearest to acceptance, so that a
+// result with no pallet can show what was seen and why it was not taken.
+void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
+                  const ModelDeviation& deviation, LocalizeResult* result,
+                  const std::string& reason = "") {
+  std::optional<RejectedCandidate>& best = result->best_rejected;
+  if (best && best->match_ratio >= acceptance.match_ratio) return;
+  best = RejectedCandidate{};
+  best->pose = pose;
+  best->match_ratio = acceptance.match_ratio;
+  best->blocks_matched = acceptance.BlocksMatched();
+  best->deviation = deviation;
+  best->reason = reason.empty() ? acceptance.reason : reason;
+}
+
 }  // namespace
 
 Status ValidateLocalizeRequest(const LocalizeRequest& request) {
@@ -257,7 +275,6 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   const std::shared_ptr<const ModelDistanceField> field = FieldFor(model);
   const double sigma = options_.EffectiveEnergySigma();
   const GeneticSearch search(options_.genetic, options_.nelder_mead);
-  const PoseRefinement refinement(model, options_.refinement, scan.geometry);
   Rng rng(options_.seed);
 
   std::vector<Eigen::Vector2d> region_positions;
@@ -279,8 +296,13 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   bool neighbour_pass = false;
   std::vector<Pose2d> window_restarts;  // kept for the window's search after the widened one
   int failures = 0;
-  while (failures < options_.max_attempts &&
-         static_cast<int>(result.pallets.size()) < kMaxPallets) {
+  // Detection that has found a pallet looks for more until one search finds
+  // none: each further round costs a genetic search.
+  auto attempts_left = [&] {
+    const int allowed = detection && !result.pallets.empty() ? 1 : options_.max_attempts;
+    return failures < allowed;
+  };
+  while (attempts_left() && static_cast<int>(result.pallets.size()) < kMaxPallets) {
     const SearchRegion& attempt_region = neighbour_pass ? widened : region;
     std::vector<LocalizedPallet> neighbours;  // accepted in the widened window only
     if (static_cast<int>(remaining.size()) < options_.acceptance.min_visible_points) break;
@@ -325,9 +347,28 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       if (!seen) optima.push_back(ind.pose);
     }
 
+    // Poses proposed by the model's front-row pattern in the scan join the
+    // search's optima; the genetic search alone is drawn to walls and racks
+    // when a real pallet's rear rows are off its drawing. They are
+    // brought into the fine energy's basin on the coarse energy first.
+    const int from_search = static_cast<int>(optima.size());
+    // The clusters' centres sit behind the faces by a share of a block, so
+    // the pattern is matched loosely: the candidates are tested anyway.
+    for (const Pose2d& h : FrontRowHypotheses(model, remaining, scan.geometry.angle_increment,
+                                              2.0 * options_.acceptance.match_distance,
+                                              options_.max_hypotheses)) {
+      if (!detection && !attempt_region.Contains(h)) continue;
+      optima.push_back(NelderMeadMinimize(coarse, h, options_.nelder_mead).pose);
+    }
+
     bool found = false;
     double found_distance = std::numeric_limits<double>::infinity();
-    for (const Pose2d& optimum : optima) {
+    for (size_t k = 0; k < optima.size(); ++k) {
+      const Pose2d& optimum = optima[k];
+      if (static_cast<int>(k) >= from_search &&
+          std::any_of(optima.begin(), optima.begin() + k,
+                      [&](const Pose2d& o) { return SamePose(model, optimum, o); }))
+        continue;
       // With a prior only the accepted pallet nearest to it is the answer:
       // candidates no nearer than one already accepted need no test.
       if (!detection && !neighbour_pass &&
@@ -338,19 +379,30 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       const NelderMeadResult polished =
           NelderMeadMinimize(energy, optimum, options_.nelder_mead, 0.5);
       const Pose2d start = model.CanonicalPose(polished.pose);
+      // The real pallet's rows where this pose's points put them, within
+      // their bounds; the test and the fit then hold the real pallet to the
+      // model it actually is.
+      const ModelDeviation deviation = EstimateDeviation(
+          model, start, remaining, options_.acceptance.match_distance, options_.deviation);
+      StatusOr<PalletModel> offset_model = WithDeviation(model, deviation);
+      const PalletModel& seen_model = offset_model.ok() ? *offset_model : model;
       // The fit moves a right pose by millimetres only, so a pose far from
       // acceptance before it is not worth fitting.
-      const AcceptanceResult before = TestAcceptance(model, start, scan, options_.acceptance);
+      const AcceptanceResult before =
+          TestAcceptance(seen_model, start, scan, options_.acceptance);
       if (!before.accepted &&
           before.match_ratio < kMinRatioToFit * options_.acceptance.min_match_ratio) {
         last_reason = before.reason;
+        NoteRejected(start, before, deviation, &result);
         restarts.push_back({start.x + before.centroid_offset.x(),
                             start.y + before.centroid_offset.y(), start.theta});
         continue;
       }
+      const PoseRefinement refinement(seen_model, options_.refinement, scan.geometry);
       const PoseFit fit = refinement.Fit(remaining, start);
       const Pose2d pose = fit.points_fitted > 0 ? fit.pose : start;
-      const AcceptanceResult acceptance = TestAcceptance(model, pose, scan, options_.acceptance);
+      const AcceptanceResult acceptance =
+          TestAcceptance(seen_model, pose, scan, options_.acceptance);
       const bool in_region =
           detection || region.Contains(pose) || region.Contains(model.EquivalentPose(pose));
       const bool in_attempt_region = in_region || (neighbour_pass && widened.Contains(pose));
@@ -358,6 +410,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
         last_reason = !acceptance.accepted ? acceptance.reason
                       : !in_region         ? "best fit lies outside the search window"
                                    : "the fit does not determine the pose (degenerate view)";
+        NoteRejected(pose, acceptance, deviation, &result, last_reason);
         if (!neighbour_pass)
           restarts.push_back({pose.x + acceptance.centroid_offset.x(),
                               pose.y + acceptance.centroid_offset.y(), pose.theta});
@@ -370,6 +423,8 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       pallet.energy = region_energy.Evaluate(pose);
       pallet.points_fitted = fit.points_fitted;
       pallet.variance_factor = fit.variance_factor;
+      pallet.deviation = deviation;
+      pallet.blocks_matched = acceptance.BlocksMatched();
       if (!in_region) {
         // A neighbour beside the window (only the widened pass gets here).
         if (fit.variance_factor <= options_.acceptance.max_variance_factor &&
@@ -469,7 +524,13 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                               DistanceToPrior(model, *request.prior, b.pose);
                      });
   }
-  if (result.pallets.empty()) result.reason = "no pallet accepted: " + last_reason;
+  if (result.pallets.empty()) {
+    result.reason = "no pallet accepted: " +
+                    (result.best_rejected ? "the best candidate: " + result.best_rejected->reason
+                                          : last_reason);
+  } else {
+    result.best_rejected.reset();
+  }
   return finish();
 }
 

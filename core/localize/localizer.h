@@ -13,6 +13,7 @@
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer_options.h"
 #include "core/localize/point_filter.h"
+#include "core/model/model_deviation.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/laser_scan.h"
 
@@ -50,6 +51,19 @@ struct LocalizedPallet {
   // Weighted residual sum of squares per degree of freedom of the fit: about
   // 1 when the residuals are as large as the sensor model says.
   double variance_factor = 0.0;
+  // How this pallet departs from its model, as the fit found it.
+  ModelDeviation deviation;
+  // Indices of the model's blocks the acceptance test matched.
+  std::vector<int> blocks_matched;
+};
+
+// The candidate that came nearest to acceptance when none was accepted.
+struct RejectedCandidate {
+  Pose2d pose;
+  double match_ratio = 0.0;
+  std::vector<int> blocks_matched;  // indices of the model's blocks matched
+  ModelDeviation deviation;         // as LocalizedPallet::deviation
+  std::string reason;               // why it was rejected
 };
 
 struct LocalizeDiagnostics {
@@ -71,6 +85,8 @@ struct LocalizeResult {
   // first is the accepted pallet nearest to it.
   std::vector<LocalizedPallet> pallets;
   std::string reason;  // why nothing was accepted (empty when accepted)
+  // Set only when nothing was accepted: the best candidate tested.
+  std::optional<RejectedCandidate> best_rejected;
   LocalizeDiagnostics diagnostics;
 };
 

@@ -45,6 +45,19 @@ bool RefinementOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool DeviationOptions::IsValid(std::string* error) const {
+  if (!(max_row_fraction >= 0.0 && max_row_fraction < 0.5))
+    return OptionError(error, "deviation.max_row_fraction: must be in [0, 0.5)");
+  if (!(min_row_bound >= 0.0 && min_row_bound <= 0.2))
+    return OptionError(error, "deviation.min_row_bound: must be in [0, 0.2] m");
+  if (!(max_width_scale >= 0.0 && max_width_scale <= 0.3))
+    return OptionError(error, "deviation.max_width_scale: must be in [0, 0.3]");
+  if (!(step > 0.0 && step <= 0.05))
+    return OptionError(error, "deviation.step: must be in (0, 0.05]");
+  if (min_points < 1) return OptionError(error, "deviation.min_points: must be at least 1");
+  return true;
+}
+
 bool AcceptanceOptions::IsValid(std::string* error) const {
   if (!IsPositiveFinite(match_distance))
     return OptionError(error, "acceptance.match_distance: must be positive");
@@ -80,8 +93,10 @@ bool LocalizerOptions::IsValid(std::string* error) const {
     return OptionError(error, "max_detection_range: must be positive");
   if (max_attempts < 1) return OptionError(error, "max_attempts: must be at least 1");
   if (max_candidates < 1) return OptionError(error, "max_candidates: must be at least 1");
+  if (max_hypotheses < 0) return OptionError(error, "max_hypotheses: must be >= 0");
   return averaging.IsValid(error) && genetic.IsValid(error) && nelder_mead.IsValid(error) &&
-         refinement.IsValid(error) && acceptance.IsValid(error) && uncertainty.IsValid(error);
+         refinement.IsValid(error) && deviation.IsValid(error) && acceptance.IsValid(error) &&
+         uncertainty.IsValid(error);
 }
 
 }  // namespace palletdock

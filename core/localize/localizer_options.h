@@ -80,6 +80,30 @@ struct AcceptanceOptions {
   bool IsValid(std::string* error) const;
 };
 
+// How far a real pallet may depart from its model's drawing (see
+// ModelDeviation). Real pallets do not match their drawing to the
+// millimetre: on real S3000 scans of EUR pallets the rows behind the front
+// face stood 4-9 cm deeper than the EPAL figures and the blocks across the
+// face up to 6 % wider apart, which put most of the model outside the 3 cm
+// acceptance gate. These are nuisance parameters of the fit, estimated per
+// pose within bounds that grow with depth into the pallet, while the front
+// face, which the forks need, is held to the model.
+struct DeviationOptions {
+  bool enabled = true;
+  // Bound on a row's offset: this share of its distance from the front row,
+  // and at least min_row_bound.
+  double max_row_fraction = 0.12;
+  double min_row_bound = 0.02;
+  // Bound on the width scale across the face.
+  double max_width_scale = 0.08;
+  // Grid step of the searches (metres, and for the scale a plain share).
+  double step = 0.005;
+  // A part seen by fewer points than this keeps the model's figure.
+  int min_points = 3;
+
+  bool IsValid(std::string* error) const;
+};
+
 // Uncertainty of the accepted poses (§2.4, GUM).
 struct UncertaintyOptions {
   // Adds a Monte Carlo covariance (GUM Supplement 1) by re-fitting scans
@@ -108,12 +132,16 @@ struct LocalizerOptions {
   int max_attempts = 3;
   // Distinct optima kept from each search and tested for acceptance.
   int max_candidates = 6;
+  // Poses proposed per search round by the model's front-row pattern in the
+  // scan (see FrontRowHypotheses), tested beside the search's optima.
+  int max_hypotheses = 8;
   std::uint64_t seed = 1;
 
   ScanAveragingOptions averaging;
   GeneticSearchOptions genetic;
   NelderMeadOptions nelder_mead;
   RefinementOptions refinement;
+  DeviationOptions deviation;
   AcceptanceOptions acceptance;
   UncertaintyOptions uncertainty;
 

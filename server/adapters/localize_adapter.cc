@@ -57,6 +57,20 @@ v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet) {
     for (int c = 0; c < 3; ++c) proto.add_covariance(covariance(r, c));
   }
   proto.set_match_ratio(pallet.match_ratio);
+  for (const double offset : pallet.deviation.row_offsets) proto.add_row_offsets(offset);
+  proto.set_width_scale(pallet.deviation.width_scale);
+  for (const int block : pallet.blocks_matched) proto.add_blocks_matched(block);
+  return proto;
+}
+
+v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate) {
+  v1::RejectedCandidate proto;
+  *proto.mutable_pose() = PoseToProto(candidate.pose);
+  proto.set_match_ratio(candidate.match_ratio);
+  for (const int block : candidate.blocks_matched) proto.add_blocks_matched(block);
+  for (const double offset : candidate.deviation.row_offsets) proto.add_row_offsets(offset);
+  proto.set_width_scale(candidate.deviation.width_scale);
+  proto.set_reason(candidate.reason);
   return proto;
 }
 
@@ -74,6 +88,7 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
       *proto.add_pallets() = PalletToProto(pallet);
   } else {
     proto.set_reason(result.reason.empty() ? "no pallet accepted" : result.reason);
+    if (result.best_rejected) *proto.mutable_best_rejected() = RejectedToProto(*result.best_rejected);
   }
   proto.set_elapsed_ms(result.diagnostics.elapsed_seconds * 1e3);
   proto.set_points_removed_by_filter(result.diagnostics.points_removed_by_filter);

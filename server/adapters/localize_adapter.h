@@ -25,6 +25,8 @@ v1::LocalizeRequest RequestToProto(const LocalizeRequest& request, const std::st
 // caller asked for it), else the analytic one; row-major over (x, y, theta).
 v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet);
 
+v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate);
+
 // conventions.md's localize result: pose, covariance and match_ratio of the
 // best pallet only when accepted, reason only when not, elapsed_ms from the
 // diagnostics.
