@@ -14,6 +14,7 @@
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
 #include "client/palletctl/commands.h"
+#include "client/palletctl/localize_plot.h"
 #include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
 #include "core/localize/localizer.h"
@@ -32,7 +33,8 @@ constexpr char kUsage[] =
     "usage: palletctl localize (--local | --server HOST:PORT) [--json] [--seed N] [--range-sigma "
     "M]\n"
     "                          [--monte-carlo N]\n"
-    "                          [--image FILE | --image-dir DIR] [--calib FILE] REQUEST.json...\n"
+    "                          [--image FILE | --image-dir DIR] [--calib FILE]\n"
+    "                          [--plot FILE.png | --plot-dir DIR] REQUEST.json...\n"
     "\n"
     "Finds the pallet in each request file (conventions.md, \"Localize request\") and\n"
     "prints one result per file, in the order given.\n"
@@ -52,6 +54,11 @@ constexpr char kUsage[] =
     "                      removed before the fit (§2.3); applies to every request\n"
     "  --image-dir DIR     as --image, DIR/STEM.png (or .jpg) for REQUEST STEM.json\n"
     "  --calib FILE        camera calibration (conventions.md), needed with an image\n"
+    "  --plot FILE.png     draw the localization: scan points, the fitted (or best\n"
+    "                      rejected) model, the ray-cast test's simulated points\n"
+    "                      matched and unmatched, covariance, prior and window, verdict\n"
+    "                      (one request only)\n"
+    "  --plot-dir DIR      as --plot, DIR/STEM.png for each REQUEST STEM.json\n"
     "  --help              this text\n"
     "\n"
     "Exit status: 0 when every request was answered (accepted or not), 2 for bad\n"
@@ -88,6 +95,18 @@ Row MakeRow(const std::string& file, const LocalizeResult& result) {
     row.accepted = "no";
     row.x = row.y = row.theta_deg = row.match = "-";
     row.reason = result.reason;
+    if (result.best_rejected) {
+      const RejectedCandidate& c = *result.best_rejected;
+      std::string blocks;
+      for (const int b : c.blocks_matched) blocks += (blocks.empty() ? "" : ",") + std::to_string(b);
+      char buffer[160];
+      std::snprintf(buffer, sizeof(buffer),
+                    " [best rejected: x %.3f m, y %.3f m, theta %.2f deg, match %.2f, blocks "
+                    "matched %s]",
+                    c.pose.x, c.pose.y, RadToDeg(c.pose.theta), c.match_ratio,
+                    blocks.empty() ? "none" : blocks.c_str());
+      row.reason += buffer;
+    }
   }
   return row;
 }
@@ -150,7 +169,23 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     pallet.pose = *pose;
     for (int i = 0; i < 9; ++i) pallet.covariance(i / 3, i % 3) = p.covariance(i);
     pallet.match_ratio = p.match_ratio();
+    pallet.deviation.row_offsets.assign(p.row_offsets().begin(), p.row_offsets().end());
+    pallet.deviation.width_scale = p.width_scale();
+    pallet.blocks_matched.assign(p.blocks_matched().begin(), p.blocks_matched().end());
     result.pallets.push_back(pallet);
+  }
+  if (r.has_best_rejected()) {
+    const v1::RejectedCandidate& c = r.best_rejected();
+    const StatusOr<Pose2d> pose = PoseFromProto(c.pose());
+    if (!pose.ok()) return Status::Internal("server answered a malformed rejected candidate");
+    RejectedCandidate candidate;
+    candidate.pose = *pose;
+    candidate.match_ratio = c.match_ratio();
+    candidate.blocks_matched.assign(c.blocks_matched().begin(), c.blocks_matched().end());
+    candidate.deviation.row_offsets.assign(c.row_offsets().begin(), c.row_offsets().end());
+    candidate.deviation.width_scale = c.width_scale();
+    candidate.reason = c.reason();
+    result.best_rejected = candidate;
   }
   return result;
 }
@@ -232,7 +267,8 @@ int RunLocalize(const std::vector<std::string>& args) {
   CommandLine flags;
   if (const std::optional<int> done = ParseCommandLine(
           "localize", args,
-          {"server", "seed", "range-sigma", "monte-carlo", "image", "image-dir", "calib"},
+          {"server", "seed", "range-sigma", "monte-carlo", "image", "image-dir", "calib", "plot",
+           "plot-dir"},
           {"local", "json"}, kUsage, &flags))
     return *done;
   if (flags.Has("server") == flags.Has("local")) {
@@ -245,6 +281,24 @@ int RunLocalize(const std::vector<std::string>& args) {
   if (flags.positional().empty()) {
     std::fprintf(stderr, "palletctl localize: no request files given\n\n%s", kUsage);
     return kExitBadInput;
+  }
+  if (flags.Has("plot") && flags.Has("plot-dir")) {
+    std::fprintf(stderr, "palletctl localize: give --plot FILE.png or --plot-dir DIR, not both\n");
+    return kExitBadInput;
+  }
+  if (flags.Has("plot") && flags.positional().size() != 1) {
+    std::fprintf(stderr,
+                 "palletctl localize: --plot draws one request; with several use --plot-dir DIR\n");
+    return kExitBadInput;
+  }
+  if (flags.Has("plot-dir")) {
+    std::error_code error;
+    std::filesystem::create_directories(*flags.Value("plot-dir"), error);
+    if (error || !std::filesystem::is_directory(*flags.Value("plot-dir"))) {
+      std::fprintf(stderr, "palletctl localize: --plot-dir: %s is not a directory we can write\n",
+                   flags.Value("plot-dir")->c_str());
+      return kExitBadInput;
+    }
   }
   const bool vision = flags.Has("image") || flags.Has("image-dir");
   std::optional<CameraCalibration> calibration;
@@ -319,6 +373,19 @@ int RunLocalize(const std::vector<std::string>& args) {
     if (!result.ok()) {
       report(result.status().WithContext(path));
       continue;
+    }
+    if (flags.Has("plot") || flags.Has("plot-dir")) {
+      const std::string png =
+          flags.Has("plot") ? *flags.Value("plot")
+                            : (std::filesystem::path(*flags.Value("plot-dir")) /
+                               (std::filesystem::path(path).stem().string() + ".png"))
+                                  .string();
+      if (const Status drawn = WriteLocalizePlot(png, path, file->request, file->model, *result,
+                                                 *options);
+          !drawn.ok()) {
+        report(drawn.WithContext(flags.Has("plot") ? "--plot" : "--plot-dir"));
+        continue;
+      }
     }
     if (json) {
       std::printf("%s\n", LocalizeResultToJsonLine(path, *result).c_str());

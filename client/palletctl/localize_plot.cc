@@ -1,0 +1,219 @@
+#include "client/palletctl/localize_plot.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "core/geometry/angle.h"
+#include "core/localize/acceptance_test.h"
+#include "core/model/model_deviation.h"
+#include "core/scan/scan_averaging.h"
+#include "core/scan/scan_points.h"
+
+namespace palletdock::palletctl {
+namespace {
+
+constexpr int kSize = 900;        // pixels, square
+constexpr int kLegendHeight = 150;  // below the plot
+// The covariance of a good fit is millimetres: drawn this many times larger.
+constexpr double kEllipseMagnification = 10.0;
+
+const cv::Scalar kWhite(255, 255, 255), kGrid(225, 225, 225), kText(40, 40, 40),
+    kPoints(90, 90, 90), kAccepted(190, 110, 0), kRejected(30, 30, 210), kMatched(40, 160, 40),
+    kUnmatched(0, 0, 230), kPrior(180, 0, 180), kEllipse(0, 140, 255);
+
+// World (LIDAR frame, metres) to pixels: x right, y up.
+struct View {
+  double min_x, min_y, scale;  // scale in pixels per metre
+  cv::Point operator()(const Eigen::Vector2d& p) const {
+    return {static_cast<int>(std::lround((p.x() - min_x) * scale)),
+            static_cast<int>(std::lround(kSize - (p.y() - min_y) * scale))};
+  }
+};
+
+View FitView(const std::vector<Eigen::Vector2d>& must_show) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const Eigen::Vector2d& p : must_show) {
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  const double side = std::max({x1 - x0, y1 - y0, 1.0}) + 0.4;
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  return {cx - 0.5 * side, cy - 0.5 * side, kSize / side};
+}
+
+void DrawGrid(cv::Mat& image, const View& view) {
+  const double side = kSize / view.scale;
+  const double step = side > 6.0 ? 1.0 : side > 2.5 ? 0.5 : 0.25;
+  for (double x = std::ceil(view.min_x / step) * step; x < view.min_x + side; x += step) {
+    const cv::Point a = view({x, view.min_y}), b = view({x, view.min_y + side});
+    cv::line(image, a, b, kGrid, 1);
+    char label[32];
+    std::snprintf(label, sizeof(label), "%.2f", x);
+    cv::putText(image, label, {a.x + 2, kSize - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kText, 1);
+  }
+  for (double y = std::ceil(view.min_y / step) * step; y < view.min_y + side; y += step) {
+    const cv::Point a = view({view.min_x, y}), b = view({view.min_x + side, y});
+    cv::line(image, a, b, kGrid, 1);
+    char label[32];
+    std::snprintf(label, sizeof(label), "%.2f", y);
+    cv::putText(image, label, {2, a.y - 2}, cv::FONT_HERSHEY_SIMPLEX, 0.35, kText, 1);
+  }
+  cv::putText(image, "x [m] (LIDAR frame)", {kSize - 170, kSize - 16}, cv::FONT_HERSHEY_SIMPLEX,
+              0.4, kText, 1);
+  cv::putText(image, "y [m]", {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, kText, 1);
+}
+
+void DrawModel(cv::Mat& image, const View& view, const PalletModel& model, const Pose2d& pose,
+               const std::vector<int>& matched, const cv::Scalar& colour) {
+  for (size_t b = 0; b < model.blocks().size(); ++b) {
+    const PalletBlock& k = model.blocks()[b];
+    std::vector<cv::Point> corners;
+    for (const auto& [dx, dy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
+      corners.push_back(view(pose.Transform({k.x + 0.5 * dx * k.depth, k.y + 0.5 * dy * k.width})));
+    const bool seen = std::find(matched.begin(), matched.end(), static_cast<int>(b)) != matched.end();
+    cv::polylines(image, corners, true, colour, seen ? 2 : 1, cv::LINE_AA);
+  }
+  // The pallet frame: origin on the front face, x into the pallet.
+  const cv::Point o = view(pose.Translation());
+  cv::arrowedLine(image, o, view(pose.Transform({0.25, 0.0})), colour, 2, cv::LINE_AA, 0, 0.25);
+}
+
+void DrawEllipse(cv::Mat& image, const View& view, const Pose2d& pose,
+                 const Eigen::Matrix3d& covariance) {
+  const Eigen::Matrix2d c = covariance.topLeftCorner<2, 2>();
+  if (!c.allFinite() || c.isZero()) return;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(c);
+  const Eigen::Vector2d values = eig.eigenvalues().cwiseMax(0.0);
+  const Eigen::Vector2d axis = eig.eigenvectors().col(1);
+  // 3 standard deviations (99 % in each direction), magnified.
+  const double a = 3.0 * std::sqrt(values(1)) * kEllipseMagnification * view.scale;
+  const double b = 3.0 * std::sqrt(values(0)) * kEllipseMagnification * view.scale;
+  const double angle = -RadToDeg(std::atan2(axis.y(), axis.x()));
+  cv::ellipse(image, view(pose.Translation()),
+              cv::Size(std::max(1, static_cast<int>(a)), std::max(1, static_cast<int>(b))), angle,
+              0, 360, kEllipse, 1, cv::LINE_AA);
+}
+
+void Legend(cv::Mat& image, int line, const cv::Scalar& colour, const std::string& text) {
+  const int y = kSize + 18 + 18 * line;
+  cv::rectangle(image, {10, y - 9}, {24, y + 2}, colour, cv::FILLED);
+  cv::putText(image, text, {32, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
+                         const LocalizeRequest& request, const PalletModel& model,
+                         const LocalizeResult& result, const LocalizerOptions& options) {
+  StatusOr<AveragedScan> scan = AverageScans(request.scans, options.averaging);
+  if (!scan.ok()) return scan.status();
+  const std::vector<ScanPoint> points = ToPoints(*scan, options.range_sigma);
+
+  const bool accepted = result.accepted && !result.pallets.empty();
+  std::optional<Pose2d> pose;
+  ModelDeviation deviation;
+  std::vector<int> matched_blocks;
+  if (accepted) {
+    pose = result.pallets.front().pose;
+    deviation = result.pallets.front().deviation;
+    matched_blocks = result.pallets.front().blocks_matched;
+  } else if (result.best_rejected) {
+    pose = result.best_rejected->pose;
+    deviation = result.best_rejected->deviation;
+    matched_blocks = result.best_rejected->blocks_matched;
+  }
+  const PalletModel* drawn = &model;
+  StatusOr<PalletModel> offset_model = model;
+  if (pose) {
+    offset_model = WithDeviation(model, deviation);
+    if (offset_model.ok()) drawn = &*offset_model;
+  }
+
+  // What the view must hold: the pallet and its surroundings, the prior's
+  // window, and the sensor when it is near; else the scan out to 5 m.
+  std::vector<Eigen::Vector2d> must_show;
+  const double reach = model.BoundingRadius() + 0.6;
+  auto around = [&](const Eigen::Vector2d& c, double r) {
+    for (const auto& d : {Eigen::Vector2d(r, r), Eigen::Vector2d(-r, -r)}) must_show.push_back(c + d);
+  };
+  if (pose) around(pose->Transform({0.5 * drawn->max_x(), 0.0}), reach);
+  if (request.prior) around(request.prior->Translation(), request.search.radius + 0.2);
+  if (must_show.empty()) {
+    for (const ScanPoint& p : points)
+      if (p.range < options.max_detection_range) must_show.push_back(p.position);
+  }
+  must_show.push_back(Eigen::Vector2d::Zero());
+  const View view = FitView(must_show);
+
+  cv::Mat image(kSize + kLegendHeight, kSize, CV_8UC3, kWhite);
+  // The scene is drawn into the plot area only (OpenCV clips to it); the
+  // legend below stays clear of far points.
+  cv::Mat plot = image(cv::Rect(0, 0, kSize, kSize));
+  DrawGrid(plot, view);
+  cv::drawMarker(plot, view(Eigen::Vector2d::Zero()), kText, cv::MARKER_TRIANGLE_UP, 14, 2);
+  if (request.prior) {
+    const cv::Point c = view(request.prior->Translation());
+    cv::circle(plot, c, static_cast<int>(request.search.radius * view.scale), kPrior, 1,
+               cv::LINE_AA);
+    const Pose2d& p = *request.prior;
+    cv::arrowedLine(plot, c, view(p.Transform({0.3, 0.0})), kPrior, 1, cv::LINE_AA, 0, 0.3);
+  }
+  for (const ScanPoint& p : points) cv::circle(plot, view(p.position), 2, kPoints, cv::FILLED);
+
+  if (pose) {
+    const AcceptanceResult test = TestAcceptance(*drawn, *pose, *scan, options.acceptance);
+    for (size_t i = 0; i < test.simulated.size(); ++i) {
+      const cv::Point q = view(test.simulated[i]);
+      if (test.simulated_matched[i])
+        cv::circle(plot, q, 3, kMatched, 1, cv::LINE_AA);
+      else
+        cv::drawMarker(plot, q, kUnmatched, cv::MARKER_TILTED_CROSS, 7, 1);
+    }
+    DrawModel(plot, view, *drawn, *pose, matched_blocks, accepted ? kAccepted : kRejected);
+    if (accepted) DrawEllipse(plot, view, *pose, result.pallets.front().covariance);
+    for (size_t k = 1; accepted && k < result.pallets.size(); ++k)
+      DrawModel(plot, view, model, result.pallets[k].pose, result.pallets[k].blocks_matched,
+                kAccepted);
+  }
+
+  cv::putText(image, title, {60, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
+  char verdict[512];
+  if (accepted) {
+    const LocalizedPallet& best = result.pallets.front();
+    std::snprintf(verdict, sizeof(verdict),
+                  "ACCEPTED  x %.3f m  y %.3f m  theta %.2f deg  match %.2f  (%zu pallet(s))",
+                  best.pose.x, best.pose.y, RadToDeg(best.pose.theta), best.match_ratio,
+                  result.pallets.size());
+  } else if (result.best_rejected) {
+    std::snprintf(verdict, sizeof(verdict), "REJECTED  best candidate match %.2f: %s",
+                  result.best_rejected->match_ratio, result.best_rejected->reason.c_str());
+  } else {
+    std::snprintf(verdict, sizeof(verdict), "REJECTED  %s", result.reason.c_str());
+  }
+  cv::putText(image, verdict, {60, 42}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              accepted ? kAccepted : kRejected, 1, cv::LINE_AA);
+  Legend(image, 0, kPoints, "scan points (scans averaged)");
+  Legend(image, 1, accepted ? kAccepted : kRejected,
+         accepted ? "fitted model (thick: blocks matched), arrow: pallet x axis"
+                  : "best rejected candidate (thick: blocks matched)");
+  Legend(image, 2, kMatched, "ray-cast simulated points matched within the acceptance distance");
+  Legend(image, 3, kUnmatched, "simulated points unmatched");
+  Legend(image, 4, kEllipse, "position covariance, 3 sigma, drawn 10x larger");
+  Legend(image, 5, kPrior, "prior and search window; triangle: the sensor");
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", image, png)) return Status::Internal(png_path + ": PNG encoding failed");
+  FILE* out = std::fopen(png_path.c_str(), "wb");
+  if (out == nullptr) return Status::InvalidArgument(png_path + ": cannot be written");
+  const bool written = std::fwrite(png.data(), 1, png.size(), out) == png.size();
+  if (std::fclose(out) != 0 || !written) return Status::Internal(png_path + ": write failed");
+  return Status::Ok();
+}
+
+}  // namespace palletdock::palletctl
