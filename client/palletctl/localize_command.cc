@@ -171,6 +171,7 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     pallet.match_ratio = p.match_ratio();
     pallet.deviation.row_offsets.assign(p.row_offsets().begin(), p.row_offsets().end());
     pallet.deviation.width_scale = p.width_scale();
+    pallet.deviation.block_scale = p.block_scale();
     pallet.blocks_matched.assign(p.blocks_matched().begin(), p.blocks_matched().end());
     result.pallets.push_back(pallet);
   }
@@ -184,6 +185,7 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     candidate.blocks_matched.assign(c.blocks_matched().begin(), c.blocks_matched().end());
     candidate.deviation.row_offsets.assign(c.row_offsets().begin(), c.row_offsets().end());
     candidate.deviation.width_scale = c.width_scale();
+    candidate.deviation.block_scale = c.block_scale();
     candidate.reason = c.reason();
     result.best_rejected = candidate;
   }

@@ -124,6 +124,8 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
           scan.removed_ranges[i] > *hit + options.match_distance) {
         ++result.simulated_points;
         ++result.see_through;
+        ++simulated_per_block[hit_block];
+        ++see_through_per_block[hit_block];
         result.simulated.push_back(BeamPoint(g, i, *hit));
         result.simulated_matched.push_back(false);
       }
@@ -258,13 +260,15 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
   for (size_t r = 0; r < rows.size() && missing_row < 0; ++r) {
     int simulated = 0, matched_blocks = 0;
     for (const int b : rows[r].blocks) {
+      // An excused block was in view too: a row of excused and unmatched
+      // blocks is a row that is not there.
+      simulated += simulated_per_block[b];
       if (std::find(result.missing_blocks.begin(), result.missing_blocks.end(), b) !=
           result.missing_blocks.end())
         continue;
-      simulated += simulated_per_block[b];
       matched_blocks += matched_per_block[b] >= kMinPointsPerSeenBlock;
     }
-    if (simulated >= 2 * kMinPointsPerSeenBlock && matched_blocks == 0)
+    if (simulated >= kMinPointsPerSeenBlock && matched_blocks == 0)
       missing_row = static_cast<int>(r);
   }
   if (missing_row >= 0) {

@@ -42,45 +42,61 @@ double VisibleBlockDistance(const PalletBlock& b, double dx, const Eigen::Vector
   return best;
 }
 
-// Points of `near` within `match_distance` of the visible faces of any of
-// `blocks` of `model` shifted by `dx` and scaled across by `scale`; with
-// `front_residuals`, the signed x-residuals of those on a front face.
-int CountNear(const PalletModel& model, const std::vector<int>& blocks, double dx, double scale,
-              const std::vector<Eigen::Vector2d>& near, const Eigen::Vector2d& sensor,
-              double match_distance, std::vector<double>* front_residuals = nullptr) {
+// How well the visible faces of `blocks` of `model`, shifted by `dx` and
+// scaled across by `scale`, explain `near`: the points within
+// `match_distance` of them, and their truncated squared distances summed (a
+// robust cost whose minimum is far sharper than the count's plateau). With
+// `front_residuals`, the signed x-residuals of the points on a front face.
+struct Fit {
   int count = 0;
+  double cost = 0.0;
+};
+
+Fit FitOf(const PalletModel& model, const std::vector<int>& blocks, double dx, double scale,
+          const std::vector<Eigen::Vector2d>& near, const Eigen::Vector2d& sensor,
+          double match_distance, std::vector<double>* front_residuals = nullptr) {
+  Fit fit;
   for (const Eigen::Vector2d& q : near) {
+    double best = match_distance;
+    double best_front = std::numeric_limits<double>::quiet_NaN();
     for (const int b : blocks) {
       PalletBlock block = model.blocks()[b];
       block.y *= 1.0 + scale;
       double front;
-      if (VisibleBlockDistance(block, dx, q, sensor, &front) < match_distance) {
-        ++count;
-        if (front_residuals && std::isfinite(front)) front_residuals->push_back(front);
-        break;
+      const double d = VisibleBlockDistance(block, dx, q, sensor, &front);
+      if (d < best) {
+        best = d;
+        best_front = front;
       }
     }
+    fit.cost += best * best;
+    if (best < match_distance) {
+      ++fit.count;
+      if (front_residuals && std::isfinite(best_front)) front_residuals->push_back(best_front);
+    }
   }
-  return count;
+  return fit;
 }
 
-// Of the grid values -bound..bound, the middle of those with the most
-// points near; nullopt when that is fewer than min_points.
-template <typename Count>
-std::optional<double> BestOnGrid(double bound, double step, int min_points, const Count& count) {
+// The grid value in -bound..bound of least cost; nullopt when fewer than
+// min_points points are near there.
+template <typename FitAt>
+std::optional<double> BestOnGrid(double bound, double step, int min_points, const FitAt& fit_at) {
   const int steps = static_cast<int>(std::floor(bound / step + 1e-9));
-  int best = -1;
-  std::vector<double> plateau;
+  std::optional<double> best;
+  Fit best_fit;
   for (int k = -steps; k <= steps; ++k) {
-    const int c = count(k * step);
-    if (c > best) {
-      best = c;
-      plateau.clear();
+    const Fit f = fit_at(k * step);
+    // Ties go to the value nearer the drawing (the grid runs outwards from
+    // -bound, so compare magnitudes).
+    if (!best || f.cost < best_fit.cost - 1e-12 ||
+        (std::abs(f.cost - best_fit.cost) <= 1e-12 && std::abs(k * step) < std::abs(*best))) {
+      best = k * step;
+      best_fit = f;
     }
-    if (c == best) plateau.push_back(k * step);
   }
-  if (best < min_points) return std::nullopt;
-  return plateau[plateau.size() / 2];
+  if (!best || best_fit.count < min_points) return std::nullopt;
+  return best;
 }
 
 double Median(std::vector<double> values) {
@@ -113,7 +129,7 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
   if (rows.front().blocks.size() >= 2 && options.max_width_scale > 0.0) {
     const std::optional<double> scale =
         BestOnGrid(options.max_width_scale, options.step, options.min_points, [&](double s) {
-          return CountNear(model, rows.front().blocks, 0.0, s, near, sensor, match_distance);
+          return FitOf(model, rows.front().blocks, 0.0, s, near, sensor, match_distance);
         });
     if (scale) deviation.width_scale = *scale;
   }
@@ -122,18 +138,27 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
         std::max(options.min_row_bound, options.max_row_fraction * (rows[r].x - rows.front().x));
     const std::optional<double> dx =
         BestOnGrid(bound, options.step, options.min_points, [&](double d) {
-          return CountNear(model, rows[r].blocks, d, deviation.width_scale, near, sensor,
-                           match_distance);
+          return FitOf(model, rows[r].blocks, d, deviation.width_scale, near, sensor,
+                       match_distance);
         });
     if (!dx) continue;
-    // The grid's plateau is as wide as the match distance: the median
-    // residual on the row's front faces puts the row where its faces are.
+    // Below the grid's step: the median residual on the row's front faces
+    // puts the row where its faces are.
     std::vector<double> residuals;
-    CountNear(model, rows[r].blocks, *dx, deviation.width_scale, near, sensor, match_distance,
-              &residuals);
+    FitOf(model, rows[r].blocks, *dx, deviation.width_scale, near, sensor, match_distance,
+          &residuals);
     const double refined = residuals.empty() ? *dx : *dx + Median(residuals);
     deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
   }
+  // Deviations the sensor cannot resolve from noise are taken as none: on a
+  // pallet true to its drawing they would only add noise to the pose.
+  // Rows are resolved to about half the match distance; the spacing across
+  // the face, seen on both outer blocks' sides, to a sixth of it.
+  const double half_width = std::max(std::abs(model.min_y()), std::abs(model.max_y()));
+  if (std::abs(deviation.width_scale) * half_width < match_distance / 6.0)
+    deviation.width_scale = 0.0;
+  for (double& offset : deviation.row_offsets)
+    if (std::abs(offset) < 0.5 * match_distance) offset = 0.0;
   return deviation;
 }
 

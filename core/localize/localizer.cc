@@ -42,6 +42,8 @@ constexpr double kMaxSearchRadius = 20.0;
 constexpr double kMinRatioToFit = 0.6;
 // A point this close to a visible face of an accepted pallet is its point.
 constexpr double kExplainedDistance = 0.015;
+// Step of the block-size nuisance (share of the drawing's size).
+constexpr double kBlockShrinkStep = 0.1;
 // Most pallets reported by one detection.
 constexpr int kMaxPallets = 8;
 
@@ -295,6 +297,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   bool neighbour_pass_done = detection;  // detection has no window to look beside
   bool neighbour_pass = false;
   std::vector<Pose2d> window_restarts;  // kept for the window's search after the widened one
+  std::vector<Pose2d> proposed;         // front-row hypotheses tested so far
   int failures = 0;
   // Detection that has found a pallet looks for more until one search finds
   // none: each further round costs a genetic search.
@@ -358,6 +361,11 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                               2.0 * options_.acceptance.match_distance,
                                               options_.max_hypotheses)) {
       if (!detection && !attempt_region.Contains(h)) continue;
+      // A later round sees the same pattern again where nothing was accepted.
+      if (std::any_of(proposed.begin(), proposed.end(),
+                      [&](const Pose2d& p) { return SamePose(model, p, h); }))
+        continue;
+      proposed.push_back(h);
       optima.push_back(NelderMeadMinimize(coarse, h, options_.nelder_mead).pose);
     }
 
@@ -382,10 +390,10 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       // The real pallet's rows where this pose's points put them, within
       // their bounds; the test and the fit then hold the real pallet to the
       // model it actually is.
-      const ModelDeviation deviation = EstimateDeviation(
+      ModelDeviation deviation = EstimateDeviation(
           model, start, remaining, options_.acceptance.match_distance, options_.deviation);
-      StatusOr<PalletModel> offset_model = WithDeviation(model, deviation);
-      const PalletModel& seen_model = offset_model.ok() ? *offset_model : model;
+      const StatusOr<PalletModel> offset_model = WithDeviation(model, deviation);
+      PalletModel seen_model = offset_model.ok() ? *offset_model : model;
       // The fit moves a right pose by millimetres only, so a pose far from
       // acceptance before it is not worth fitting.
       const AcceptanceResult before =
@@ -401,8 +409,25 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       const PoseRefinement refinement(seen_model, options_.refinement, scan.geometry);
       const PoseFit fit = refinement.Fit(remaining, start);
       const Pose2d pose = fit.points_fitted > 0 ? fit.pose : start;
-      const AcceptanceResult acceptance =
-          TestAcceptance(seen_model, pose, scan, options_.acceptance);
+      AcceptanceResult acceptance = TestAcceptance(seen_model, pose, scan, options_.acceptance);
+      // Real blocks are often smaller than drawn (worn, chamfered, a smaller
+      // section): a near miss is tested again with the blocks shrunk, within
+      // the bound, the nearest size that passes kept.
+      const double near_miss = kMinRatioToFit * options_.acceptance.min_match_ratio;
+      for (double shrink = kBlockShrinkStep;
+           !acceptance.accepted && acceptance.match_ratio >= near_miss && options_.deviation.enabled &&
+           shrink <= options_.deviation.max_block_shrink + 1e-9;
+           shrink += kBlockShrinkStep) {
+        ModelDeviation smaller = deviation;
+        smaller.block_scale = -shrink;
+        StatusOr<PalletModel> shrunk = WithDeviation(model, smaller);
+        if (!shrunk.ok()) break;
+        AcceptanceResult retest = TestAcceptance(*shrunk, pose, scan, options_.acceptance);
+        if (!retest.accepted) continue;
+        deviation = smaller;
+        seen_model = *shrunk;
+        acceptance = retest;
+      }
       const bool in_region =
           detection || region.Contains(pose) || region.Contains(model.EquivalentPose(pose));
       const bool in_attempt_region = in_region || (neighbour_pass && widened.Contains(pose));

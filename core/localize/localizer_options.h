@@ -96,6 +96,8 @@ struct DeviationOptions {
   double min_row_bound = 0.02;
   // Bound on the width scale across the face.
   double max_width_scale = 0.08;
+  // Blocks may be this share smaller than drawn (both width and depth).
+  double max_block_shrink = 0.3;
   // Grid step of the searches (metres, and for the scale a plain share).
   double step = 0.005;
   // A part seen by fewer points than this keeps the model's figure.

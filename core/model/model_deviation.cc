@@ -43,7 +43,16 @@ StatusOr<PalletModel> WithDeviation(const PalletModel& model, const ModelDeviati
                                      "]: must be finite and within 1 m");
     for (const int i : rows[r].blocks) blocks[i].x += row_offsets[r];
   }
-  for (PalletBlock& b : blocks) b.y *= 1.0 + deviation.width_scale;
+  if (!std::isfinite(deviation.block_scale) || deviation.block_scale <= -0.9 ||
+      deviation.block_scale > 0.5)
+    return Status::InvalidArgument("block_scale: must be finite and in (-0.9, 0.5]");
+  for (PalletBlock& b : blocks) {
+    b.y *= 1.0 + deviation.width_scale;
+    const double front = b.x - 0.5 * b.depth;
+    b.width *= 1.0 + deviation.block_scale;
+    b.depth *= 1.0 + deviation.block_scale;
+    b.x = front + 0.5 * b.depth;
+  }
   // Create() checks that no rows were pushed into each other and that the
   // front face is still at x = 0.
   return PalletModel::Create(model.name(), model.symmetric_half_turn(), std::move(blocks));

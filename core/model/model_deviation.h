@@ -24,14 +24,18 @@ std::vector<BlockRow> BlockRows(const PalletModel& model);
 // drawing. On real S3000 scans of EUR pallets the rows behind the front face
 // stood 4-9 cm deeper than the EPAL figures (wear, non-EPAL copies) and, at
 // close range, the blocks across the face stood up to 6 % wider apart (the
-// scanner's range offset on dark wood stretches what it sees sideways),
-// while the block sizes held.
+// scanner's range offset on dark wood stretches what it sees sideways), and
+// the blocks showed up to a third narrower than drawn.
 struct ModelDeviation {
   // Offset along x of each row of BlockRows (front row first, always 0 so
   // that the pallet frame stays on the front face), metres.
   std::vector<double> row_offsets;
   // Block centres across the face are at y * (1 + width_scale).
   double width_scale = 0.0;
+  // Every block's width and depth are (1 + block_scale) times the drawing's,
+  // its front face where the drawing has it: real blocks are worn, chamfered
+  // or of a smaller section than EPAL's.
+  double block_scale = 0.0;
 };
 
 // `model` with `deviation` applied. An empty row_offsets means none.

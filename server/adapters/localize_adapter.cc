@@ -59,6 +59,7 @@ v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet) {
   proto.set_match_ratio(pallet.match_ratio);
   for (const double offset : pallet.deviation.row_offsets) proto.add_row_offsets(offset);
   proto.set_width_scale(pallet.deviation.width_scale);
+  proto.set_block_scale(pallet.deviation.block_scale);
   for (const int block : pallet.blocks_matched) proto.add_blocks_matched(block);
   return proto;
 }
@@ -70,6 +71,7 @@ v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate) {
   for (const int block : candidate.blocks_matched) proto.add_blocks_matched(block);
   for (const double offset : candidate.deviation.row_offsets) proto.add_row_offsets(offset);
   proto.set_width_scale(candidate.deviation.width_scale);
+  proto.set_block_scale(candidate.deviation.block_scale);
   proto.set_reason(candidate.reason);
   return proto;
 }
