@@ -25,21 +25,26 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: palletctl simulate-scan --kind KIND --seed N --out DIR [--count M] [--scans K]\n"
-    "                               [--scanner s3000|oem1000] [--model NAME]\n"
+    "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
     "                               [--range-noise M] [--no-prior] [--image]\n"
     "\n"
     "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
     "localize request, conventions.md) and DIR/scene-0001.truth.json (the true pallet\n"
     "poses), creating DIR.\n"
     "\n"
-    "  --kind KIND        clean, boxes, pipes, wall, adjacent, frontal or empty\n"
+    "  --kind KIND        clean, boxes, pipes, wall, adjacent, frontal, empty or worn\n"
+    "                     (worn: a pallet off its drawing as real ones are: rows\n"
+    "                     deeper, blocks narrower, now and then one missing)\n"
     "  --seed N           seed of the first scene; the same seed gives the same files\n"
     "  --out DIR          directory to write to\n"
     "  --count M          scenes to write (default 1)\n"
     "  --scans K          scans per request, averaged by the localizer (default 10)\n"
-    "  --scanner NAME     simulated scanner: s3000 (default) or oem1000\n"
+    "  --scanner NAME     simulated scanner: s3000 (default), s3000-field (an S3000\n"
+    "                     as real warehouse scans showed it: 2 cm range offset, 0.5 %\n"
+    "                     scale error, more mixed pixels and dropouts) or oem1000\n"
     "  --model NAME       built-in pallet model (default euro)\n"
-    "  --range-noise M    range noise standard deviation, metres (default 0.01)\n"
+    "  --range-noise M    range noise standard deviation, metres (default: the\n"
+    "                     scanner's, 0.01 for s3000, 0.012 for s3000-field)\n"
     "  --no-prior         leave the prior out: the localizer then detects\n"
     "  --image            also write DIR/scene-0001.png, what the simulated truck's\n"
     "                     camera sees, and DIR/calib.json, its calibration\n"
@@ -100,7 +105,7 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
 
   StatusOr<ScannerSpec> scanner = ScannerByName(flags.Value("scanner").value_or("s3000"));
   if (!scanner.ok()) return scanner.status().WithContext("--scanner");
-  const StatusOr<double> noise = flags.Double("range-noise", 0.01);
+  const StatusOr<double> noise = flags.Double("range-noise", scanner->range_sigma);
   if (!noise.ok()) return noise.status();
   if (*noise < 0.0 || *noise >= 1.0)
     return Status::InvalidArgument("--range-noise: must be in [0, 1) metres");

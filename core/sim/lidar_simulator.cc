@@ -112,6 +112,7 @@ LaserScan LidarSimulator::Scan(Rng& rng, double stamp) const {
       scan.ranges.push_back(NoReturn());
       continue;
     }
+    range = range * (1.0 + spec_.range_scale_error) + spec_.range_offset;
     range += spec_.range_sigma * rng.Normal();
     if (spec_.range_quantization > 0.0) {
       // Dividing by the inverse unit keeps decimal units exact in print

@@ -29,6 +29,10 @@ bool ScannerSpec::IsValid(std::string* error) const {
     return OptionError(error, "beams.range_max: must be finite and greater than range_min");
   if (!(std::isfinite(range_sigma) && range_sigma >= 0.0 && range_sigma < 1.0))
     return OptionError(error, "range_sigma: must be in [0, 1) m");
+  if (!(std::isfinite(range_scale_error) && std::abs(range_scale_error) <= 0.1))
+    return OptionError(error, "range_scale_error: must be within +-0.1");
+  if (!(std::isfinite(range_offset) && std::abs(range_offset) <= 0.5))
+    return OptionError(error, "range_offset: must be within +-0.5 m");
   if (!(std::isfinite(range_quantization) && range_quantization >= 0.0 && range_quantization < 1.0))
     return OptionError(error, "range_quantization: must be in [0, 1) m");
   // A probability of 1 would make every scan empty, which no scanner does.
@@ -83,6 +87,21 @@ ScannerSpec SickS3000() {
   return spec;
 }
 
+ScannerSpec SickS3000Field() {
+  ScannerSpec spec = SickS3000();
+  spec.name = "s3000-field";
+  // Real S3000 scans of EUR pallets: the front blocks at 0.65 m stood 5-6 %
+  // wider apart than the pallet's drawing and at 1.6 m as drawn, which a
+  // range offset of 2-3 cm explains; per-beam spread over 4 scans
+  // 12 mm (median), in whole centimetres.
+  spec.range_offset = 0.02;
+  spec.range_scale_error = 0.005;
+  spec.range_sigma = 0.012;
+  spec.dropout_probability = 0.03;
+  spec.mixed_pixel_probability = 0.5;
+  return spec;
+}
+
 ScannerSpec SickOem1000() {
   ScannerSpec spec;
   spec.name = "oem1000";
@@ -103,10 +122,11 @@ ScannerSpec SickOem1000() {
   return spec;
 }
 
-std::vector<std::string> ScannerNames() { return {"s3000", "oem1000"}; }
+std::vector<std::string> ScannerNames() { return {"s3000", "s3000-field", "oem1000"}; }
 
 StatusOr<ScannerSpec> ScannerByName(const std::string& name) {
   if (name == "s3000") return SickS3000();
+  if (name == "s3000-field") return SickS3000Field();
   if (name == "oem1000") return SickOem1000();
   std::string known;
   for (const std::string& n : ScannerNames()) known += (known.empty() ? "" : ", ") + n;

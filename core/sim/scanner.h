@@ -18,6 +18,11 @@ struct ScannerSpec {
 
   // Standard deviation of the Gaussian range noise, metres.
   double range_sigma = 0.0;
+  // Systematic range errors of a real unit: reported = true * (1 + scale) +
+  // offset, before noise and quantisation. Real scanners are calibrated to a
+  // few centimetres on white targets; on dark or worn wood the offset grows.
+  double range_scale_error = 0.0;
+  double range_offset = 0.0;
   // Ranges are reported as multiples of this (the interface's unit); 0 = exact.
   double range_quantization = 0.0;
   // Chance that a beam which hits something returns nothing (dark or shiny
@@ -60,7 +65,12 @@ ScannerSpec SickS3000();
 // 1/256 m range resolution, range_max 30 m as for the S3000.
 ScannerSpec SickOem1000();
 
-// A preset by name: "s3000" or "oem1000". NotFound lists the known names.
+// The S3000 as real scans of EUR pallets in a warehouse showed it: ranges
+// 2 cm long on the blocks' wood, 0.5 % scale error, 12 mm noise per scan,
+// centimetre units, more mixed pixels at block edges and more dropouts.
+ScannerSpec SickS3000Field();
+
+// A preset by name: "s3000", "s3000-field" or "oem1000". NotFound lists the known names.
 StatusOr<ScannerSpec> ScannerByName(const std::string& name);
 
 // Names accepted by ScannerByName, in a stable order.

@@ -8,6 +8,7 @@
 #include "core/common/option_checks.h"
 #include "core/common/random.h"
 #include "core/model/builtin_models.h"
+#include "core/model/model_deviation.h"
 
 namespace palletdock {
 namespace {
@@ -196,7 +197,13 @@ class Generator {
 
     out.target = *pose;
     out.pallets.push_back(*pose);
-    out.scene.pallets.push_back({model_, *pose});
+    if (kind == SceneKind::kWorn) {
+      const std::optional<PalletModel> worn = Worn(model_);
+      if (!worn) return std::nullopt;
+      out.scene.pallets.push_back({*worn, *pose});
+    } else {
+      out.scene.pallets.push_back({model_, *pose});
+    }
     placement_.footprints.push_back(Footprint(model_, *pose));
     placement_.lines_of_sight.push_back(LineOfSight(model_, *pose));
 
@@ -204,6 +211,7 @@ class Generator {
       case SceneKind::kClean:
       case SceneKind::kFrontal:
       case SceneKind::kEmpty:
+      case SceneKind::kWorn:
         break;
       case SceneKind::kBoxes: {
         const int count = 1 + static_cast<int>(rng_.UniformIndex(3));
@@ -238,6 +246,42 @@ class Generator {
   }
 
  private:
+  // `model` as a real pallet of its type may be (SceneGeneratorOptions::wear):
+  // the front face stays at x = 0, so the scene's true pose is the model's.
+  std::optional<PalletModel> Worn(const PalletModel& model) {
+    const PalletWear& w = options_.wear;
+    const std::vector<BlockRow> rows = BlockRows(model);
+    std::vector<PalletBlock> blocks = model.blocks();
+    const double scale = rng_.Uniform(w.min_width_scale, w.max_width_scale);
+    std::vector<bool> keep(blocks.size(), true);
+    if (rows.size() > 1 && rng_.Bernoulli(w.missing_block_probability)) {
+      const BlockRow& row = rows[1 + rng_.UniformIndex(rows.size() - 1)];
+      keep[row.blocks[rng_.UniformIndex(row.blocks.size())]] = false;
+    }
+    for (size_t r = 0; r < rows.size(); ++r) {
+      const double depth_from_front = rows[r].x - rows.front().x;
+      const double offset =
+          r == 0 ? 0.0
+                 : depth_from_front * rng_.Uniform(w.min_row_offset_fraction, w.max_row_offset_fraction);
+      for (const int b : rows[r].blocks) {
+        PalletBlock& k = blocks[b];
+        k.y *= 1.0 + scale;
+        k.width *= 1.0 - rng_.Uniform(0.0, w.max_block_shrink);
+        if (r > 0) {
+          k.x += offset;
+          k.depth *= 1.0 - rng_.Uniform(0.0, w.max_block_shrink);
+        }
+      }
+    }
+    std::vector<PalletBlock> kept;
+    for (size_t b = 0; b < blocks.size(); ++b)
+      if (keep[b]) kept.push_back(blocks[b]);
+    StatusOr<PalletModel> worn =
+        PalletModel::Create(model.name() + "-worn", model.symmetric_half_turn(), std::move(kept));
+    if (!worn.ok()) return std::nullopt;
+    return *worn;
+  }
+
   std::optional<Pose2d> SamplePalletPose(bool frontal) {
     for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
       const double range = rng_.Uniform(options_.min_range, options_.max_range);
@@ -484,13 +528,15 @@ const char* SceneKindName(SceneKind kind) {
       return "frontal";
     case SceneKind::kEmpty:
       return "empty";
+    case SceneKind::kWorn:
+      return "worn";
   }
   return "unknown";
 }
 
 std::vector<SceneKind> AllSceneKinds() {
   return {SceneKind::kClean,    SceneKind::kBoxes,   SceneKind::kPipes, SceneKind::kWall,
-          SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty};
+          SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty, SceneKind::kWorn};
 }
 
 StatusOr<SceneKind> ParseSceneKind(const std::string& name) {
@@ -505,6 +551,16 @@ StatusOr<SceneKind> ParseSceneKind(const std::string& name) {
 bool SceneGeneratorOptions::IsValid(std::string* error) const {
   std::string scanner_error;
   if (!scanner.IsValid(&scanner_error)) return OptionError(error, "scanner." + scanner_error);
+  if (!(FiniteIn(wear.min_row_offset_fraction, -0.3, 0.3) &&
+        FiniteIn(wear.max_row_offset_fraction, wear.min_row_offset_fraction, 0.3)))
+    return OptionError(error, "wear.row_offset_fraction: need -0.3 <= min <= max <= 0.3");
+  if (!(FiniteIn(wear.min_width_scale, -0.2, 0.2) &&
+        FiniteIn(wear.max_width_scale, wear.min_width_scale, 0.2)))
+    return OptionError(error, "wear.width_scale: need -0.2 <= min <= max <= 0.2");
+  if (!FiniteIn(wear.max_block_shrink, 0.0, 0.6))
+    return OptionError(error, "wear.max_block_shrink: must be in [0, 0.6]");
+  if (!FiniteIn(wear.missing_block_probability, 0.0, 1.0))
+    return OptionError(error, "wear.missing_block_probability: must be in [0, 1]");
   if (!FiniteIn(min_range, kSensorClearance + 0.1, 1000.0))
     return OptionError(error, "min_range: must be at least 0.4 m");
   if (!FiniteIn(max_range, min_range, scanner.beams.range_max) ||

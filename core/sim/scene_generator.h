@@ -26,6 +26,7 @@ enum class SceneKind {
   kAdjacent,  // a second pallet of the same model side by side (case A)
   kFrontal,   // pallet on the sensor's x axis, front face square to the beams (case C)
   kEmpty,     // no pallet: clutter where one would be, still with a prior
+  kWorn,      // one pallet that departs from its model as real ones do (see PalletWear)
 };
 
 // "clean", "boxes", ... as on the command line.
@@ -36,6 +37,28 @@ std::vector<SceneKind> AllSceneKinds();
 
 // Parses a kind's name; InvalidArgument lists the valid names.
 StatusOr<SceneKind> ParseSceneKind(const std::string& name);
+
+// How far a worn scene's pallet departs from its model's drawing; each figure
+// is drawn uniformly per scene. The defaults span what real S3000 scans of
+// EUR pallets showed: the rows behind the front face 3-9 cm deeper than
+// drawn, the blocks across the face a few percent wider apart, blocks up to
+// a third narrower and shallower (worn and chamfered), now and then a block
+// behind the front row missing.
+struct PalletWear {
+  // Offset of each row behind the front, as a share of its depth from the
+  // front row: uniform in [min_row_offset_fraction, max_row_offset_fraction].
+  double min_row_offset_fraction = -0.02;
+  double max_row_offset_fraction = 0.09;
+  // Block centres across the face at y * (1 + s), s uniform in
+  // [min_width_scale, max_width_scale].
+  double min_width_scale = -0.02;
+  double max_width_scale = 0.06;
+  // Each block narrower (and, behind the front row, shallower) by up to this
+  // share, about its centre.
+  double max_block_shrink = 0.3;
+  // Chance that one block behind the front row is missing.
+  double missing_block_probability = 0.2;
+};
 
 // How scenes are drawn. Distances in metres, angles in radians. Ranges are
 // [min, max] pairs sampled uniformly.
@@ -79,6 +102,8 @@ struct SceneGeneratorOptions {
   double wall_max_tilt = DegToRad(10.0);
   double wall_min_length = 3.0;
   double wall_max_length = 8.0;
+  // Worn scenes: how far their pallet departs from the model.
+  PalletWear wear;
   // Adjacent pallet: gap between the two footprints, heading difference.
   double adjacent_min_gap = 0.05;
   double adjacent_max_gap = 0.40;

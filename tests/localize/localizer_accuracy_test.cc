@@ -31,8 +31,10 @@ struct CaseStats {
 };
 
 CaseStats RunCase(SceneKind kind, int scenes, std::uint64_t first_seed,
-                  const std::string& model_name = "euro", const std::string& scanner = "s3000") {
+                  const std::string& model_name = "euro", const std::string& scanner = "s3000",
+                  bool give_prior = true, double position_tolerance = kPositionTolerance) {
   SceneGeneratorOptions options;
+  options.give_prior = give_prior;
   const PalletModel euro = *BuiltinModel(model_name);
   options.model = euro;
   options.scanner = *ScannerByName(scanner);
@@ -51,7 +53,7 @@ CaseStats RunCase(SceneKind kind, int scenes, std::uint64_t first_seed,
     const LocalizedPallet& p = r->pallets[0];
     const Eigen::Vector3d e(p.pose.x - scene.target->x, p.pose.y - scene.target->y,
                             AngleDifference(p.pose.theta, scene.target->theta));
-    if (std::hypot(e.x(), e.y()) > kPositionTolerance || std::abs(e.z()) > kHeadingTolerance)
+    if (std::hypot(e.x(), e.y()) > position_tolerance || std::abs(e.z()) > kHeadingTolerance)
       continue;
     ++stats.correct;
     stats.sum_sq_x += e.x() * e.x();
@@ -59,7 +61,7 @@ CaseStats RunCase(SceneKind kind, int scenes, std::uint64_t first_seed,
     stats.sum_sq_theta += e.z() * e.z();
     stats.sum_nees += e.dot(p.covariance.inverse() * e);
   }
-  std::printf("%s/%s/%s: %d scenes, %d accepted, %d correct (%.1f %%)", model_name.c_str(), scanner.c_str(), SceneKindName(kind), stats.scenes,
+  std::printf("%s/%s/%s%s: %d scenes, %d accepted, %d correct (%.1f %%)", model_name.c_str(), scanner.c_str(), SceneKindName(kind), give_prior ? "" : " (detection)", stats.scenes,
               stats.accepted, stats.correct, 100.0 * stats.CorrectRate());
   if (stats.correct > 0) {
     std::printf(", RMS x %.2f mm y %.2f mm theta %.3f deg, mean NEES %.2f",
@@ -123,6 +125,43 @@ TEST(LocalizerAccuracyTest, OtherModelsAndScanner) {
   EXPECT_GE(RunCase(SceneKind::kClean, 100, 830000, "euro", "oem1000").CorrectRate(), 0.98);
   EXPECT_GE(RunCase(SceneKind::kAdjacent, 100, 840000, "euro", "oem1000").CorrectRate(), 0.93);
   EXPECT_LE(RunCase(SceneKind::kEmpty, 100, 850000, "euro", "oem1000").AcceptedRate(), 0.02);
+}
+
+// What real S3000 scans of EUR pallets taught (CI cannot fetch them): real
+// pallets depart from their drawing by centimetres (SceneKind::kWorn: rows
+// deeper, blocks narrower, a block missing) and a real scanner has range
+// offset and scale errors, more mixed pixels and dropouts (s3000-field).
+TEST(LocalizerAccuracyTest, WornPallets) {
+  EXPECT_GE(RunCase(SceneKind::kWorn, 300, 900000).CorrectRate(), 0.98);
+}
+
+TEST(LocalizerAccuracyTest, WornPalletsDetectedWithoutPrior) {
+  EXPECT_GE(RunCase(SceneKind::kWorn, 100, 910000, "euro", "s3000", false).CorrectRate(), 0.98);
+}
+
+// A scanner's range offset and scale error move every point along its beam:
+// no fit can see them in one scan, so the pose is as good as the scanner's
+// calibration, and is judged within the tolerance plus what the errors shift
+// at the scenes' farthest range (4.5 m).
+TEST(LocalizerAccuracyTest, FieldScannerErrors) {
+  const ScannerSpec field = *ScannerByName("s3000-field");
+  const double tolerance = kPositionTolerance + std::abs(field.range_offset) +
+                           4.5 * std::abs(field.range_scale_error);
+  EXPECT_GE(RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance)
+                .CorrectRate(),
+            0.98);
+  EXPECT_GE(
+      RunCase(SceneKind::kWorn, 200, 930000, "euro", "s3000-field", true, tolerance).CorrectRate(),
+      0.98);
+  EXPECT_GE(RunCase(SceneKind::kBoxes, 200, 940000, "euro", "s3000-field", true, tolerance)
+                .CorrectRate(),
+            0.95);
+}
+
+TEST(LocalizerAccuracyTest, FieldScannerNoPalletFalsePositives) {
+  EXPECT_LE(RunCase(SceneKind::kEmpty, 400, 950000, "euro", "s3000-field").AcceptedRate(), 0.005);
+  EXPECT_LE(RunCase(SceneKind::kEmpty, 200, 960000, "euro", "s3000-field", false).AcceptedRate(),
+            0.005);
 }
 
 }  // namespace
