@@ -9,6 +9,7 @@ add_executable(palletctl
   palletctl/command_line.cc
   palletctl/localize_command.cc
   palletctl/localize_plot.cc
+  palletctl/model_command.cc
   palletctl/simulate_scan_command.cc
   palletctl/plan_command.cc
   palletctl/simulate_dock_command.cc

@@ -20,6 +20,7 @@ int RunSimulateDock(const std::vector<std::string>& args);
 int RunDock(const std::vector<std::string>& args);
 int RunBench(const std::vector<std::string>& args);
 int RunCalibrate(const std::vector<std::string>& args);
+int RunModel(const std::vector<std::string>& args);
 
 }  // namespace palletdock::palletctl
 

@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"dock", RunDock, "dock a simulated or replayed truck through a palletdockd Dock stream"},
     {"bench", RunBench, "load palletdockd: throughput and latency percentiles"},
     {"calibrate", RunCalibrate, "camera intrinsics, and LIDAR-camera extrinsics (Zhang & Pless)"},
+    {"model", RunModel, "fit a site's real pallet geometry from scans (model fit)"},
 };
 
 void PrintUsage(std::FILE* out) {

@@ -10,4 +10,5 @@ target_sources(palletdock_core PRIVATE
   pose_refinement.cc
   deviation_estimator.cc
   search_region.cc
+  site_model_fit.cc
 )

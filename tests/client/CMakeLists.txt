@@ -1,4 +1,5 @@
-foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test)
+foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test
+        palletctl_model_fit_test)
   palletdock_add_test(${name} ${name}.cc LIBS palletdock_adapters)
   target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
   add_dependencies(${name} palletctl)
