@@ -12,3 +12,7 @@ foreach(bench localizer planning vision)
     palletdock_add_benchmark(${bench}_benchmark ${bench}_benchmark.cc)
   endif()
 endforeach()
+# Reads request files for the real-scan benchmark.
+if(TARGET localizer_benchmark)
+  target_link_libraries(localizer_benchmark PRIVATE palletdock_adapters)
+endif()

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <vector>
 
 #include "core/common/random.h"
@@ -16,20 +18,24 @@
 #include "core/scan/scan_points.h"
 #include "core/model/builtin_models.h"
 #include "core/sim/lidar_simulator.h"
+#include "core/sim/scanner.h"
 #include "core/sim/scene_generator.h"
+#include "server/adapters/request_files.h"
 
 namespace palletdock {
 namespace {
 
 constexpr int kScenes = 64;
 
-std::vector<LocalizeRequest> Requests(SceneKind kind, bool with_prior) {
+std::vector<LocalizeRequest> Requests(SceneKind kind, bool with_prior,
+                                      const std::string& scanner = "s3000", int scans = 10) {
   SceneGeneratorOptions options;
+  options.scanner = *ScannerByName(scanner);
   std::vector<LocalizeRequest> requests;
   for (int k = 0; k < kScenes; ++k) {
     const GeneratedScene scene = *GenerateScene(kind, 9000 + k, options);
     LocalizeRequest r;
-    r.scans = *SimulateScans(scene.scene, options.scanner, 10, Rng::Derive(9000 + k, 1));
+    r.scans = *SimulateScans(scene.scene, options.scanner, scans, Rng::Derive(9000 + k, 1));
     if (with_prior) r.prior = scene.prior;
     r.search = scene.search;
     requests.push_back(std::move(r));
@@ -39,8 +45,11 @@ std::vector<LocalizeRequest> Requests(SceneKind kind, bool with_prior) {
 
 // Cycles through the scenes so the statistics (median, p99 via repetitions)
 // cover many pallet layouts, as the paper's timings do.
-void Run(benchmark::State& state, SceneKind kind, bool with_prior) {
-  const std::vector<LocalizeRequest> requests = Requests(kind, with_prior);
+void Run(benchmark::State& state, const std::vector<LocalizeRequest>& requests) {
+  if (requests.empty()) {
+    state.SkipWithError("no requests");
+    return;
+  }
   const PalletModel euro = *BuiltinModel("euro");
   const Localizer localizer{LocalizerOptions{}};
   size_t i = 0;
@@ -62,9 +71,43 @@ void Run(benchmark::State& state, SceneKind kind, bool with_prior) {
   state.counters["accepted_ratio"] = static_cast<double>(accepted) / state.iterations();
 }
 
+void Run(benchmark::State& state, SceneKind kind, bool with_prior) {
+  Run(state, Requests(kind, with_prior));
+}
+
 void BM_LocalizeWithPrior_10x761(benchmark::State& state) { Run(state, SceneKind::kClean, true); }
 void BM_LocalizeWithPriorBoxes_10x761(benchmark::State& state) { Run(state, SceneKind::kBoxes, true); }
 void BM_Detect_10x761_5m(benchmark::State& state) { Run(state, SceneKind::kClean, false); }
+// Detection as on real warehouse scans: a worn pallet, the field S3000, 4 scans.
+void BM_DetectWornField_4x761_5m(benchmark::State& state) {
+  Run(state, Requests(SceneKind::kWorn, false, "s3000-field", 4));
+}
+
+// Real scans, when PALLETDOCK_REAL_REQUESTS names a directory of request
+// files (tests/real/pdt_requests.py writes them from the public PDT data,
+// which is never committed); skipped otherwise.
+void BM_DetectRealRequests(benchmark::State& state) {
+  std::vector<LocalizeRequest> requests;
+  if (const char* dir = std::getenv("PALLETDOCK_REAL_REQUESTS")) {
+    std::vector<std::string> paths;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() == ".json" && name.find(".frame") == std::string::npos &&
+          name.rfind("class1-", 0) == 0)
+        paths.push_back(entry.path().string());
+    }
+    std::sort(paths.begin(), paths.end());
+    for (const std::string& path : paths) {
+      StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
+      if (file.ok()) requests.push_back(std::move(file->request));
+    }
+  }
+  if (requests.empty()) {
+    state.SkipWithError("set PALLETDOCK_REAL_REQUESTS to a directory of class1-*.json requests");
+    return;
+  }
+  Run(state, requests);
+}
 
 // The two ways of computing eq. (1) the localizer issue asks to compare: the
 // distance field it uses, against exact distances to the visible faces with
@@ -134,6 +177,8 @@ BENCHMARK(BM_EnergyExactSegments);
 BENCHMARK(BM_LocalizeWithPrior_10x761)->Unit(benchmark::kMillisecond)->Iterations(640);
 BENCHMARK(BM_LocalizeWithPriorBoxes_10x761)->Unit(benchmark::kMillisecond)->Iterations(640);
 BENCHMARK(BM_Detect_10x761_5m)->Unit(benchmark::kMillisecond)->Iterations(320);
+BENCHMARK(BM_DetectWornField_4x761_5m)->Unit(benchmark::kMillisecond)->Iterations(320);
+BENCHMARK(BM_DetectRealRequests)->Unit(benchmark::kMillisecond)->Iterations(340);
 
 }  // namespace
 }  // namespace palletdock
