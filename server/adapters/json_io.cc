@@ -1,11 +1,15 @@
 #include "server/adapters/json_io.h"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
 #include <cassert>
 #include <cctype>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -110,6 +114,63 @@ std::string TranslateParseError(const std::string& raw) {
   return message;
 }
 
+Status ParseQuoted(const std::string& quoted, google::protobuf::Message* message);
+
+// Protobuf's JSON parser goes on after a problem and reports the LAST one
+// it met, so a field that every scan has but the format lacks was reported
+// in the last scan ("scans[9].header"). When `error` is inside element K > 0
+// of a repeated message field, this parses elements 0..K-1 alone and returns
+// the first one's error, named by its own index; nullopt when none fails.
+std::optional<Status> FirstFailingElement(const std::string& quoted,
+                                          const google::protobuf::Message& message,
+                                          const std::string& error) {
+  const size_t open = error.find('[');
+  const size_t close = error.find(']');
+  if (open == std::string::npos || close == std::string::npos || close < open + 2 ||
+      error.find_first_of(". :") < open)
+    return std::nullopt;
+  const std::string name = error.substr(0, open);
+  const std::string digits = error.substr(open + 1, close - open - 1);
+  if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 6)
+    return std::nullopt;
+  const int failing = std::stoi(digits);
+  const google::protobuf::FieldDescriptor* field = message.GetDescriptor()->FindFieldByName(name);
+  if (failing == 0 || field == nullptr || !field->is_repeated() ||
+      field->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE)
+    return std::nullopt;
+  google::protobuf::Value root;
+  if (!google::protobuf::util::JsonStringToMessage(quoted, &root).ok()) return std::nullopt;
+  const auto& fields = root.struct_value().fields();
+  const auto list = fields.find(name);
+  if (list == fields.end() || !list->second.has_list_value()) return std::nullopt;
+  const auto& elements = list->second.list_value().values();
+  const google::protobuf::Message* prototype =
+      message.GetReflection()->GetMessageFactory()->GetPrototype(field->message_type());
+  for (int i = 0; i < failing && i < elements.size(); ++i) {
+    std::string element;
+    if (!google::protobuf::util::MessageToJsonString(elements[i], &element).ok())
+      return std::nullopt;
+    std::unique_ptr<google::protobuf::Message> scratch(prototype->New());
+    if (Status s = ParseQuoted(element, scratch.get()); !s.ok())
+      return Status::InvalidArgument(name + "[" + std::to_string(i) + "]" +
+                                     (s.message().rfind("(top level): ", 0) == 0
+                                          ? ": " + s.message().substr(13)
+                                          : "." + s.message()));
+  }
+  return std::nullopt;
+}
+
+// JsonToMessage after QuoteNonFiniteNumbers.
+Status ParseQuoted(const std::string& quoted, google::protobuf::Message* message) {
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  const auto status = google::protobuf::util::JsonStringToMessage(quoted, message, options);
+  if (status.ok()) return Status::Ok();
+  const std::string error = TranslateParseError(std::string(status.message()));
+  if (std::optional<Status> first = FirstFailingElement(quoted, *message, error)) return *first;
+  return Status::InvalidArgument(error);
+}
+
 }  // namespace
 
 std::string QuoteNonFiniteNumbers(std::string_view json) {
@@ -168,12 +229,7 @@ std::string QuoteNonFiniteNumbers(std::string_view json) {
 }
 
 Status JsonToMessage(std::string_view json, google::protobuf::Message* message) {
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  const std::string quoted = QuoteNonFiniteNumbers(json);
-  const auto status = google::protobuf::util::JsonStringToMessage(quoted, message, options);
-  if (status.ok()) return Status::Ok();
-  return Status::InvalidArgument(TranslateParseError(std::string(status.message())));
+  return ParseQuoted(QuoteNonFiniteNumbers(json), message);
 }
 
 StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t max_bytes) {

@@ -18,6 +18,15 @@ StatusOr<LocalizeRequest> RequestFromProto(const v1::LocalizeRequest& request) {
   for (int i = 0; i < request.scans_size(); ++i) {
     StatusOr<LaserScan> scan = ScanFromProto(request.scans(i));
     if (!scan.ok()) return InField("scans[" + std::to_string(i) + "]", scan.status());
+    // Scans are fused beam by beam, so they must come from one scanner; ROS
+    // messages say which.
+    const v1::RosHeader& first = request.scans(0).header();
+    const v1::RosHeader& header = request.scans(i).header();
+    if (first.has_frame_id() && header.has_frame_id() && first.frame_id() != header.frame_id())
+      return Status::InvalidArgument("scans[" + std::to_string(i) + "].header.frame_id: '" +
+                                     header.frame_id() + "' differs from scans[0]'s '" +
+                                     first.frame_id() +
+                                     "' (the scans of one request come from one scanner)");
     out.scans.push_back(std::move(scan).value());
   }
   if (request.has_prior()) {

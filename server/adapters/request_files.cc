@@ -1,8 +1,11 @@
 #include "server/adapters/request_files.h"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <utility>
 
+#include "core/geometry/angle.h"
 #include "core/model/builtin_models.h"
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/sim.pb.h"
@@ -12,6 +15,52 @@
 #include "server/adapters/pose_adapter.h"
 
 namespace palletdock {
+
+namespace {
+
+std::string Format(const char* format, double a, double b = 0.0) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), format, a, b);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<std::string> UnitWarnings(const LocalizeRequest& request) {
+  std::vector<std::string> warnings;
+  for (size_t i = 0; i < request.scans.size(); ++i) {
+    const LaserScan& scan = request.scans[i];
+    int finite = 0, beyond = 0, fit_as_mm = 0;
+    for (const double r : scan.ranges) {
+      if (!std::isfinite(r)) continue;
+      ++finite;
+      if (r <= scan.range_max) continue;
+      ++beyond;
+      if (r / 1000.0 >= scan.range_min && r / 1000.0 <= scan.range_max) ++fit_as_mm;
+    }
+    // Most beams beyond range_max is what a scan in millimetres looks like;
+    // a scanner in an empty hall reports range_max + something, not metres
+    // times 1000, so only ranges that then fit count.
+    if (finite > 0 && 2 * beyond > finite && 2 * fit_as_mm > beyond) {
+      warnings.push_back("scans[" + std::to_string(i) + "].ranges: " + std::to_string(beyond) +
+                         " of " + std::to_string(finite) + " ranges are beyond range_max (" +
+                         Format("%g", scan.range_max) +
+                         " m), so they are no-returns, but they would fit as millimetres: "
+                         "ranges are metres (divide by 1000)");
+      break;
+    }
+  }
+  auto angle = [&](const char* field, double value) {
+    if (std::abs(value) > 2.0 * kPi)
+      warnings.push_back(std::string(field) + ": " + Format("%g", value) +
+                         " is more than 2 pi, taken as radians; angles in request files are "
+                         "radians (" +
+                         Format("%g deg is %.4f rad", value, DegToRad(value)) + ")");
+  };
+  if (request.prior) angle("prior.theta", request.prior->theta);
+  if (request.prior) angle("search.angle", request.search.angle);
+  return warnings;
+}
 
 StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
   v1::LocalizeRequest proto;
@@ -35,7 +84,9 @@ StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
   StatusOr<PalletModel> model =
       ResolveModel(model_name, std::filesystem::path(path).parent_path().string());
   if (!model.ok()) return model.status().WithContext("model").WithContext(path);
-  return LocalizeFile{std::move(request).value(), std::move(model).value(), std::move(model_name)};
+  std::vector<std::string> warnings = UnitWarnings(*request);
+  return LocalizeFile{std::move(request).value(), std::move(model).value(), std::move(model_name),
+                      std::move(warnings)};
 }
 
 std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::string& model) {

@@ -17,7 +17,15 @@ struct LocalizeFile {
   LocalizeRequest request;
   PalletModel model;
   std::string model_name;  // as the file gave it (built-in name or path), default "euro"
+  // Likely mistakes in a valid file, for people ("scans[0].ranges: ... would
+  // fit as millimetres"); see UnitWarnings.
+  std::vector<std::string> warnings;
 };
+
+// Values that are valid but look like a unit mistake, each naming the field:
+// ranges that mostly lie beyond range_max but would fit in millimetres, and
+// prior or search angles of more than 2 pi (degrees for radians).
+std::vector<std::string> UnitWarnings(const LocalizeRequest& request);
 
 // Requests with more scans than this are refused: a standing truck averages a
 // handful, and it bounds the work one file can cause.

@@ -148,6 +148,27 @@ TEST_F(RequestFilesTest, UnknownFields) {
               "search.radius_m: unknown field");
 }
 
+// Protobuf reports the last problem it met; the message names the first.
+TEST_F(RequestFilesTest, AProblemInEveryScanIsNamedInTheFirst) {
+  std::string scans;
+  for (int i = 0; i < 10; ++i)
+    scans += (i ? ", " : "") + ScanJson("[1,1,1,1,1,1,1]", R"(, "frame": "laser")");
+  ExpectError("{\"scans\": [" + scans + "]}", "scans[0].frame: unknown field");
+  ExpectError("{\"scans\": [" + ScanJson() + ", " +
+                  ScanJson("[1,1,1,1,1,1,1]", R"(, "header": {"frame": "laser"})") + ", " +
+                  ScanJson("[1,1,1,1,1,1,1]", R"(, "header": {"frame": "laser"})") + "]}",
+              "scans[1].header.frame: unknown field");
+  ExpectError("{\"scans\": [" + ScanJson() + ", " + ScanJson("[1,1,\"far\",1,1,1,1]") + ", " +
+                  ScanJson("[1,1,\"far\",1,1,1,1]") + "]}",
+              "scans[1].ranges[2]: invalid value");
+}
+
+TEST_F(RequestFilesTest, ScansFromDifferentFramesAreRefused) {
+  ExpectError("{\"scans\": [" + ScanJson("[1,1,1,1,1,1,1]", R"(, "header": {"frame_id": "a"})") +
+                  ", " + ScanJson("[1,1,1,1,1,1,1]", R"(, "header": {"frame_id": "b"})") + "]}",
+              "scans[1].header.frame_id: 'b' differs from scans[0]'s 'a'");
+}
+
 TEST_F(RequestFilesTest, WrongTypes) {
   ExpectError(R"({"scans": [)" + ScanJson("[2.0, \"far\", 2, 2, 2, 2, 2]") + "]}",
               "scans[0].ranges[1]: ");
