@@ -19,3 +19,6 @@ add_executable(palletctl
   palletctl/tls_flags.cc
 )
 target_link_libraries(palletctl PRIVATE palletdock_core palletdock_adapters palletdock_client)
+target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(python)

@@ -11,6 +11,7 @@ packages=(
   prometheus-cpp-dev prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml yamllint
+  python3-grpcio python3-protobuf  # the Python client (client/python) and its test
   clang-14 libclang-rt-14-dev
 )
 
