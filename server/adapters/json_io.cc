@@ -8,9 +8,9 @@
 #include <cassert>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
-#include <fstream>
 #include <sstream>
 #include <system_error>
 #include <utility>

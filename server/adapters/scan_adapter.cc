@@ -21,8 +21,7 @@ StatusOr<std::optional<double>> HeaderStamp(const v1::RosHeader& header) {
   if (time.has_sec() && time.has_secs())
     return Status::InvalidArgument("header.stamp: give sec (ROS 2) or secs (ROS 1), not both");
   if (time.has_nanosec() && time.has_nsecs())
-    return Status::InvalidArgument(
-        "header.stamp: give nanosec (ROS 2) or nsecs (ROS 1), not both");
+    return Status::InvalidArgument("header.stamp: give nanosec (ROS 2) or nsecs (ROS 1), not both");
   const bool ros1 = time.has_secs() || time.has_nsecs();
   const char* sec_name = ros1 ? "secs" : "sec";
   const char* nano_name = ros1 ? "nsecs" : "nanosec";
@@ -74,8 +73,8 @@ StatusOr<LaserScan> ScanFromProto(const v1::LaserScan& scan) {
     if (!std::isfinite(scan.angle_max()) || std::abs(scan.angle_max() - last_beam) > tolerance)
       return Status::InvalidArgument(
           "angle_max: " + Format("%.7g", scan.angle_max()) + " rad, but angle_min + (n-1) * " +
-          "angle_increment = " + Format("%.7g", last_beam) + " rad for the n = " +
-          std::to_string(scan.ranges_size()) +
+          "angle_increment = " + Format("%.7g", last_beam) +
+          " rad for the n = " + std::to_string(scan.ranges_size()) +
           " ranges given (more than one increment apart): the ranges do not fit the angles "
           "(a truncated or merged scan, or angles in degrees?)");
   }

@@ -186,10 +186,9 @@ std::string RosScanWith(const std::string& from, const std::string& to) {
 TEST(ScanAdapterTest, TimingFieldsAreChecked) {
   EXPECT_EQ(ParseScan(RosScanWith("6.94444e-05", R"("Infinity")")).status().message(),
             "time_increment: must be finite (seconds)");
-  EXPECT_EQ(ParseScan(RosScanWith(R"("scan_time": 0.04)", R"("scan_time": -0.04)"))
-                .status()
-                .message(),
-            "scan_time: must be finite and >= 0 (seconds)");
+  EXPECT_EQ(
+      ParseScan(RosScanWith(R"("scan_time": 0.04)", R"("scan_time": -0.04)")).status().message(),
+      "scan_time: must be finite and >= 0 (seconds)");
 }
 
 }  // namespace
