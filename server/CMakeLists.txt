@@ -29,3 +29,4 @@ target_link_libraries(palletdock_server PUBLIC
 
 add_executable(palletdockd main.cc)
 target_link_libraries(palletdockd PRIVATE palletdock_server)
+target_compile_definitions(palletdockd PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")

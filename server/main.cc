@@ -13,6 +13,10 @@
 int main(int argc, char** argv) {
   using namespace palletdock::server;
   const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.size() == 1 && args[0] == "--version") {
+    std::printf("palletdockd %s\n", PALLETDOCK_VERSION);
+    return 0;
+  }
   const auto parsed = ParseServerCommandLine(args);
   if (!parsed.ok()) {
     std::fprintf(stderr, "palletdockd: %s\n", parsed.status().message().c_str());

@@ -46,6 +46,23 @@ std::string DescribeStatus(const grpc::Status& status) {
   return status.error_message().empty() ? name : name + ": " + status.error_message();
 }
 
+std::string DescribeCallError(const grpc::Status& status, const std::string& target) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE:
+      return "cannot reach palletdockd at " + target +
+             ": nothing answered there (is palletdockd running and listening on that address and "
+             "port, with TLS on both sides or neither?) [gRPC: " +
+             DescribeStatus(status) + "]";
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return "palletdockd at " + target +
+             " did not answer within the deadline (overloaded, or the network drops the "
+             "packets) [gRPC: " +
+             DescribeStatus(status) + "]";
+    default:
+      return DescribeStatus(status);
+  }
+}
+
 bool BackoffOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* message) {
     if (error != nullptr) *error = message;
@@ -117,7 +134,8 @@ grpc::Status ReadTlsFiles(const std::string& ca_file, const std::string& cert_fi
 }
 
 PalletdockClient::PalletdockClient(const std::string& target, const TlsOptions& tls,
-                                   Connection connection) {
+                                   Connection connection)
+    : target_(target) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(64 << 20);
   // gRPC pools subchannels (connections) across the process's channels; a

@@ -13,6 +13,11 @@ namespace palletdock::client {
 // "UNAVAILABLE: failed to connect ...": a status for people.
 std::string DescribeStatus(const grpc::Status& status);
 
+// A failed call to the palletdockd at `target` in plain words: a server that
+// cannot be reached (UNAVAILABLE) or did not answer in time says so and what
+// to check, with gRPC's own words after it; other statuses as DescribeStatus.
+std::string DescribeCallError(const grpc::Status& status, const std::string& target);
+
 // Retrying a connection that the server refused or that is not up yet.
 struct BackoffOptions {
   double initial_seconds = 0.1;
@@ -93,6 +98,9 @@ class PalletdockClient {
   // Waits up to `seconds` for the channel to connect.
   bool WaitForConnected(double seconds);
 
+  // HOST:PORT as given, for messages.
+  const std::string& target() const { return target_; }
+
   // Whether the server's grpc.health.v1 check says SERVING (UNAVAILABLE and
   // other statuses pass through).
   grpc::Status CheckHealth(bool* serving, double timeout_seconds = 5.0);
@@ -130,6 +138,7 @@ class PalletdockClient {
                             std::unique_ptr<DockStream>* stream, v1::DockResponse* first);
 
  private:
+  std::string target_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Palletdock::Stub> stub_;
 };

@@ -36,8 +36,9 @@ constexpr char kUsage[] =
     "closed-form estimate and the Ceres refinement. Writes the intrinsics file's\n"
     "camera with the extrinsics, their RMS and covariance.\n"
     "\n"
-    "  --board CxR         inner corners per row and column (e.g. 9x6)\n"
-    "  --square M          square side, metres\n"
+    "  --board CxR         INNER corners per row and column (e.g. 9x6 for a board of\n"
+    "                      10x7 squares)\n"
+    "  --square M          square side, metres (e.g. 0.025)\n"
     "  --window-deg A,B    bearings (degrees, LIDAR frame) between which the board stands\n"
     "  --out FILE          calibration file to write\n"
     "  --help              this text\n"
@@ -95,6 +96,25 @@ int RunIntrinsics(const CommandLine& flags) {
       continue;
     }
     views.push_back(*corners);
+  }
+  if (views.empty()) {
+    // The usual cause is a board size given in squares: OpenCV finds a board
+    // by its inner corners, one fewer per row and column.
+    ChessboardSpec inner = *board;
+    --inner.columns;
+    --inner.rows;
+    std::string error;
+    const bool inner_found =
+        inner.IsValid(&error) &&
+        DetectChessboard(cv::imread(images.front(), cv::IMREAD_COLOR), inner).ok();
+    const std::string smaller =
+        std::to_string(board->columns - 1) + "x" + std::to_string(board->rows - 1);
+    return BadInput(
+        "the board was found in none of the images (" + std::to_string(images.size()) +
+        " given). --board counts INNER corners per row and column (a board of 10x7 squares has "
+        "9x6 inner corners)" +
+        (inner_found ? ": with --board " + smaller + " it is found in " + images.front()
+                     : "; check the size, and that the whole board is in view and in focus"));
   }
   const StatusOr<IntrinsicCalibrationResult> result = CalibrateIntrinsics(views, *board, size);
   if (!result.ok()) return BadInput(result.status().message());

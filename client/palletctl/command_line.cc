@@ -1,5 +1,6 @@
 #include "client/palletctl/command_line.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <utility>
 
 #include "client/palletctl/commands.h"
+#include "core/geometry/angle.h"
 
 namespace palletdock::palletctl {
 namespace {
@@ -32,6 +34,43 @@ constexpr char kTlsUsage[] =
     "                          --server host\n";
 
 }  // namespace
+
+Status CheckServerAddress(const std::string& address) {
+  const std::string example = " (give HOST:PORT, e.g. 127.0.0.1:50051)";
+  // gRPC's own target forms ("unix:/run/palletdock.sock", "dns:///host:443",
+  // "ipv4:10.0.0.1:50051") are passed through as they are.
+  for (const char* scheme : {"unix:", "unix-abstract:", "dns:", "ipv4:", "ipv6:"}) {
+    if (address.rfind(scheme, 0) == 0) return Status::Ok();
+  }
+  if (address.empty()) return Status::InvalidArgument("--server: empty" + example);
+  size_t port_at;
+  if (address[0] == '[') {
+    const size_t close = address.find(']');
+    if (close == std::string::npos)
+      return Status::InvalidArgument("--server: '" + address + "': unclosed '['" + example);
+    if (close + 1 >= address.size() || address[close + 1] != ':')
+      return Status::InvalidArgument("--server: '" + address + "' has no port" + example);
+    port_at = close + 2;
+  } else {
+    const size_t colon = address.rfind(':');
+    if (colon == std::string::npos)
+      return Status::InvalidArgument("--server: '" + address + "' has no port" + example);
+    if (address.find(':') != colon)
+      return Status::InvalidArgument("--server: '" + address +
+                                     "': write an IPv6 address in brackets, [::1]:50051");
+    if (colon == 0)
+      return Status::InvalidArgument("--server: '" + address + "' has no host" + example);
+    port_at = colon + 1;
+  }
+  const std::string port = address.substr(port_at);
+  if (port.empty())
+    return Status::InvalidArgument("--server: '" + address + "' has no port" + example);
+  if (port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(port) < 1 || std::stoi(port) > 65535)
+    return Status::InvalidArgument("--server: '" + address + "': port '" + port +
+                                   "' is not a number in [1, 65535]");
+  return Status::Ok();
+}
 
 StatusOr<CommandLine> CommandLine::Parse(const std::vector<std::string>& args,
                                          const std::set<std::string>& value_flags,
@@ -96,18 +135,38 @@ StatusOr<long long> CommandLine::Integer(const std::string& flag, long long fall
   return v;
 }
 
-StatusOr<std::vector<double>> CommandLine::Doubles(const std::string& flag, size_t count) const {
+StatusOr<std::vector<double>> CommandLine::Doubles(const std::string& flag, size_t count,
+                                                   const std::vector<size_t>& angles) const {
   const auto text = Value(flag);
   if (!text) return Status::InvalidArgument("--" + flag + " is required");
   std::vector<double> values;
   size_t start = 0;
   while (true) {
     const size_t comma = text->find(',', start);
-    const std::string item =
+    std::string item =
         text->substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const bool is_angle = std::find(angles.begin(), angles.end(), values.size()) != angles.end();
+    const bool in_degrees = item.size() > 3 && item.compare(item.size() - 3, 3, "deg") == 0;
+    if (in_degrees) {
+      if (!is_angle)
+        return Status::InvalidArgument("--" + flag + ": '" + item + "': item " +
+                                       std::to_string(values.size() + 1) +
+                                       " is not an angle, so it takes no deg suffix");
+      item.resize(item.size() - 3);
+    }
     double v = 0.0;
     if (!ParseDouble(item, &v))
-      return Status::InvalidArgument("--" + flag + ": '" + item + "' is not a finite number");
+      return Status::InvalidArgument(
+          "--" + flag + ": '" + item + (in_degrees ? "deg" : "") + "' is not a finite number" +
+          (is_angle ? " (an angle: radians, or degrees as 82.2deg)" : ""));
+    if (in_degrees) {
+      v = DegToRad(v);
+    } else if (is_angle && std::abs(v) > 2.0 * kPi && warned_.insert(flag).second) {
+      std::fprintf(stderr,
+                   "palletctl: warning: --%s: angle %s is more than 2 pi, taken as radians (%.1f "
+                   "deg); if you meant degrees, write %sdeg\n",
+                   flag.c_str(), item.c_str(), v * 180.0 / kPi, item.c_str());
+    }
     values.push_back(v);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -136,6 +195,12 @@ std::optional<int> ParseCommandLine(const char* command, const std::vector<std::
     std::fputs(usage, stdout);
     if (has_server) std::fputs(kTlsUsage, stdout);
     return kExitOk;
+  }
+  if (has_server && parsed->Has("server")) {
+    if (Status s = CheckServerAddress(*parsed->Value("server")); !s.ok()) {
+      std::fprintf(stderr, "palletctl %s: %s\n", command, s.message().c_str());
+      return kExitBadInput;
+    }
   }
   *out = std::move(*parsed);
   return std::nullopt;

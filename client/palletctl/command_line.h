@@ -29,19 +29,30 @@ class CommandLine {
   // Typed values; errors name the flag. `fallback` when the flag is absent.
   StatusOr<double> Double(const std::string& flag, double fallback) const;
   StatusOr<long long> Integer(const std::string& flag, long long fallback) const;
-  // "a,b,c,..." with exactly `count` finite numbers.
-  StatusOr<std::vector<double>> Doubles(const std::string& flag, size_t count) const;
+  // "a,b,c,..." with exactly `count` finite numbers. The items at the
+  // 0-based positions `angles` are angles: radians, or degrees with an
+  // explicit suffix ("82.2deg", returned in radians). A bare angle of more
+  // than 2 pi in magnitude is still taken as radians, with a warning on
+  // stderr (once per flag) that it looks like degrees.
+  StatusOr<std::vector<double>> Doubles(const std::string& flag, size_t count,
+                                        const std::vector<size_t>& angles = {}) const;
 
  private:
   std::map<std::string, std::string> values_;
+  mutable std::set<std::string> warned_;
   std::vector<std::string> positional_;
 };
+
+// Checks a --server value: HOST:PORT, [IPV6]:PORT, or one of gRPC's target
+// forms (unix:PATH, dns:, ipv4:, ipv6:). The error names the flag.
+Status CheckServerAddress(const std::string& address);
 
 // The common start of every sub-command: parses `args` (adding the --help
 // switch, and for commands with a --server flag --tls-ca, --tls-cert,
 // --tls-key and --tls-server-name, whose help follows `usage`) into `out`. Returns an exit status
 // when the command is already done: bad flags (message on stderr, exit 2) or --help (usage on
-// stdout, exit 0); nullopt when the command should go on.
+// stdout, exit 0) or a --server value that CheckServerAddress refuses (exit
+// 2); nullopt when the command should go on.
 std::optional<int> ParseCommandLine(const char* command, const std::vector<std::string>& args,
                                     const std::set<std::string>& value_flags,
                                     std::set<std::string> switches, const char* usage,

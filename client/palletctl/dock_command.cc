@@ -34,8 +34,9 @@ constexpr char kUsage[] =
     "  --server HOST:PORT   the palletdockd to dock with\n"
     "  --simulate           run a simulated truck\n"
     "  --vehicle KIND       forklift (tricycle, default) or diff (differential drive)\n"
-    "  --pallet x,y,theta   true pallet pose in the truck's start frame (default 3,0.4,0.15)\n"
-    "  --prior-error M,RAD  error of the prior the truck sends (default 0.1,0.05)\n"
+    "  --pallet x,y,theta   true pallet pose in the truck's start frame, m, m, rad\n"
+    "                       (default 3,0.4,0.15)\n"
+    "  --prior-error M,RAD  error of the prior the truck sends, m, rad (default 0.1,0.05)\n"
     "  --seed N             seed of the vehicle's slip and the scan noise (default 1)\n"
     "  --truck ID           truck id of the session (default sim-1)\n"
     "  --realtime           pace the truck to the wall clock (25 Hz scans, 50 Hz\n"
@@ -43,11 +44,14 @@ constexpr char kUsage[] =
     "  --camera-rate HZ     also stream the simulated forklift camera's images (and\n"
     "                       its calibration) at HZ: the server then localizes with the\n"
     "                       vision filter (default 0: no camera)\n"
-    "  --box x,y,theta,sx,sy  a box of sx by sy metres standing in the scene\n"
+    "  --box x,y,theta,sx,sy  a box of sx by sy metres standing in the scene (pose m, m,\n"
+    "                       rad)\n"
     "  --record LOG         write every request sent to LOG, for --replay\n"
     "  --replay LOG         replay a recorded log\n"
     "  --help               this text\n"
     "\n"
+    "Angles are radians, or degrees with a deg suffix (--pallet 3,0.4,8.6deg).\n"
+    "Before docking, the server must answer within 3 attempts of 1 s each.\n"
     "A broken stream is resumed (the server keeps the session for its resume grace);\n"
     "if the server no longer knows it (restarted), the docking starts over from\n"
     "localization. The truck stands while disconnected.\n"
@@ -59,6 +63,27 @@ double Percentile(std::vector<double> values, double p) {
   std::sort(values.begin(), values.end());
   const size_t i = std::min(values.size() - 1, static_cast<size_t>(p * values.size()));
   return values[i];
+}
+
+// Whether a palletdockd answers at the client's target; says so on stderr
+// per attempt when not. Without this check a truck with no server behind
+// --server waited in silence through the Dock stream's retries (51 s) before
+// failing; a server that is up connects within milliseconds.
+bool ServerReachable(client::PalletdockClient& client) {
+  constexpr int kAttempts = 3;
+  constexpr double kAttemptSeconds = 1.0;
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    if (client.WaitForConnected(kAttemptSeconds)) return true;
+    std::fprintf(stderr, "palletctl dock: no connection to %s (attempt %d of %d)%s\n",
+                 client.target().c_str(), attempt, kAttempts,
+                 attempt < kAttempts ? ", retrying" : "");
+  }
+  std::fprintf(stderr,
+               "palletctl dock: cannot reach palletdockd at %s (--server) after %d attempts "
+               "over %.0f s: is palletdockd running and listening on that address and port, "
+               "with TLS on both sides or neither?\n",
+               client.target().c_str(), kAttempts, kAttempts * kAttemptSeconds);
+  return false;
 }
 
 int Simulate(const CommandLine& flags) {
@@ -73,7 +98,7 @@ int Simulate(const CommandLine& flags) {
     options.vehicle = kind == "forklift" ? VehicleKind::kForklift : VehicleKind::kDifferentialDrive;
   }
   if (flags.Has("pallet")) {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3);
+    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
     if (!p.ok()) {
       std::fprintf(stderr, "palletctl dock: %s\n", p.status().message().c_str());
       return kExitBadInput;
@@ -81,7 +106,7 @@ int Simulate(const CommandLine& flags) {
     options.pallet = {(*p)[0], (*p)[1], (*p)[2]};
   }
   if (flags.Has("prior-error")) {
-    const StatusOr<std::vector<double>> e = flags.Doubles("prior-error", 2);
+    const StatusOr<std::vector<double>> e = flags.Doubles("prior-error", 2, {1});
     if (!e.ok()) {
       std::fprintf(stderr, "palletctl dock: %s\n", e.status().message().c_str());
       return kExitBadInput;
@@ -105,7 +130,7 @@ int Simulate(const CommandLine& flags) {
     options.image_rate = (*rate)[0];
   }
   if (flags.Has("box")) {
-    const StatusOr<std::vector<double>> b = flags.Doubles("box", 5);
+    const StatusOr<std::vector<double>> b = flags.Doubles("box", 5, {2});
     if (!b.ok() || !((*b)[3] > 0.0 && (*b)[4] > 0.0)) {
       std::fprintf(stderr, "palletctl dock: --box: x,y,theta,size_x,size_y with positive sizes\n");
       return kExitBadInput;
@@ -136,6 +161,10 @@ int Simulate(const CommandLine& flags) {
     return kExitBadInput;
   }
   client::PalletdockClient client(*flags.Value("server"), *tls);
+  if (!ServerReachable(client)) {
+    if (record != nullptr) std::fclose(record);
+    return kExitFailure;
+  }
   const SimulatedTruckResult r = RunSimulatedTruck(client, options);
   if (record != nullptr) std::fclose(record);
   if (!r.status.ok()) {
@@ -196,6 +225,7 @@ int Replay(const CommandLine& flags) {
     return kExitBadInput;
   }
   client::PalletdockClient client(*flags.Value("server"), *tls);
+  if (!ServerReachable(client)) return kExitFailure;
   std::unique_ptr<client::DockStream> stream;
   v1::DockResponse response;
   grpc::Status status =

@@ -138,7 +138,10 @@ StatusOr<LocalizerOptions> OptionsFromFlags(const CommandLine& flags) {
   options.seed = static_cast<std::uint64_t>(*seed);
   const StatusOr<double> sigma = flags.Double("range-sigma", options.range_sigma);
   if (!sigma.ok()) return sigma.status();
-  if (*sigma <= 0.0) return Status::InvalidArgument("--range-sigma: must be positive (metres)");
+  // As simulate-scan's --range-noise: a standard uncertainty of a metre or
+  // more is millimetres or centimetres typed for metres.
+  if (!(*sigma > 0.0 && *sigma < 1.0))
+    return Status::InvalidArgument("--range-sigma: must be in (0, 1) metres (0.01 is typical)");
   options.range_sigma = *sigma;
   if (flags.Has("monte-carlo")) {
     const StatusOr<long long> samples = flags.Integer("monte-carlo", 0);
@@ -222,7 +225,8 @@ StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
   if (status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ||
       status.error_code() == grpc::StatusCode::NOT_FOUND)
     return Status::InvalidArgument(status.error_message());
-  if (!status.ok()) return Status::Internal("server: " + client::DescribeStatus(status));
+  if (!status.ok())
+    return Status::Internal("server: " + client::DescribeCallError(status, client.target()));
   StatusOr<LocalizeResult> result = ResultFromReply(reply);
   if (result.ok())
     result->diagnostics.points_removed_by_filter = reply.diagnostics().points_removed_by_filter();
@@ -349,6 +353,8 @@ int RunLocalize(const std::vector<std::string>& args) {
       report(file.status());
       continue;
     }
+    for (const std::string& warning : file->warnings)
+      std::fprintf(stderr, "palletctl localize: warning: %s: %s\n", path.c_str(), warning.c_str());
     std::string image_path;
     if (calibration && server) {
       const StatusOr<std::string> image = ImagePathFor(flags, path);

@@ -28,7 +28,9 @@ constexpr Command kCommands[] = {
 void PrintUsage(std::FILE* out) {
   std::fprintf(out, "usage: palletctl COMMAND [OPTIONS]\n\ncommands:\n");
   for (const Command& c : kCommands) std::fprintf(out, "  %-15s %s\n", c.name, c.summary);
-  std::fprintf(out, "\n'palletctl COMMAND --help' explains a command's options.\n");
+  std::fprintf(out,
+               "\n'palletctl COMMAND --help' explains a command's options; 'palletctl "
+               "--version' prints the version.\n");
 }
 
 }  // namespace
@@ -43,6 +45,10 @@ int main(int argc, char** argv) {
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help") {
     PrintUsage(stdout);
+    return kExitOk;
+  }
+  if (name == "--version" || name == "version") {
+    std::printf("palletctl %s\n", PALLETDOCK_VERSION);
     return kExitOk;
   }
   const std::vector<std::string> args(argv + 2, argv + argc);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "client/lib/palletdock_client.h"
@@ -28,19 +29,22 @@ constexpr char kUsage[] =
     "\n"
     "Plans a forward, curvature-continuous path of cubic-curvature segments from\n"
     "the start posture to the goal posture, or to the fork-entry posture of a pallet\n"
-    "whose pose is given in the start's frame. Metres, radians, 1/m.\n"
+    "whose pose is given in the start's frame. Metres, 1/m; angles (theta) in\n"
+    "radians, or in degrees with a deg suffix: --pallet 2.5,1.8,82.2deg.\n"
     "\n"
     "  --local                 plan in this process\n"
     "  --server HOST:PORT      ask a palletdockd server (same answer as --local)\n"
-    "  --start x,y,theta,kappa start posture (default 0,0,0,0: the vehicle frame)\n"
-    "  --goal x,y,theta,kappa  goal posture\n"
-    "  --pallet x,y,theta      pallet pose (conventions' pallet frame) instead of --goal\n"
+    "  --start x,y,theta,kappa start posture, m, m, rad, 1/m (default 0,0,0,0: the\n"
+    "                          vehicle frame)\n"
+    "  --goal x,y,theta,kappa  goal posture, m, m, rad, 1/m\n"
+    "  --pallet x,y,theta      pallet pose, m, m, rad (conventions' pallet frame)\n"
+    "                          instead of --goal\n"
     "  --standoff M            with --pallet: final posture this far before the front\n"
-    "                          face (default 0.3)\n"
-    "  --approach-length M     with --pallet: straight final approach (default 0.8)\n"
+    "                          face, m (default 0.3)\n"
+    "  --approach-length M     with --pallet: straight final approach, m (default 0.8)\n"
     "  --max-curvature K       vehicle limit, 1/m (default 3)\n"
     "  --max-curvature-rate R  vehicle limit on dkappa/ds, 1/m^2 (default 10)\n"
-    "  --sample-step M         spacing of the samples in --json output (default 0.05)\n"
+    "  --sample-step M         spacing of the samples in --json output, m (default 0.05)\n"
     "  --json                  print the path as one line of JSON (conventions.md)\n"
     "  --help                  this text\n"
     "\n"
@@ -49,7 +53,7 @@ constexpr char kUsage[] =
     "says why).\n";
 
 StatusOr<Posture> PostureFlag(const CommandLine& flags, const std::string& name) {
-  const StatusOr<std::vector<double>> v = flags.Doubles(name, 4);
+  const StatusOr<std::vector<double>> v = flags.Doubles(name, 4, {2});
   if (!v.ok()) return v.status();
   return Posture{(*v)[0], (*v)[1], (*v)[2], (*v)[3]};
 }
@@ -63,7 +67,7 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
   if (flags.Has("goal")) {
     *call.mutable_goal() = PostureToProto(*PostureFlag(flags, "goal"));
   } else {
-    const std::vector<double> p = *flags.Doubles("pallet", 3);
+    const std::vector<double> p = *flags.Doubles("pallet", 3, {2});
     v1::Pose2D* pallet = call.mutable_pallet();
     pallet->set_x(p[0]);
     pallet->set_y(p[1]);
@@ -135,8 +139,8 @@ int RunPlan(const std::vector<std::string>& args) {
   if (flags.Has("server")) {
     if (flags.Has("goal") && !PostureFlag(flags, "goal").ok())
       return bad(PostureFlag(flags, "goal").status());
-    if (flags.Has("pallet") && !flags.Doubles("pallet", 3).ok())
-      return bad(flags.Doubles("pallet", 3).status());
+    if (flags.Has("pallet") && !flags.Doubles("pallet", 3, {2}).ok())
+      return bad(flags.Doubles("pallet", 3, {2}).status());
     const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
     if (!tls.ok()) return bad(tls.status());
     client::PalletdockClient client(*flags.Value("server"), *tls);
@@ -144,7 +148,8 @@ int RunPlan(const std::vector<std::string>& args) {
     const grpc::Status status =
         client.PlanPath(PlanCall(start, flags, options, docking, sample_step), &*reply);
     if (!status.ok()) {
-      std::fprintf(stderr, "palletctl plan: server: %s\n", client::DescribeStatus(status).c_str());
+      std::fprintf(stderr, "palletctl plan: server: %s\n",
+                   client::DescribeCallError(status, *flags.Value("server")).c_str());
       return status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput
                                                                        : kExitFailure;
     }
@@ -167,7 +172,7 @@ int RunPlan(const std::vector<std::string>& args) {
     goal = *g;
     path = solver.Solve(start, goal, &summary);
   } else {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3);
+    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
     if (!p.ok()) return bad(p.status());
     const StatusOr<DockingGoal> docking_goal =
         ComputeDockingGoal({(*p)[0], (*p)[1], (*p)[2]}, docking);
@@ -188,20 +193,29 @@ int RunPlan(const std::vector<std::string>& args) {
     return kExitOk;
   }
   const Posture end = path->End();
-  std::printf("start    %s\ngoal     %s\n", start.ToString().c_str(), goal.ToString().c_str());
+  std::printf("posture  %10s %10s %10s %8s %10s\n", "x [m]", "y [m]", "theta [rad]", "[deg]",
+              "kappa [1/m]");
+  for (const auto& [name, p] :
+       {std::pair{"start", start}, std::pair{"goal", goal}, std::pair{"end", end}}) {
+    std::printf("%-8s %10.4f %10.4f %11.4f %8.2f %11.4f\n", name, p.x, p.y, p.theta,
+                RadToDeg(p.theta), p.kappa);
+  }
+  std::printf("end error %.2g m, %.2g rad, %.2g 1/m\n", std::hypot(end.x - goal.x, end.y - goal.y),
+              std::abs(AngleDifference(end.theta, goal.theta)), std::abs(end.kappa - goal.kappa));
   std::printf("length   %.4f m in %zu segment(s), %.1f s at the planned speeds\n", path->Length(),
               path->segments().size(), duration);
   if (!summary.method.empty()) {
     std::printf("solved   from the %s seed, %d Newton iterations\n", summary.method.c_str(),
                 summary.newton_iterations);
   }
-  std::printf("end      %s (error %.2g m, %.2g rad, %.2g 1/m)\n", end.ToString().c_str(),
-              std::hypot(end.x - goal.x, end.y - goal.y),
-              std::abs(AngleDifference(end.theta, goal.theta)), std::abs(end.kappa - goal.kappa));
-  std::printf("\n  #          a            b            c            d    length\n");
+  std::printf(
+      "\nsegments: curvature kappa(s) = a + b s + c s^2 + d s^3 for s in [0, length], "
+      "s the arc length from the segment's start\n");
+  std::printf("  # %12s %12s %12s %12s %11s\n", "a [1/m]", "b [1/m^2]", "c [1/m^3]", "d [1/m^4]",
+              "length [m]");
   for (size_t i = 0; i < path->segments().size(); ++i) {
     const CurvatureSegment& s = path->segments()[i];
-    std::printf("%3zu %12.6g %12.6g %12.6g %12.6g %9.4f\n", i, s.a, s.b, s.c, s.d, s.length);
+    std::printf("%3zu %12.6g %12.6g %12.6g %12.6g %11.4f\n", i, s.a, s.b, s.c, s.d, s.length);
   }
   return kExitOk;
 }

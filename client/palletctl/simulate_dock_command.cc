@@ -32,12 +32,14 @@ constexpr char kUsage[] =
     "Plans to the pallet's fork-entry posture (or to a goal posture) and drives a\n"
     "simulated vehicle there with the PC-Sliding controller; prints the true final\n"
     "longitudinal, lateral and heading errors and the largest following error.\n"
+    "Metres, 1/m; angles in radians, or degrees with a deg suffix (0.15 or 8.6deg).\n"
     "\n"
     "  --local                  simulate in this process\n"
     "  (through a server: palletctl dock --server HOST:PORT --simulate)\n"
     "  --pallet x,y,theta       pallet pose (conventions' pallet frame), metres, radians\n"
-    "  --goal x,y,theta,kappa   follow a path to this posture instead (e.g. Fig. 11)\n"
-    "  --start x,y,theta,kappa  true start posture (default 0,0,0,0)\n"
+    "  --goal x,y,theta,kappa   follow a path to this posture instead (e.g. Fig. 11),\n"
+    "                           m, m, rad, 1/m\n"
+    "  --start x,y,theta,kappa  true start posture, m, m, rad, 1/m (default 0,0,0,0)\n"
     "  --vehicle NAME           forklift (tricycle, default) or diff (1.1 m mockup)\n"
     "  --slip S                 mean wheel slip ratio (default 0.02)\n"
     "  --odometry-noise N       relative encoder noise per reading (default 0.01)\n"
@@ -53,7 +55,7 @@ constexpr char kUsage[] =
     "printed) or a file could not be written, 2 for bad input.\n";
 
 StatusOr<Posture> PostureFlag(const CommandLine& flags, const std::string& name) {
-  const StatusOr<std::vector<double>> v = flags.Doubles(name, 4);
+  const StatusOr<std::vector<double>> v = flags.Doubles(name, 4, {2});
   if (!v.ok()) return v.status();
   return Posture{(*v)[0], (*v)[1], (*v)[2], (*v)[3]};
 }
@@ -246,7 +248,7 @@ int RunSimulateDock(const std::vector<std::string>& args) {
   StatusOr<DockingSimulationResult> result = Status::Internal("not simulated");
   std::vector<std::vector<Eigen::Vector2d>> blocks;
   if (flags.Has("pallet")) {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3);
+    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
     if (!p.ok()) return bad(p.status());
     const Pose2d pallet{(*p)[0], (*p)[1], (*p)[2]};
     result = SimulateDocking(start, pallet, options);

@@ -1,8 +1,26 @@
-foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test)
+foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test
+             palletctl_ros_scan_test palletctl_cli_frictions_test)
   palletdock_add_test(${name} ${name}.cc LIBS palletdock_adapters)
-  target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
+  target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
+                                             PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} palletctl)
 endforeach()
+target_compile_definitions(palletctl_cli_frictions_test PRIVATE
+                           PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
+                           PALLETDOCK_VERSION="${PROJECT_VERSION}")
+add_dependencies(palletctl_cli_frictions_test palletdockd)
 
 palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
 palletdock_add_test(metrics_scrape_test metrics_scrape_test.cc LIBS palletdock_client)
+
+# The Python client package against a real palletdockd. Debian's python3
+# first: python3-grpcio and python3-protobuf install there.
+if(TARGET palletdock_python)
+  find_program(PALLETDOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(PALLETDOCK_PYTHON3 python3)
+  add_test(NAME client.python
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
+                   $<TARGET_FILE:palletdockd> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(client.python PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PALLETDOCK_PYTHON_DIR}")
+endif()

@@ -203,6 +203,27 @@ TEST_F(PalletctlVisionTest, CalibrateIntrinsicsFromRenderedBoards) {
   EXPECT_EQ(calib->image_width, 640);
 }
 
+TEST_F(PalletctlVisionTest, BoardSizeInSquaresGetsTheInnerCornersHint) {
+  const fs::path images = dir_ / "boards";
+  fs::create_directories(images);
+  std::string args;
+  // One image: OpenCV takes seconds to give up on a board it does not find.
+  for (const std::string& path : WriteBoards(images, "board", 1, 5000, false))
+    args += " '" + path + "'";
+  // The 9x6 board has 10x7 squares: what a user counts first.
+  const Outcome run = Palletctl("calibrate intrinsics --board 10x7 --square 0.10 --out '" +
+                                (dir_ / "calib.json").string() + "'" + args);
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(
+      run.err.find("the board was found in none of the images (1 given). --board counts INNER "
+                   "corners per row and column"),
+      std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("with --board 9x6 it is found in " + (images / "board-0.png").string()),
+            std::string::npos)
+      << run.err;
+}
+
 TEST_F(PalletctlVisionTest, CalibrateExtrinsicsFromPairsNamesTheBadOnes) {
   const fs::path pairs = dir_ / "pairs";
   fs::create_directories(pairs);
