@@ -154,6 +154,11 @@ class PythonClientTest(unittest.TestCase):
                                    float(found.group(2)) - self.truth["y"]), 0.03, run.stdout)
         self.assertIn("path of", run.stdout)
 
+    def test_an_address_without_port_is_refused(self):
+        with self.assertRaises(ValueError) as raised:
+            palletdock.Client("127.0.0.1")
+        self.assertIn("HOST:PORT", str(raised.exception))
+
     def test_no_server_is_a_connection_error(self):
         # A port nothing listens on (free a moment ago).
         probe = socket.socket()

@@ -15,6 +15,8 @@ from palletdock.v1 import palletdock_service_pb2
 from palletdock.v1 import palletdock_service_pb2_grpc
 from palletdock.v1 import planning_pb2
 
+_GRPC_SCHEMES = ("unix:", "unix-abstract:", "dns:", "ipv4:", "ipv6:")
+
 Pose = collections.namedtuple("Pose", "x y theta")  # m, m, rad
 Posture = collections.namedtuple("Posture", "x y theta kappa")  # m, m, rad, 1/m
 
@@ -123,7 +125,7 @@ class PlannedPath:
 class Client:
     """A connection to one palletdockd.
 
-    `address` is HOST:PORT. Plaintext by default; give `root_certificates`
+    `address` is HOST:PORT, [IPV6]:PORT or a gRPC target (unix:PATH, dns:...). Plaintext by default; give `root_certificates`
     (PEM bytes) for TLS, and `certificate_chain` with `private_key` for
     mutual TLS. `timeout` is each call's deadline in seconds.
     """
@@ -131,7 +133,9 @@ class Client:
     def __init__(self, address, timeout=10.0, root_certificates=None, certificate_chain=None,
                  private_key=None, server_name=None):
         host, sep, port = address.rpartition(":")
-        if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        # gRPC's own target forms pass as they are, as with palletctl --server.
+        if not address.startswith(_GRPC_SCHEMES) and (
+                not sep or not host or not port.isdigit() or not 0 < int(port) < 65536):
             raise ValueError("address: '%s' is not HOST:PORT (for example 127.0.0.1:50051)" %
                              address)
         options = [("grpc.ssl_target_name_override", server_name)] if server_name else []

@@ -6,8 +6,6 @@ import os
 
 from google.protobuf import json_format
 
-from palletdock.v1 import localize_pb2
-from palletdock.v1 import model_pb2
 from palletdock.v1 import palletdock_service_pb2
 
 # Lists whose null entries are no-return beams (ROS tools write a float inf
@@ -114,4 +112,4 @@ def load_request_file(path, seed=None, range_sigma=None):
 
 
 __all__ = ["RequestError", "request_from_ros_scans", "localize_call_from_request",
-           "load_request_file", "localize_pb2", "model_pb2"]
+           "load_request_file"]
