@@ -8,8 +8,11 @@ add_library(palletdock_server STATIC
   docking_session.cc
   grpc_status.cc
   health_service.cc
+  http_endpoint.cc
   localize_handler.cc
   log.cc
+  malformed_request.cc
+  metrics_page.cc
   palletdock_server.cc
   palletdock_service.cc
   plan_path_handler.cc
@@ -25,7 +28,7 @@ add_library(palletdock_server STATIC
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(palletdock_server PUBLIC
   palletdock_core palletdock_adapters palletdock_grpc
-  gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::pull prometheus-cpp::core Threads::Threads)
+  gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
 
 add_executable(palletdockd main.cc)
 target_link_libraries(palletdockd PRIVATE palletdock_server)

@@ -24,12 +24,18 @@ namespace palletdock::server {
 // the completion queue it was asked for on, and any of the threads waiting
 // on or looking at that queue may handle them (see WorkPool); the call
 // deletes itself once its answer has left and gRPC reports it done.
+//
+// The call is asked for raw (the service's WithRawMethod_), and the request
+// parsed here: gRPC's own parse failure of an async call answers INTERNAL
+// "Unable to parse request" and asks for the next call without the service
+// ever hearing of it, so such calls were neither counted nor logged. Here a
+// malformed request is served like any other, with parsed() false.
 template <typename Request, typename Reply>
 class AsyncUnaryCall {
  public:
-  using Responder = grpc::ServerAsyncResponseWriter<Reply>;
-  // The generated Request<Method> of the async service, bound to it.
-  using RequestFn = std::function<void(grpc::ServerContext*, Request*, Responder*,
+  using Responder = grpc::ServerAsyncResponseWriter<grpc::ByteBuffer>;
+  // The generated Request<Method> of the raw async service, bound to it.
+  using RequestFn = std::function<void(grpc::ServerContext*, grpc::ByteBuffer*, Responder*,
                                        grpc::ServerCompletionQueue*, void* tag)>;
   using ServeFn = std::function<void(AsyncUnaryCall*)>;
 
@@ -41,13 +47,15 @@ class AsyncUnaryCall {
                     grpc::ServerCompletionQueue* queue, std::atomic<bool>* armed) {
     auto* call = new AsyncUnaryCall(serve, armed);
     call->context_.AsyncNotifyWhenDone(&call->done_);
-    request(&call->context_, &call->request_, &call->responder_, queue, &call->arrived_);
+    request(&call->context_, &call->raw_request_, &call->responder_, queue, &call->arrived_);
   }
 
   AsyncUnaryCall(const AsyncUnaryCall&) = delete;
   AsyncUnaryCall& operator=(const AsyncUnaryCall&) = delete;
 
   grpc::ServerContext* context() { return &context_; }
+  // False when the request's bytes were not a Request message.
+  bool parsed() const { return parsed_; }
   const Request& request() const { return request_; }
   Reply* reply() { return &reply_; }
 
@@ -59,8 +67,13 @@ class AsyncUnaryCall {
   // Sends the answer: the reply with OK, or the error status alone. Exactly
   // once; the call may be gone when it returns.
   void Finish(const grpc::Status& status) {
-    if (status.ok())
-      responder_.Finish(reply_, status, &finished_);
+    grpc::ByteBuffer serialized;
+    bool own = false;
+    if (status.ok() && grpc::SerializationTraits<Reply>::Serialize(reply_, &serialized, &own).ok())
+      responder_.Finish(serialized, status, &finished_);
+    else if (status.ok())
+      responder_.FinishWithError(
+          grpc::Status(grpc::StatusCode::INTERNAL, "reply could not be serialized"), &finished_);
     else
       responder_.FinishWithError(status, &finished_);
   }
@@ -86,6 +99,8 @@ class AsyncUnaryCall {
       delete this;
       return;
     }
+    parsed_ = grpc::SerializationTraits<Request>::Deserialize(&raw_request_, &request_).ok();
+    raw_request_.Clear();
     (*serve_)(this);
   }
   void Done(bool /*ok*/) {
@@ -102,6 +117,8 @@ class AsyncUnaryCall {
   std::atomic<bool>* armed_;
   std::shared_ptr<std::atomic<bool>> cancelled_;
   grpc::ServerContext context_;
+  grpc::ByteBuffer raw_request_;
+  bool parsed_ = false;
   Request request_;
   Reply reply_;
   Responder responder_{&context_};

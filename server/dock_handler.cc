@@ -1,5 +1,6 @@
 #include "server/dock_handler.h"
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
 #include "server/adapters/calibration_adapter.h"
+#include "server/adapters/encoded_image_size.h"
 #include "server/adapters/model_adapter.h"
 #include "server/adapters/path_adapter.h"
 #include "server/adapters/pose_adapter.h"
@@ -81,6 +83,11 @@ std::string StateName(v1::DockState state) {
 // cover the time between two localizations' scans at any camera rate.
 constexpr size_t kImagesKept = 4;
 
+// Bytes of one decoded (8-bit BGR) image of the calibration's size.
+int64_t DecodedImageBytes(const CameraCalibration& calibration) {
+  return static_cast<int64_t>(calibration.image_width) * calibration.image_height * 3;
+}
+
 // The kept image nearest in time to `stamp`, if any.
 const StampedImage* NearestImage(const std::deque<StampedImage>& images, double stamp) {
   const StampedImage* best = nullptr;
@@ -105,24 +112,59 @@ Status ValidateTruckId(const std::string& truck_id, const std::string& field) {
 
 }  // namespace
 
+size_t ImagesKept(const CameraCalibration& calibration, const RequestLimits& limits) {
+  const int64_t image_bytes = DecodedImageBytes(calibration);
+  const int64_t fit = image_bytes > 0 ? limits.max_session_image_bytes / image_bytes : 1;
+  return static_cast<size_t>(std::clamp<int64_t>(fit, 1, kImagesKept));
+}
+
 StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
                                         const std::optional<CameraCalibration>& calibration,
-                                        const RequestLimits& limits) {
+                                        const RequestLimits& limits, ImageMemoryBudget* budget) {
   if (!calibration)
     return Status::InvalidArgument(
         "image: the stream's start message gave no calibration (start.calibration)");
   if (!image.has_stamp() || !std::isfinite(image.stamp()))
     return Status::InvalidArgument("image.stamp: missing");
+  const std::string& data = image.image().data();
+  if (data.size() > static_cast<size_t>(limits.max_stream_image_bytes))
+    return Status::InvalidArgument(
+        "image.image.data: " + std::to_string(data.size()) + " bytes, more than the limit of " +
+        std::to_string(limits.max_stream_image_bytes) + " (limits.max_stream_image_bytes)");
+  auto wrong_size = [&](int64_t width, int64_t height) {
+    return Status::InvalidArgument(
+        "image.image: " + std::to_string(width) + " x " + std::to_string(height) +
+        " pixels, but start.calibration is for " + std::to_string(calibration->image_width) +
+        " x " + std::to_string(calibration->image_height));
+  };
+  // The size the message states, before anything is decoded.
+  if (image.image().encoding().empty() && !data.empty()) {
+    StatusOr<ImageSize> stated = EncodedImageSize(data);
+    if (!stated.ok()) return Prefixed("image.image.data: ", stated.status());
+    if (stated->width != calibration->image_width || stated->height != calibration->image_height)
+      return wrong_size(stated->width, stated->height);
+  } else if (!image.image().encoding().empty() &&
+             (image.image().width() != calibration->image_width ||
+              image.image().height() != calibration->image_height)) {
+    return wrong_size(image.image().width(), image.image().height());
+  }
+  std::shared_ptr<ImageMemoryBudget::Reservation> reservation;
+  if (budget != nullptr) {
+    reservation = budget->TryReserve(DecodedImageBytes(*calibration));
+    if (!reservation) return StampedImage{image.stamp(), nullptr};
+  }
   StatusOr<cv::Mat> bgr = DecodeImage(image.image(), limits);
   if (!bgr.ok()) return Prefixed("image.", bgr.status());
   if (bgr->cols != calibration->image_width || bgr->rows != calibration->image_height)
-    return Status::InvalidArgument(
-        "image.image: " + std::to_string(bgr->cols) + " x " + std::to_string(bgr->rows) +
-        " pixels, but start.calibration is for " + std::to_string(calibration->image_width) +
-        " x " + std::to_string(calibration->image_height));
+    return wrong_size(bgr->cols, bgr->rows);
   StampedImage stamped;
   stamped.stamp = image.stamp();
-  stamped.bgr = std::make_shared<const cv::Mat>(std::move(bgr).value());
+  // The reservation lasts as long as the pixels, wherever they are held.
+  stamped.bgr = std::shared_ptr<const cv::Mat>(new cv::Mat(std::move(bgr).value()),
+                                               [reservation](const cv::Mat* mat) mutable {
+                                                 delete mat;
+                                                 reservation.reset();
+                                               });
   return stamped;
 }
 
@@ -152,32 +194,46 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   if (start.search().has_radius()) params.search.radius = start.search().radius();
   if (start.search().has_angle()) params.search.angle = start.search().angle();
   // ValidateLocalizeRequest needs the scans, which come later: the prior and
-  // the window are checked here, before any work, as it checks them.
-  if (!params.pallet_prior.IsFinite())
-    return Status::InvalidArgument("start.pallet_prior: not finite");
-  if (!(std::isfinite(params.search.radius) && params.search.radius > 0.0))
-    return Status::InvalidArgument("start.search.radius: must be positive");
-  if (!(std::isfinite(params.search.angle) && params.search.angle > 0.0 &&
-        params.search.angle <= kPi))
-    return Status::InvalidArgument("start.search.angle: must be in (0, pi]");
+  // the window are checked here, before any work, by the same rules (every
+  // fix would otherwise fail on them and the stream sit in LOCALIZING).
+  if (Status s = ValidatePriorAndSearch(params.pallet_prior, params.search); !s.ok()) {
+    const std::string message = s.message();
+    return Status::InvalidArgument(
+        "start." + (message.rfind("prior", 0) == 0 ? "pallet_" + message : message));
+  }
   if (start.has_model_definition()) {
     if (start.has_model())
       return Status::InvalidArgument("start.model: give either model or model_definition");
-    StatusOr<PalletModel> model = ModelFromProto(start.model_definition());
-    if (!model.ok()) return Prefixed("start.model_definition.", model.status());
-    params.model = std::make_shared<const PalletModel>(std::move(model).value());
+    StatusOr<std::shared_ptr<const PalletModel>> model =
+        ClientModel(start.model_definition(), options.limits, "start.model_definition");
+    if (!model.ok()) return model.status();
+    params.model = std::move(model).value();
     params.model_name = params.model->name();
+    params.client_model = true;
   } else {
     params.model_name = start.has_model() ? start.model() : "euro";
     StatusOr<PalletModel> model = BuiltinModel(params.model_name);
     if (!model.ok())
-      return Status::InvalidArgument("start.model: '" + params.model_name +
+      return Status::InvalidArgument("start.model: '" + CappedText(params.model_name, 64) +
                                      "' is not a built-in model");
     params.model = std::make_shared<const PalletModel>(std::move(model).value());
   }
   if (start.has_calibration()) {
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(start.calibration());
     if (!calibration.ok()) return Prefixed("start.calibration.", calibration.status());
+    // The images of the stream will be this size: refused now if one
+    // decoded image could not be kept.
+    const int64_t pixels =
+        static_cast<int64_t>(calibration->image_width) * calibration->image_height;
+    if (pixels > options.limits.max_image_pixels)
+      return Status::InvalidArgument("start.calibration.image_width: " + std::to_string(pixels) +
+                                     " pixels per image, more than limits.max_image_pixels = " +
+                                     std::to_string(options.limits.max_image_pixels));
+    if (DecodedImageBytes(*calibration) > options.limits.max_session_image_bytes)
+      return Status::InvalidArgument("start.calibration.image_width: a decoded image takes " +
+                                     std::to_string(DecodedImageBytes(*calibration)) +
+                                     " bytes, more than limits.max_session_image_bytes = " +
+                                     std::to_string(options.limits.max_session_image_bytes));
     params.calibration = std::move(calibration).value();
   }
   return params;
@@ -206,7 +262,8 @@ DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRe
       pool_(pool),
       sessions_(sessions),
       truck_limits_(truck_limits),
-      metrics_(metrics) {}
+      metrics_(metrics),
+      image_budget_(options->limits.max_image_memory_bytes) {}
 
 grpc::Status DockHandler::Admit(grpc::ServerContext* context, const std::string& field,
                                 const std::string& truck) const {
@@ -273,12 +330,21 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->truck_id = truck;
   created->token = NewSessionToken();
   created->model_name = params->model_name;
+  created->client_model = params->client_model;
   created->model = params->model;
   created->calibration = params->calibration;
   created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
-  switch (sessions_->Register(created, context)) {
+  switch (sessions_->Register(created, context, request.start().replaces_token(),
+                              options_->tls.mutual())) {
     case SessionRegistry::Outcome::kRegistered:
       break;
+    case SessionRegistry::Outcome::kParked:
+      return grpc::Status(grpc::StatusCode::ALREADY_EXISTS,
+                          "start.truck_id: truck '" + truck +
+                              "' has a parked session (its stream broke); resume it, or give "
+                              "its token as start.replaces_token to start over, or wait up to " +
+                              std::to_string(sessions_->resume_grace_seconds()) +
+                              " s for it to expire");
     case SessionRegistry::Outcome::kDuplicate:
       return grpc::Status(grpc::StatusCode::ALREADY_EXISTS,
                           "start.truck_id: truck '" + truck +
@@ -323,6 +389,7 @@ grpc::Status DockHandler::Handle(
   DockingSession& session = *slot->session;
   const LocalizerOptions localizer_options = options_->localizer;
   bool writable = true;
+  bool dropped_logged = false;  // one log line per stream, the counter counts each
 
   auto send = [&] {
     for (v1::DockResponse& response : out) {
@@ -346,7 +413,7 @@ grpc::Status DockHandler::Handle(
       done.swap(slot->mailbox->done);
     }
     for (auto& [job, result] : done) {
-      ReportLocalization(metrics_, slot->model_name, result);
+      ReportLocalization(metrics_, ModelLabel(slot->model_name, slot->client_model), result);
       session.OnLocalized(job, result, &out);
     }
   };
@@ -421,14 +488,27 @@ grpc::Status DockHandler::Handle(
       if (job && !submit(std::move(*job))) session.OnLocalizationRefused();
       send();
     } else if (request.has_image()) {
+      // The oldest kept image goes first, so that its bytes count for the new one.
+      if (slot->calibration &&
+          slot->images.size() >= ImagesKept(*slot->calibration, options_->limits))
+        slot->images.pop_front();
       StatusOr<StampedImage> image =
-          PrepareDockImage(request.image(), slot->calibration, options_->limits);
+          PrepareDockImage(request.image(), slot->calibration, options_->limits, &image_budget_);
       if (!image.ok()) {
         status = ToGrpcStatus(image.status());
         break;
       }
-      slot->images.push_back(std::move(image).value());
-      if (slot->images.size() > kImagesKept) slot->images.pop_front();
+      if (image->bgr) {
+        slot->images.push_back(std::move(image).value());
+      } else {
+        metrics_->Increment("palletdock_images_dropped_total", {{"reason", "memory"}});
+        if (!dropped_logged) {
+          LogEvent("dock_image_dropped", {{"truck", truck},
+                                          {"reason", "limits.max_image_memory_bytes reached"},
+                                          {"used_bytes", std::to_string(image_budget_.used())}});
+          dropped_logged = true;
+        }
+      }
     } else if (request.has_cancel()) {
       session.Cancel(request.cancel().reason().empty() ? "by the truck" : request.cancel().reason(),
                      &out);
@@ -472,6 +552,8 @@ grpc::Status DockHandler::Handle(
                                    : session.state() == v1::DOCK_STATE_DOCKED          ? "docked"
                                                                               : "failure"}});
   }
+  // A parked session keeps no decoded images: they are stale by the resume.
+  if (broken) slot->images.clear();
   log->emplace_back("state", broken ? "parked" : StateName(session.state()));
   log->emplace_back("reason", broken ? "stream broke" : session.final_reason());
   metrics_->AddToGauge("palletdock_dock_streams_active", {}, -1.0);

@@ -9,6 +9,7 @@
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
 #include "server/dock_session_slot.h"
 #include "server/docking_session.h"
+#include "server/image_memory_budget.h"
 #include "server/log.h"
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
@@ -33,9 +34,17 @@ StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimi
 // An image message of the stream decoded and checked against the stream's
 // calibration (its size must be the calibration's) and `limits`; errors name
 // the field ("image.image: 320 x 240 pixels, but start.calibration ...").
+// The size its header states is checked before decoding, and with a
+// `budget` the decoded bytes are reserved from it first: when they do not
+// fit, the image is dropped (an answer without `bgr`), not an error.
 StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
                                         const std::optional<CameraCalibration>& calibration,
-                                        const RequestLimits& limits);
+                                        const RequestLimits& limits,
+                                        ImageMemoryBudget* budget = nullptr);
+
+// Decoded images a session keeps (at most 4, fewer for large images so that
+// they fit limits.max_session_image_bytes; at least 1).
+size_t ImagesKept(const CameraCalibration& calibration, const RequestLimits& limits);
 
 // The Dock RPC for one truck. The stream's own thread reads the truck's
 // messages in order and answers each odometry update at once; the
@@ -69,6 +78,8 @@ class DockHandler {
   SessionRegistry* sessions_;
   TruckLimits* truck_limits_;
   MetricsSink* metrics_;
+  // Decoded images of every stream (limits.max_image_memory_bytes).
+  mutable ImageMemoryBudget image_budget_;
 };
 
 }  // namespace palletdock::server

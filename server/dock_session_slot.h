@@ -40,6 +40,7 @@ struct DockSessionSlot {
   // The secret a broken stream's successor presents to take the session over.
   std::string token;
   std::string model_name;
+  bool client_model = false;  // from model_definition (its metric label)
   std::shared_ptr<const PalletModel> model;
   std::optional<CameraCalibration> calibration;
   std::deque<StampedImage> images;  // the latest few, oldest first

@@ -31,6 +31,7 @@ struct DockStartParams {
   SearchWindow search;
   std::shared_ptr<const PalletModel> model;
   std::string model_name;
+  bool client_model = false;  // from model_definition
   // The camera's, when the truck streams images.
   std::optional<CameraCalibration> calibration;
 };

@@ -1,23 +1,33 @@
 #include "server/grpc_status.h"
 
+#include "server/log.h"
+
 namespace palletdock::server {
 
+grpc::Status SafeStatus(const grpc::Status& status) {
+  if (status.ok()) return status;
+  return grpc::Status(status.error_code(),
+                      CappedText(status.error_message(), kMaxErrorMessageBytes));
+}
+
 grpc::Status ToGrpcStatus(const Status& status) {
-  switch (status.code()) {
-    case StatusCode::kOk:
-      return grpc::Status::OK;
-    case StatusCode::kInvalidArgument:
-      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, status.message());
-    case StatusCode::kNotFound:
-      return grpc::Status(grpc::StatusCode::NOT_FOUND, status.message());
-    case StatusCode::kFailedPrecondition:
-      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, status.message());
-    case StatusCode::kCancelled:
-      return grpc::Status(grpc::StatusCode::CANCELLED, status.message());
-    case StatusCode::kInternal:
-      break;
-  }
-  return grpc::Status(grpc::StatusCode::INTERNAL, status.message());
+  return SafeStatus([&status] {
+    switch (status.code()) {
+      case StatusCode::kOk:
+        return grpc::Status::OK;
+      case StatusCode::kInvalidArgument:
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, status.message());
+      case StatusCode::kNotFound:
+        return grpc::Status(grpc::StatusCode::NOT_FOUND, status.message());
+      case StatusCode::kFailedPrecondition:
+        return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, status.message());
+      case StatusCode::kCancelled:
+        return grpc::Status(grpc::StatusCode::CANCELLED, status.message());
+      case StatusCode::kInternal:
+        break;
+    }
+    return grpc::Status(grpc::StatusCode::INTERNAL, status.message());
+  }());
 }
 
 std::string GrpcCodeName(grpc::StatusCode code) {

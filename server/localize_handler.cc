@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
+#include "core/localize/distance_field_cache.h"
 #include "core/model/builtin_models.h"
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
@@ -14,6 +16,7 @@
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/grpc_status.h"
+#include "server/log.h"
 #include "server/pool_call.h"
 #include "server/unary_done.h"
 
@@ -106,6 +109,39 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
   return bgr;
 }
 
+StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& model,
+                                                         const RequestLimits& limits,
+                                                         const std::string& field) {
+  if (model.name().size() > static_cast<size_t>(limits.max_model_name_length))
+    return Status::InvalidArgument(field + ".name: " + std::to_string(model.name().size()) +
+                                   " characters, more than the limit of " +
+                                   std::to_string(limits.max_model_name_length));
+  if (model.blocks_size() > limits.max_model_blocks)
+    return Status::InvalidArgument(field + ".blocks: " + std::to_string(model.blocks_size()) +
+                                   " blocks, more than the limit of " +
+                                   std::to_string(limits.max_model_blocks) +
+                                   " (limits.max_model_blocks)");
+  StatusOr<PalletModel> built = ModelFromProto(model);
+  if (!built.ok()) return Prefixed(field + ".", built.status());
+  char extent[96];
+  std::snprintf(extent, sizeof(extent), "%.3f x %.3f m", built->Depth(), built->Width());
+  if (built->Depth() > limits.max_model_extent || built->Width() > limits.max_model_extent)
+    return Status::InvalidArgument(
+        field + ".blocks: the model spans " + extent + ", more than the limit of " +
+        std::to_string(limits.max_model_extent) + " m (limits.max_model_extent)");
+  const size_t field_bytes = DistanceFieldBytes(*built);
+  if (field_bytes > static_cast<size_t>(limits.max_distance_field_bytes))
+    return Status::InvalidArgument(field + ".blocks: the model's distance field needs " +
+                                   std::to_string(field_bytes) + " bytes, more than the limit of " +
+                                   std::to_string(limits.max_distance_field_bytes) +
+                                   " (limits.max_distance_field_bytes)");
+  return std::make_shared<const PalletModel>(std::move(built).value());
+}
+
+std::string ModelLabel(const std::string& model_name, bool client_model) {
+  return client_model ? "model_definition" : model_name;
+}
+
 Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& scans,
                        const RequestLimits& limits, const std::string& field) {
   if (scans.size() > limits.max_scans_per_request)
@@ -165,17 +201,19 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
       return Status::InvalidArgument(
           "request.model: give either request.model (a built-in name) or model_definition, not "
           "both");
-    StatusOr<PalletModel> model = ModelFromProto(call.model_definition());
-    if (!model.ok()) return Prefixed("model_definition.", model.status());
-    job.model = std::make_shared<const PalletModel>(std::move(model).value());
+    StatusOr<std::shared_ptr<const PalletModel>> model =
+        ClientModel(call.model_definition(), options.limits, "model_definition");
+    if (!model.ok()) return model.status();
+    job.model = std::move(model).value();
     job.model_name = job.model->name();
+    job.client_model = true;
   } else {
     job.model_name = call.request().has_model() ? call.request().model() : "euro";
     StatusOr<PalletModel> model = BuiltinModel(job.model_name);
     if (!model.ok()) {
       std::string names;
       for (const std::string& n : BuiltinModelNames()) names += (names.empty() ? "" : ", ") + n;
-      return Status::InvalidArgument("request.model: '" + job.model_name +
+      return Status::InvalidArgument("request.model: '" + CappedText(job.model_name, 64) +
                                      "' is not a built-in model (" + names +
                                      "); send other models as model_definition");
     }
@@ -206,6 +244,16 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
 
 void ReportLocalization(MetricsSink* metrics, const std::string& model,
                         const StatusOr<LocalizeResult>& result) {
+  {
+    // The gauge follows the process's one cache by differences: the
+    // exchanged values telescope to the latest size whatever the order.
+    static std::atomic<int64_t> reported{0};
+    const auto now = static_cast<int64_t>(DistanceFieldCache::Shared().bytes());
+    const int64_t before = reported.exchange(now);
+    if (now != before)
+      metrics->AddToGauge("palletdock_distance_field_cache_bytes", {},
+                          static_cast<double>(now - before));
+  }
   if (!result.ok()) {
     const bool cancelled = result.status().code() == StatusCode::kCancelled;
     metrics->Increment("palletdock_localizations_total",
@@ -235,7 +283,7 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
     done(ToGrpcStatus(job.status()), {});
     return;
   }
-  LogFields log = {{"model", job->model_name},
+  LogFields log = {{"model", CappedText(job->model_name, 128)},
                    {"scans", std::to_string(job->request.scans.size())}};
   auto shared_job = std::make_shared<const LocalizeJob>(std::move(job).value());
   using Outcome = PoolOutcome<StatusOr<LocalizeResult>>;
@@ -253,7 +301,9 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
           return;
         }
         // Every search that ran is counted, a stopped one as cancelled.
-        if (outcome.result) ReportLocalization(metrics, shared_job->model_name, *outcome.result);
+        if (outcome.result)
+          ReportLocalization(metrics, ModelLabel(shared_job->model_name, shared_job->client_model),
+                             *outcome.result);
         const grpc::Status status = LocalizeAnswer(outcome.result, outcome.cancelled, deadline,
                                                    outcome.queue_seconds, reply, &log);
         done(status, std::move(log));

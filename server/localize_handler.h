@@ -27,6 +27,7 @@ struct LocalizeJob {
   LocalizeRequest request;
   std::shared_ptr<const PalletModel> model;
   std::string model_name;
+  bool client_model = false;  // from model_definition
   LocalizerOptions options;
 };
 
@@ -44,6 +45,20 @@ Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& 
 // The image of a call as 8-bit BGR, within the limits; errors name the
 // field from the image ("image.data: ...", "image.encoding: ...").
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limits);
+
+// A client's model (model_definition) within `limits`, checked before any
+// work and in order of cost: the name's length and the block count first
+// (the overlap check is quadratic in blocks), then the model, its extent and
+// the bytes of the distance field a localization would build. `field`
+// prefixes messages ("model_definition" gives "model_definition.blocks: ...").
+StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& model,
+                                                         const RequestLimits& limits,
+                                                         const std::string& field);
+
+// The value of the "model" metric label: a built-in model's name; client
+// models share "model_definition", so that clients cannot grow the metrics
+// without bound by sending new names.
+std::string ModelLabel(const std::string& model_name, bool client_model);
 
 // Checks one scan's beam count; `field` prefixes messages ("scan.ranges: ...").
 Status CheckBeamLimits(const v1::LaserScan& scan, const RequestLimits& limits,

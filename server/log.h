@@ -1,6 +1,7 @@
 #ifndef PALLETDOCK_SERVER_LOG_H_
 #define PALLETDOCK_SERVER_LOG_H_
 
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,9 +13,20 @@ using LogFields = std::vector<std::pair<std::string, std::string>>;
 // Writes one structured log line to stderr in logfmt
 // ("ts=2026-12-14T21:00:00.123Z event=rpc rpc=Localize code=OK ..."), values
 // quoted when they hold spaces or quotes. One line per request or stream
-// event, whole lines even when threads log at once, so that log tools can
+// event, whole lines even when threads log at once (every value passed
+// through CappedText(value, kMaxLogValueBytes) first, so a client's 1 MB
+// name or a NUL in it neither floods nor cuts the line), so that log tools can
 // filter by truck or outcome.
 void LogEvent(const std::string& event, const LogFields& fields);
+
+// `text` made safe to echo (in a grpc-message, a log line): control
+// characters and NUL become '?', and beyond `max_bytes` it is cut (at a
+// UTF-8 character boundary) with "...[N bytes cut]" appended.
+std::string CappedText(const std::string& text, size_t max_bytes);
+
+// Longest log field value and error message echoed to a client.
+inline constexpr size_t kMaxLogValueBytes = 1024;
+inline constexpr size_t kMaxErrorMessageBytes = 512;
 
 // "%.3f" of seconds as milliseconds, for log fields.
 std::string Millis(double seconds);

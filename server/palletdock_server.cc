@@ -8,7 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include "core/localize/distance_field_cache.h"
 #include "server/log.h"
+#include "server/metrics_page.h"
 #include "server/tls_credentials.h"
 
 namespace palletdock::server {
@@ -63,24 +65,31 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   if (!credentials.ok()) return credentials.status();
   std::unique_ptr<PalletdockServer> server(new PalletdockServer(options));
   if (!options.metrics.empty()) {
-    // civetweb reports a busy address by throwing; it must not escape.
-    try {
-      server->exposer_ = std::make_unique<prometheus::Exposer>(options.metrics, 1);
-    } catch (const std::exception& e) {
-      return Status::FailedPrecondition("metrics: cannot listen on " + options.metrics + ": " +
-                                        e.what());
-    }
-    server->exposer_->RegisterCollectable(server->metrics_.registry());
-    server->exposer_->RegisterCollectable(server->process_metrics_);
-    const std::vector<int> ports = server->exposer_->GetListeningPorts();
-    server->metrics_port_ = ports.empty() ? 0 : ports.front();
+    StatusOr<std::unique_ptr<HttpEndpoint>> http = HttpEndpoint::Start(options.metrics, 2);
+    if (!http.ok()) return http.status();
+    server->http_ = std::move(http).value();
+    server->http_->AddPage("/metrics",
+                           MetricsPage({server->metrics_.registry(), server->process_metrics_}));
+    server->metrics_port_ = server->http_->port();
   }
+  DistanceFieldCache::Shared().SetCapacity(
+      static_cast<size_t>(options.limits.distance_field_cache_bytes));
 
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(options.listen, *credentials, &port);
   SetConnectionArguments(options.connections, &builder);
+  // gRPC sets SO_REUSEPORT by default: a second server on a busy port would
+  // start and take half of its calls.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
+    auto malformed = std::make_unique<MalformedRequestInterceptorFactory>(&server->metrics_);
+    server->malformed_ = malformed.get();
+    creators.push_back(std::move(malformed));
+    builder.experimental().SetInterceptorCreators(std::move(creators));
+  }
   builder.RegisterService(&server->service_);
   builder.RegisterService(&server->health_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
@@ -101,7 +110,8 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   }
   if (!server->server_ || port == 0)
     return Status::FailedPrecondition(
-        "listen: cannot listen on " + options.listen +
+        "listen (--listen): cannot listen on " + options.listen +
+        " (the address is in use, or not this machine's)" +
         (options.tls.enabled() ? " (or tls.cert_file and tls.key_file are not a certificate and "
                                  "its key)"
                                : ""));
@@ -134,12 +144,15 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   LogEvent("drained", {{"complete", drained ? "yes" : "no, cancelling the rest"}});
   // No call is asked for from here on; those asked for end with the server.
   pool_.StopReceiving();
+  // The Dock sessions' localizations stop (the streams end with the server).
+  sessions_.EndAll();
   health_.Shutdown();
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
-  // The workers take the last events of their queue (gRPC requires the
-  // queue to be shut down after the server) and end; the service they
-  // report to is destroyed after this.
+  // The work still running sees its call cancelled and ends, then the
+  // workers take the last events of their queue (gRPC requires the queue to
+  // be shut down after the server and after the last operation on it) and
+  // end; the service they report to is destroyed after this.
   pool_.Stop();
   LogEvent("stopped", {});
 }

@@ -2,13 +2,14 @@
 #define PALLETDOCK_SERVER_PALLETDOCK_SERVER_H_
 
 #include <grpcpp/grpcpp.h>
-#include <prometheus/exposer.h>
 
 #include <memory>
 #include <string>
 
 #include "core/common/status.h"
 #include "server/health_service.h"
+#include "server/http_endpoint.h"
+#include "server/malformed_request.h"
 #include "server/palletdock_service.h"
 #include "server/process_metrics.h"
 #include "server/prometheus_metrics.h"
@@ -24,8 +25,8 @@ namespace palletdock::server {
 // endpoint.
 class PalletdockServer {
  public:
-  // Binds both addresses. Unavailable-style failures (address in use) are
-  // reported as kFailedPrecondition naming the address.
+  // Binds both addresses, each refusing one in use (no port sharing with
+  // SO_REUSEPORT). Failures are kFailedPrecondition naming the address.
   static StatusOr<std::unique_ptr<PalletdockServer>> Start(const ServerOptions& options);
 
   ~PalletdockServer();
@@ -52,7 +53,8 @@ class PalletdockServer {
   PalletdockService service_;
   HealthService health_;
   std::shared_ptr<ProcessMetrics> process_metrics_ = std::make_shared<ProcessMetrics>();
-  std::unique_ptr<prometheus::Exposer> exposer_;
+  MalformedRequestInterceptorFactory* malformed_ = nullptr;  // owned by the builder's server
+  std::unique_ptr<HttpEndpoint> http_;
   std::unique_ptr<grpc::Server> server_;
   std::string address_;
   int metrics_port_ = 0;

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "server/grpc_status.h"
+#include "server/malformed_request.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -25,7 +26,7 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
       truck_limits_(truck_limits),
       metrics_(metrics),
       request_localize_(
-          [this](grpc::ServerContext* context, v1::LocalizeCall* call,
+          [this](grpc::ServerContext* context, grpc::ByteBuffer* call,
                  LocalizeCall::Responder* responder, grpc::ServerCompletionQueue* queue,
                  void* tag) { RequestLocalize(context, call, responder, queue, queue, tag); }),
       serve_localize_([this](LocalizeCall* call) { ServeLocalize(call); }),
@@ -107,7 +108,8 @@ void PalletdockService::RunUnary(
   // until `finish`.
   start(std::move(cancelled),
         [this, rpc, context, started, on_ok = std::move(on_ok), finish = std::move(finish),
-         admission = std::move(admission)](const grpc::Status& status, LogFields log) mutable {
+         admission = std::move(admission)](const grpc::Status& answer, LogFields log) mutable {
+          const grpc::Status status = SafeStatus(answer);
           const double seconds = SecondsSince(started);
           if (status.ok() && on_ok) on_ok(seconds);
           // Counted and logged before the answer leaves: a client that has
@@ -124,6 +126,11 @@ void PalletdockService::ServeLocalize(LocalizeCall* call) {
   RunUnary(
       "Localize", call->context(), call->cancelled(),
       [this, call](std::shared_ptr<const std::atomic<bool>> cancelled, UnaryDone done) {
+        if (!call->parsed()) {
+          done(MalformedRequest("Localize", "palletdock.v1.LocalizeCall", metrics_),
+               {{"malformed", "yes"}});
+          return;
+        }
         localize_.Start(call->request(), call->reply(), std::move(cancelled),
                         call->context()->deadline(), std::move(done));
       },
@@ -174,7 +181,7 @@ grpc::Status PalletdockService::Dock(
     Finish("Dock", context->peer(), SecondsSince(start), refused, std::move(log));
     return refused;
   }
-  const grpc::Status status = dock_.Handle(context, stream, &log);
+  const grpc::Status status = SafeStatus(dock_.Handle(context, stream, &log));
   Leave();
   Finish("Dock", context->peer(), SecondsSince(start), status, std::move(log));
   return status;

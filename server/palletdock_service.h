@@ -40,7 +40,7 @@ namespace palletdock::server {
 // WorkPool); the synchronous API's queues are not
 // polled in a server that also has async queues.
 class PalletdockService final
-    : public v1::Palletdock::WithAsyncMethod_Localize<v1::Palletdock::Service> {
+    : public v1::Palletdock::WithRawMethod_Localize<v1::Palletdock::Service> {
  public:
   // All must outlive the service.
   PalletdockService(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,

@@ -65,6 +65,13 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   counter("palletdock_rate_limited_total",
           "Calls and Dock streams refused by a per-truck rate limit (RESOURCE_EXHAUSTED), by "
           "rpc and limit (requests, stream_messages).");
+  counter("palletdock_malformed_requests_total",
+          "Calls whose request bytes were not their message (answered INVALID_ARGUMENT), by rpc.");
+  counter("palletdock_images_dropped_total",
+          "Dock stream images not kept, by reason (memory: limits.max_image_memory_bytes "
+          "reached).");
+  gauge("palletdock_distance_field_cache_bytes",
+        "Bytes of model distance fields kept for reuse (limits.distance_field_cache_bytes).");
   gauge("palletdock_build_info", "Always 1; the labels say which build runs.");
   counter("palletdock_metrics_unknown_total",
           "Reports under a metric name this server does not register (a bug).");
@@ -72,7 +79,8 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   gauges_["palletdock_build_info"]->Add({{"version", version}}).Set(1.0);
   // Unlabelled series exist from the start, so a dashboard sees 0, not "no data".
   for (const char* name : {"palletdock_dock_streams_active", "palletdock_trucks_active",
-                           "palletdock_work_queue_depth", "palletdock_work_busy_workers"})
+                           "palletdock_distance_field_cache_bytes", "palletdock_work_queue_depth",
+                           "palletdock_work_busy_workers"})
     gauges_[name]->Add({});
   counters_["palletdock_work_rejected_total"]->Add({});
   unknown_ = &counters_["palletdock_metrics_unknown_total"]->Add({});

@@ -1,5 +1,6 @@
 #include "server/server_options.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <thread>
@@ -95,6 +96,16 @@ constexpr char kUsage[] =
     "  limits.max_streams              simultaneous Dock streams (200)\n"
     "  limits.max_image_bytes          image data in one Localize call (8388608)\n"
     "  limits.max_image_pixels         decoded image width x height (16777216)\n"
+    "  limits.max_model_blocks         blocks of a model_definition (64)\n"
+    "  limits.max_model_extent         m, depth and width of a model_definition (3)\n"
+    "  limits.max_distance_field_bytes distance field one model may need (8388608)\n"
+    "  limits.distance_field_cache_bytes  distance fields kept for reuse, least\n"
+    "                                  recently used dropped beyond it (67108864)\n"
+    "  limits.max_stream_image_bytes   encoded bytes of one Dock stream image (1048576)\n"
+    "  limits.max_session_image_bytes  decoded images one Dock session keeps (33554432)\n"
+    "  limits.max_image_memory_bytes   decoded Dock images of all streams; an image\n"
+    "                                  beyond it is dropped and counted (268435456)\n"
+    "  limits.max_model_name_length    characters of a model name (128)\n"
     "  localizer.seed                  seed when a call gives none (1)\n"
     "  localizer.range_sigma           scanner range sigma, m, when a call gives none (0.01)\n"
     "  localizer.max_detection_range   detection range without a prior, m (5)\n"
@@ -152,6 +163,17 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (l.has_max_streams()) o->limits.max_streams = l.max_streams();
   if (l.has_max_image_bytes()) o->limits.max_image_bytes = l.max_image_bytes();
   if (l.has_max_image_pixels()) o->limits.max_image_pixels = l.max_image_pixels();
+  if (l.has_max_model_blocks()) o->limits.max_model_blocks = l.max_model_blocks();
+  if (l.has_max_model_extent()) o->limits.max_model_extent = l.max_model_extent();
+  if (l.has_max_distance_field_bytes())
+    o->limits.max_distance_field_bytes = l.max_distance_field_bytes();
+  if (l.has_distance_field_cache_bytes())
+    o->limits.distance_field_cache_bytes = l.distance_field_cache_bytes();
+  if (l.has_max_stream_image_bytes()) o->limits.max_stream_image_bytes = l.max_stream_image_bytes();
+  if (l.has_max_session_image_bytes())
+    o->limits.max_session_image_bytes = l.max_session_image_bytes();
+  if (l.has_max_image_memory_bytes()) o->limits.max_image_memory_bytes = l.max_image_memory_bytes();
+  if (l.has_max_model_name_length()) o->limits.max_model_name_length = l.max_model_name_length();
   const v1::LocalizerConfig& z = c.localizer();
   if (z.has_seed()) o->localizer.seed = z.seed();
   if (z.has_range_sigma()) o->localizer.range_sigma = z.range_sigma();
@@ -229,6 +251,56 @@ bool RequestLimits::IsValid(std::string* error) const {
   if (max_streams < 1) return Fail(error, "limits.max_streams: must be >= 1");
   if (max_image_bytes < 1) return Fail(error, "limits.max_image_bytes: must be >= 1");
   if (max_image_pixels < 1) return Fail(error, "limits.max_image_pixels: must be >= 1");
+  if (max_model_blocks < 1 || max_model_blocks > 10000)
+    return Fail(error, "limits.max_model_blocks: must be in [1, 10000]");
+  if (!(std::isfinite(max_model_extent) && max_model_extent > 0.0 && max_model_extent <= 20.0))
+    return Fail(error, "limits.max_model_extent: must be in (0, 20] m");
+  if (max_distance_field_bytes < (64 << 10))
+    return Fail(error, "limits.max_distance_field_bytes: must be >= 65536");
+  if (distance_field_cache_bytes < 0)
+    return Fail(error, "limits.distance_field_cache_bytes: must be >= 0 (0 keeps none)");
+  if (max_stream_image_bytes < 1) return Fail(error, "limits.max_stream_image_bytes: must be >= 1");
+  if (max_session_image_bytes < 1)
+    return Fail(error, "limits.max_session_image_bytes: must be >= 1");
+  if (max_image_memory_bytes < max_session_image_bytes)
+    return Fail(error, "limits.max_image_memory_bytes: must be >= limits.max_session_image_bytes");
+  if (max_model_name_length < 8 || max_model_name_length > 4096)
+    return Fail(error, "limits.max_model_name_length: must be in [8, 4096]");
+  return true;
+}
+
+bool CheckListenAddress(const std::string& address, const std::string& field, bool allow_unix,
+                        std::string* error) {
+  const std::string what = field + ": '" + address + "'";
+  if (address.empty()) return Fail(error, field + ": empty; give HOST:PORT");
+  if (allow_unix && (address.rfind("unix:", 0) == 0 || address.rfind("unix-abstract:", 0) == 0))
+    return address.find(':') + 1 < address.size() || Fail(error, what + " names no socket path");
+  std::string host, port;
+  if (address[0] == '[') {
+    const size_t close = address.find(']');
+    if (close == std::string::npos) return Fail(error, what + " has '[' but no ']'");
+    host = address.substr(0, close + 1);
+    if (close + 1 >= address.size() || address[close + 1] != ':')
+      return Fail(error, what + " has no port; give [V6]:PORT (port 0 picks a free one)");
+    port = address.substr(close + 2);
+  } else {
+    const size_t colon = address.rfind(':');
+    if (colon == std::string::npos)
+      return Fail(error, what + " has no port; give HOST:PORT (port 0 picks a free one)");
+    host = address.substr(0, colon);
+    port = address.substr(colon + 1);
+    if (host.find(':') != std::string::npos)
+      return Fail(error, what + ": write an IPv6 host in brackets, [V6]:PORT");
+  }
+  if (host.empty() || host == "[]")
+    return Fail(error, what + " has no host; give HOST:PORT (0.0.0.0:PORT for every interface)");
+  for (char c : host) {
+    if (std::isspace(static_cast<unsigned char>(c)) || !std::isprint(static_cast<unsigned char>(c)))
+      return Fail(error, field + ": the host holds spaces or control characters");
+  }
+  if (port.empty() || port.size() > 5 ||
+      port.find_first_not_of("0123456789") != std::string::npos || std::stoi(port) > 65535)
+    return Fail(error, what + ": the port must be a number in [0, 65535]");
   return true;
 }
 
@@ -260,7 +332,9 @@ int ServerOptions::EffectiveQueueCapacity() const {
 }
 
 bool ServerOptions::IsValid(std::string* error) const {
-  if (listen.empty()) return Fail(error, "listen: must be HOST:PORT");
+  if (!CheckListenAddress(listen, "listen (--listen)", true, error)) return false;
+  if (!metrics.empty() && !CheckListenAddress(metrics, "metrics (--metrics)", false, error))
+    return false;
   if (workers < 0 || workers > 256) return Fail(error, "workers: must be in [0, 256]");
   if (queue_capacity < -1 || queue_capacity > 100000)
     return Fail(error, "queue_capacity: must be in [0, 100000]");

@@ -1,6 +1,7 @@
 #ifndef PALLETDOCK_SERVER_SERVER_OPTIONS_H_
 #define PALLETDOCK_SERVER_SERVER_OPTIONS_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,22 @@ struct RequestLimits {
   int max_streams = 200;
   int max_image_bytes = 8 << 20;
   int max_image_pixels = 16 << 20;
+  // Client models (model_definition): checked before any work, so that no
+  // call can make the server build a distance field of hundreds of MB or run
+  // a quadratic overlap check on 10^5 blocks.
+  int max_model_blocks = 64;
+  double max_model_extent = 3.0;           // m, the model's depth and width
+  int max_distance_field_bytes = 8 << 20;  // the field one model needs
+  // Distance fields kept for reuse (least recently used evicted beyond it).
+  int64_t distance_field_cache_bytes = 64 << 20;
+  // Dock stream camera images: encoded bytes of one image message, decoded
+  // bytes one session keeps, and decoded bytes of every stream together (an
+  // image that would exceed it is dropped and counted).
+  int max_stream_image_bytes = 1 << 20;
+  int64_t max_session_image_bytes = 32 << 20;
+  int64_t max_image_memory_bytes = 256 << 20;
+  // Model names and error messages echoed back are cut to this many bytes.
+  int max_model_name_length = 128;
 
   bool IsValid(std::string* error) const;
 };
@@ -83,6 +100,12 @@ struct ServerOptions {
 
   bool IsValid(std::string* error) const;
 };
+
+// Whether `address` is HOST:PORT or [V6]:PORT with a port in [0, 65535]
+// (or, when `allow_unix`, unix:PATH); otherwise false and an error naming
+// `field` ("listen (--listen): '127.0.0.1' has no port; ...").
+bool CheckListenAddress(const std::string& address, const std::string& field, bool allow_unix,
+                        std::string* error);
 
 // Whether `listen` (HOST:PORT, [V6]:PORT or unix:PATH) is reachable from
 // this machine only.

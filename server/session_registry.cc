@@ -48,11 +48,16 @@ SessionRegistry::~SessionRegistry() {
 }
 
 SessionRegistry::Outcome SessionRegistry::Register(std::shared_ptr<DockSessionSlot> slot,
-                                                   grpc::ServerContext* context) {
+                                                   grpc::ServerContext* context,
+                                                   const std::string& replaces_token,
+                                                   bool truck_verified) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = entries_.find(slot->truck_id);
   if (it != entries_.end()) {
     if (it->second.context != nullptr) return Outcome::kDuplicate;
+    const bool owner =
+        truck_verified || (!replaces_token.empty() && replaces_token == it->second.slot->token);
+    if (!owner) return Outcome::kParked;
     Erase(it, "the truck started a new docking");
   }
   if (static_cast<int>(entries_.size()) >= max_sessions_) return Outcome::kFull;
@@ -112,6 +117,11 @@ void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, const cha
   if (why[0] != '\0') LogEvent("dock_dropped", {{"truck", it->first}, {"reason", why}});
   entries_.erase(it);
   metrics_->AddToGauge("palletdock_trucks_active", {}, -1.0);
+}
+
+void SessionRegistry::EndAll() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& [truck, entry] : entries_) *entry.slot->ended = true;
 }
 
 void SessionRegistry::Opening(grpc::ServerContext* context) {

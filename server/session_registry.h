@@ -38,11 +38,19 @@ class SessionRegistry {
   SessionRegistry(const SessionRegistry&) = delete;
   SessionRegistry& operator=(const SessionRegistry&) = delete;
 
-  enum class Outcome { kRegistered, kDuplicate, kFull };
+  enum class Outcome { kRegistered, kDuplicate, kParked, kFull };
 
   // A new docking for slot->truck_id, attached to `context`. A parked
-  // session of the same truck is dropped (the truck started over).
-  Outcome Register(std::shared_ptr<DockSessionSlot> slot, grpc::ServerContext* context);
+  // session of the same truck is dropped (the truck started over) only when
+  // the caller proved to be that truck: `replaces_token` is the session's
+  // token, or `truck_verified` (its certificate names the truck); else
+  // kParked and nothing changes.
+  Outcome Register(std::shared_ptr<DockSessionSlot> slot, grpc::ServerContext* context,
+                   const std::string& replaces_token = "", bool truck_verified = false);
+
+  // Raises the ended flag of every session (their running localizations
+  // stop): the server is stopping.
+  void EndAll();
 
   enum class ResumeOutcome { kResumed, kUnknown, kBusy };
 

@@ -16,9 +16,9 @@ struct WorkPool::Worker {
   WorkPool* pool = nullptr;
   std::thread thread;
   // Own thread only:
-  bool taking_arrival = false;   // handling an event taken while idle
-  bool looking = false;          // handling events taken while busy
-  bool wake_after_look = false;  // took a wake meant for an idle worker
+  bool taking_arrival = false;                      // handling an event taken while idle
+  bool looking = false;                             // handling events taken while busy
+  bool wake_after_look = false;                     // took a wake meant for an idle worker
   std::chrono::steady_clock::time_point last_look;  // at the queue, while busy
 };
 
@@ -79,8 +79,34 @@ void WorkPool::Stop() {
     stopping_ = true;
     receiving_ = false;
   }
-  // The workers take the events left, then run the tasks left, then end.
-  if (queue_) queue_->Shutdown();
+  if (queue_) {
+    // The work left ends (its calls were cancelled by the server's
+    // Shutdown; the busy workers see that when they look at the queue),
+    // the tasks left run, and no event is in a worker's hands.
+    auto quiet = [this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      quiet_.wait(lock, [this] { return active_ == 0 && tasks_.empty(); });
+    };
+    quiet();
+    // Events still on the queue (a call that arrived just before the
+    // server shut down, which is answered UNAVAILABLE) are handled while the
+    // queue takes operations; only done and sent events can follow them.
+    void* tag = nullptr;
+    bool ok = false;
+    while (queue_->AsyncNext(&tag, &ok, gpr_inf_past(GPR_CLOCK_MONOTONIC)) ==
+           grpc::CompletionQueue::GOT_EVENT) {
+      EnterActive();
+      static_cast<CompletionEvent*>(tag)->Complete(ok);
+      LeaveActive();
+    }
+    quiet();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_shut_ = true;
+    }
+    // The workers take the events left, then run the tasks left, then end.
+    queue_->Shutdown();
+  }
   for (const auto& worker : workers_) worker->thread.join();
   // Never started: what was queued runs here.
   for (std::function<void()>& task : tasks_) task();
@@ -91,8 +117,20 @@ void WorkPool::AskForCalls() {
   if (receiving_) request_calls_(queue_.get());
 }
 
+void WorkPool::EnterActive() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++active_;
+}
+
+void WorkPool::LeaveActive() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (--active_ == 0) quiet_.notify_all();
+}
+
 void WorkPool::Handle(void* tag, bool ok) {
+  EnterActive();
   static_cast<CompletionEvent*>(tag)->Complete(ok);
+  LeaveActive();
   // After an arrival: the next call (the request is used up).
   std::lock_guard<std::mutex> lock(mutex_);
   AskForCalls();
@@ -107,7 +145,7 @@ void WorkPool::WakeIdleWorkerLocked() {
   // Set under the lock, so it is never set on a queue Stop() shut down. An
   // idle worker may take the task before its wake: the wake then finds
   // nothing and it waits again (never too few wakes, sometimes one more).
-  if (idle_ == 0 || stopping_) return;
+  if (idle_ == 0 || queue_shut_) return;
   auto* wake = new WakeEvent(this);
   wake->alarm.Set(queue_.get(), std::chrono::system_clock::now(), wake);
 }
@@ -115,9 +153,11 @@ void WorkPool::WakeIdleWorkerLocked() {
 void WorkPool::RunTask(const std::function<void()>& task) {
   if (Worker* worker = current_worker_; worker != nullptr)
     worker->last_look = std::chrono::steady_clock::now();
+  EnterActive();
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, 1.0);
   task();
   metrics_->AddToGauge("palletdock_work_busy_workers", {}, -1.0);
+  LeaveActive();
 }
 
 bool WorkPool::TrySubmit(std::function<void()> task) {
@@ -200,6 +240,7 @@ void WorkPool::RunWorker(Worker* worker) {
       if (!tasks_.empty()) {
         task = std::move(tasks_.front());
         tasks_.pop_front();
+        ++active_;  // with the pop, so that Stop() never sees it neither queued nor running
       } else {
         ++idle_;
       }
@@ -207,6 +248,7 @@ void WorkPool::RunWorker(Worker* worker) {
     if (task) {
       metrics_->AddToGauge("palletdock_work_queue_depth", {}, -1.0);
       RunTask(task);
+      LeaveActive();
       continue;
     }
     void* tag = nullptr;

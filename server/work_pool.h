@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -69,10 +70,14 @@ class WorkPool {
   // No more calls are asked for: before the server shuts down.
   void StopReceiving();
 
-  // Refuses new tasks, runs the queued ones to their end, shuts the
-  // completion queue down and joins the threads (after the server's
-  // Shutdown and Wait). Afterwards no task runs: what they reference may be
-  // destroyed. Idempotent.
+  // Refuses new tasks, lets the queued and running ones end (the workers
+  // keep handling the queue's events meanwhile, so a call's cancel reaches
+  // its work), handles the events left, then shuts the completion queue
+  // down and joins the threads (after the server's Shutdown and Wait).
+  // Running work answers its call when it ends, an operation on the queue:
+  // gRPC aborts the process ("assertion failed: grpc_cq_begin_op") on one
+  // started after the queue's Shutdown, so that comes last. Afterwards no
+  // task runs: what they reference may be destroyed. Idempotent.
   void Stop();
 
   // Runs `task` at once when called from a worker handling the arrival of a
@@ -106,6 +111,9 @@ class WorkPool {
   void RunWorker(Worker* worker);
   // Runs `task` on the calling worker, counted busy.
   void RunTask(const std::function<void()>& task);
+  // active_ up and down around work (mutex_ not held).
+  void EnterActive();
+  void LeaveActive();
   // The next call is asked for, unless StopReceiving ran (mutex_ held).
   void AskForCalls();
   // Handles an event taken from the queue, then asks for the next call.
@@ -128,10 +136,13 @@ class WorkPool {
   std::vector<std::unique_ptr<Worker>> workers_;
 
   std::mutex mutex_;
+  std::condition_variable quiet_;  // active_ fell to 0
   std::deque<std::function<void()>> tasks_;
-  int idle_ = 0;  // workers waiting on the queue
+  int active_ = 0;  // tasks running and events being handled
+  int idle_ = 0;    // workers waiting on the queue
   bool receiving_ = false;
-  bool stopping_ = false;  // Stop() ran: no new tasks
+  bool stopping_ = false;    // Stop() ran: no new tasks
+  bool queue_shut_ = false;  // the completion queue is shut down: no alarms
 };
 
 }  // namespace palletdock::server

@@ -1,5 +1,6 @@
 target_sources(palletdock_core PRIVATE
   acceptance_test.cc
+  distance_field_cache.cc
   energy_function.cc
   front_row_hypotheses.cc
   genetic_search.cc

@@ -10,6 +10,7 @@
 
 #include "core/common/random.h"
 #include "core/localize/acceptance_test.h"
+#include "core/localize/distance_field_cache.h"
 #include "core/localize/energy_function.h"
 #include "core/localize/front_row_hypotheses.h"
 #include "core/localize/genetic_search.h"
@@ -72,26 +73,12 @@ double DistanceToPrior(const PalletModel& model, const Pose2d& prior, const Pose
                   std::hypot(other.x - prior.x, other.y - prior.y));
 }
 
-std::string ModelKey(const PalletModel& model) {
-  std::string key = model.name();
-  char buffer[128];
-  for (const PalletBlock& b : model.blocks()) {
-    std::snprintf(buffer, sizeof(buffer), "|%.6f,%.6f,%.6f,%.6f", b.x, b.y, b.depth, b.width);
-    key += buffer;
-  }
-  return key;
-}
-
-// Distance fields are costly to build (milliseconds) and the same for every
-// request on one model, so they are built once per model and shared.
-std::shared_ptr<const ModelDistanceField> FieldFor(const PalletModel& model) {
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const ModelDistanceField>> cache;
-  const std::string key = ModelKey(model);
-  std::lock_guard<std::mutex> lock(mutex);
-  auto& entry = cache[key];
-  if (!entry) entry = std::make_shared<ModelDistanceField>(model, kFieldResolution, kFieldMargin);
-  return entry;
+// Distance fields are costly to build (milliseconds, far more for a large
+// client model) and the same for every request on one model, so they are
+// kept in the shared cache (bounded in bytes); null when cancelled.
+std::shared_ptr<const ModelDistanceField> FieldFor(const PalletModel& model,
+                                                   const std::function<bool()>& cancelled) {
+  return DistanceFieldCache::Shared().Get(model, kFieldResolution, kFieldMargin, cancelled);
 }
 
 // Turns the beams the filter removes into no-returns; returns how many
@@ -189,8 +176,17 @@ void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
 
 }  // namespace
 
+size_t DistanceFieldBytes(const PalletModel& model) {
+  return ModelDistanceField::BytesFor(model, kFieldResolution, kFieldMargin);
+}
+
 Status ValidateLocalizeRequest(const LocalizeRequest& request) {
   if (Status s = ValidateScanSet(request.scans); !s.ok()) return s;
+  return ValidatePriorAndSearch(request.prior, request.search);
+}
+
+Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWindow& search) {
+  const LocalizeRequest request{{}, prior, search, nullptr};
   if (request.prior) {
     const Pose2d& p = *request.prior;
     if (!std::isfinite(p.x) || std::abs(p.x) > kMaxPriorDistance)
@@ -272,7 +268,10 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     return finish();
   }
 
-  const std::shared_ptr<const ModelDistanceField> field = FieldFor(model);
+  const std::shared_ptr<const ModelDistanceField> field =
+      FieldFor(model, cancelled ? std::function<bool()>([&cancelled] { return cancelled(0); })
+                                : std::function<bool()>());
+  if (!field) return cancellation(0);
   const double sigma = options_.EffectiveEnergySigma();
   const GeneticSearch search(options_.genetic, options_.nelder_mead);
   Rng rng(options_.seed);

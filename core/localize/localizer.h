@@ -39,6 +39,14 @@ struct LocalizeRequest {
 // ("scans[1].ranges: ...", "prior.theta: ...", "search.radius: ...").
 Status ValidateLocalizeRequest(const LocalizeRequest& request);
 
+// The prior and search window part of ValidateLocalizeRequest, for callers
+// that get the scans later (a Dock stream's start).
+Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWindow& search);
+
+// Bytes of the distance field a localization on `model` builds (before
+// building it: a server refuses models whose field would be too large).
+size_t DistanceFieldBytes(const PalletModel& model);
+
 struct LocalizedPallet {
   Pose2d pose;  // pallet frame in the LIDAR frame, canonical for symmetric models
   // Covariance of (x, y, theta), from the least-squares fit at the optimum.

@@ -16,20 +16,50 @@ ModelDistanceField::Orientation OrientationOf(const Segment2d& s) {
   return ModelDistanceField::kLeft;
 }
 
+int GridCells(double extent, double margin, double resolution) {
+  return static_cast<int>(std::ceil((extent + 2.0 * margin) / resolution)) + 1;
+}
+
 }  // namespace
 
+size_t ModelDistanceField::BytesFor(const PalletModel& model, double resolution, double margin) {
+  return 4 * sizeof(float) * static_cast<size_t>(GridCells(model.Depth(), margin, resolution)) *
+         static_cast<size_t>(GridCells(model.Width(), margin, resolution));
+}
+
+size_t ModelDistanceField::bytes() const {
+  return 4 * sizeof(float) * static_cast<size_t>(rows_) * static_cast<size_t>(cols_);
+}
+
+std::shared_ptr<const ModelDistanceField> ModelDistanceField::Build(
+    const PalletModel& model, double resolution, double margin,
+    const std::function<bool()>& cancelled) {
+  bool complete = false;
+  std::shared_ptr<const ModelDistanceField> field(
+      new ModelDistanceField(model, resolution, margin, cancelled, &complete));
+  return complete ? field : nullptr;
+}
+
 ModelDistanceField::ModelDistanceField(const PalletModel& model, double resolution, double margin)
+    : ModelDistanceField(model, resolution, margin, nullptr, nullptr) {}
+
+ModelDistanceField::ModelDistanceField(const PalletModel& model, double resolution, double margin,
+                                       const std::function<bool()>& cancelled, bool* complete)
     : resolution_(resolution), inv_resolution_(1.0 / resolution), margin_(margin) {
   origin_x_ = model.min_x() - margin;
   origin_y_ = model.min_y() - margin;
-  cols_ = static_cast<int>(std::ceil((model.Depth() + 2.0 * margin) / resolution)) + 1;
-  rows_ = static_cast<int>(std::ceil((model.Width() + 2.0 * margin) / resolution)) + 1;
+  cols_ = GridCells(model.Depth(), margin, resolution);
+  rows_ = GridCells(model.Width(), margin, resolution);
   std::array<std::vector<Segment2d>, 4> by_orientation;
   for (const Segment2d& s : model.segments()) by_orientation[OrientationOf(s)].push_back(s);
   for (int o = 0; o < 4; ++o) {
     std::vector<float>& field = fields_[o];
     field.resize(static_cast<size_t>(rows_) * cols_);
     for (int r = 0; r < rows_; ++r) {
+      if (cancelled && cancelled()) {
+        for (std::vector<float>& f : fields_) f = {};  // a stopped build keeps no memory
+        return;
+      }
       for (int c = 0; c < cols_; ++c) {
         const Eigen::Vector2d p(origin_x_ + c * resolution_, origin_y_ + r * resolution_);
         double best = margin_;
@@ -38,6 +68,7 @@ ModelDistanceField::ModelDistanceField(const PalletModel& model, double resoluti
       }
     }
   }
+  if (complete != nullptr) *complete = true;
 }
 
 }  // namespace palletdock

@@ -3,6 +3,9 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/model/pallet_model.h"
@@ -25,6 +28,16 @@ class ModelDistanceField {
   // `resolution` is the grid step; `margin` how far around the model the grid
   // reaches. Beyond the grid the distance is taken as `margin`.
   ModelDistanceField(const PalletModel& model, double resolution, double margin);
+
+  // The same, built row by row asking `cancelled` between rows (a client's
+  // large model takes long to build): null when it said stop.
+  static std::shared_ptr<const ModelDistanceField> Build(const PalletModel& model,
+                                                         double resolution, double margin,
+                                                         const std::function<bool()>& cancelled);
+
+  // Bytes of the grids a field of `model` needs, without building it.
+  static size_t BytesFor(const PalletModel& model, double resolution, double margin);
+  size_t bytes() const;
 
   // Distance from `p` (pallet frame) to the nearest face of one orientation,
   // bilinearly interpolated. `margin` outside the grid. Inline: the energy
@@ -63,6 +76,9 @@ class ModelDistanceField {
   double resolution() const { return resolution_; }
 
  private:
+  ModelDistanceField(const PalletModel& model, double resolution, double margin,
+                     const std::function<bool()>& cancelled, bool* complete);
+
   double resolution_;
   double inv_resolution_;
   double margin_;

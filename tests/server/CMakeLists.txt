@@ -77,3 +77,14 @@ palletdock_add_test(dock_vision_integration_test
 target_compile_definitions(dock_vision_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_vision_integration_test palletdockd)
+
+# Issue 15's faults: the metrics listener, shutdown with work in flight,
+# client-model and image limits, ports and addresses, echoed names,
+# malformed protobuf, Dock start validation and parked sessions.
+palletdock_add_test(hardening_integration_test
+  hardening_integration_test.cc
+  server_process.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(hardening_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(hardening_integration_test palletdockd)
