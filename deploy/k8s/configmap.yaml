@@ -9,6 +9,11 @@
 # "key_file", "client_ca_file"} to its files, drop allow_insecure_plaintext,
 # and turn the probes into exec probes running palletdock-health-probe
 # --tls-ca FILE --tls-cert FILE --tls-key FILE 127.0.0.1:50051.
+# limits: the memory-bound ones spelled out so that their sum stays under the
+# Deployment's 1Gi limit (about 70 MiB for the server, 64 MiB of distance
+# fields, 256 MiB of decoded Dock images, 200 streams x 1 MiB image messages
+# in transit, Localize messages of up to 8 MiB for the 2 running and 8
+# queued calls); raise them only together with the memory limit.
 # connections.max_connection_age: clients of the headless Service reconnect
 # (and re-resolve onto new pods) every 5 minutes; streams get the grace.
 apiVersion: v1
@@ -31,7 +36,12 @@ data:
         "max_connection_age_grace": 120
       },
       "limits": {
-        "max_streams": 200
+        "max_streams": 200,
+        "max_message_bytes": 8388608,
+        "max_stream_image_bytes": 1048576,
+        "max_session_image_bytes": 33554432,
+        "max_image_memory_bytes": 268435456,
+        "distance_field_cache_bytes": 67108864
       }
     }
 ---

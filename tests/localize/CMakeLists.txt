@@ -1,3 +1,4 @@
 palletdock_add_test(localizer_test localizer_test.cc acceptance_test_test.cc)
 palletdock_add_test(localizer_accuracy_test localizer_accuracy_test.cc)
 palletdock_add_test(localizer_cancellation_test localizer_cancellation_test.cc)
+palletdock_add_test(distance_field_cache_test distance_field_cache_test.cc)

@@ -88,3 +88,4 @@ palletdock_add_test(hardening_integration_test
 target_compile_definitions(hardening_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(hardening_integration_test palletdockd)
+palletdock_add_test(hardening_unit_test hardening_unit_test.cc LIBS palletdock_server)
