@@ -437,7 +437,7 @@ def check_runtime_packages(palletdockd, probe):
     installed = run(["dpkg-query", "-W", "-f", "${Package}\\n"] + packages)
     check(installed.returncode == 0, f"runtime-packages.sh named packages that are not installed: {installed.stderr}")
     ldd = run(["ldd", palletdockd]).stdout
-    for library in ("libgrpc++.so", "libprotobuf.so", "libprometheus-cpp-pull.so"):
+    for library in ("libgrpc++.so", "libprotobuf.so", "libprometheus-cpp-core.so", "libcivetweb.so"):
         line = next((l for l in ldd.splitlines() if library in l), None)
         if not check(line is not None, f"palletdockd does not load {library}"):
             continue

@@ -159,7 +159,7 @@ TEST(HardeningTest, MetricsListenerAnswersEveryPathAndJunkAndStaysUp) {
                 .rfind("HTTP/1.1 405", 0),
             0u);
   // Junk: refused or closed, never a crash.
-  for (const std::string junk :
+  for (const std::string& junk :
        {std::string("GARBAGE\r\n\r\n"), std::string("\x00\x01\xff\r\n\r\n", 7),
         std::string("GET * HTTP/1.1\r\n\r\n"), std::string(20000, 'A') + "\r\n\r\n",
         std::string("GET / HTTP/9.9\r\n\r\n")}) {
