@@ -125,10 +125,12 @@ StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& 
   if (!built.ok()) return Prefixed(field + ".", built.status());
   char extent[96];
   std::snprintf(extent, sizeof(extent), "%.3f x %.3f m", built->Depth(), built->Width());
+  char limit[32];
+  std::snprintf(limit, sizeof(limit), "%g", limits.max_model_extent);
   if (built->Depth() > limits.max_model_extent || built->Width() > limits.max_model_extent)
-    return Status::InvalidArgument(
-        field + ".blocks: the model spans " + extent + ", more than the limit of " +
-        std::to_string(limits.max_model_extent) + " m (limits.max_model_extent)");
+    return Status::InvalidArgument(field + ".blocks: the model spans " + extent +
+                                   ", more than the limit of " + limit +
+                                   " m (limits.max_model_extent)");
   const size_t field_bytes = DistanceFieldBytes(*built);
   if (field_bytes > static_cast<size_t>(limits.max_distance_field_bytes))
     return Status::InvalidArgument(field + ".blocks: the model's distance field needs " +

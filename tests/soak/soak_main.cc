@@ -79,18 +79,20 @@ v1::LocalizeCall SceneCall(int k) {
   return call;
 }
 
-// `blocks` blocks spread over a 2.9 x 2.9 m square, shifted by `variant` mm
-// so that each variant is a model of its own geometry.
+// `blocks` blocks spread over a 2.9 x 2.9 m square, shifted by `variant` so
+// that each variant is a model of its own geometry.
 v1::PalletModel ClientModel(int variant, int blocks) {
   v1::PalletModel model;
   model.set_name("client-" + std::to_string(variant));
   model.set_symmetric_half_turn(false);
   const int side = static_cast<int>(std::ceil(std::sqrt(blocks)));
   const double step = 2.8 / std::max(1, side - 1);
-  const double shift = 0.001 * (variant % 200);
+  // Within limits.max_model_extent (3 m): 1000 geometries from shifts below 0.1 m.
+  const double shift = 0.0005 * (variant % 200);
+  const double depth_shift = 0.02 * ((variant / 200) % 5);
   for (int i = 0; i < blocks; ++i) {
     v1::PalletBlock* b = model.add_blocks();
-    b->set_x(0.05 + (i / side) * step);
+    b->set_x(0.05 + (i / side) * step + (i / side > 0 ? depth_shift : 0.0));
     b->set_y(-1.4 + (i % side) * step + (i == 0 ? 0.0 : shift));
     b->set_depth(0.1);
     b->set_width(0.1);
@@ -151,7 +153,9 @@ int Run(const Args& args) {
     *call.mutable_model_definition() = ClientModel(m, 9);
     call.mutable_model_definition()->set_name("client-" + std::to_string(m));
     v1::LocalizeReply reply;
-    if (!client.Localize(call, &reply, 30.0).ok()) ++refused;
+    const grpc::Status status = client.Localize(call, &reply, 30.0);
+    if (!status.ok() && refused++ == 0)
+      std::printf("           first error: %s\n", status.error_message().c_str());
   }
   const double models_rss = MemoryMib(pid, "VmRSS:");
   std::printf(
@@ -287,11 +291,13 @@ int Run(const Args& args) {
       1e3 * Percentile(health, 0.99), MemoryMib(pid, "VmRSS:"), MemoryMib(pid, "VmHWM:"));
 
   // faults
-  std::string junk;
-  testing::RunCommand("curl -s -o /dev/null -w '%{http_code} ' http://127.0.0.1:" +
-                          std::to_string(server.metrics_port()) + "/ http://127.0.0.1:" +
-                          std::to_string(server.metrics_port()) + "/favicon.ico",
-                      &junk);
+  std::string junk, answer;
+  for (const char* path : {"/", "/favicon.ico"}) {
+    testing::RunCommand("curl -s -o /dev/null -w '%{http_code}' http://127.0.0.1:" +
+                            std::to_string(server.metrics_port()) + path,
+                        &answer);
+    junk += std::string(path) + " " + answer + " ";
+  }
   auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
   grpc::Slice slice(std::string("\xff\xff\xff\xff\x0f"));
   grpc::ByteBuffer request(&slice, 1), response;
