@@ -115,6 +115,9 @@ TEST_F(LocalizerCancellationTest, MonteCarloUncertaintyIsAskedBetweenSamplesAndS
   with_mc.uncertainty.monte_carlo_samples = 400;
   const Localizer mc_localizer(with_mc);
   long plain_asks = 0, mc_asks = 0;
+  // The first localization on a model builds its distance field, which asks
+  // too (after every grid row): built here, so the counts compare searches.
+  ASSERT_TRUE(localizer_.Localize(request, euro_).ok());
   const auto plain = localizer_.Localize(request, euro_, [&](long) { return ++plain_asks < 0; });
   const auto full = mc_localizer.Localize(request, euro_, [&](long) { return ++mc_asks < 0; });
   ASSERT_TRUE(plain.ok() && full.ok());
