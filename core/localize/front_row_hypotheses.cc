@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 
 #include "core/model/model_deviation.h"
 
@@ -13,6 +15,10 @@ namespace {
 // breakpoint rule, so that a face seen at a grazing angle stays one cluster.
 constexpr double kBreakBeamSpacings = 6.0;
 constexpr double kBreakMinimum = 0.04;
+// Work bounds for a cluttered scan: pairs proposed, and proposals scored
+// against the points (each scoring visits every point).
+constexpr size_t kMaxProposals = 4000;
+constexpr size_t kMaxScored = 48;
 
 struct Cluster {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // of its points
@@ -104,17 +110,41 @@ std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
       Clusters(points, angle_increment, max_block + 2.0 * tolerance);
   const double widest = ys.back() - ys.front() + tolerance;
 
+  // Clusters by grid cell of the widest pair's size, so that each cluster
+  // is paired only with its neighbours: a cluttered scan has thousands.
+  const double cell = std::max(widest, 0.05);
+  auto key = [&](const Eigen::Vector2d& p) {
+    return std::make_pair(static_cast<long>(std::floor(p.x() / cell)),
+                          static_cast<long>(std::floor(p.y() / cell)));
+  };
+  std::map<std::pair<long, long>, std::vector<int>> grid;
+  for (size_t i = 0; i < clusters.size(); ++i)
+    grid[key(clusters[i].centre)].push_back(static_cast<int>(i));
+  auto clusters_near = [&](const Eigen::Vector2d& p, double radius, auto&& visit) {
+    const auto [cx, cy] = key(p);
+    const long reach = static_cast<long>(std::ceil(radius / cell));
+    for (long gx = cx - reach; gx <= cx + reach; ++gx) {
+      for (long gy = cy - reach; gy <= cy + reach; ++gy) {
+        const auto it = grid.find({gx, gy});
+        if (it == grid.end()) continue;
+        for (const int j : it->second) visit(j);
+      }
+    }
+  };
+
+  // Proposals with their support: the front-row blocks that have a cluster
+  // where the pose puts them (cheap); the best are then scored on the points.
   std::vector<Scored> scored;
-  for (size_t i = 0; i < clusters.size(); ++i) {
-    for (size_t j = 0; j < clusters.size(); ++j) {
-      if (i == j) continue;
+  for (size_t i = 0; i < clusters.size() && scored.size() < kMaxProposals; ++i) {
+    clusters_near(clusters[i].centre, widest, [&](int j) {
+      if (static_cast<int>(i) == j || scored.size() >= kMaxProposals) return;
       const Eigen::Vector2d d = clusters[j].centre - clusters[i].centre;
       const double distance = d.norm();
-      if (distance > widest || distance < 1e-3) continue;
+      if (distance > widest || distance < 1e-3) return;
       const Eigen::Vector2d along = d / distance;  // the pallet's +y across its face
       // +x into the pallet, away from the sensor: y turned clockwise.
       const Eigen::Vector2d into(along.y(), -along.x());
-      if (into.dot(clusters[i].centre) <= 0.0) continue;  // the face would look away
+      if (into.dot(clusters[i].centre) <= 0.0) return;  // the face would look away
       for (size_t a = 0; a < ys.size(); ++a) {
         for (size_t b = a + 1; b < ys.size(); ++b) {
           if (std::abs((ys[b] - ys[a]) - distance) > tolerance) continue;
@@ -126,11 +156,24 @@ std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
           const Eigen::Vector2d origin =
               clusters[i].centre - ys[a] * along + front_offset * into;
           const Pose2d pose{origin.x(), origin.y(), std::atan2(into.y(), into.x())};
-          scored.push_back({pose, FrontFaceScore(model, rows.front(), pose, points, tolerance)});
+          int support = 0;
+          for (const double y : ys) {
+            const Eigen::Vector2d expected = origin + y * along;
+            bool found = false;
+            clusters_near(expected, tolerance + 0.5 * max_block, [&](int k) {
+              found = found || (clusters[k].nearest - expected).norm() < 2.0 * tolerance + 0.5 * max_block;
+            });
+            support += found;
+          }
+          scored.push_back({pose, support});
         }
       }
-    }
+    });
   }
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& a, const Scored& b) { return a.support > b.support; });
+  if (scored.size() > kMaxScored) scored.resize(kMaxScored);
+  for (Scored& s : scored) s.support = FrontFaceScore(model, rows.front(), s.pose, points, tolerance);
   std::stable_sort(scored.begin(), scored.end(),
                    [](const Scored& a, const Scored& b) { return a.support > b.support; });
   std::vector<Pose2d> out;

@@ -364,6 +364,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
       if (std::any_of(proposed.begin(), proposed.end(),
                       [&](const Pose2d& p) { return SamePose(model, p, h); }))
         continue;
+      if (stop()) return cancellation(evaluations());
       proposed.push_back(h);
       optima.push_back(NelderMeadMinimize(coarse, h, options_.nelder_mead).pose);
     }
