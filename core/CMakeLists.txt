@@ -5,7 +5,7 @@ target_link_libraries(palletdock_core PUBLIC Eigen3::Eigen Ceres::ceres ${OpenCV
 target_include_directories(palletdock_core PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # Each module adds its own sources, so modules can grow independently.
-foreach(module common geometry model scan localize sim planning vision)
+foreach(module common geometry model scan localize sim planning vision docking)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

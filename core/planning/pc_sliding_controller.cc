@@ -105,6 +105,18 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   if (!started_) {
     started_ = true;
     start_time_ = time;
+    last_time_ = time;
+  }
+  // The drive since the last update: the last command through its lag.
+  const double elapsed = time - last_time_;
+  last_time_ = time;
+  if (elapsed > 0.0) {
+    modelled_speed_ =
+        options_.stopping_lead_time > 0.0
+            ? last_speed_command_ + (modelled_speed_ - last_speed_command_) *
+                                        std::exp(-elapsed / options_.stopping_lead_time)
+            : last_speed_command_;
+    cycle_period_ = cycle_period_ == 0.0 ? elapsed : 0.9 * cycle_period_ + 0.1 * elapsed;
   }
   const PathProjection projection =
       projector_.Project(estimate, last_s_, options_.projection_window);
@@ -130,8 +142,9 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
                   Format("tracking error: heading %.3f rad exceeds max_heading_error %.3f rad",
                          projection.heading_error, options_.max_heading_error),
                   command);
+  const double roll = modelled_speed_ * options_.stopping_lead_time;
   if (command.remaining <=
-      options_.dock_tolerance + last_speed_command_ * options_.stopping_lead_time)
+      std::max(options_.dock_tolerance, roll + 0.5 * modelled_speed_ * cycle_period_))
     return Finish(DockingState::kDocked, "reached the goal", command);
   state_ = command.remaining <= options_.final_approach_distance ? DockingState::kFinalApproach
                                                                  : DockingState::kFollowing;

@@ -55,11 +55,15 @@ struct PcSlidingOptions {
   // Speed never drops below this before docking, so that a profile going to
   // zero at the goal still gets there.
   double min_speed = 0.03;  // m/s
-  // Docked once the projection is within this of the end (or past it)...
+  // Docked once the projection is within this of the end (or past it), or,
+  // while moving, once the distance the vehicle still rolls after a zero
+  // speed command brings it nearer the end now than it would a cycle later:
+  // the drive follows the speed commands as a first-order lag of
+  // stopping_lead_time (its speed is modelled from the commands, not
+  // differentiated from the noisy estimate), and a lagging drive stopped
+  // from speed v rolls v times its lag. The cycle is the mean interval
+  // between the updates, so the stop is timed to half a cycle either way.
   double dock_tolerance = 0.002;  // m
-  // ...plus the distance the vehicle still rolls after a zero speed command,
-  // estimated as the last commanded speed times this (about the drive's
-  // lag), so that it comes to rest at the goal rather than past it.
   double stopping_lead_time = 0.1;  // s
   // Aborts when the following error exceeds these.
   double max_lateral_error = 0.3;  // m
@@ -130,6 +134,10 @@ class PcSlidingController {
   int replan_failures_ = 0;
   Path last_replan_;
   double last_speed_command_ = 0.0;
+  // The drive's speed as the first-order lag of the commands gives it.
+  double modelled_speed_ = 0.0;
+  double last_time_ = 0.0;
+  double cycle_period_ = 0.0;  // mean interval between updates (0: unknown)
 };
 
 }  // namespace palletdock

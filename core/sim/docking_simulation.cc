@@ -5,6 +5,7 @@
 
 #include "core/common/option_checks.h"
 #include "core/common/random.h"
+#include "core/docking/odometry_fusion.h"
 #include "core/geometry/angle.h"
 #include "core/planning/path_projector.h"
 
@@ -91,8 +92,13 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
   result.goal = plan.End();
   Posture start = plan.start();
   start.kappa = plan.CurvatureAt(0.0);
+  PcSlidingOptions controller_options = options.controller;
+  if (options.stopping_lag_from_vehicle)
+    controller_options.stopping_lead_time = options.vehicle == VehicleKind::kForklift
+                                                ? options.forklift.drive_lag
+                                                : options.differential_drive.wheel_lag;
   StatusOr<PcSlidingController> controller =
-      PcSlidingController::Create(result.plan, options.controller);
+      PcSlidingController::Create(result.plan, controller_options);
   if (!controller.ok()) return controller.status();
   StatusOr<std::unique_ptr<VehicleModel>> vehicle = MakeVehicle(start, options);
   if (!vehicle.ok()) return vehicle.status();
@@ -100,13 +106,18 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
 
   Rng rng(Rng::Derive(options.seed, 2));
   const PathProjector truth_projector(result.plan);
+  // The session's filter (core/docking), fed every physics step's odometry.
+  OdometryFusionOptions fusion_options;
+  fusion_options.position_gain = options.localization_gain;
+  fusion_options.heading_gain = options.localization_heading_gain;
+  fusion_options.drift_gain = options.localization_drift_gain;
+  OdometryFusion fusion(fusion_options);
+  fusion.AddOdometry(0.0, model.odometry().pose());
   Posture estimate = start;
-  Posture last_odometry = model.odometry();
   VehicleCommand command{0.0, start.kappa};
   double time = 0.0, next_control = 0.0;
   double next_fix = options.localization_period;
   double truth_s = 0.0;
-  double drift_rate = 0.0;  // estimated odometry heading drift, rad/s
   bool finished = false;
   while (time < options.max_time) {
     if (!finished && time >= next_control) {
@@ -143,31 +154,20 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
     }
     model.Step(command, options.physics_step);
     time += options.physics_step;
-    // Dead reckoning: apply the odometry's motion since the last step to the
-    // estimate, in the estimate's own frame.
     const Posture odometry = model.odometry();
-    const Pose2d delta = Between(last_odometry, odometry);
-    const Pose2d moved = Compose(estimate.pose(), delta);
-    estimate = {moved.x, moved.y, NormalizeAngle(moved.theta + drift_rate * options.physics_step),
-                odometry.kappa};
-    last_odometry = odometry;
+    fusion.AddOdometry(time, odometry.pose());
     if (options.localization_period > 0.0 && time >= next_fix) {
       next_fix += options.localization_period;
       const Posture truth = model.truth();
       const double along = rng.Normal(0.0, options.localization_longitudinal_sigma);
       const double across = rng.Normal(0.0, options.localization_lateral_sigma);
       const double c = std::cos(result.goal.theta), s = std::sin(result.goal.theta);
-      const double fix_x = truth.x + c * along - s * across;
-      const double fix_y = truth.y + s * along + c * across;
-      const double fix_theta = truth.theta + rng.Normal(0.0, options.localization_heading_sigma);
-      const double g = options.localization_gain;
-      estimate.x += g * (fix_x - estimate.x);
-      estimate.y += g * (fix_y - estimate.y);
-      const double innovation = AngleDifference(fix_theta, estimate.theta);
-      estimate.theta =
-          NormalizeAngle(estimate.theta + options.localization_heading_gain * innovation);
-      drift_rate += options.localization_drift_gain * innovation / options.localization_period;
+      const Pose2d fix{truth.x + c * along - s * across, truth.y + s * along + c * across,
+                       truth.theta + rng.Normal(0.0, options.localization_heading_sigma)};
+      fusion.ApplyFix(time, fix);
     }
+    const Pose2d fused = fusion.Estimate();
+    estimate = {fused.x, fused.y, fused.theta, odometry.kappa};
     // After the last command, let the vehicle come to rest before measuring.
     if (finished && std::abs(model.speed()) < 1e-4) break;
   }

@@ -62,6 +62,10 @@ struct DockingSimulationOptions {
   DockingGoalOptions docking;
   PathSolverOptions planner;
   PcSlidingOptions controller;
+  // Time the stop by the simulated vehicle's own drive lag (forklift
+  // drive_lag, differential drive wheel_lag), as a truck declares it in its
+  // Dock start, instead of controller.stopping_lead_time.
+  bool stopping_lag_from_vehicle = true;
 
   bool IsValid(std::string* error) const;
 };

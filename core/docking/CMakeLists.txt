@@ -1,0 +1,3 @@
+target_sources(palletdock_core PRIVATE
+  odometry_fusion.cc
+)

@@ -1,0 +1,1 @@
+palletdock_add_test(odometry_fusion_test odometry_fusion_test.cc)
