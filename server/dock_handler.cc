@@ -139,6 +139,12 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
     return s;
   if (std::string error; !params.velocity.IsValid(&error))
     return Status::InvalidArgument("start.vehicle: " + error);
+  if (start.vehicle().has_stopping_lag()) {
+    const double lag = start.vehicle().stopping_lag();
+    if (!(std::isfinite(lag) && lag >= 0.0 && lag <= 2.0))
+      return Status::InvalidArgument("start.vehicle.stopping_lag: must be in [0, 2] seconds");
+    params.stopping_lag = lag;
+  }
   if (start.has_sensor_mounting()) {
     StatusOr<Pose2d> mounting = PoseFromProto(start.sensor_mounting());
     if (!mounting.ok()) return Prefixed("start.sensor_mounting.", mounting.status());
@@ -189,6 +195,10 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
   StatusOr<Posture> posture = PostureFromProto(odometry.posture());
   if (!posture.ok()) return Prefixed("odometry.posture.", posture.status());
   if (!posture->IsFinite()) return Status::InvalidArgument("odometry.posture.x: not finite");
+  if (odometry.has_command_delay() &&
+      !(std::isfinite(odometry.command_delay()) && odometry.command_delay() >= 0.0 &&
+        odometry.command_delay() <= 1.0))
+    return Status::InvalidArgument("odometry.command_delay: must be in [0, 1] seconds");
   return posture;
 }
 
@@ -405,7 +415,11 @@ grpc::Status DockHandler::Handle(
         status = ToGrpcStatus(posture.status());
         break;
       }
-      session.OnOdometry(*posture, request.odometry().stamp(), request.odometry().sequence(), &out);
+      session.OnOdometry(*posture, request.odometry().stamp(), request.odometry().sequence(),
+                         request.odometry().has_command_delay()
+                             ? std::optional<double>(request.odometry().command_delay())
+                             : std::nullopt,
+                         &out);
       send();
       metrics_->Observe(
           "palletdock_control_cycle_seconds", {},
@@ -416,7 +430,8 @@ grpc::Status DockHandler::Handle(
         status = ToGrpcStatus(scan.status());
         break;
       }
-      const double stamp = request.scan().has_stamp() ? request.scan().stamp() : 0.0;
+      const std::optional<double> stamp =
+          request.scan().has_stamp() ? std::optional<double>(request.scan().stamp()) : std::nullopt;
       std::optional<SessionLocalization> job = session.OnScan(std::move(scan).value(), stamp);
       if (job && !submit(std::move(*job))) session.OnLocalizationRefused();
       send();

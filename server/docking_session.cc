@@ -5,6 +5,7 @@
 #include <random>
 #include <utility>
 
+#include "core/docking/posture_prediction.h"
 #include "core/planning/docking_goal.h"
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/path_adapter.h"
@@ -19,6 +20,20 @@ namespace {
 constexpr double kRelocalizeRadius = 0.25;  // m
 constexpr double kRelocalizeAngle = 0.25;   // rad
 constexpr double kPathSampleStep = 0.05;    // m
+// A scan stamped further than this from the odometry of its arrival is taken
+// to be on another clock: its fix is applied at the odometry of its arrival
+// instead (what an unstamped scan gets).
+constexpr double kMaxScanClockSkew = 1.0;  // s
+
+OdometryFusionOptions FusionOptions(const DockingSessionOptions& options) {
+  OdometryFusionOptions fusion;
+  fusion.position_gain = options.fix_gain;
+  fusion.heading_gain = options.heading_fix_gain;
+  fusion.drift_gain = options.drift_gain;
+  fusion.max_position_jump = options.max_fix_position_jump;
+  fusion.max_heading_jump = options.max_fix_heading_jump;
+  return fusion;
+}
 
 Pose2d PoseOf(const Posture& p) { return {p.x, p.y, p.theta}; }
 
@@ -55,11 +70,10 @@ DockingSession::DockingSession(const DockingSessionOptions& options, DockStartPa
         PathSolverOptions solver = options.planner;
         solver.limits = params_.limits;
         return solver;
-      }()) {}
+      }()),
+      fusion_(FusionOptions(options)) {}
 
-Posture DockingSession::Estimate() const {
-  return WithPose(Compose(world_from_odometry_, PoseOf(odometry_)), odometry_.kappa);
-}
+Posture DockingSession::Estimate() const { return WithPose(fusion_.Estimate(), odometry_.kappa); }
 
 void DockingSession::SetState(v1::DockState state, const std::string& reason, double stamp,
                               std::vector<v1::DockResponse>* out) {
@@ -73,16 +87,29 @@ void DockingSession::SetState(v1::DockState state, const std::string& reason, do
 }
 
 void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint64_t sequence,
+                                std::optional<double> command_delay,
                                 std::vector<v1::DockResponse>* out) {
   odometry_ = odometry;
   odometry_stamp_ = stamp;
+  has_odometry_ = true;
+  fusion_.AddOdometry(stamp, PoseOf(odometry));
+  if (waiting_ && ApplyLocalized(waiting_->first, waiting_->second, out)) waiting_.reset();
   v1::DockCommand command;
   command.set_sequence(sequence);
   command.set_stamp(stamp);
   const Posture estimate = Estimate();
   *command.mutable_estimate() = PostureToProto(estimate);
+  if (command_delay)  // smoothed: each delay has its network's jitter
+    command_delay_ = command_delay_ == 0.0 ? *command_delay
+                                           : 0.8 * command_delay_ + 0.2 * *command_delay;
   if (controller_ && !finished()) {
-    const ControlCommand c = controller_->Update(estimate, stamp);
+    // This command takes effect command_delay later, when the truck has
+    // driven on with the commands before it: steer from where it will be.
+    const Posture predicted =
+        command_delay_ > 0.0 ? PredictAlongArc(estimate, last_speed_ * command_delay_) : estimate;
+    const ControlCommand c = controller_->Update(predicted, stamp + command_delay_);
+    last_speed_ = c.speed;
+    remaining_ = c.remaining;
     command.set_curvature(c.curvature);
     command.set_speed(c.speed);
     command.set_lateral_error(c.lateral_error);
@@ -96,11 +123,16 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
   *out->emplace_back().mutable_command() = std::move(command);
 }
 
-std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan, double stamp) {
-  if (finished() || localization_running_) return std::nullopt;
+std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
+                                                         std::optional<double> scan_stamp) {
+  if (finished() || localization_running_ || waiting_) return std::nullopt;
+  const double stamp = scan_stamp.value_or(odometry_stamp_);
   SessionLocalization job;
   job.odometry_at_scan = odometry_;
+  job.odometry_stamp_at_scan = odometry_stamp_;
   job.scan_stamp = stamp;
+  job.scan_stamped = scan_stamp.has_value() && has_odometry_ &&
+                     std::abs(stamp - odometry_stamp_) <= kMaxScanClockSkew;
   if (state_ == v1::DOCK_STATE_LOCALIZING) {
     // The truck stands until the first fit: its scans are averaged.
     initial_scans_.push_back(std::move(scan));
@@ -111,7 +143,9 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan, double
     job.request.prior = params_.pallet_prior;
     job.request.search = params_.search;
   } else {
-    if (stamp - last_relocalization_stamp_ < options_.relocalize_period) return std::nullopt;
+    const double period = remaining_ <= options_.near_distance ? options_.near_relocalize_period
+                                                               : options_.relocalize_period;
+    if (stamp - last_relocalization_stamp_ < period) return std::nullopt;
     // Where the pallet should be in this scan: the estimate at the scan and
     // the pallet believed in the odometry frame.
     const Pose2d sensor = Compose(PoseOf(Estimate()), params_.sensor_mounting);
@@ -131,6 +165,27 @@ void DockingSession::OnLocalized(const SessionLocalization& job,
                                  std::vector<v1::DockResponse>* out) {
   localization_running_ = false;
   if (finished()) return;
+  if (!ApplyLocalized(job, result, out)) waiting_.emplace(job, result);
+}
+
+std::optional<Pose2d> DockingSession::OdometryAtScan(const SessionLocalization& job,
+                                                     bool* wait) const {
+  *wait = false;
+  if (!job.scan_stamped) return fusion_.OdometryAt(job.odometry_stamp_at_scan);
+  if (job.scan_stamp > fusion_.latest_stamp()) {
+    *wait = true;  // the scan was sent before the odometry of its time
+    return std::nullopt;
+  }
+  return fusion_.OdometryAt(job.scan_stamp);
+}
+
+bool DockingSession::ApplyLocalized(const SessionLocalization& job,
+                                    const StatusOr<LocalizeResult>& result,
+                                    std::vector<v1::DockResponse>* out) {
+  bool wait = false;
+  std::optional<Pose2d> odometry_vehicle = OdometryAtScan(job, &wait);
+  if (wait) return false;
+  const double fix_stamp = job.scan_stamped ? job.scan_stamp : job.odometry_stamp_at_scan;
   v1::DockLocalization* report = out->emplace_back().mutable_localization();
   report->set_initial(job.initial);
   report->set_scan_stamp(job.scan_stamp);
@@ -150,8 +205,6 @@ void DockingSession::OnLocalized(const SessionLocalization& job,
   }
   const bool accepted = result.ok() && result->accepted && !result->pallets.empty();
 
-  // The vehicle's pose in the odometry frame at the scan, as odometry says it.
-  const Pose2d odometry_vehicle = PoseOf(job.odometry_at_scan);
   if (job.initial) {
     if (!accepted) {
       ++failed_initial_attempts_;
@@ -161,34 +214,25 @@ void DockingSession::OnLocalized(const SessionLocalization& job,
                      " localizations: " + report->result().reason(),
                  odometry_stamp_, out);
       }
-      return;
+      return true;
     }
     // The first fit defines the frame the plan is in: the odometry frame,
-    // uncorrected.
-    world_from_odometry_ = Pose2d{};
-    pallet_ =
-        Compose(Compose(odometry_vehicle, params_.sensor_mounting), result->pallets.front().pose);
+    // uncorrected (the truck stood while its scans were taken).
+    const Pose2d vehicle = odometry_vehicle.value_or(PoseOf(job.odometry_at_scan));
+    pallet_ = Compose(Compose(vehicle, params_.sensor_mounting), result->pallets.front().pose);
     report->set_applied(true);
     *report->mutable_pallet_in_odometry() = PoseToProto(*pallet_);
     StartFollowing(odometry_stamp_, out);
-    return;
+    return true;
   }
-  if (!accepted) return;
+  *report->mutable_pallet_in_odometry() = PoseToProto(*pallet_);
+  if (!accepted || !odometry_vehicle) return true;  // not found, or older than the history
   // A re-localization fixes the vehicle relative to the pallet, which stays
-  // where the first fit put it.
+  // where the first fit put it; the fix is the vehicle's pose at the scan.
   const Pose2d fix = Compose(Compose(*pallet_, result->pallets.front().pose.Inverse()),
                              params_.sensor_mounting.Inverse());
-  const Pose2d predicted = Compose(world_from_odometry_, odometry_vehicle);
-  const double dx = fix.x - predicted.x, dy = fix.y - predicted.y;
-  const double dtheta = AngleDifference(fix.theta, predicted.theta);
-  *report->mutable_pallet_in_odometry() = PoseToProto(*pallet_);
-  if (std::hypot(dx, dy) > options_.max_fix_position_jump ||
-      std::abs(dtheta) > options_.max_fix_heading_jump)
-    return;
-  const Pose2d corrected{predicted.x + options_.fix_gain * dx, predicted.y + options_.fix_gain * dy,
-                         predicted.theta + options_.heading_fix_gain * dtheta};
-  world_from_odometry_ = Compose(corrected, odometry_vehicle.Inverse());
-  report->set_applied(true);
+  report->set_applied(fusion_.ApplyFix(fix_stamp, fix).applied());
+  return true;
 }
 
 void DockingSession::StartFollowing(double stamp, std::vector<v1::DockResponse>* out) {
@@ -207,6 +251,7 @@ void DockingSession::StartFollowing(double stamp, std::vector<v1::DockResponse>*
   PcSlidingOptions controller = options_.controller;
   controller.velocity = params_.velocity;
   controller.final_approach_distance = options_.goal.final_approach_length;
+  if (params_.stopping_lag) controller.stopping_lead_time = *params_.stopping_lag;
   StatusOr<PcSlidingController> created = PcSlidingController::Create(*path, controller);
   if (!created.ok()) {
     SetState(v1::DOCK_STATE_ABORTED, "controller: " + created.status().message(), stamp, out);

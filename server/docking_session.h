@@ -5,8 +5,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "core/docking/odometry_fusion.h"
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
@@ -33,6 +35,8 @@ struct DockStartParams {
   std::string model_name;
   // The camera's, when the truck streams images.
   std::optional<CameraCalibration> calibration;
+  // The drive's lag (start.vehicle.stopping_lag); the server's when unset.
+  std::optional<double> stopping_lag;
 };
 
 // A localization the session wants run (on the work pool) and what it needs
@@ -41,27 +45,36 @@ struct SessionLocalization {
   LocalizeRequest request;
   bool initial = false;
   Posture odometry_at_scan;  // the truck's odometry when the (last) scan came
+  double odometry_stamp_at_scan = 0.0;
+  // The (last) scan's stamp on the odometry clock; its fix is applied at the
+  // odometry of this stamp. Without a stamp, the odometry when it came.
   double scan_stamp = 0.0;
+  bool scan_stamped = false;
 };
 
 // One truck's docking, fed the stream's messages in order by one thread:
 // localize the pallet from the first scans of the standing truck, plan the
 // docking path in the odometry frame, then PC-Sliding on odometry corrected
-// by periodic re-localizations of the pallet (a constant-gain complementary
-// filter, the fusion core/sim/docking_simulation uses), until docked, aborted
-// or cancelled. Each call appends the responses to send to `out`.
+// by periodic re-localizations of the pallet (core/docking's OdometryFusion,
+// the filter core/sim/docking_simulation uses: each fix is compared with the
+// estimate at its scan's stamp and carried forward by the odometry since),
+// until docked, aborted or cancelled. Each call appends the responses to
+// send to `out`.
 class DockingSession {
  public:
   DockingSession(const DockingSessionOptions& options, DockStartParams params);
 
   // Every odometry update gets exactly one command (zero speed while
   // localizing and after the end), plus any state change it causes.
+  // `command_delay` is the truck's odometry.command_delay, if it sent one:
+  // the controller then steers the estimate predicted that far ahead.
   void OnOdometry(const Posture& odometry, double stamp, std::uint64_t sequence,
-                  std::vector<v1::DockResponse>* out);
+                  std::optional<double> command_delay, std::vector<v1::DockResponse>* out);
 
-  // A scan (already validated). Returns the localization to start now, if one
-  // is due and none is running.
-  std::optional<SessionLocalization> OnScan(LaserScan scan, double stamp);
+  // A scan (already validated), with its stamp on the odometry clock if it
+  // has one. Returns the localization to start now, if one is due and none
+  // is running.
+  std::optional<SessionLocalization> OnScan(LaserScan scan, std::optional<double> stamp);
 
   // The answer to a localization OnScan returned.
   void OnLocalized(const SessionLocalization& job, const StatusOr<LocalizeResult>& result,
@@ -95,6 +108,12 @@ class DockingSession {
   // Plans from the current estimate to the pallet and starts the controller.
   void StartFollowing(double stamp, std::vector<v1::DockResponse>* out);
   Posture Estimate() const;
+  // Applies a localization answer; false when it must wait for the
+  // odometry of its scan's stamp (the scan came before that update).
+  bool ApplyLocalized(const SessionLocalization& job, const StatusOr<LocalizeResult>& result,
+                      std::vector<v1::DockResponse>* out);
+  // The odometry of the job's scan: at its stamp, or when it came.
+  std::optional<Pose2d> OdometryAtScan(const SessionLocalization& job, bool* wait) const;
 
   const DockingSessionOptions options_;
   const DockStartParams params_;
@@ -109,10 +128,19 @@ class DockingSession {
 
   Posture odometry_;  // latest odometry
   double odometry_stamp_ = 0.0;
-  // Correction of the odometry frame: estimate = world_from_odometry_ * odometry.
-  Pose2d world_from_odometry_;
+  bool has_odometry_ = false;
+  // Odometry corrected by the re-localizations, with the odometry history
+  // that fixes of late scans are applied at.
+  OdometryFusion fusion_;
+  // A localization answer waiting for the odometry of its scan's stamp.
+  std::optional<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> waiting_;
   std::optional<Pose2d> pallet_;  // in the (corrected) odometry frame
   std::optional<PcSlidingController> controller_;
+  // Smoothed odometry.command_delay (0 until the truck sends one) and the
+  // last commanded speed, which the truck drives during that delay.
+  double command_delay_ = 0.0;
+  double last_speed_ = 0.0;
+  double remaining_ = 1e9;  // path left at the last command
   std::uint64_t path_id_ = 0;
   v1::Path path_proto_;  // the current path as sent
 };

@@ -19,12 +19,24 @@ struct DockingSessionOptions {
   // of the truck's clock); scans in between are counted but not fitted, since
   // the fit costs far more than a scan period and 50 trucks share the cores.
   double relocalize_period = 0.5;
+  // The same once at most near_distance of the path is left: the last
+  // metres decide the millimetres, and the filter needs many fixes there to
+  // average their noise and to have the lateral error right before the
+  // straight final approach, which leaves no room to correct it without a
+  // heading error at the end (one fit takes about 10 ms, so this costs about
+  // 0.1 core per truck for the few seconds of the approach).
+  double near_relocalize_period = 0.1;
+  double near_distance = 1.5;  // m of path left
   // Share of a re-localization in the correction of the odometry's position
   // and heading (a constant-gain complementary filter, as the docking
   // simulation fuses its fixes): re-localizations are few and noisy, odometry
   // drifts slowly, so each fix moves the estimate only part of the way.
   double fix_gain = 0.3;
   double heading_fix_gain = 0.15;
+  // Share of a re-localization's heading innovation in the estimated rate
+  // at which the odometry's heading drifts (an alpha-beta filter, as the
+  // docking simulation's; 0 turns the rate off).
+  double drift_gain = 0.0;
   // A re-localization whose pose differs from the prediction by more than
   // these is taken as a wrong match and ignored.
   double max_fix_position_jump = 0.15;  // m

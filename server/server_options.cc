@@ -106,6 +106,12 @@ constexpr char kUsage[] =
     "  docking.relocalize_period       s between re-localizations while driving (0.5)\n"
     "  docking.fix_gain                share of a re-localization in the position (0.3)\n"
     "  docking.heading_fix_gain        share of a re-localization in the heading (0.15)\n"
+    "  docking.near_relocalize_period  s between re-localizations once at most\n"
+    "                                  docking.near_distance m of path are left (0.1, 1.5)\n"
+    "  docking.drift_gain              share of a re-localization in the odometry's\n"
+    "                                  heading drift rate (0: off)\n"
+    "  docking.stopping_lag            s the drive lags a stop, when the truck's\n"
+    "                                  start.vehicle.stopping_lag is unset (0.1)\n"
     "  docking.standoff                final posture's distance before the pallet face, m (0.3)\n"
     "  docking.final_approach_length   straight final approach, m (0.8)\n"
     "  docking.lookahead               PC-Sliding lookahead, m (0.45)\n"
@@ -167,6 +173,11 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (d.has_relocalize_period()) o->docking.relocalize_period = d.relocalize_period();
   if (d.has_fix_gain()) o->docking.fix_gain = d.fix_gain();
   if (d.has_heading_fix_gain()) o->docking.heading_fix_gain = d.heading_fix_gain();
+  if (d.has_near_relocalize_period())
+    o->docking.near_relocalize_period = d.near_relocalize_period();
+  if (d.has_near_distance()) o->docking.near_distance = d.near_distance();
+  if (d.has_drift_gain()) o->docking.drift_gain = d.drift_gain();
+  if (d.has_stopping_lag()) o->docking.controller.stopping_lead_time = d.stopping_lag();
   if (d.has_standoff()) o->docking.goal.standoff = d.standoff();
   if (d.has_final_approach_length()) {
     o->docking.goal.final_approach_length = d.final_approach_length();
@@ -201,10 +212,19 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
   if (max_localize_attempts < 1) return Fail(error, "docking.max_localize_attempts: must be >= 1");
   if (!(std::isfinite(relocalize_period) && relocalize_period >= 0.0))
     return Fail(error, "docking.relocalize_period: must be >= 0 seconds");
+  if (!(std::isfinite(near_relocalize_period) && near_relocalize_period >= 0.0))
+    return Fail(error, "docking.near_relocalize_period: must be >= 0 seconds");
+  if (!(std::isfinite(near_distance) && near_distance >= 0.0))
+    return Fail(error, "docking.near_distance: must be >= 0 m");
+  if (!(std::isfinite(controller.stopping_lead_time) && controller.stopping_lead_time >= 0.0 &&
+        controller.stopping_lead_time <= 2.0))
+    return Fail(error, "docking.stopping_lag: must be in [0, 2] seconds");
   if (!(fix_gain > 0.0 && fix_gain <= 1.0))
     return Fail(error, "docking.fix_gain: must be in (0, 1]");
   if (!(heading_fix_gain > 0.0 && heading_fix_gain <= 1.0))
     return Fail(error, "docking.heading_fix_gain: must be in (0, 1]");
+  if (!(drift_gain >= 0.0 && drift_gain < heading_fix_gain))
+    return Fail(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
   if (!Positive(max_fix_position_jump))
     return Fail(error, "docking.max_fix_position_jump: must be positive");
   if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
