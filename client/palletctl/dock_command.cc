@@ -21,8 +21,9 @@ namespace {
 constexpr char kUsage[] =
     "usage: palletctl dock --server HOST:PORT --simulate [--vehicle forklift|diff]\n"
     "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
-    "                      [--truck ID] [--realtime] [--record LOG]\n"
+    "                      [--truck ID] [--realtime] [--max-rate N] [--record LOG]\n"
     "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
+    "                      [--latency S] [--jitter S] [--loss P]\n"
     "       palletctl dock --server HOST:PORT --replay LOG\n"
     "\n"
     "Docks a truck through a live Dock stream. --simulate drives a simulated truck\n"
@@ -39,7 +40,17 @@ constexpr char kUsage[] =
     "  --seed N             seed of the vehicle's slip and the scan noise (default 1)\n"
     "  --truck ID           truck id of the session (default sim-1)\n"
     "  --realtime           pace the truck to the wall clock (25 Hz scans, 50 Hz\n"
-    "                       odometry); without it each update waits only for its command\n"
+    "                       odometry); without it the truck's clock runs as fast as the\n"
+    "                       server answers, within --max-rate\n"
+    "  --max-rate N         send at most N requests per second of wall time (default\n"
+    "                       500, half the server's default rate_limits.stream_messages\n"
+    "                       of 1000/s; about 6.7 times real time); 0: unpaced (raise the\n"
+    "                       server's limit for that)\n"
+    "  --latency S          emulate a network: each message is delayed S seconds one\n"
+    "                       way on the truck's clock (default 0)\n"
+    "  --jitter S           ... plus a uniform +-S (at most the latency; in order)\n"
+    "  --loss P             ... and scans, images, odometry updates and commands are\n"
+    "                       lost with probability P (default 0)\n"
     "  --camera-rate HZ     also stream the simulated forklift camera's images (and\n"
     "                       its calibration) at HZ: the server then localizes with the\n"
     "                       vision filter (default 0: no camera)\n"
@@ -96,6 +107,23 @@ int Simulate(const CommandLine& flags) {
   }
   options.seed = static_cast<std::uint64_t>(*seed);
   options.realtime = flags.Has("realtime");
+  options.max_message_rate = 500.0;
+  struct NumberFlag {
+    const char* name;
+    double* value;
+  };
+  for (const NumberFlag& f : {NumberFlag{"max-rate", &options.max_message_rate},
+                              NumberFlag{"latency", &options.network.latency},
+                              NumberFlag{"jitter", &options.network.jitter},
+                              NumberFlag{"loss", &options.network.loss}}) {
+    if (!flags.Has(f.name)) continue;
+    const StatusOr<std::vector<double>> v = flags.Doubles(f.name, 1);
+    if (!v.ok()) {
+      std::fprintf(stderr, "palletctl dock: %s\n", v.status().message().c_str());
+      return kExitBadInput;
+    }
+    *f.value = (*v)[0];
+  }
   if (flags.Has("camera-rate")) {
     const StatusOr<std::vector<double>> rate = flags.Doubles("camera-rate", 1);
     if (!rate.ok()) {
@@ -153,9 +181,29 @@ int Simulate(const CommandLine& flags) {
       "applied)\n",
       r.scans_sent, r.odometry_sent, r.commands_received, r.localizations,
       r.relocalizations_applied);
+  {
+    // The fits against the simulated truth (x along the pallet's axis).
+    double along = 0.0, across = 0.0, heading = 0.0;
+    int n = 0;
+    for (const SimulatedTruckResult::FitError& e : r.fit_errors) {
+      if (e.initial) continue;
+      along = std::max(along, std::abs(e.along));
+      across = std::max(across, std::abs(e.across));
+      heading = std::max(heading, std::abs(e.heading));
+      ++n;
+    }
+    if (n > 0)
+      std::printf(
+          "re-localization error against the truth (%d fits): up to %.1f mm along the pallet, "
+          "%.1f mm across, %.2f deg\n",
+          n, 1e3 * along, 1e3 * across, RadToDeg(heading));
+  }
   if (r.images_sent > 0)
     std::printf("vision: %d images sent, up to %d laser points removed in one localization\n",
                 r.images_sent, r.max_points_removed_by_vision);
+  if (options.network.active())
+    std::printf("emulated network: %.1f +- %.1f ms one way, %ld messages lost\n",
+                1e3 * options.network.latency, 1e3 * options.network.jitter, r.network_lost);
   if (r.link_breaks > 0)
     std::printf("link: %d breaks, %d resumed, %d started over, %ld stale commands dropped\n",
                 r.link_breaks, r.resumes, r.restarts, r.stale_commands_dropped);
@@ -250,7 +298,8 @@ int RunDock(const std::vector<std::string>& args) {
   if (const std::optional<int> done =
           ParseCommandLine("dock", args,
                            {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record",
-                            "replay", "camera-rate", "box"},
+                            "replay", "camera-rate", "box", "max-rate", "latency", "jitter",
+                            "loss"},
                            {"simulate", "realtime"}, kUsage, &flags))
     return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {

@@ -11,6 +11,7 @@
 
 #include "client/lib/palletdock_client.h"
 #include "client/lib/resumable_dock_stream.h"
+#include "client/palletctl/network_emulation.h"
 #include "core/geometry/pose2d.h"
 #include "core/sim/docking_simulation.h"
 #include "core/sim/scene.h"
@@ -34,6 +35,14 @@ struct SimulatedTruckOptions {
   // Pace the truck to the wall clock; otherwise each update waits only for
   // its command (lockstep, as fast as the server answers).
   bool realtime = false;
+  // At most this many requests per second of wall time (0: unpaced), so
+  // that an accelerated run stays within the server's per-truck
+  // rate_limits.stream_messages.
+  double max_message_rate = 0.0;
+  // Latency, jitter and loss of an emulated network between the truck and
+  // the server, on the truck's clock (none by default). Loss drops scans,
+  // images, odometry updates and commands, never the rest.
+  NetworkEmulationOptions network;
   double max_time = 120.0;  // s of truck time
   // Rays traced across each beam's footprint (the simulator's 2 to 64): 2 is
   // much cheaper, for load tests.
@@ -77,11 +86,21 @@ struct SimulatedTruckResult {
   int commands_received = 0;
   int localizations = 0;  // initial and re-localizations received
   int relocalizations_applied = 0;
+  // Each accepted localization's pallet against the truth seen from the
+  // truck's true pose at the scan's stamp, in the pallet's frame: along its
+  // axis (x, positive into the pallet), across it, and heading.
+  struct FitError {
+    bool initial = false;
+    bool applied = false;
+    double along = 0.0, across = 0.0, heading = 0.0;
+  };
+  std::vector<FitError> fit_errors;
   // Wall time from sending each odometry update to receiving its command.
   std::vector<double> command_latencies;
   int images_sent = 0;
   // Most points the vision filter removed in one localization.
   int max_points_removed_by_vision = 0;
+  long network_lost = 0;  // messages the emulated network lost
   int link_breaks = 0;
   int resumes = 0;
   int restarts = 0;  // new dockings after the server forgot the session

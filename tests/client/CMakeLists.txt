@@ -6,3 +6,6 @@ endforeach()
 
 palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
 palletdock_add_test(metrics_scrape_test metrics_scrape_test.cc LIBS palletdock_client)
+
+# The emulated network of the simulated truck (delays, order, loss).
+palletdock_add_test(network_emulation_test network_emulation_test.cc)

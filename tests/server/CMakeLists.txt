@@ -77,3 +77,14 @@ palletdock_add_test(dock_vision_integration_test
 target_compile_definitions(dock_vision_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_vision_integration_test palletdockd)
+
+# Docking accuracy of simulated trucks over live streams, with emulated
+# network latency, jitter and loss.
+palletdock_add_test(dock_accuracy_integration_test
+  dock_accuracy_integration_test.cc
+  server_process.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
+  LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(dock_accuracy_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(dock_accuracy_integration_test palletdockd)
