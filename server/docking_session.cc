@@ -66,7 +66,9 @@ std::uint64_t NextPathId() {
 }
 
 DockingSession::DockingSession(const DockingSessionOptions& options, DockStartParams params)
-    : options_(options), params_(std::move(params)), solver_([&] {
+    : options_(options),
+      params_(std::move(params)),
+      solver_([&] {
         PathSolverOptions solver = options.planner;
         solver.limits = params_.limits;
         return solver;
@@ -100,8 +102,8 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
   const Posture estimate = Estimate();
   *command.mutable_estimate() = PostureToProto(estimate);
   if (command_delay)  // smoothed: each delay has its network's jitter
-    command_delay_ = command_delay_ == 0.0 ? *command_delay
-                                           : 0.8 * command_delay_ + 0.2 * *command_delay;
+    command_delay_ =
+        command_delay_ == 0.0 ? *command_delay : 0.8 * command_delay_ + 0.2 * *command_delay;
   if (controller_ && !finished()) {
     // This command takes effect command_delay later, when the truck has
     // driven on with the commands before it: steer from where it will be.
@@ -124,7 +126,7 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
 }
 
 std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
-                                                         std::optional<double> scan_stamp) {
+                                                          std::optional<double> scan_stamp) {
   if (finished() || localization_running_ || waiting_) return std::nullopt;
   const double stamp = scan_stamp.value_or(odometry_stamp_);
   SessionLocalization job;

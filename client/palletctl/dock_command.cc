@@ -112,10 +112,10 @@ int Simulate(const CommandLine& flags) {
     const char* name;
     double* value;
   };
-  for (const NumberFlag& f : {NumberFlag{"max-rate", &options.max_message_rate},
-                              NumberFlag{"latency", &options.network.latency},
-                              NumberFlag{"jitter", &options.network.jitter},
-                              NumberFlag{"loss", &options.network.loss}}) {
+  for (const NumberFlag& f :
+       {NumberFlag{"max-rate", &options.max_message_rate},
+        NumberFlag{"latency", &options.network.latency},
+        NumberFlag{"jitter", &options.network.jitter}, NumberFlag{"loss", &options.network.loss}}) {
     if (!flags.Has(f.name)) continue;
     const StatusOr<std::vector<double>> v = flags.Doubles(f.name, 1);
     if (!v.ok()) {
@@ -295,12 +295,11 @@ int Replay(const CommandLine& flags) {
 
 int RunDock(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done =
-          ParseCommandLine("dock", args,
-                           {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record",
-                            "replay", "camera-rate", "box", "max-rate", "latency", "jitter",
-                            "loss"},
-                           {"simulate", "realtime"}, kUsage, &flags))
+  if (const std::optional<int> done = ParseCommandLine(
+          "dock", args,
+          {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record", "replay",
+           "camera-rate", "box", "max-rate", "latency", "jitter", "loss"},
+          {"simulate", "realtime"}, kUsage, &flags))
     return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {
     std::fprintf(stderr, "palletctl dock: give --server and one of --simulate, --replay\n\n%s",

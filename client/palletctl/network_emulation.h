@@ -53,8 +53,8 @@ class DelayLine {
       ++lost_;
       return false;
     }
-    const double delay =
-        options_.latency + (options_.jitter > 0.0 ? rng_.Uniform(-1.0, 1.0) * options_.jitter : 0.0);
+    const double delay = options_.latency +
+                         (options_.jitter > 0.0 ? rng_.Uniform(-1.0, 1.0) * options_.jitter : 0.0);
     last_delivery_ = std::max(last_delivery_, now + std::max(0.0, delay));
     queue_.emplace_back(last_delivery_, std::move(item));
     return true;

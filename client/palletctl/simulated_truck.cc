@@ -1,7 +1,5 @@
 #include "client/palletctl/simulated_truck.h"
 
-#include "client/palletctl/network_emulation.h"
-
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -10,6 +8,7 @@
 #include <optional>
 #include <thread>
 
+#include "client/palletctl/network_emulation.h"
 #include "core/common/random.h"
 #include "core/model/builtin_models.h"
 #include "core/planning/docking_goal.h"
@@ -205,7 +204,7 @@ SimulatedTruckResult RunSimulatedTruck(client::PalletdockClient& client,
   std::uint64_t applied_sequence = 0;
   bool any_applied = false;
   double applied_delay = 0.0;  // of the command in force, truck clock
-  bool stream_over = false;  // the server ended the stream: no more sends
+  bool stream_over = false;    // the server ended the stream: no more sends
   int sent_this_tick = 0;
   // Delivers what is due at `now` both ways; false when the link went down.
   auto exchange = [&](double now) {

@@ -26,7 +26,8 @@ bool OdometryFusionOptions::IsValid(std::string* error) const {
     return OptionError(error, "fusion.heading_gain: must be in (0, 1]");
   if (!(drift_gain >= 0.0 && drift_gain < heading_gain))
     return OptionError(error, "fusion.drift_gain: must be in [0, heading_gain)");
-  if (!(max_position_jump > 0.0)) return OptionError(error, "fusion.max_position_jump: must be > 0");
+  if (!(max_position_jump > 0.0))
+    return OptionError(error, "fusion.max_position_jump: must be > 0");
   if (!(max_heading_jump > 0.0)) return OptionError(error, "fusion.max_heading_jump: must be > 0");
   if (!IsPositiveFinite(history)) return OptionError(error, "fusion.history: must be positive");
   return true;
@@ -34,22 +35,10 @@ bool OdometryFusionOptions::IsValid(std::string* error) const {
 
 OdometryFusion::OdometryFusion(const OdometryFusionOptions& options) : options_(options) {}
 
-void OdometryFusion::Reset() {
-  const std::optional<Entry> last =
-      history_.empty() ? std::nullopt : std::optional<Entry>(history_.back());
-  history_.clear();
-  correction_ = Pose2d{};
-  drift_rate_ = 0.0;
-  last_fix_stamp_.reset();
-  reset_stamp_.reset();
-  // The latest reading stays: fixes of scans taken with it still find it.
-  if (last) AddOdometry(last->stamp, last->odometry);
-}
-
 void OdometryFusion::AddOdometry(double stamp, const Pose2d& odometry) {
   if (!std::isfinite(stamp) || !odometry.IsFinite()) return;
   if (!history_.empty() && stamp < history_.back().stamp) return;
-  if (!reset_stamp_) reset_stamp_ = stamp;
+  if (!first_stamp_) first_stamp_ = stamp;
   if (!history_.empty() && drift_rate_ != 0.0) {
     // The estimated drift turns the estimate about the vehicle's position
     // (as the heading drift of the odometry turns it).
@@ -125,7 +114,7 @@ FixOutcome OdometryFusion::ApplyFix(double stamp, const Pose2d& fix) {
     history_[i].correction = Compose(move, history_[i].correction);
   correction_ = Compose(move, correction_);
   if (options_.drift_gain > 0.0) {
-    const double since = stamp - last_fix_stamp_.value_or(reset_stamp_.value_or(stamp));
+    const double since = stamp - last_fix_stamp_.value_or(first_stamp_.value_or(stamp));
     if (since > kStampEpsilon) drift_rate_ += options_.drift_gain * outcome.dtheta / since;
   }
   last_fix_stamp_ = stamp;

@@ -60,10 +60,6 @@ class OdometryFusion {
  public:
   explicit OdometryFusion(const OdometryFusionOptions& options = {});
 
-  // Forgets the history, the drift rate and the correction (estimate =
-  // odometry from here on).
-  void Reset();
-
   // An odometry reading.
   void AddOdometry(double stamp, const Pose2d& odometry);
 
@@ -99,7 +95,7 @@ class OdometryFusion {
   Pose2d correction_;
   double drift_rate_ = 0.0;
   std::optional<double> last_fix_stamp_;
-  std::optional<double> reset_stamp_;  // first reading after Reset
+  std::optional<double> first_stamp_;  // of the first reading
 };
 
 }  // namespace palletdock

@@ -63,7 +63,7 @@ struct PcSlidingOptions {
   // differentiated from the noisy estimate), and a lagging drive stopped
   // from speed v rolls v times its lag. The cycle is the mean interval
   // between the updates, so the stop is timed to half a cycle either way.
-  double dock_tolerance = 0.002;  // m
+  double dock_tolerance = 0.002;    // m
   double stopping_lead_time = 0.1;  // s
   // Aborts when the following error exceeds these.
   double max_lateral_error = 0.3;  // m

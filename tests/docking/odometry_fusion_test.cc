@@ -32,7 +32,7 @@ TEST(OdometryFusionTest, WithoutFixesTheEstimateIsTheOdometry) {
   EXPECT_NEAR(fusion.Estimate().y, 2.0, 1e-12);
   ASSERT_TRUE(fusion.OdometryAt(0.05).has_value());
   EXPECT_NEAR(fusion.OdometryAt(0.05)->x, 1.05, 1e-12);
-  EXPECT_FALSE(fusion.OdometryAt(0.2).has_value());  // not yet read
+  EXPECT_FALSE(fusion.OdometryAt(0.2).has_value());   // not yet read
   EXPECT_FALSE(fusion.OdometryAt(-6.0).has_value());  // before the history
 }
 

@@ -67,7 +67,9 @@ TEST(PcSlidingControllerTest, FollowsFromTheStartAndDocks) {
 
 TEST(PcSlidingControllerTest, RemovesAnInitialOffsetAtAnIrregularRate) {
   const Path reference = Reference();
-  StatusOr<PcSlidingController> controller = PcSlidingController::Create(reference, {});
+  PcSlidingOptions options;
+  options.stopping_lead_time = 0.0;  // the ideal vehicle stops at once
+  StatusOr<PcSlidingController> controller = PcSlidingController::Create(reference, options);
   ASSERT_TRUE(controller.ok());
   Posture vehicle{0.0, 0.1, DegToRad(-5.0), 0.0};  // 10 cm left, turned away
   Posture last_vehicle = vehicle;
@@ -92,6 +94,43 @@ TEST(PcSlidingControllerTest, RemovesAnInitialOffsetAtAnIrregularRate) {
   EXPECT_LT(std::abs(lateral), 0.002);
   EXPECT_LT(std::abs(AngleDifference(last_vehicle.theta, goal.theta)), DegToRad(0.2));
   EXPECT_LT(std::abs(longitudinal), 0.01);
+}
+
+// A drive that follows the speed command as a first-order lag rolls on
+// after the zero command: the stop is timed by that lag (and half a cycle),
+// so the vehicle comes to rest at the end of the path, not past it.
+TEST(PcSlidingControllerTest, ALaggingDriveComesToRestAtTheEnd) {
+  const Path reference = Reference();
+  for (double lag : {0.08, 0.15, 0.3}) {
+    for (double cycle : {0.02, 0.05}) {
+      PcSlidingOptions options;
+      options.stopping_lead_time = lag;
+      StatusOr<PcSlidingController> controller = PcSlidingController::Create(reference, options);
+      ASSERT_TRUE(controller.ok());
+      Posture vehicle = reference.start();
+      double speed = 0.0, time = 0.0;
+      ControlCommand command;
+      const double step = cycle / 20;
+      auto drive = [&](double commanded, double kappa) {
+        for (int k = 0; k < 20; ++k) {
+          speed += (commanded - speed) * (1.0 - std::exp(-step / lag));
+          vehicle = Drive(vehicle, speed, kappa, step);
+        }
+        time += cycle;
+      };
+      for (int i = 0; i < 10000 && command.state != DockingState::kDocked; ++i) {
+        command = controller->Update(vehicle, time);
+        drive(command.speed, command.curvature);
+      }
+      ASSERT_EQ(command.state, DockingState::kDocked);
+      for (int i = 0; i < 200; ++i) drive(0.0, command.curvature);
+      const Posture end = reference.End();
+      const double along =
+          std::cos(end.theta) * (vehicle.x - end.x) + std::sin(end.theta) * (vehicle.y - end.y);
+      // Half a cycle at the final speed either way, plus the modelling.
+      EXPECT_LT(std::abs(along), 0.5 * 0.15 * cycle + 0.001) << "lag " << lag << " cycle " << cycle;
+    }
+  }
 }
 
 TEST(PcSlidingControllerTest, StatesAndFinalCommands) {

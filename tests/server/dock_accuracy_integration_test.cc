@@ -27,10 +27,12 @@ constexpr double kMaxLongitudinal = 0.010;  // m
 constexpr double kMaxLateral = 0.005;       // m
 const double kMaxHeading = DegToRad(0.3);
 
-// Trucks docking at once; the requests of each are paced within the
-// server's default per-truck stream message limit (1000/s).
+// Trucks docking at once, each paced to the wall clock as a real truck is.
+// An accelerated truck clock would not make the test shorter: what bounds
+// it is the server's CPU for the re-localizations (about 50 fits of 10 ms
+// per docking), and a server short of it refuses fits, which is a test of
+// overload rather than of accuracy. Ten trucks at once take about 10 s.
 constexpr int kParallel = 10;
-constexpr double kMessageRate = 500.0;
 
 class DockAccuracyTest : public ::testing::Test {
  protected:
@@ -62,7 +64,7 @@ class DockAccuracyTest : public ::testing::Test {
     o.truck_id = "accuracy-" + std::to_string(seed);
     o.seed = seed;
     o.pallet = {rng.Uniform(2.6, 3.8), rng.Uniform(-0.36, 0.36), rng.Uniform(-0.2, 0.2)};
-    o.max_message_rate = kMessageRate;
+    o.realtime = true;
     o.network = net;
     o.reconnect = false;
     return o;
@@ -76,8 +78,8 @@ class DockAccuracyTest : public ::testing::Test {
     int within = 0;
     *docked = 0;
     for (size_t first = 0; first < seeds.size(); first += kParallel) {
-      std::vector<std::pair<palletctl::SimulatedTruckOptions,
-                            std::future<palletctl::SimulatedTruckResult>>>
+      std::vector<
+          std::pair<palletctl::SimulatedTruckOptions, std::future<palletctl::SimulatedTruckResult>>>
           runs;
       for (size_t i = first; i < std::min(seeds.size(), first + kParallel); ++i) {
         palletctl::SimulatedTruckOptions o = Truck(seeds[i], net);

@@ -421,6 +421,8 @@ TEST_F(ServerTest, EveryKindOfBadDockInputNamesTheField) {
        [](auto& r) { r[0].mutable_start()->mutable_search()->set_radius(0.0); }},
       {"start.vehicle.max_speed",
        [](auto& r) { r[0].mutable_start()->mutable_vehicle()->set_max_speed(0.0); }},
+      {"start.vehicle.stopping_lag",
+       [](auto& r) { r[0].mutable_start()->mutable_vehicle()->set_stopping_lag(-0.1); }},
       {"start.model", [](auto& r) { r[0].mutable_start()->set_model("nope"); }},
       {"start.sensor_mounting.theta",
        [](auto& r) {
@@ -438,6 +440,13 @@ TEST_F(ServerTest, EveryKindOfBadDockInputNamesTheField) {
          o->mutable_posture()->set_x(0.0);
          o->mutable_posture()->set_y(0.0);
          o->mutable_posture()->set_theta(0.0);
+       }},
+      {"odometry.command_delay",
+       [](auto& r) {
+         v1::Odometry* o = r.emplace_back().mutable_odometry();
+         o->set_stamp(0.0);
+         *o->mutable_posture() = PostureToProto({});
+         o->set_command_delay(std::nan(""));
        }},
       {"scan.range_max",
        [&](auto& r) {
