@@ -31,8 +31,10 @@ const double kMaxHeading = DegToRad(0.3);
 // An accelerated truck clock would not make the test shorter: what bounds
 // it is the server's CPU for the re-localizations (about 50 fits of 10 ms
 // per docking), and a server short of it refuses fits, which is a test of
-// overload rather than of accuracy. Ten trucks at once take about 10 s.
-constexpr int kParallel = 10;
+// overload rather than of accuracy. Five at a time leave room for the rest
+// of the suite running beside it (ten at once on an idle 2-core machine
+// dock as well: the figures of the note); a batch takes about 10 s.
+constexpr int kParallel = 5;
 
 class DockAccuracyTest : public ::testing::Test {
  protected:
