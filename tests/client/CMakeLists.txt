@@ -24,3 +24,5 @@ if(TARGET palletdock_python)
   set_tests_properties(client.python PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${PALLETDOCK_PYTHON_DIR}")
 endif()
+# The emulated network of the simulated truck (delays, order, loss).
+palletdock_add_test(network_emulation_test network_emulation_test.cc)
