@@ -10,6 +10,7 @@ add_executable(palletctl
   palletctl/localize_command.cc
   palletctl/localize_plot.cc
   palletctl/model_command.cc
+  palletctl/vision_flags.cc
   palletctl/simulate_scan_command.cc
   palletctl/plan_command.cc
   palletctl/simulate_dock_command.cc
@@ -17,6 +18,7 @@ add_executable(palletctl
   palletctl/bench_command.cc
   palletctl/simulated_truck.cc
   palletctl/calibrate_command.cc
+  palletctl/calibrate_colour_command.cc
   palletctl/tls_flags.cc
 )
 target_link_libraries(palletctl PRIVATE palletdock_core palletdock_adapters palletdock_client)

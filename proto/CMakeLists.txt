@@ -9,6 +9,7 @@ target_sources(palletdock_proto PRIVATE
   palletdock/v1/sim.proto
   palletdock/v1/planning.proto
   palletdock/v1/calibration.proto
+  palletdock/v1/colour_model.proto
 )
 protobuf_generate(TARGET palletdock_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -12,7 +12,9 @@
 #include "core/model/builtin_models.h"
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
+#include "core/vision/vision_localization.h"
 #include "server/adapters/calibration_adapter.h"
+#include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/adapters/path_adapter.h"
 #include "server/adapters/pose_adapter.h"
@@ -180,6 +182,15 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
     if (!calibration.ok()) return Prefixed("start.calibration.", calibration.status());
     params.calibration = std::move(calibration).value();
   }
+  if (start.has_colour_model()) {
+    if (!start.has_calibration())
+      return Status::InvalidArgument("start.colour_model: given without start.calibration");
+    StatusOr<ColourModel> colour = ColourModelFromProto(start.colour_model());
+    if (!colour.ok()) return Prefixed("start.colour_model.", colour.status());
+    params.colour_model = std::make_shared<const ColourModel>(std::move(colour).value());
+  } else {
+    params.colour_model = std::make_shared<const ColourModel>(options.colour_model);
+  }
   return params;
 }
 
@@ -275,6 +286,7 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->model_name = params->model_name;
   created->model = params->model;
   created->calibration = params->calibration;
+  created->colour_model = params->colour_model;
   created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
   switch (sessions_->Register(created, context)) {
     case SessionRegistry::Outcome::kRegistered:
@@ -358,24 +370,28 @@ grpc::Status DockHandler::Handle(
       image = nearest->bgr;
     auto shared_job = std::make_shared<SessionLocalization>(std::move(job));
     return pool_->TrySubmit([shared_job, image, calibration = slot->calibration,
+                             colour = slot->colour_model,
                              mailbox = slot->mailbox, ended = slot->ended, model = slot->model,
                              localizer_options] {
       StatusOr<LocalizeResult> result = Status::Internal("not run");
       Status filter_status;
+      std::shared_ptr<const ColourPointFilter> vision;
       if (image) {
         StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
-            *calibration, *image, DefaultPalletColourModel(), ColourFilterOptions(), *model,
+            *calibration, *image, *colour, ColourFilterOptions(), *model,
             shared_job->request.prior, shared_job->request.search);
         if (filter.ok())
-          shared_job->request.point_filter = std::move(filter).value();
+          vision = std::move(filter).value();
         else
           filter_status = filter.status().WithContext("vision");
       }
       if (filter_status.ok())
-        result = Localizer(localizer_options).Localize(shared_job->request, *model, [&ended](long) {
-          WorkPool::HandleEventsWhileBusy();  // the worker's own calls' events
-          return ended->load();
-        });
+        result = LocalizeWithVision(Localizer(localizer_options), shared_job->request, *model,
+                                    vision, {}, [&ended](long) {
+                                      // The worker's own calls' events.
+                                      WorkPool::HandleEventsWhileBusy();
+                                      return ended->load();
+                                    });
       else
         result = filter_status;
       std::lock_guard<std::mutex> lock(mailbox->mutex);

@@ -15,6 +15,7 @@
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
 #include "core/vision/camera_calibration.h"
+#include "core/vision/colour_model.h"
 #include "server/docking_session.h"
 
 namespace palletdock::server {
@@ -42,6 +43,7 @@ struct DockSessionSlot {
   std::string model_name;
   std::shared_ptr<const PalletModel> model;
   std::optional<CameraCalibration> calibration;
+  std::shared_ptr<const ColourModel> colour_model;
   std::deque<StampedImage> images;  // the latest few, oldest first
   std::unique_ptr<DockingSession> session;
   std::shared_ptr<LocalizationMailbox> mailbox = std::make_shared<LocalizationMailbox>();

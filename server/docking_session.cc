@@ -145,6 +145,9 @@ void DockingSession::OnLocalized(const SessionLocalization& job,
     report->mutable_diagnostics()->set_points_removed_by_filter(
         result->diagnostics.points_removed_by_filter);
     report->mutable_diagnostics()->set_points_in_region(result->diagnostics.points_in_region);
+    report->mutable_diagnostics()->set_vision(FilterUseName(result->diagnostics.filter_use));
+    report->mutable_diagnostics()->set_vision_fallback_reason(
+        result->diagnostics.filter_fallback_reason);
     report->mutable_diagnostics()->set_generations(result->diagnostics.generations);
     report->mutable_diagnostics()->set_energy_evaluations(result->diagnostics.energy_evaluations);
   }

@@ -16,6 +16,7 @@
 #include "core/planning/velocity_profile.h"
 #include "core/scan/laser_scan.h"
 #include "core/vision/camera_calibration.h"
+#include "core/vision/colour_model.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/docking_session_options.h"
 
@@ -33,6 +34,8 @@ struct DockStartParams {
   std::string model_name;
   // The camera's, when the truck streams images.
   std::optional<CameraCalibration> calibration;
+  // start.colour_model, else the server's configured model.
+  std::shared_ptr<const ColourModel> colour_model;
 };
 
 // A localization the session wants run (on the work pool) and what it needs

@@ -9,7 +9,9 @@
 #include "core/model/builtin_models.h"
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
+#include "core/vision/vision_localization.h"
 #include "server/adapters/calibration_adapter.h"
+#include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/encoded_image_size.h"
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/model_adapter.h"
@@ -50,6 +52,8 @@ grpc::Status LocalizeAnswer(const std::optional<StatusOr<LocalizeResult>>& resul
   d->set_candidates_tested(r.diagnostics.candidates_tested);
   d->set_localize_seconds(r.diagnostics.elapsed_seconds);
   d->set_queue_seconds(queue_seconds);
+  d->set_vision(FilterUseName(r.diagnostics.filter_use));
+  d->set_vision_fallback_reason(r.diagnostics.filter_fallback_reason);
   return grpc::Status::OK;
 }
 
@@ -190,16 +194,24 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   if (call.has_image() != call.has_calibration())
     return Status::InvalidArgument(call.has_image() ? "calibration: missing (needed with image)"
                                                     : "image: missing (needed with calibration)");
+  if (call.has_colour_model() && !call.has_image())
+    return Status::InvalidArgument("colour_model: given without image and calibration");
   if (call.has_image()) {
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
     if (!calibration.ok()) return Prefixed("calibration.", calibration.status());
     StatusOr<cv::Mat> image = DecodeImage(call.image(), options.limits);
     if (!image.ok()) return image.status();
-    StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
-        *calibration, *image, DefaultPalletColourModel(), ColourFilterOptions(), *job.model,
-        job.request.prior, job.request.search);
+    ColourModel colour = options.colour_model;
+    if (call.has_colour_model()) {
+      StatusOr<ColourModel> sent = ColourModelFromProto(call.colour_model());
+      if (!sent.ok()) return Prefixed("colour_model.", sent.status());
+      colour = std::move(sent).value();
+    }
+    StatusOr<std::shared_ptr<ColourPointFilter>> filter =
+        ColourPointFilter::Create(*calibration, *image, colour, ColourFilterOptions(), *job.model,
+                                  job.request.prior, job.request.search);
     if (!filter.ok()) return filter.status();
-    job.request.point_filter = std::move(filter).value();
+    job.vision_filter = std::move(filter).value();
   }
   return job;
 }
@@ -222,6 +234,9 @@ void ReportLocalization(MetricsSink* metrics, const std::string& model,
   if (result->accepted && !result->pallets.empty())
     metrics->Observe("palletdock_localization_match_ratio", {},
                      result->pallets.front().match_ratio);
+  if (d.filter_use != FilterUse::kOff)
+    metrics->Increment("palletdock_vision_localizations_total",
+                       {{"outcome", FilterUseName(d.filter_use)}});
 }
 
 LocalizeHandler::LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics)
@@ -242,9 +257,9 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
   RunOnPoolThen<StatusOr<LocalizeResult>>(
       pool_, std::move(cancelled),
       [shared_job](const std::function<bool()>& abandoned) {
-        return Localizer(shared_job->options)
-            .Localize(shared_job->request, *shared_job->model,
-                      [&abandoned](long) { return abandoned(); });
+        return LocalizeWithVision(Localizer(shared_job->options), shared_job->request,
+                                  *shared_job->model, shared_job->vision_filter, {},
+                                  [&abandoned](long) { return abandoned(); });
       },
       [metrics = metrics_, shared_job, reply, deadline, log = std::move(log),
        done = std::move(done)](Outcome outcome) mutable {

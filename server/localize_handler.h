@@ -17,6 +17,7 @@
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
+#include "core/vision/colour_point_filter.h"
 #include "server/unary_done.h"
 #include "server/work_pool.h"
 
@@ -28,6 +29,9 @@ struct LocalizeJob {
   std::shared_ptr<const PalletModel> model;
   std::string model_name;
   LocalizerOptions options;
+  // The colour filter when the call sent an image: the localization then
+  // runs through LocalizeWithVision (request.point_filter stays empty).
+  std::shared_ptr<const ColourPointFilter> vision_filter;
 };
 
 // Every field of the call checked against `limits` and translated; errors are

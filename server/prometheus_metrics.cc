@@ -47,6 +47,10 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   histogram("palletdock_localization_generations",
             "Genetic-search generations per localization (search effort).",
             {10, 20, 40, 60, 80, 120, 160, 240});
+  counter("palletdock_vision_localizations_total",
+          "Localizations given an image, by outcome: applied (the fit used the colour "
+          "filter's returns) or fallback (answered by LIDAR alone: the filtered search "
+          "failed or the filter removed most returns).");
   counter("palletdock_plans_total", "Paths planned, by outcome (planned, infeasible, error).");
   gauge("palletdock_dock_streams_active", "Dock streams open now.");
   gauge("palletdock_trucks_active", "Trucks with a docking session now.");

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "palletdock/v1/server_config.pb.h"
+#include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/json_io.h"
 
 namespace palletdock::server {
@@ -114,6 +115,8 @@ constexpr char kUsage[] =
     "                                  docking aborted (10); flag --dock-idle-timeout\n"
     "  docking.resume_grace            s a session whose stream broke is kept for the\n"
     "                                  truck to resume it (15); flag --dock-resume-grace\n"
+    "  vision.colour_model_file        colour model JSON for calls that send images but no\n"
+    "                                  colour_model (the shipped default model)\n"
     "\n"
     "Example: {\"listen\": \"0.0.0.0:50051\", \"workers\": 2, \"limits\": {\"max_streams\": 60},\n"
     "          \"tls\": {\"cert_file\": \"server.pem\", \"key_file\": \"server.key\",\n"
@@ -152,6 +155,7 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (l.has_max_streams()) o->limits.max_streams = l.max_streams();
   if (l.has_max_image_bytes()) o->limits.max_image_bytes = l.max_image_bytes();
   if (l.has_max_image_pixels()) o->limits.max_image_pixels = l.max_image_pixels();
+  if (c.vision().has_colour_model_file()) o->colour_model_file = c.vision().colour_model_file();
   const v1::LocalizerConfig& z = c.localizer();
   if (z.has_seed()) o->localizer.seed = z.seed();
   if (z.has_range_sigma()) o->localizer.range_sigma = z.range_sigma();
@@ -360,6 +364,12 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
     v1::ServerConfig config;
     if (Status s = ReadJsonFile(value, &config); !s.ok()) return s;
     ApplyConfig(config, &options);
+    if (config.vision().has_colour_model_file()) {
+      StatusOr<ColourModel> colour = ReadColourModelFile(options.colour_model_file);
+      if (!colour.ok())
+        return colour.status().WithContext("vision.colour_model_file").WithContext(value);
+      options.colour_model = std::move(colour).value();
+    }
   }
   for (const auto& [name, value] : flags) {
     if (name == "listen") options.listen = value;

@@ -7,6 +7,7 @@
 #include "core/common/status.h"
 #include "core/localize/localizer_options.h"
 #include "core/planning/path_solver.h"
+#include "core/vision/colour_model.h"
 #include "server/docking_session_options.h"
 #include "server/rate_limiter.h"
 
@@ -76,6 +77,10 @@ struct ServerOptions {
   LocalizerOptions localizer;
   PathSolverOptions planner;
   DockingSessionOptions docking;
+  // The vision filter's colour model for calls that send none: the file of
+  // config key vision.colour_model_file (read at start), else the default.
+  std::string colour_model_file;
+  ColourModel colour_model = DefaultPalletColourModel();
 
   // Workers and queue capacity with the "per core" defaults resolved.
   int EffectiveWorkers() const;

@@ -25,6 +25,8 @@ constexpr char kUsage[] =
     "usage: palletctl calibrate intrinsics --board CxR --square M --out FILE IMAGE...\n"
     "       palletctl calibrate extrinsics --intrinsics FILE --pairs DIR --window-deg MIN,MAX\n"
     "                                      --board CxR --square M --out FILE\n"
+    "       palletctl calibrate colour --calib FILE --out FILE REQUEST.json...\n"
+    "                                  (see palletctl calibrate colour --help)\n"
     "\n"
     "intrinsics: finds the chessboard in each image (images where it is not found\n"
     "are named and left out), calibrates the camera (OpenCV) and writes a\n"
@@ -185,6 +187,8 @@ int RunExtrinsics(const CommandLine& flags) {
 }  // namespace
 
 int RunCalibrate(const std::vector<std::string>& args) {
+  if (!args.empty() && args.front() == "colour")
+    return RunCalibrateColour(std::vector<std::string>(args.begin() + 1, args.end()));
   const StatusOr<CommandLine> flags = CommandLine::Parse(
       args, {"board", "square", "out", "intrinsics", "pairs", "window-deg"}, {"help"});
   if (!flags.ok()) return BadInput(flags.status().message());
@@ -198,7 +202,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
     if (flags->positional().size() > 1) return BadInput("extrinsics takes no positional arguments");
     return RunExtrinsics(*flags);
   }
-  std::fprintf(stderr, "palletctl calibrate: say intrinsics or extrinsics\n\n%s", kUsage);
+  std::fprintf(stderr, "palletctl calibrate: say intrinsics, extrinsics or colour\n\n%s", kUsage);
   return kExitBadInput;
 }
 

@@ -21,6 +21,8 @@ int RunDock(const std::vector<std::string>& args);
 int RunBench(const std::vector<std::string>& args);
 int RunCalibrate(const std::vector<std::string>& args);
 int RunModel(const std::vector<std::string>& args);
+// `palletctl calibrate colour ...` (RunCalibrate hands it over).
+int RunCalibrateColour(const std::vector<std::string>& args);
 
 }  // namespace palletdock::palletctl
 

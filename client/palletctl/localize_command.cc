@@ -16,11 +16,14 @@
 #include "client/palletctl/commands.h"
 #include "client/palletctl/localize_plot.h"
 #include "client/palletctl/tls_flags.h"
+#include "client/palletctl/vision_flags.h"
 #include "core/geometry/angle.h"
 #include "core/localize/localizer.h"
 #include "core/model/builtin_models.h"
 #include "core/vision/colour_point_filter.h"
+#include "core/vision/vision_localization.h"
 #include "server/adapters/calibration_adapter.h"
+#include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/adapters/pose_adapter.h"
@@ -34,7 +37,8 @@ constexpr char kUsage[] =
     "M]\n"
     "                          [--monte-carlo N]\n"
     "                          [--image FILE | --image-dir DIR] [--calib FILE]\n"
-    "                          [--plot FILE.png | --plot-dir DIR] REQUEST.json...\n"
+    "                          [--colour-model FILE] [--plot FILE.png | --plot-dir DIR]\n"
+    "                          REQUEST.json...\n"
     "\n"
     "Finds the pallet in each request file (conventions.md, \"Localize request\") and\n"
     "prints one result per file, in the order given.\n"
@@ -59,6 +63,10 @@ constexpr char kUsage[] =
     "                      matched and unmatched, covariance, prior and window, verdict\n"
     "                      (one request only)\n"
     "  --plot-dir DIR      as --plot, DIR/STEM.png for each REQUEST STEM.json\n"
+    "  --colour-model FILE the pallets' colours for the filter (palletctl calibrate\n"
+    "                      colour writes one; default: the shipped model). When the\n"
+    "                      filter misleads, the answer is LIDAR alone's (vision:\n"
+    "                      fallback in the result)\n"
     "  --help              this text\n"
     "\n"
     "Exit status: 0 when every request was answered (accepted or not), 2 for bad\n"
@@ -161,6 +169,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
   result.accepted = r.accepted();
   result.reason = r.reason();
   result.diagnostics.elapsed_seconds = r.elapsed_ms() * 1e-3;
+  result.diagnostics.filter_use = FilterUseFromName(r.vision());
+  result.diagnostics.filter_fallback_reason = r.vision_fallback_reason();
   for (const v1::LocalizedPallet& p : r.pallets()) {
     LocalizedPallet pallet;
     const StatusOr<Pose2d> pose = PoseFromProto(p.pose());
@@ -199,7 +209,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
 StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
                                           const LocalizeFile& file, const LocalizerOptions& options,
                                           const CameraCalibration* calibration,
-                                          const std::string& image_path) {
+                                          const std::string& image_path,
+                                          const ColourModel* colour) {
   v1::LocalizeCall call;
   if (calibration != nullptr) {
     std::ifstream in(image_path, std::ios::binary);
@@ -209,6 +220,7 @@ StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
       return Status::InvalidArgument(image_path + ": not a readable image");
     call.mutable_image()->set_data(bytes.str());
     *call.mutable_calibration() = CalibrationToProto(*calibration);
+    if (colour) *call.mutable_colour_model() = ColourModelToProto(*colour);
   }
   *call.mutable_request() = RequestToProto(file.request, file.model_name);
   if (!BuiltinModel(file.model_name).ok()) {
@@ -248,19 +260,18 @@ StatusOr<std::string> ImagePathFor(const CommandLine& flags, const std::string& 
 }
 
 // The colour filter of §2.3 for one request, from its image.
-StatusOr<std::shared_ptr<const PointFilter>> VisionFilterFor(const CommandLine& flags,
-                                                             const CameraCalibration& calibration,
-                                                             const std::string& request_path,
-                                                             const LocalizeFile& file) {
+StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
+    const CommandLine& flags, const CameraCalibration& calibration, const ColourModel& colour,
+    const std::string& request_path, const LocalizeFile& file) {
   const StatusOr<std::string> image_path = ImagePathFor(flags, request_path);
   if (!image_path.ok()) return image_path.status();
   const cv::Mat image = cv::imread(*image_path, cv::IMREAD_COLOR);
   if (image.empty()) return Status::InvalidArgument(*image_path + ": not a readable image");
   StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
-      calibration, image, DefaultPalletColourModel(), ColourFilterOptions(), file.model,
+      calibration, image, colour, ColourFilterOptions(), file.model,
       file.request.prior, file.request.search);
   if (!filter.ok()) return filter.status().WithContext(*image_path);
-  return std::shared_ptr<const PointFilter>(*filter);
+  return std::shared_ptr<const ColourPointFilter>(*filter);
 }
 
 }  // namespace
@@ -270,7 +281,7 @@ int RunLocalize(const std::vector<std::string>& args) {
   if (const std::optional<int> done = ParseCommandLine(
           "localize", args,
           {"server", "seed", "range-sigma", "monte-carlo", "image", "image-dir", "calib", "plot",
-           "plot-dir"},
+           "plot-dir", "colour-model"},
           {"local", "json"}, kUsage, &flags))
     return *done;
   if (flags.Has("server") == flags.Has("local")) {
@@ -321,6 +332,15 @@ int RunLocalize(const std::vector<std::string>& args) {
     }
     calibration = std::move(read).value();
   }
+  if (flags.Has("colour-model") && !calibration) {
+    std::fprintf(stderr, "palletctl localize: --colour-model needs --image or --image-dir\n");
+    return kExitBadInput;
+  }
+  const StatusOr<ColourModel> colour = ColourModelFromFlags(flags);
+  if (!colour.ok()) {
+    std::fprintf(stderr, "palletctl localize: %s\n", colour.status().message().c_str());
+    return kExitBadInput;
+  }
   const StatusOr<LocalizerOptions> options = OptionsFromFlags(flags);
   if (!options.ok()) {
     std::fprintf(stderr, "palletctl localize: %s\n", options.status().message().c_str());
@@ -352,6 +372,7 @@ int RunLocalize(const std::vector<std::string>& args) {
       continue;
     }
     std::string image_path;
+    std::shared_ptr<const ColourPointFilter> vision_filter;
     if (calibration && server) {
       const StatusOr<std::string> image = ImagePathFor(flags, path);
       if (!image.ok()) {
@@ -360,18 +381,18 @@ int RunLocalize(const std::vector<std::string>& args) {
       }
       image_path = *image;
     } else if (calibration) {
-      StatusOr<std::shared_ptr<const PointFilter>> filter =
-          VisionFilterFor(flags, *calibration, path, *file);
+      StatusOr<std::shared_ptr<const ColourPointFilter>> filter =
+          VisionFilterFor(flags, *calibration, *colour, path, *file);
       if (!filter.ok()) {
         report(filter.status());
         continue;
       }
-      file->request.point_filter = std::move(filter).value();
+      vision_filter = std::move(filter).value();
     }
     const StatusOr<LocalizeResult> result =
         server ? LocalizeOnServer(*server, *file, *options, calibration ? &*calibration : nullptr,
-                                  image_path)
-               : localizer.Localize(file->request, file->model);
+                                  image_path, flags.Has("colour-model") ? &*colour : nullptr)
+               : LocalizeWithVision(localizer, file->request, file->model, vision_filter);
     if (!result.ok()) {
       report(result.status().WithContext(path));
       continue;
@@ -396,10 +417,8 @@ int RunLocalize(const std::vector<std::string>& args) {
       rows.push_back(MakeRow(path, *result));
       if (calibration) {
         Row& row = rows.back();
-        const std::string removed = "vision removed " +
-                                    std::to_string(result->diagnostics.points_removed_by_filter) +
-                                    " points";
-        row.reason = row.reason.empty() ? removed : row.reason + "; " + removed;
+        const std::string vision = VisionNote(*result);
+        row.reason = row.reason.empty() ? vision : row.reason + "; " + vision;
       }
     }
   }

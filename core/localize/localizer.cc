@@ -246,6 +246,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   const std::vector<ScanPoint> all_points = ToPoints(scan, options_.range_sigma);
   diag.points = static_cast<int>(all_points.size());
   diag.points_removed_by_filter = removed;
+  if (request.point_filter) diag.filter_use = FilterUse::kApplied;
 
   const bool detection = !request.prior.has_value();
   SearchRegion region;

@@ -71,6 +71,8 @@ struct LocalizeDiagnostics {
   int scans = 0;
   int points = 0;                    // returned beams after averaging
   int points_removed_by_filter = 0;  // returns the point filter removed
+  FilterUse filter_use = FilterUse::kOff;
+  std::string filter_fallback_reason;  // why, when filter_use is kFallback
   int points_in_region = 0;          // points inside the search region
   int attempts = 0;                  // genetic searches run
   int generations = 0;               // over all attempts

@@ -12,6 +12,17 @@ namespace palletdock {
 // evidence the scans alone do not have (the colour image of §2.3). The
 // localizer drops a removed beam from the fit, and the acceptance test takes
 // what it would have shown of the model as unknown.
+// How a point filter took part in a localization: none was given; its
+// choice of points was used; or it was given but the answer is LIDAR
+// alone's, because the filtered search failed or the filter removed most of
+// the search region's points (core/vision/vision_localization.h).
+enum class FilterUse { kOff, kApplied, kFallback };
+
+// "off", "applied", "fallback" (the result JSON's `vision`).
+inline const char* FilterUseName(FilterUse use) {
+  return use == FilterUse::kApplied ? "applied" : use == FilterUse::kFallback ? "fallback" : "off";
+}
+
 class PointFilter {
  public:
   virtual ~PointFilter() = default;

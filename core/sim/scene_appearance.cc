@@ -28,7 +28,14 @@ ObjectLook Clutter(Rng& rng, const AppearanceOptions& options, double height) {
   ObjectLook look;
   look.height = height;
   if (rng.Bernoulli(options.wood_like_probability)) {
-    look.colour = WoodColour(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    // The original draw for the original look, so seeded scenes render
+    // as they did.
+    if (options.pallet_look == PalletLook::kSimulatedWood) {
+      look.colour = WoodColour(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    } else {
+      const double u1 = rng.Uniform(), u2 = rng.Uniform();
+      look.colour = KraftColour(u1, u2);
+    }
     look.wood_like = true;
   } else {
     const Eigen::Vector3d base = kOtherColours[rng.UniformIndex(kOtherColourCount)];
@@ -62,13 +69,74 @@ Eigen::Vector3d WoodColour(double u1, double u2, double u3) {
   return (lightness * Eigen::Vector3d(0.66 + redness, 0.50, 0.32 - yellowness)).cwiseMin(1.0);
 }
 
+const char* PalletLookName(PalletLook look) {
+  switch (look) {
+    case PalletLook::kSimulatedWood:
+      return "simulated-wood";
+    case PalletLook::kNewPine:
+      return "new-pine";
+    case PalletLook::kBrown:
+      return "brown";
+    case PalletLook::kGreyWood:
+      return "grey-wood";
+    case PalletLook::kBlue:
+      return "blue";
+    case PalletLook::kRed:
+      return "red";
+    case PalletLook::kPlastic:
+      return "plastic";
+  }
+  return "?";
+}
+
+Eigen::Vector3d KraftColour(double u1, double u2) {
+  // Brown packaging board: more saturated and orange than sawn wood.
+  const double lightness = 0.8 + 0.3 * u1;
+  return (lightness * Eigen::Vector3d(0.68 + 0.04 * (u2 - 0.5), 0.46, 0.24)).cwiseMin(1.0);
+}
+
+Eigen::Vector3d PalletColour(PalletLook look, double u1, double u2, double u3) {
+  // Brightness +-10 % and two small tints per pallet: no two boards alike.
+  const double lightness = 0.9 + 0.2 * u1;
+  const Eigen::Vector3d tint(0.03 * (u2 - 0.5), 0.0, 0.03 * (u3 - 0.5));
+  Eigen::Vector3d base = Eigen::Vector3d::Constant(0.5);
+  switch (look) {
+    case PalletLook::kSimulatedWood:
+      return WoodColour(u1, u2, u3);
+    case PalletLook::kNewPine:
+      base = {0.80, 0.78, 0.50};
+      break;
+    case PalletLook::kBrown:
+      base = {0.42, 0.31, 0.21};
+      break;
+    case PalletLook::kGreyWood:
+      base = {0.56, 0.54, 0.49};
+      break;
+    case PalletLook::kBlue:
+      base = {0.05, 0.33, 0.62};
+      break;
+    case PalletLook::kRed:
+      base = {0.62, 0.13, 0.10};
+      break;
+    case PalletLook::kPlastic:
+      base = {0.66, 0.67, 0.69};
+      break;
+  }
+  return (lightness * (base + tint)).cwiseMax(0.0).cwiseMin(1.0);
+}
+
 SceneAppearance DrawAppearance(const Scene& scene, std::uint64_t seed,
                                const AppearanceOptions& options) {
   Rng rng(Rng::Derive(seed, 7));
   SceneAppearance look;
   for (size_t i = 0; i < scene.pallets.size(); ++i) {
     ObjectLook pallet;
-    pallet.colour = WoodColour(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    if (options.pallet_look == PalletLook::kSimulatedWood) {
+      pallet.colour = WoodColour(rng.Uniform(), rng.Uniform(), rng.Uniform());
+    } else {
+      const double u1 = rng.Uniform(), u2 = rng.Uniform(), u3 = rng.Uniform();
+      pallet.colour = PalletColour(options.pallet_look, u1, u2, u3);
+    }
     pallet.height = 0.144;
     pallet.wood_like = true;
     look.pallets.push_back(pallet);

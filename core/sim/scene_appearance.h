@@ -27,9 +27,39 @@ struct SceneAppearance {
   Eigen::Vector3d background_colour = Eigen::Vector3d(0.70, 0.70, 0.68);
 };
 
+// How the scene's pallets look. kSimulatedWood is the renderer's original
+// spread of wood tones (the shipped default colour model was learned on
+// it); the others are the looks real sites mix.
+enum class PalletLook {
+  kSimulatedWood,
+  kNewPine,    // fresh, pale greenish yellow
+  kBrown,      // weathered, dark brown
+  kGreyWood,   // old, sun-bleached grey
+  kBlue,       // painted pool pallet
+  kRed,        // painted pool pallet
+  kPlastic,    // light grey HDPE
+};
+
+// Every look, for tests that cover them all.
+inline constexpr PalletLook kAllPalletLooks[] = {
+    PalletLook::kSimulatedWood, PalletLook::kNewPine, PalletLook::kBrown, PalletLook::kGreyWood,
+    PalletLook::kBlue,          PalletLook::kRed,     PalletLook::kPlastic};
+
+// "simulated-wood", "new-pine", "brown", "grey-wood", "blue", "red", "plastic".
+const char* PalletLookName(PalletLook look);
+
+// A random colour of `look` (u1..u3 uniform in [0, 1]: brightness and two
+// tints): per-pallet variation of one look.
+Eigen::Vector3d PalletColour(PalletLook look, double u1, double u2, double u3);
+
 struct AppearanceOptions {
+  PalletLook pallet_look = PalletLook::kSimulatedWood;
+
   // Chance that a box or pipe has the colour of pallet wood (cardboard,
-  // plywood crates): then only the LIDAR can tell it from the pallet.
+  // plywood crates): then only the LIDAR can tell it from the pallet. With
+  // kSimulatedWood pallets such clutter takes the pallets' own wood tones;
+  // with the other looks it is kraft cardboard (KraftColour), near but not
+  // equal to wood.
   double wood_like_probability = 0.05;
   double box_min_height = 0.3;
   double box_max_height = 1.5;
@@ -40,8 +70,8 @@ struct AppearanceOptions {
   bool IsValid(std::string* error) const;
 };
 
-// A plausible look for every object of `scene`: pallets in varied wood
-// tones; boxes and pipes in industrial colours (blue, red, green, grey,
+// A plausible look for every object of `scene`: pallets in varied tones of
+// options.pallet_look; boxes and pipes in industrial colours (blue, red, green, grey,
 // white, black, yellow) or, rarely, wood-like; grey walls and floor.
 // The same seed gives the same look.
 SceneAppearance DrawAppearance(const Scene& scene, std::uint64_t seed,
@@ -50,6 +80,9 @@ SceneAppearance DrawAppearance(const Scene& scene, std::uint64_t seed,
 // A random pallet-wood colour, the tones DrawAppearance uses (for labelled
 // samples and tests).
 Eigen::Vector3d WoodColour(double u1, double u2, double u3);
+
+// A random kraft cardboard colour (brown packaging).
+Eigen::Vector3d KraftColour(double u1, double u2);
 
 }  // namespace palletdock
 

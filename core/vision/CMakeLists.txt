@@ -3,6 +3,8 @@ target_sources(palletdock_core PRIVATE
   chessboard.cc
   colour_model.cc
   colour_point_filter.cc
+  vision_localization.cc
+  colour_calibration.cc
   extrinsic_calibration.cc
   intrinsic_calibration.cc
 )

@@ -1,5 +1,7 @@
 #include "core/vision/colour_point_filter.h"
 
+#include "core/vision/colour_calibration.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -135,7 +137,7 @@ StatusOr<std::shared_ptr<ColourPointFilter>> ColourPointFilter::Create(
   std::shared_ptr<ColourPointFilter> filter(new ColourPointFilter());
   filter->calibration_ = calibration;
   filter->image_ = image;
-  filter->gains_ = options.white_balance ? GreyWorldGains(image) : cv::Scalar(1, 1, 1);
+  filter->gains_ = colour.white_balance ? GreyWorldGains(image) : cv::Scalar(1, 1, 1);
   filter->colour_ = colour;
   filter->options_ = options;
   // The localizer's own search region (localizer.cc crops to it).
@@ -143,6 +145,17 @@ StatusOr<std::shared_ptr<ColourPointFilter>> ColourPointFilter::Create(
   filter->half_diagonal_ = 0.5 * std::hypot(model.Depth(), model.Width());
   filter->prior_ = prior;
   return filter;
+}
+
+double ColourPointFilter::PalletColouredShare(const PalletModel& model, const Pose2d& pose) const {
+  const cv::Mat blocks = BlockMask(calibration_, model, pose, 0.02, 0.02);
+  const cv::Rect box = cv::boundingRect(blocks);
+  if (box.empty()) return -1.0;
+  cv::Mat coloured;
+  ClassifyPixels(BalancedLab(image_(box), gains_), colour_, &coloured);
+  const int total = cv::countNonZero(blocks(box));
+  if (total == 0) return -1.0;
+  return static_cast<double>(cv::countNonZero(coloured & blocks(box))) / total;
 }
 
 StatusOr<std::vector<bool>> ColourPointFilter::KeepBeams(const AveragedScan& scan) const {
@@ -175,6 +188,7 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
     world.emplace_back(p.x(), p.y(), 0.0);
   }
   const size_t m = world.size();
+  report.points_in_region = static_cast<int>(m);
   std::vector<Eigen::Vector3d> strip_ends;
   for (const Eigen::Vector3d& p : world) {
     strip_ends.emplace_back(p.x(), p.y(), -options_.roi_below);

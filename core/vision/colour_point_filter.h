@@ -57,10 +57,6 @@ struct ColourFilterOptions {
   // pose straddling both pass (adjacent pallets, 300 seeded scenes: 98.3 %
   // correct with it, 98.7 % without; boxes beside: 99.7 % and 100 %).
   bool keep_occluders = false;
-  // Grey-world white balance before the colour decision (see GreyWorldGains);
-  // the colour model must have been learned the same way.
-  bool white_balance = true;
-
   // Checks every field; the message names the first bad one.
   bool IsValid(std::string* error) const;
 };
@@ -82,6 +78,8 @@ struct FusedPoint {
 struct FusionReport {
   std::vector<bool> keep;          // per beam, as PointFilter::KeepBeams
   std::vector<FusedPoint> points;  // returned beams only
+  // Returns inside the search region (those the filter decides on).
+  int points_in_region = 0;
   cv::Rect roi;                    // empty when no point projects into the image
   int regions = 0;                 // connected regions of pallet colour
   std::vector<int> selected_regions;
@@ -119,6 +117,12 @@ class ColourPointFilter : public PointFilter {
 
   // KeepBeams with everything the filter saw.
   StatusOr<FusionReport> Fuse(const AveragedScan& scan) const;
+
+  // Share of the pixels of `model`'s blocks at `pose` (2 cm either side of
+  // the scan plane, see BlockMask) that have the pallet's colour; -1 when no
+  // block is in view. A pallet found with the filter's help that does not
+  // have its colours was found on a colour model that does not know it.
+  double PalletColouredShare(const PalletModel& model, const Pose2d& pose) const;
 
  private:
   ColourPointFilter() = default;

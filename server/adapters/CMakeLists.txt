@@ -2,6 +2,7 @@
 # place besides proto/ that knows protobuf; core never sees it.
 add_library(palletdock_adapters STATIC
   calibration_adapter.cc
+  colour_model_adapter.cc
   encoded_image_size.cc
   json_io.cc
   localize_adapter.cc

@@ -94,6 +94,8 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
   }
   proto.set_elapsed_ms(result.diagnostics.elapsed_seconds * 1e3);
   proto.set_points_removed_by_filter(result.diagnostics.points_removed_by_filter);
+  proto.set_vision(FilterUseName(result.diagnostics.filter_use));
+  proto.set_vision_fallback_reason(result.diagnostics.filter_fallback_reason);
   return proto;
 }
 

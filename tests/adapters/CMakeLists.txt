@@ -1,4 +1,5 @@
 palletdock_add_test(adapters_test
+  colour_model_adapter_test.cc
   json_io_test.cc
   localize_adapter_test.cc
   model_adapter_test.cc
