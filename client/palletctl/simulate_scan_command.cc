@@ -27,6 +27,8 @@ constexpr char kUsage[] =
     "usage: palletctl simulate-scan --kind KIND --seed N --out DIR [--count M] [--scans K]\n"
     "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
     "                               [--range-noise M] [--no-prior] [--image]\n"
+    "                               [--pallet-look LOOK] [--brightness B]\n"
+    "                               [--colour-temperature T] [--wood-boxes P]\n"
     "\n"
     "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
     "localize request, conventions.md) and DIR/scene-0001.truth.json (the true pallet\n"
@@ -48,6 +50,14 @@ constexpr char kUsage[] =
     "  --no-prior         leave the prior out: the localizer then detects\n"
     "  --image            also write DIR/scene-0001.png, what the simulated truck's\n"
     "                     camera sees, and DIR/calib.json, its calibration\n"
+    "  --pallet-look LOOK with --image: how the pallets look: simulated-wood (default),\n"
+    "                     new-pine, brown, grey-wood, blue, red or plastic\n"
+    "  --brightness B     with --image: light level, 1 nominal (0.3 .. 2 are a\n"
+    "                     warehouse's range; default 1)\n"
+    "  --colour-temperature T  with --image: -1 cold (about 9000 K) .. +1 warm (about\n"
+    "                     3500 K) light (default 0)\n"
+    "  --wood-boxes P     with --image: chance that a box is wood-coloured (kraft\n"
+    "                     cardboard with the other looks; default 0.05)\n"
     "  --help             this text\n"
     "\n"
     "Exit status: 0 when every file was written, 2 for bad options, 1 when a file\n"
@@ -70,6 +80,8 @@ struct Settings {
   std::string model_name = kDefaultModelName;
   SceneGeneratorOptions generator;
   bool image = false;
+  AppearanceOptions appearance;
+  Lighting lighting;
 };
 
 StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
@@ -123,6 +135,32 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   s.generator.model = std::move(model).value();
   s.generator.give_prior = !flags.Has("no-prior");
   s.image = flags.Has("image");
+  for (const char* flag : {"pallet-look", "brightness", "colour-temperature", "wood-boxes"}) {
+    if (flags.Has(flag) && !s.image)
+      return Status::InvalidArgument(std::string("--") + flag + ": needs --image");
+  }
+  if (const auto look = flags.Value("pallet-look")) {
+    StatusOr<PalletLook> parsed = ParsePalletLook(*look);
+    if (!parsed.ok()) return parsed.status().WithContext("--pallet-look");
+    s.appearance.pallet_look = *parsed;
+  }
+  const StatusOr<double> brightness = flags.Double("brightness", s.lighting.brightness);
+  if (!brightness.ok()) return brightness.status();
+  s.lighting.brightness = *brightness;
+  const StatusOr<double> temperature =
+      flags.Double("colour-temperature", s.lighting.colour_temperature);
+  if (!temperature.ok()) return temperature.status();
+  s.lighting.colour_temperature = *temperature;
+  if (std::string error; !s.lighting.IsValid(&error))
+    return Status::InvalidArgument("--" + std::string(error.rfind("brightness", 0) == 0
+                                                          ? "brightness"
+                                                          : "colour-temperature") +
+                                   ": " + error);
+  const StatusOr<double> wood = flags.Double("wood-boxes", s.appearance.wood_like_probability);
+  if (!wood.ok()) return wood.status();
+  s.appearance.wood_like_probability = *wood;
+  if (std::string error; !s.appearance.IsValid(&error))
+    return Status::InvalidArgument("--wood-boxes: " + error);
   if (std::string error; !s.generator.IsValid(&error))
     return Status::InvalidArgument("scene options: " + error);
   return s;
@@ -182,7 +220,8 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
         CameraRenderer::Create(SimulatedForkliftCamera());
     if (!renderer.ok()) return renderer.status();
     const StatusOr<RenderedImage> image =
-        renderer->Render(generated->scene, DrawAppearance(generated->scene, seed), Lighting(),
+        renderer->Render(generated->scene, DrawAppearance(generated->scene, seed, s.appearance),
+                         s.lighting,
                          Rng::Derive(seed, kImageNoiseStream));
     if (!image.ok()) return image.status();
     const std::filesystem::path image_path = dir / (FileStem(index) + ".png");
@@ -204,7 +243,8 @@ int RunSimulateScan(const std::vector<std::string>& args) {
   CommandLine flags;
   if (const std::optional<int> done = ParseCommandLine(
           "simulate-scan", args,
-          {"kind", "seed", "out", "count", "scans", "scanner", "model", "range-noise"},
+          {"kind", "seed", "out", "count", "scans", "scanner", "model", "range-noise", "pallet-look",
+           "brightness", "colour-temperature", "wood-boxes"},
           {"no-prior", "image"}, kUsage, &flags))
     return *done;
   if (!flags.positional().empty()) {

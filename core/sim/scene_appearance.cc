@@ -89,6 +89,15 @@ const char* PalletLookName(PalletLook look) {
   return "?";
 }
 
+StatusOr<PalletLook> ParsePalletLook(const std::string& name) {
+  std::string names;
+  for (PalletLook look : kAllPalletLooks) {
+    if (name == PalletLookName(look)) return look;
+    names += (names.empty() ? "" : ", ") + std::string(PalletLookName(look));
+  }
+  return Status::InvalidArgument("'" + name + "' is not a pallet look (" + names + ")");
+}
+
 Eigen::Vector3d KraftColour(double u1, double u2) {
   // Brown packaging board: more saturated and orange than sawn wood.
   const double lightness = 0.8 + 0.3 * u1;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/status.h"
 #include "core/sim/scene.h"
 
 namespace palletdock {
@@ -47,6 +48,9 @@ inline constexpr PalletLook kAllPalletLooks[] = {
 
 // "simulated-wood", "new-pine", "brown", "grey-wood", "blue", "red", "plastic".
 const char* PalletLookName(PalletLook look);
+
+// The look of a name above; InvalidArgument listing the names otherwise.
+StatusOr<PalletLook> ParsePalletLook(const std::string& name);
 
 // A random colour of `look` (u1..u3 uniform in [0, 1]: brightness and two
 // tints): per-pallet variation of one look.

@@ -248,5 +248,88 @@ TEST_F(PalletctlVisionTest, CalibrateExtrinsicsFromPairsNamesTheBadOnes) {
   EXPECT_NE(too_few.err.find(few.string()), std::string::npos) << too_few.err;
 }
 
+// A site's pallets learned as a user would: simulated scenes of new pine
+// pallets in dim light, calibrate colour on the clean ones, then localize
+// boxes scenes (wood-coloured cardboard beside) with the learned model.
+TEST_F(PalletctlVisionTest, CalibrateColourThenLocalizeWithTheLearnedModel) {
+  const fs::path clean = dir_ / "clean", boxes = dir_ / "boxes";
+  const std::string look = " --image --pallet-look new-pine --brightness 0.6 --colour-temperature 0.5";
+  ASSERT_EQ(Palletctl("simulate-scan --kind clean --seed 31 --count 6 --out '" + clean.string() +
+                      "'" + look)
+                .exit_status,
+            0);
+  ASSERT_EQ(Palletctl("simulate-scan --kind boxes --seed 41 --count 3 --wood-boxes 0.5 --out '" +
+                      boxes.string() + "'" + look)
+                .exit_status,
+            0);
+  const std::string calib = (clean / "calib.json").string();
+  const std::string model = (dir_ / "colour.json").string();
+  std::string requests;
+  for (int i = 1; i <= 6; ++i)
+    requests += " '" + (clean / ("scene-000" + std::to_string(i) + ".json")).string() + "'";
+  const Outcome learned =
+      Palletctl("calibrate colour --calib '" + calib + "' --out '" + model + "'" + requests);
+  ASSERT_EQ(learned.exit_status, 0) << learned.err;
+  EXPECT_NE(learned.out.find("learned from 6 of 6 images"), std::string::npos) << learned.out;
+  EXPECT_NE(learned.out.find("pallet pixels"), std::string::npos) << learned.out;
+
+  std::string box_requests;
+  for (int i = 1; i <= 3; ++i)
+    box_requests += " '" + (boxes / ("scene-000" + std::to_string(i) + ".json")).string() + "'";
+  const Outcome run = Palletctl("localize --local --json --image-dir '" + boxes.string() +
+                                "' --calib '" + calib + "' --colour-model '" + model + "'" +
+                                box_requests);
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  const std::vector<std::string> lines = Lines(run.out);
+  ASSERT_EQ(lines.size(), 3u) << run.out;
+  for (int i = 0; i < 3; ++i) {
+    v1::LocalizeResult r;
+    ASSERT_TRUE(JsonToMessage(lines[i], &r).ok()) << lines[i];
+    ExpectNear(r, Truth(boxes / ("scene-000" + std::to_string(i + 1) + ".truth.json")));
+    EXPECT_TRUE(r.vision() == "applied" || r.vision() == "fallback") << lines[i];
+    if (r.vision() == "fallback") EXPECT_FALSE(r.vision_fallback_reason().empty());
+  }
+  // Without an image vision is off; the table says how vision took part.
+  const Outcome plain = Palletctl("localize --local --json" + box_requests);
+  v1::LocalizeResult off;
+  ASSERT_TRUE(JsonToMessage(Lines(plain.out).at(0), &off).ok()) << plain.out;
+  EXPECT_EQ(off.vision(), "off");
+  const Outcome table = Palletctl("localize --local --image-dir '" + boxes.string() +
+                                  "' --calib '" + calib + "' --colour-model '" + model + "'" +
+                                  box_requests);
+  ASSERT_EQ(table.exit_status, 0) << table.err;
+  EXPECT_NE(table.out.find("vision "), std::string::npos) << table.out;
+}
+
+TEST_F(PalletctlVisionTest, BadColourModelsAndRequestsWithoutImagesAreNamed) {
+  const fs::path dir = SimulateWithImages(1);
+  const std::string calib = (dir / "calib.json").string();
+  const std::string request = (dir / "scene-0001.json").string();
+  const std::string singular = Write(
+      "singular.json", R"({"pallet": [{"mean": [0.1, 0.4], "covariance": [1e-3, 1e-3, 1e-3, 1e-3]}]})");
+  const Outcome bad = Palletctl("localize --local --image-dir '" + dir.string() + "' --calib '" +
+                                calib + "' --colour-model '" + singular + "' '" + request + "'");
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_NE(bad.err.find("singular.json: pallet[0].covariance: singular"), std::string::npos)
+      << bad.err;
+  const std::string counts =
+      Write("counts.json", R"({"pallet": [{"mean": [0.1], "covariance": [1e-3, 0, 0, 1e-3]}]})");
+  const Outcome wrong = Palletctl("localize --local --image-dir '" + dir.string() + "' --calib '" +
+                                  calib + "' --colour-model '" + counts + "' '" + request + "'");
+  EXPECT_EQ(wrong.exit_status, 2);
+  EXPECT_NE(wrong.err.find("counts.json: pallet[0].mean: expected 2 numbers, got 1"),
+            std::string::npos)
+      << wrong.err;
+
+  const fs::path lonely = dir_ / "lonely.json";
+  fs::copy_file(request, lonely);
+  const Outcome no_image = Palletctl("calibrate colour --calib '" + calib + "' --out '" +
+                                     (dir_ / "out.json").string() + "' '" + lonely.string() + "'");
+  EXPECT_EQ(no_image.exit_status, 2);
+  EXPECT_NE(no_image.err.find("lonely.json: no image lonely.png or .jpg"), std::string::npos)
+      << no_image.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out.json"));
+}
+
 }  // namespace
 }  // namespace palletdock
