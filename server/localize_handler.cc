@@ -197,16 +197,16 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   if (call.has_colour_model() && !call.has_image())
     return Status::InvalidArgument("colour_model: given without image and calibration");
   if (call.has_image()) {
-    StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
-    if (!calibration.ok()) return Prefixed("calibration.", calibration.status());
-    StatusOr<cv::Mat> image = DecodeImage(call.image(), options.limits);
-    if (!image.ok()) return image.status();
     ColourModel colour = options.colour_model;
     if (call.has_colour_model()) {
       StatusOr<ColourModel> sent = ColourModelFromProto(call.colour_model());
       if (!sent.ok()) return Prefixed("colour_model.", sent.status());
       colour = std::move(sent).value();
     }
+    StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
+    if (!calibration.ok()) return Prefixed("calibration.", calibration.status());
+    StatusOr<cv::Mat> image = DecodeImage(call.image(), options.limits);
+    if (!image.ok()) return image.status();
     StatusOr<std::shared_ptr<ColourPointFilter>> filter =
         ColourPointFilter::Create(*calibration, *image, colour, ColourFilterOptions(), *job.model,
                                   job.request.prior, job.request.search);

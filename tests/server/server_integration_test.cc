@@ -24,6 +24,7 @@
 #include "core/planning/path_solver.h"
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scene_generator.h"
+#include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/localize_adapter.h"
 #include "server/adapters/model_adapter.h"
 #include "server/adapters/path_adapter.h"
@@ -76,7 +77,12 @@ class ServerTest : public ::testing::Test {
     // The config file as a user writes one; a small message limit so that the
     // limit can be hit without megabytes of test data.
     const std::string config = ::testing::TempDir() + "/palletdockd_test_config.json";
-    std::ofstream(config) << R"({"limits": {"max_message_bytes": 1048576}, "drain_seconds": 5})";
+    // The shipped colour model as a file, through vision.colour_model_file.
+    const std::string colour = ::testing::TempDir() + "/palletdockd_test_colour.json";
+    std::ofstream(colour) << ColourModelToJson(DefaultPalletColourModel());
+    std::ofstream(config) << R"({"limits": {"max_message_bytes": 1048576}, "drain_seconds": 5,
+                                 "vision": {"colour_model_file": ")"
+                          << colour << R"("}})";
     std::string error;
     ASSERT_TRUE(server_->Start({"--config", config}, &error)) << error;
   }
@@ -229,6 +235,49 @@ TEST_F(ServerTest, PalletctlServerPrintsWhatLocalPrints) {
     EXPECT_EQ(lines, 3);
   }
 
+  // A colour model learned by calibrate colour, sent with each call: the
+  // server answers as --local does, says how vision took part and counts it.
+  const std::string pine = dir + "/server_vs_local_pine";
+  ASSERT_EQ(RunCommand(std::string(PALLETCTL_PATH) +
+                           " simulate-scan --kind clean --seed 51 --count 4 --image "
+                           "--pallet-look new-pine --out " + pine + "/clean && " + PALLETCTL_PATH +
+                           " simulate-scan --kind boxes --seed 61 --count 3 --image "
+                           "--pallet-look new-pine --wood-boxes 0.5 --out " + pine + "/boxes && " +
+                           PALLETCTL_PATH + " calibrate colour --calib " + pine +
+                           "/clean/calib.json --out " + pine + "/colour.json " + pine +
+                           "/clean/scene-0001.json " + pine + "/clean/scene-0002.json " + pine +
+                           "/clean/scene-0003.json " + pine + "/clean/scene-0004.json",
+                       &out),
+            0)
+      << out;
+  {
+    const std::string args = " --image-dir " + pine + "/boxes --calib " + pine +
+                             "/clean/calib.json --colour-model " + pine + "/colour.json " + pine +
+                             "/boxes/scene-0001.json " + pine + "/boxes/scene-0002.json " + pine +
+                             "/boxes/scene-0003.json";
+    const std::string before = MetricsText(server_->metrics_port());
+    std::string local, remote;
+    ASSERT_EQ(RunCommand(std::string(PALLETCTL_PATH) + " localize --json --local" + args, &local),
+              0);
+    ASSERT_EQ(RunCommand(std::string(PALLETCTL_PATH) + " localize --json --server " +
+                             server_->address() + args,
+                         &remote),
+              0);
+    const std::string after = MetricsText(server_->metrics_port());
+    std::istringstream l(local), r(remote);
+    int lines = 0;
+    for (std::string a, b; std::getline(l, a) && std::getline(r, b); ++lines) {
+      EXPECT_EQ(WithoutElapsed(a), WithoutElapsed(b));
+      EXPECT_TRUE(b.find("\"vision\":\"applied\"") != std::string::npos ||
+                  b.find("\"vision\":\"fallback\"") != std::string::npos)
+          << b;
+    }
+    EXPECT_EQ(lines, 3);
+    EXPECT_EQ(MetricSum(after, "palletdock_vision_localizations_total") -
+                  MetricSum(before, "palletdock_vision_localizations_total"),
+              3.0);
+  }
+
   std::string local, remote;
   ASSERT_EQ(
       RunCommand(std::string(PALLETCTL_PATH) + " plan --json --local --pallet 3,0.5,0.2", &local),
@@ -327,6 +376,17 @@ TEST_F(ServerTest, EveryKindOfBadLocalizeInputNamesTheField) {
     c.mutable_image()->set_data("\x89PNG");
     c.mutable_calibration()->set_image_width(640);
   });
+  add("colour model without image", kInvalid, "colour_model: given without image",
+      [](v1::LocalizeCall& c) {
+        *c.mutable_colour_model() = ColourModelToProto(DefaultPalletColourModel());
+      });
+  add("singular colour model", kInvalid, "colour_model.pallet[0].covariance: singular",
+      [](v1::LocalizeCall& c) {
+        c.mutable_image()->set_data("\x89PNG");
+        c.mutable_calibration()->set_image_width(640);
+        *c.mutable_colour_model() = ColourModelToProto(DefaultPalletColourModel());
+        for (int i = 0; i < 4; ++i) c.mutable_colour_model()->mutable_pallet(0)->set_covariance(i, 1e-3);
+      });
   add("message too large", kInvalid, "request: message of", [](v1::LocalizeCall& c) {
     // 100 scans of 761 beams with intensities: ~1.2 MB, over the suite's
     // 1 MiB limit but within what gRPC lets through to the handler.
