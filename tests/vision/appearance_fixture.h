@@ -73,6 +73,9 @@ inline bool Correct(const StatusOr<LocalizeResult>& r, const std::optional<Pose2
 struct LookStats {
   int scenes = 0, lidar_correct = 0, vision_correct = 0, fallbacks = 0;
   long points_removed = 0;  // by the filter, in the answers it applied to
+  // With PALLETDOCK_APPEARANCE_RAW set: the filter without the fallback (the
+  // localizer given request.point_filter), for comparison.
+  int raw_correct = -1;
   double LidarRate() const { return static_cast<double>(lidar_correct) / scenes; }
   double VisionRate() const { return static_cast<double>(vision_correct) / scenes; }
 };
@@ -97,6 +100,12 @@ inline LookStats RunLook(PalletLook look, SceneKind kind, int scenes, std::uint6
         *ColourPointFilter::Create(calibration, s.image.bgr, colour, ColourFilterOptions(), euro,
                                    s.scene.prior, s.scene.search);
     const StatusOr<LocalizeResult> with = LocalizeWithVision(localizer, s.request, euro, filter);
+    if (std::getenv("PALLETDOCK_APPEARANCE_RAW")) {
+      LocalizeRequest raw = s.request;
+      raw.point_filter = filter;
+      stats.raw_correct = std::max(stats.raw_correct, 0) +
+                          Correct(localizer.Localize(raw, euro), s.scene.target);
+    }
     EXPECT_TRUE(with.ok()) << with.status().ToString();
     const bool vision = Correct(with, s.scene.target);
     stats.vision_correct += vision;
@@ -125,6 +134,10 @@ inline LookStats RunLook(PalletLook look, SceneKind kind, int scenes, std::uint6
       PalletLookName(look), SceneKindName(kind), stats.scenes, 100.0 * stats.LidarRate(),
       100.0 * stats.VisionRate(), stats.fallbacks,
       static_cast<double>(stats.points_removed) / stats.scenes);
+  if (stats.raw_correct >= 0)
+    std::printf("%-14s %-9s     the filter without the fallback: %5.1f %%\n",
+                PalletLookName(look), SceneKindName(kind),
+                100.0 * stats.raw_correct / stats.scenes);
   return stats;
 }
 
