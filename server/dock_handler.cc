@@ -370,16 +370,15 @@ grpc::Status DockHandler::Handle(
       image = nearest->bgr;
     auto shared_job = std::make_shared<SessionLocalization>(std::move(job));
     return pool_->TrySubmit([shared_job, image, calibration = slot->calibration,
-                             colour = slot->colour_model,
-                             mailbox = slot->mailbox, ended = slot->ended, model = slot->model,
-                             localizer_options] {
+                             colour = slot->colour_model, mailbox = slot->mailbox,
+                             ended = slot->ended, model = slot->model, localizer_options] {
       StatusOr<LocalizeResult> result = Status::Internal("not run");
       Status filter_status;
       std::shared_ptr<const ColourPointFilter> vision;
       if (image) {
-        StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
-            *calibration, *image, *colour, ColourFilterOptions(), *model,
-            shared_job->request.prior, shared_job->request.search);
+        StatusOr<std::shared_ptr<ColourPointFilter>> filter =
+            ColourPointFilter::Create(*calibration, *image, *colour, ColourFilterOptions(), *model,
+                                      shared_job->request.prior, shared_job->request.search);
         if (filter.ok())
           vision = std::move(filter).value();
         else

@@ -14,10 +14,10 @@
 #include "core/common/status.h"
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
+#include "core/vision/colour_point_filter.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
-#include "core/vision/colour_point_filter.h"
 #include "server/unary_done.h"
 #include "server/work_pool.h"
 

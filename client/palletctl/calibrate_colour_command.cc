@@ -53,7 +53,8 @@ int BadInput(const std::string& message) {
   return kExitBadInput;
 }
 
-StatusOr<std::string> ImageBeside(const std::string& request, const std::optional<std::string>& dir) {
+StatusOr<std::string> ImageBeside(const std::string& request,
+                                  const std::optional<std::string>& dir) {
   const std::filesystem::path folder =
       dir ? std::filesystem::path(*dir) : std::filesystem::path(request).parent_path();
   const std::string stem = std::filesystem::path(request).stem().string();
@@ -78,11 +79,11 @@ StatusOr<int> IntegerFlag(const CommandLine& flags, const char* name, int fallba
 
 int RunCalibrateColour(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "calibrate colour", args,
-          {"calib", "out", "image-dir", "min-match", "pallet-components", "background-components",
-           "seed"},
-          {}, kUsage, &flags))
+  if (const std::optional<int> done =
+          ParseCommandLine("calibrate colour", args,
+                           {"calib", "out", "image-dir", "min-match", "pallet-components",
+                            "background-components", "seed"},
+                           {}, kUsage, &flags))
     return *done;
   if (!flags.Has("calib")) return BadInput("--calib FILE is required");
   if (!flags.Has("out")) return BadInput("--out FILE is required");
@@ -130,21 +131,19 @@ int RunCalibrateColour(const std::vector<std::string>& args) {
     samples.push_back(std::move(sample));
     if (!first) first = std::move(file).value();
   }
-  const StatusOr<ColourCalibrationSummary> summary = CalibrateColour(
-      Localizer(localizer_options), *calibration, first->model, samples, options);
+  const StatusOr<ColourCalibrationSummary> summary =
+      CalibrateColour(Localizer(localizer_options), *calibration, first->model, samples, options);
   if (!summary.ok()) return BadInput(summary.status().message());
   for (const std::string& skipped : summary->skipped)
     std::fprintf(stderr, "palletctl calibrate colour: left out %s\n", skipped.c_str());
   const std::string out = *flags.Value("out");
   const std::string note = "palletctl calibrate colour: " + std::to_string(summary->images_used) +
-                           " images, " + std::to_string(summary->pallet_pixels) +
-                           " pallet and " + std::to_string(summary->background_pixels) +
-                           " background pixels";
+                           " images, " + std::to_string(summary->pallet_pixels) + " pallet and " +
+                           std::to_string(summary->background_pixels) + " background pixels";
   std::ofstream file(out, std::ios::binary | std::ios::trunc);
   file << ColourModelToJson(summary->model, note) << "\n";
   if (!file) {
-    std::fprintf(stderr, "palletctl calibrate colour: %s: could not write the file\n",
-                 out.c_str());
+    std::fprintf(stderr, "palletctl calibrate colour: %s: could not write the file\n", out.c_str());
     return kExitFailure;
   }
   const double seconds =

@@ -267,9 +267,9 @@ StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
   if (!image_path.ok()) return image_path.status();
   const cv::Mat image = cv::imread(*image_path, cv::IMREAD_COLOR);
   if (image.empty()) return Status::InvalidArgument(*image_path + ": not a readable image");
-  StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
-      calibration, image, colour, ColourFilterOptions(), file.model,
-      file.request.prior, file.request.search);
+  StatusOr<std::shared_ptr<ColourPointFilter>> filter =
+      ColourPointFilter::Create(calibration, image, colour, ColourFilterOptions(), file.model,
+                                file.request.prior, file.request.search);
   if (!filter.ok()) return filter.status().WithContext(*image_path);
   return std::shared_ptr<const ColourPointFilter>(*filter);
 }

@@ -152,10 +152,10 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   if (!temperature.ok()) return temperature.status();
   s.lighting.colour_temperature = *temperature;
   if (std::string error; !s.lighting.IsValid(&error))
-    return Status::InvalidArgument("--" + std::string(error.rfind("brightness", 0) == 0
-                                                          ? "brightness"
-                                                          : "colour-temperature") +
-                                   ": " + error);
+    return Status::InvalidArgument(
+        "--" +
+        std::string(error.rfind("brightness", 0) == 0 ? "brightness" : "colour-temperature") +
+        ": " + error);
   const StatusOr<double> wood = flags.Double("wood-boxes", s.appearance.wood_like_probability);
   if (!wood.ok()) return wood.status();
   s.appearance.wood_like_probability = *wood;
@@ -221,8 +221,7 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
     if (!renderer.ok()) return renderer.status();
     const StatusOr<RenderedImage> image =
         renderer->Render(generated->scene, DrawAppearance(generated->scene, seed, s.appearance),
-                         s.lighting,
-                         Rng::Derive(seed, kImageNoiseStream));
+                         s.lighting, Rng::Derive(seed, kImageNoiseStream));
     if (!image.ok()) return image.status();
     const std::filesystem::path image_path = dir / (FileStem(index) + ".png");
     if (!cv::imwrite(image_path.string(), image->bgr))
@@ -243,8 +242,8 @@ int RunSimulateScan(const std::vector<std::string>& args) {
   CommandLine flags;
   if (const std::optional<int> done = ParseCommandLine(
           "simulate-scan", args,
-          {"kind", "seed", "out", "count", "scans", "scanner", "model", "range-noise", "pallet-look",
-           "brightness", "colour-temperature", "wood-boxes"},
+          {"kind", "seed", "out", "count", "scans", "scanner", "model", "range-noise",
+           "pallet-look", "brightness", "colour-temperature", "wood-boxes"},
           {"no-prior", "image"}, kUsage, &flags))
     return *done;
   if (!flags.positional().empty()) {

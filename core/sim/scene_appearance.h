@@ -33,17 +33,17 @@ struct SceneAppearance {
 // it); the others are the looks real sites mix.
 enum class PalletLook {
   kSimulatedWood,
-  kNewPine,    // fresh, pale greenish yellow
-  kBrown,      // weathered, dark brown
-  kGreyWood,   // old, sun-bleached grey
-  kBlue,       // painted pool pallet
-  kRed,        // painted pool pallet
-  kPlastic,    // light grey HDPE
+  kNewPine,   // fresh, pale greenish yellow
+  kBrown,     // weathered, dark brown
+  kGreyWood,  // old, sun-bleached grey
+  kBlue,      // painted pool pallet
+  kRed,       // painted pool pallet
+  kPlastic,   // light grey HDPE
 };
 
 // Every look, for tests that cover them all.
 inline constexpr PalletLook kAllPalletLooks[] = {
-    PalletLook::kSimulatedWood, PalletLook::kNewPine, PalletLook::kBrown, PalletLook::kGreyWood,
+    PalletLook::kSimulatedWood, PalletLook::kNewPine, PalletLook::kBrown,  PalletLook::kGreyWood,
     PalletLook::kBlue,          PalletLook::kRed,     PalletLook::kPlastic};
 
 // "simulated-wood", "new-pine", "brown", "grey-wood", "blue", "red", "plastic".

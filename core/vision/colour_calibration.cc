@@ -25,7 +25,8 @@ void FillBox(const CameraCalibration& calibration, const std::vector<Eigen::Vect
   std::vector<Eigen::Vector2d> pixels;
   std::vector<bool> in_front;
   ProjectLidarPoints(calibration, points, &pixels, &in_front);
-  const double margin_x = 0.25 * calibration.image_width, margin_y = 0.25 * calibration.image_height;
+  const double margin_x = 0.25 * calibration.image_width,
+               margin_y = 0.25 * calibration.image_height;
   std::vector<cv::Point> polygon;
   for (size_t i = 0; i < pixels.size(); ++i) {
     if (!in_front[i] || pixels[i].x() < -margin_x ||
@@ -51,7 +52,8 @@ std::vector<Eigen::Vector2d> Footprint(const Pose2d& pose, double x0, double x1,
 bool PalletMaskOptions::IsValid(std::string* error) const {
   for (double v : {block_below, block_above, pallet_below, pallet_above}) {
     if (!(std::isfinite(v) && v >= 0.0 && v <= 5.0))
-      return Fail(error, "block_below, block_above, pallet_below, pallet_above: must be in [0, 5] m");
+      return Fail(error,
+                  "block_below, block_above, pallet_below, pallet_above: must be in [0, 5] m");
   }
   if (block_below > pallet_below || block_above > pallet_above)
     return Fail(error, "block_below, block_above: must not exceed pallet_below, pallet_above");
@@ -85,8 +87,7 @@ cv::Mat PalletMask(const CameraCalibration& calibration, const PalletModel& mode
                    const Pose2d& pose, const PalletMaskOptions& options) {
   cv::Mat mask(calibration.image_height, calibration.image_width, CV_8UC1,
                cv::Scalar(kMaskBackground));
-  FillBox(calibration,
-          Footprint(pose, model.min_x(), model.max_x(), model.min_y(), model.max_y()),
+  FillBox(calibration, Footprint(pose, model.min_x(), model.max_x(), model.min_y(), model.max_y()),
           -options.pallet_below, options.pallet_above, kMaskIgnore, &mask);
   if (options.ignore_band_pixels > 0) {
     const int r = options.ignore_band_pixels;

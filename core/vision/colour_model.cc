@@ -45,8 +45,7 @@ Status CheckComponent(const ColourComponent& c, const std::string& field) {
 }
 
 Status CheckClass(const std::vector<ColourComponent>& components, const std::string& name) {
-  if (components.size() > 64)
-    return Status::InvalidArgument(name + ": more than 64 components");
+  if (components.size() > 64) return Status::InvalidArgument(name + ": more than 64 components");
   for (size_t i = 0; i < components.size(); ++i) {
     if (Status s = CheckComponent(components[i], name + "[" + std::to_string(i) + "]"); !s.ok())
       return s;
@@ -233,7 +232,8 @@ StatusOr<ColourModel> LearnColourModel(const std::vector<cv::Mat>& images,
       return Status::InvalidArgument(name + ".image: must be an 8-bit colour image");
     if (masks[i].type() != CV_8UC1 || masks[i].size() != images[i].size())
       return Status::InvalidArgument(name + ".mask: must be 8-bit, one channel, the image's size");
-    const cv::Scalar gains = options.white_balance ? GreyWorldGains(images[i]) : cv::Scalar(1, 1, 1);
+    const cv::Scalar gains =
+        options.white_balance ? GreyWorldGains(images[i]) : cv::Scalar(1, 1, 1);
     const cv::Mat lab = BalancedLab(images[i], gains);
     // Pixels on a region's border mix with the other class.
     cv::Mat inner, outer;
@@ -263,9 +263,8 @@ StatusOr<ColourModel> LearnColourModel(const std::vector<cv::Mat>& images,
   model.pallet = FitMixture(Subsample(std::move(pallet), options.max_samples_per_class),
                             options.pallet_components, options.seed, "pallet");
   if (with_background)
-    model.background =
-        FitMixture(Subsample(std::move(background), options.max_samples_per_class),
-                   options.background_components, options.seed + 1, "background");
+    model.background = FitMixture(Subsample(std::move(background), options.max_samples_per_class),
+                                  options.background_components, options.seed + 1, "background");
   if (Status s = model.Validate(); !s.ok()) return s;
   return model;
 }
@@ -324,11 +323,10 @@ void ClassifyPixels(const cv::Mat& lab, const ColourModel& model, cv::Mat* mask)
         double best_background = -std::numeric_limits<double>::infinity();
         const QuadraticTerms* s = &background[l * nb];
         for (size_t k = 0; k < nb; ++k) {
-          const double x = a - model.background[k].mean.x(),
-                       y = b - model.background[k].mean.y();
-          best_background = std::max(
-              best_background, s[k].constant - 0.5 * (s[k].qa * x * x + s[k].qb * x * y +
-                                                      s[k].qc * y * y));
+          const double x = a - model.background[k].mean.x(), y = b - model.background[k].mean.y();
+          best_background =
+              std::max(best_background,
+                       s[k].constant - 0.5 * (s[k].qa * x * x + s[k].qb * x * y + s[k].qc * y * y));
         }
         if (best_pallet - best_background < model.min_log_ratio) continue;
       }

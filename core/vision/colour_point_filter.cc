@@ -1,13 +1,13 @@
 #include "core/vision/colour_point_filter.h"
 
-#include "core/vision/colour_calibration.h"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
+
+#include "core/vision/colour_calibration.h"
 
 namespace palletdock {
 namespace {

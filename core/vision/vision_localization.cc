@@ -92,8 +92,7 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
   if (!with_vision && !options.retry_without_filter) return result;
   StatusOr<LocalizeResult> alone = localizer.Localize(plain, model, cancelled);
   if (!alone.ok()) return alone;
-  const double elapsed =
-      result->diagnostics.elapsed_seconds + alone->diagnostics.elapsed_seconds;
+  const double elapsed = result->diagnostics.elapsed_seconds + alone->diagnostics.elapsed_seconds;
   const bool without_vision = alone->accepted && !alone->pallets.empty();
   std::string why;
   if (!with_vision) {
@@ -135,8 +134,8 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
       }
       why = !coloured_v ? "the pallet found with vision has the model's colour on only " +
                               percent(share_v) + " of its blocks"
-                        : "LIDAR alone found another pallet-coloured pallet (" +
-                              percent(share_l) + "), nearer the prior";
+                        : "LIDAR alone found another pallet-coloured pallet (" + percent(share_l) +
+                              "), nearer the prior";
     }
   }
   alone->diagnostics.filter_use = FilterUse::kFallback;

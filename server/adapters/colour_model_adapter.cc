@@ -15,7 +15,8 @@ StatusOr<ColourComponent> ComponentFromProto(const v1::ColourComponent& proto,
     return Status::InvalidArgument(field + ".mean: expected 2 numbers, got " +
                                    std::to_string(proto.mean_size()));
   if (proto.covariance_size() != 4)
-    return Status::InvalidArgument(field + ".covariance: expected 4 numbers (2 x 2, row-major), got " +
+    return Status::InvalidArgument(field +
+                                   ".covariance: expected 4 numbers (2 x 2, row-major), got " +
                                    std::to_string(proto.covariance_size()));
   ColourComponent c;
   c.name = proto.name();

@@ -17,8 +17,8 @@
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scene_appearance.h"
 #include "core/sim/scene_generator.h"
-#include "core/vision/colour_model.h"
 #include "core/vision/colour_calibration.h"
+#include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
 #include "core/vision/vision_localization.h"
 
@@ -204,8 +204,8 @@ void BM_LocalizeWithVision(benchmark::State& state) {
     const Case& c = f.cases[i++ % f.cases.size()];
     benchmark::DoNotOptimize(LocalizeWithVision(
         localizer, c.request, f.euro,
-        *ColourPointFilter::Create(f.calibration, c.image, f.colour, ColourFilterOptions(),
-                                   f.euro, c.request.prior, c.request.search)));
+        *ColourPointFilter::Create(f.calibration, c.image, f.colour, ColourFilterOptions(), f.euro,
+                                   c.request.prior, c.request.search)));
   }
 }
 BENCHMARK(BM_LocalizeWithVision)

@@ -253,7 +253,8 @@ TEST_F(PalletctlVisionTest, CalibrateExtrinsicsFromPairsNamesTheBadOnes) {
 // boxes scenes (wood-coloured cardboard beside) with the learned model.
 TEST_F(PalletctlVisionTest, CalibrateColourThenLocalizeWithTheLearnedModel) {
   const fs::path clean = dir_ / "clean", boxes = dir_ / "boxes";
-  const std::string look = " --image --pallet-look new-pine --brightness 0.6 --colour-temperature 0.5";
+  const std::string look =
+      " --image --pallet-look new-pine --brightness 0.6 --colour-temperature 0.5";
   ASSERT_EQ(Palletctl("simulate-scan --kind clean --seed 31 --count 6 --out '" + clean.string() +
                       "'" + look)
                 .exit_status,
@@ -276,9 +277,9 @@ TEST_F(PalletctlVisionTest, CalibrateColourThenLocalizeWithTheLearnedModel) {
   std::string box_requests;
   for (int i = 1; i <= 3; ++i)
     box_requests += " '" + (boxes / ("scene-000" + std::to_string(i) + ".json")).string() + "'";
-  const Outcome run = Palletctl("localize --local --json --image-dir '" + boxes.string() +
-                                "' --calib '" + calib + "' --colour-model '" + model + "'" +
-                                box_requests);
+  const Outcome run =
+      Palletctl("localize --local --json --image-dir '" + boxes.string() + "' --calib '" + calib +
+                "' --colour-model '" + model + "'" + box_requests);
   ASSERT_EQ(run.exit_status, 0) << run.err;
   const std::vector<std::string> lines = Lines(run.out);
   ASSERT_EQ(lines.size(), 3u) << run.out;
@@ -294,9 +295,9 @@ TEST_F(PalletctlVisionTest, CalibrateColourThenLocalizeWithTheLearnedModel) {
   v1::LocalizeResult off;
   ASSERT_TRUE(JsonToMessage(Lines(plain.out).at(0), &off).ok()) << plain.out;
   EXPECT_EQ(off.vision(), "off");
-  const Outcome table = Palletctl("localize --local --image-dir '" + boxes.string() +
-                                  "' --calib '" + calib + "' --colour-model '" + model + "'" +
-                                  box_requests);
+  const Outcome table =
+      Palletctl("localize --local --image-dir '" + boxes.string() + "' --calib '" + calib +
+                "' --colour-model '" + model + "'" + box_requests);
   ASSERT_EQ(table.exit_status, 0) << table.err;
   EXPECT_NE(table.out.find("vision "), std::string::npos) << table.out;
 }
@@ -305,8 +306,9 @@ TEST_F(PalletctlVisionTest, BadColourModelsAndRequestsWithoutImagesAreNamed) {
   const fs::path dir = SimulateWithImages(1);
   const std::string calib = (dir / "calib.json").string();
   const std::string request = (dir / "scene-0001.json").string();
-  const std::string singular = Write(
-      "singular.json", R"({"pallet": [{"mean": [0.1, 0.4], "covariance": [1e-3, 1e-3, 1e-3, 1e-3]}]})");
+  const std::string singular =
+      Write("singular.json",
+            R"({"pallet": [{"mean": [0.1, 0.4], "covariance": [1e-3, 1e-3, 1e-3, 1e-3]}]})");
   const Outcome bad = Palletctl("localize --local --image-dir '" + dir.string() + "' --calib '" +
                                 calib + "' --colour-model '" + singular + "' '" + request + "'");
   EXPECT_EQ(bad.exit_status, 2);

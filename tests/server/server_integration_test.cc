@@ -240,11 +240,12 @@ TEST_F(ServerTest, PalletctlServerPrintsWhatLocalPrints) {
   const std::string pine = dir + "/server_vs_local_pine";
   ASSERT_EQ(RunCommand(std::string(PALLETCTL_PATH) +
                            " simulate-scan --kind clean --seed 51 --count 4 --image "
-                           "--pallet-look new-pine --out " + pine + "/clean && " + PALLETCTL_PATH +
+                           "--pallet-look new-pine --out " +
+                           pine + "/clean && " + PALLETCTL_PATH +
                            " simulate-scan --kind boxes --seed 61 --count 3 --image "
-                           "--pallet-look new-pine --wood-boxes 0.5 --out " + pine + "/boxes && " +
-                           PALLETCTL_PATH + " calibrate colour --calib " + pine +
-                           "/clean/calib.json --out " + pine + "/colour.json " + pine +
+                           "--pallet-look new-pine --wood-boxes 0.5 --out " +
+                           pine + "/boxes && " + PALLETCTL_PATH + " calibrate colour --calib " +
+                           pine + "/clean/calib.json --out " + pine + "/colour.json " + pine +
                            "/clean/scene-0001.json " + pine + "/clean/scene-0002.json " + pine +
                            "/clean/scene-0003.json " + pine + "/clean/scene-0004.json",
                        &out),
@@ -385,7 +386,8 @@ TEST_F(ServerTest, EveryKindOfBadLocalizeInputNamesTheField) {
         c.mutable_image()->set_data("\x89PNG");
         c.mutable_calibration()->set_image_width(640);
         *c.mutable_colour_model() = ColourModelToProto(DefaultPalletColourModel());
-        for (int i = 0; i < 4; ++i) c.mutable_colour_model()->mutable_pallet(0)->set_covariance(i, 1e-3);
+        for (int i = 0; i < 4; ++i)
+          c.mutable_colour_model()->mutable_pallet(0)->set_covariance(i, 1e-3);
       });
   add("message too large", kInvalid, "request: message of", [](v1::LocalizeCall& c) {
     // 100 scans of 761 beams with intensities: ~1.2 MB, over the suite's

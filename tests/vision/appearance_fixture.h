@@ -52,9 +52,9 @@ inline AppearanceScene MakeAppearanceScene(const CameraRenderer& renderer, Palle
   s.request.scans = *SimulateScans(s.scene.scene, options.scanner, 10, Rng::Derive(seed, 1));
   s.request.prior = s.scene.prior;
   s.request.search = s.scene.search;
-  s.image = *renderer.Render(s.scene.scene,
-                             DrawAppearance(s.scene.scene, seed, LookOptions(look, kind)),
-                             SiteLight(seed), Rng::Derive(seed, 2));
+  s.image =
+      *renderer.Render(s.scene.scene, DrawAppearance(s.scene.scene, seed, LookOptions(look, kind)),
+                       SiteLight(seed), Rng::Derive(seed, 2));
   return s;
 }
 
@@ -103,8 +103,8 @@ inline LookStats RunLook(PalletLook look, SceneKind kind, int scenes, std::uint6
     if (std::getenv("PALLETDOCK_APPEARANCE_RAW")) {
       LocalizeRequest raw = s.request;
       raw.point_filter = filter;
-      stats.raw_correct = std::max(stats.raw_correct, 0) +
-                          Correct(localizer.Localize(raw, euro), s.scene.target);
+      stats.raw_correct =
+          std::max(stats.raw_correct, 0) + Correct(localizer.Localize(raw, euro), s.scene.target);
     }
     EXPECT_TRUE(with.ok()) << with.status().ToString();
     const bool vision = Correct(with, s.scene.target);
@@ -112,8 +112,8 @@ inline LookStats RunLook(PalletLook look, SceneKind kind, int scenes, std::uint6
     if (with.ok() && with->diagnostics.filter_use == FilterUse::kFallback) ++stats.fallbacks;
     if (with.ok()) stats.points_removed += with->diagnostics.points_removed_by_filter;
     if (lidar != vision && with.ok()) {
-      std::printf("  %s %s seed %llu: LIDAR alone %s, with vision %s (%s, %d removed", PalletLookName(look),
-                  SceneKindName(kind), static_cast<unsigned long long>(seed),
+      std::printf("  %s %s seed %llu: LIDAR alone %s, with vision %s (%s, %d removed",
+                  PalletLookName(look), SceneKindName(kind), static_cast<unsigned long long>(seed),
                   lidar ? "correct" : "wrong", vision ? "correct" : "wrong",
                   FilterUseName(with->diagnostics.filter_use),
                   with->diagnostics.points_removed_by_filter);
@@ -135,9 +135,8 @@ inline LookStats RunLook(PalletLook look, SceneKind kind, int scenes, std::uint6
       100.0 * stats.VisionRate(), stats.fallbacks,
       static_cast<double>(stats.points_removed) / stats.scenes);
   if (stats.raw_correct >= 0)
-    std::printf("%-14s %-9s     the filter without the fallback: %5.1f %%\n",
-                PalletLookName(look), SceneKindName(kind),
-                100.0 * stats.raw_correct / stats.scenes);
+    std::printf("%-14s %-9s     the filter without the fallback: %5.1f %%\n", PalletLookName(look),
+                SceneKindName(kind), 100.0 * stats.raw_correct / stats.scenes);
   return stats;
 }
 

@@ -10,7 +10,7 @@
 namespace palletdock {
 namespace {
 
-constexpr SceneKind kKinds[] = {SceneKind::kClean, SceneKind::kBoxes,   SceneKind::kPipes,
+constexpr SceneKind kKinds[] = {SceneKind::kClean, SceneKind::kBoxes,    SceneKind::kPipes,
                                 SceneKind::kWall,  SceneKind::kAdjacent, SceneKind::kFrontal,
                                 SceneKind::kEmpty};
 
@@ -29,11 +29,11 @@ TEST_P(AppearanceFusionTest, DefaultModelIsNeverWorseThanLidarAlone) {
 
 TEST_P(AppearanceFusionTest, CalibratedModelMeetsTheBars) {
   const ColourCalibrationSummary summary = CalibrateOnCleanScenes(GetParam(), 12);
-  std::printf("%s: learned from %d of 12 images, %ld pallet and %ld background pixels, %zu + %zu "
-              "components\n",
-              PalletLookName(GetParam()), summary.images_used, summary.pallet_pixels,
-              summary.background_pixels, summary.model.pallet.size(),
-              summary.model.background.size());
+  std::printf(
+      "%s: learned from %d of 12 images, %ld pallet and %ld background pixels, %zu + %zu "
+      "components\n",
+      PalletLookName(GetParam()), summary.images_used, summary.pallet_pixels,
+      summary.background_pixels, summary.model.pallet.size(), summary.model.background.size());
   EXPECT_GE(summary.images_used, 8);
   for (SceneKind kind : kKinds) {
     const int scenes =

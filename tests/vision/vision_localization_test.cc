@@ -111,8 +111,7 @@ TEST(ColourCalibrationTest, PalletMaskLiesOnThePallet) {
   for (std::uint64_t seed = 881000; seed < 881006; ++seed) {
     const AppearanceScene s =
         MakeAppearanceScene(renderer, PalletLook::kNewPine, SceneKind::kClean, seed);
-    const cv::Mat mask =
-        PalletMask(CalibratedCamera(), *BuiltinModel("euro"), *s.scene.target);
+    const cv::Mat mask = PalletMask(CalibratedCamera(), *BuiltinModel("euro"), *s.scene.target);
     const cv::Mat pallet = mask == kMaskPallet;
     labelled += cv::countNonZero(pallet);
     on_pallet +=
@@ -132,8 +131,8 @@ TEST(ColourCalibrationTest, ImagesOfTheWrongSizeAndUnusableRequestsAreNamed) {
   const Localizer localizer{LocalizerOptions{}};
   const PalletModel euro = *BuiltinModel("euro");
   cv::Mat small(10, 10, CV_8UC3);
-  StatusOr<ColourCalibrationSummary> r = CalibrateColour(
-      localizer, CalibratedCamera(), euro, {{"a.json", s.request, small}}, {});
+  StatusOr<ColourCalibrationSummary> r =
+      CalibrateColour(localizer, CalibratedCamera(), euro, {{"a.json", s.request, small}}, {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("a.json: image: 10x10"), std::string::npos)
       << r.status().message();
@@ -172,10 +171,11 @@ TEST(VisionLocalizationTest, AFallbackIsExactlyLidarAlone) {
     for (SceneKind kind : {SceneKind::kBoxes, SceneKind::kPipes, SceneKind::kWall}) {
       for (std::uint64_t seed = 881300; seed < 881304; ++seed) {
         const AppearanceScene s = MakeAppearanceScene(renderer, look, kind, seed);
-        const std::shared_ptr<const ColourPointFilter> filter = *ColourPointFilter::Create(
-            CalibratedCamera(), s.image.bgr, DefaultPalletColourModel(), ColourFilterOptions(),
-            euro, s.scene.prior, s.scene.search);
-        const StatusOr<LocalizeResult> with = LocalizeWithVision(localizer, s.request, euro, filter);
+        const std::shared_ptr<const ColourPointFilter> filter =
+            *ColourPointFilter::Create(CalibratedCamera(), s.image.bgr, DefaultPalletColourModel(),
+                                       ColourFilterOptions(), euro, s.scene.prior, s.scene.search);
+        const StatusOr<LocalizeResult> with =
+            LocalizeWithVision(localizer, s.request, euro, filter);
         ASSERT_TRUE(with.ok()) << with.status().ToString();
         EXPECT_NE(with->diagnostics.filter_use, FilterUse::kOff);
         if (with->diagnostics.filter_use != FilterUse::kFallback) {
