@@ -65,6 +65,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::ExpectRejection(job.status());
     return 0;
   }
-  fuzz::Require(job->request.point_filter != nullptr, "an accepted image gives a colour filter");
+  fuzz::Require(job->vision_filter != nullptr, "an accepted image gives a colour filter");
   return 0;
 }
