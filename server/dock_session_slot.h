@@ -15,6 +15,7 @@
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
 #include "core/vision/camera_calibration.h"
+#include "core/vision/colour_model.h"
 #include "server/docking_session.h"
 
 namespace palletdock::server {
@@ -43,6 +44,7 @@ struct DockSessionSlot {
   bool client_model = false;  // from model_definition (its metric label)
   std::shared_ptr<const PalletModel> model;
   std::optional<CameraCalibration> calibration;
+  std::shared_ptr<const ColourModel> colour_model;
   std::deque<StampedImage> images;  // the latest few, oldest first
   std::unique_ptr<DockingSession> session;
   std::shared_ptr<LocalizationMailbox> mailbox = std::make_shared<LocalizationMailbox>();

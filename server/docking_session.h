@@ -18,6 +18,7 @@
 #include "core/planning/velocity_profile.h"
 #include "core/scan/laser_scan.h"
 #include "core/vision/camera_calibration.h"
+#include "core/vision/colour_model.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/docking_session_options.h"
 
@@ -38,6 +39,8 @@ struct DockStartParams {
   std::optional<CameraCalibration> calibration;
   // The drive's lag (start.vehicle.stopping_lag); the server's when unset.
   std::optional<double> stopping_lag;
+  // start.colour_model, else the server's configured model.
+  std::shared_ptr<const ColourModel> colour_model;
 };
 
 // A localization the session wants run (on the work pool) and what it needs

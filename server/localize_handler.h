@@ -14,6 +14,7 @@
 #include "core/common/status.h"
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
+#include "core/vision/colour_point_filter.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
 #include "server/server_options.h"
@@ -29,6 +30,9 @@ struct LocalizeJob {
   std::string model_name;
   bool client_model = false;  // from model_definition
   LocalizerOptions options;
+  // The colour filter when the call sent an image: the localization then
+  // runs through LocalizeWithVision (request.point_filter stays empty).
+  std::shared_ptr<const ColourPointFilter> vision_filter;
 };
 
 // Every field of the call checked against `limits` and translated; errors are
