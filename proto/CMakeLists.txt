@@ -1,5 +1,5 @@
 # The wire API and, through protobuf's JSON mapping, the JSON file formats of
-# conventions.md. Generated headers are included as "palletdock/v1/xxx.pb.h".
+# docs/formats.md. Generated headers are included as "palletdock/v1/xxx.pb.h".
 add_library(palletdock_proto STATIC)
 target_sources(palletdock_proto PRIVATE
   palletdock/v1/geometry.proto

@@ -6,7 +6,7 @@
 
 namespace palletdock::palletctl {
 
-// Exit statuses of conventions.md.
+// Exit statuses of docs/formats.md.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;

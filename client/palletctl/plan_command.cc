@@ -1,5 +1,5 @@
 // palletctl plan: a polynomial-curvature path between two postures, or to the
-// docking posture of a pallet (conventions.md "Path (JSON)").
+// docking posture of a pallet (docs/formats.md "Path (JSON)").
 #include <cmath>
 #include <cstdio>
 #include <optional>

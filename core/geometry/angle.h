@@ -7,7 +7,7 @@ namespace palletdock {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Normalises an angle to (-pi, pi], the range every frame of conventions.md uses.
+// Normalises an angle to (-pi, pi], the range every frame of docs/formats.md uses.
 inline double NormalizeAngle(double angle) {
   double a = std::remainder(angle, 2.0 * kPi);  // in [-pi, pi]
   if (a <= -kPi) a += 2.0 * kPi;

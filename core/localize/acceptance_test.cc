@@ -14,7 +14,7 @@ namespace palletdock {
 namespace {
 
 // How far (metres, across the beams) the coupling looks for the nearest real
-// point. Couples farther than this still count as unmatched; only the §2.2
+// point. Couples farther than this still count as unmatched; only the paper's
 // centroid shift would have used them, and it needs no more reach than this.
 constexpr double kCouplingReach = 0.30;
 

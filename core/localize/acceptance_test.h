@@ -32,7 +32,7 @@ struct AcceptanceResult {
   // opening; counted as unmatched simulated points.
   int in_openings = 0;
   // Mean offset from the simulated points to their coupled real points: the
-  // shift of §2.2 that moves a rejected pose towards the data.
+  // paper's shift (docs/method.md) that moves a rejected pose towards the data.
   Eigen::Vector2d centroid_offset = Eigen::Vector2d::Zero();
   std::string reason;  // why not accepted
 
@@ -40,7 +40,7 @@ struct AcceptanceResult {
   std::vector<int> BlocksMatched() const;
 };
 
-// The ray-cast acceptance test of §2.1: a virtual scan of the model at `pose`
+// The paper's ray-cast acceptance test: a virtual scan of the model at `pose`
 // with the real beam geometry, each simulated point coupled with the nearest
 // real point; accepted when at least min_match_ratio of the couples are
 // within match_distance (Fig. 3). Beams that pass through where the model

@@ -29,7 +29,7 @@ struct GeneticSearchSummary {
 // optima alive), parent-centric normal crossover (each child is drawn about
 // one parent with a spread of |p1 - p2| / eta per gene), and each child
 // replaces the worst member when it is better. Nelder-Mead then polishes the
-// best children of every generation (§2.1).
+// best children of every generation (as the paper does).
 class GeneticSearch {
  public:
   GeneticSearch(const GeneticSearchOptions& options, const NelderMeadOptions& nelder_mead);

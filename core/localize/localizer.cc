@@ -105,9 +105,9 @@ StatusOr<int> ApplyPointFilter(const PointFilter& filter, AveragedScan* scan) {
   return removed;
 }
 
-// The genetic search's first population: the §2.2 restarts of earlier
+// The genetic search's first population: the paper's restarts of earlier
 // rejected candidates (a few poses about each), then alternately poses
-// Gaussian about the prior (§2.1) and poses whose origin sits on a scan point
+// Gaussian about the prior (the paper) and poses whose origin sits on a scan point
 // (the origin is on the front face, which the scanner sees); in detection
 // only the latter, at any heading.
 std::vector<Pose2d> InitialPopulation(const SearchRegion& region, bool detection,
@@ -285,9 +285,9 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   const EnergyFunction region_energy(*field, region_positions, sigma, options_.energy_k);
   std::vector<ScanPoint> remaining = points;  // points not explained by an accepted pallet
   std::vector<LocalizedPallet> doubtful;      // accepted, but with systematic misfits
-  std::vector<Pose2d> restarts;               // §2.2 shifted poses of rejected candidates
+  std::vector<Pose2d> restarts;               // the paper's shifted poses of rejected candidates
   std::string last_reason = "no candidate pose found";
-  // Case A of §2.2 with the neighbour just outside the window: its points
+  // The paper's case A with the neighbour just outside the window: its points
   // pull the search to the window's edge, where poses straddle both pallets,
   // and the target (often half hidden by the nearer neighbour) is missed.
   // After a failed search with a prior, one search over the window widened

@@ -19,7 +19,7 @@
 
 namespace palletdock {
 
-// Where to look for the pallet around a prior (conventions.md defaults).
+// Where to look for the pallet around a prior (docs/formats.md defaults).
 struct SearchWindow {
   double radius = 1.0;     // metres around the prior position
   double angle = kPi / 2;  // radians either side of the prior heading
@@ -31,7 +31,7 @@ struct LocalizeRequest {
   // The expected pallet pose in the LIDAR frame. Without it: detection.
   std::optional<Pose2d> prior;
   SearchWindow search;
-  // Optional: removes returns that are not the pallet's (vision, §2.3).
+  // Optional: removes returns that are not the pallet's (vision, docs/method.md).
   std::shared_ptr<const PointFilter> point_filter;
 };
 
@@ -107,9 +107,9 @@ struct LocalizeResult {
 // thread waiting for the answer sets when its caller gives up.
 using CancelCheck = std::function<bool(long energy_evaluations)>;
 
-// Fits a pallet model to laser scans by the method of §2.1-2.2: energy of
+// Fits a pallet model to laser scans by the paper's method (docs/method.md): energy of
 // eq. (1), real-coded genetic search with Nelder-Mead on the best children,
-// a robust least-squares refinement that also yields the covariance (§2.4),
+// a robust least-squares refinement that also yields the covariance (GUM),
 // and the ray-cast acceptance test. Thread-safe: Localize() is const and
 // keeps all state on the stack.
 class Localizer {

@@ -21,7 +21,7 @@ struct GeneticSearchOptions {
   int stall_generations = 15;
   double stall_tolerance = 1e-4;
   // With a prior the initial population is Gaussian about it with these
-  // standard deviations as fractions of the search window (§2.1 last par.).
+  // standard deviations as fractions of the search window (the paper's use of a prior).
   double prior_spread = 0.5;
   // Replacement: a child competes with the most similar of this many random
   // members (restricted tournament, keeps several optima); 0 = replace the
@@ -55,7 +55,7 @@ struct RefinementOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Ray-cast acceptance test of §2.1.
+// The paper's ray-cast acceptance test (docs/method.md).
 struct AcceptanceOptions {
   double match_distance = 0.03;   // "3 cm"
   double min_match_ratio = 0.80;  // "80 %"
@@ -106,7 +106,7 @@ struct DeviationOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Uncertainty of the accepted poses (§2.4, GUM).
+// Uncertainty of the accepted poses (GUM, docs/method.md).
 struct UncertaintyOptions {
   // Adds a Monte Carlo covariance (GUM Supplement 1) by re-fitting scans
   // perturbed with the sensor noise; the analytic one is always computed.

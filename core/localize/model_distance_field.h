@@ -20,7 +20,7 @@ namespace palletdock {
 // point can only lie on a face that looks towards the sensor, so the energy
 // takes, per point, the nearest of the faces whose orientation the sensor can
 // see: this removes the false optima where the front faces' points are
-// matched to back faces (part of §2.2 case C).
+// matched to back faces (part of the paper's case C).
 class ModelDistanceField {
  public:
   enum Orientation { kFront = 0, kBack = 1, kRight = 2, kLeft = 3 };

@@ -12,7 +12,7 @@ struct NelderMeadResult {
   double energy = 0.0;
 };
 
-// Derivative-free local search of the energy from `start` (§2.1: Nelder &
+// Derivative-free local search of the energy from `start` (as the paper: Nelder &
 // Mead 1965, so that no gradient of eq. (1) is needed). OpenCV's
 // DownhillSolver does the simplex work.
 NelderMeadResult NelderMeadMinimize(const EnergyFunction& energy, const Pose2d& start,

@@ -9,7 +9,7 @@
 namespace palletdock {
 
 // Removes laser returns that do not belong to a pallet before the fit, from
-// evidence the scans alone do not have (the colour image of §2.3). The
+// evidence the scans alone do not have (the paper's colour image). The
 // localizer drops a removed beam from the fit, and the acceptance test takes
 // what it would have shown of the model as unknown.
 // How a point filter took part in a localization: none was given; its

@@ -33,7 +33,7 @@ struct PoseFit {
 // - the face ends seen as depth edges: the end lies between the last beam on
 //   the face and the next one, uniformly, so its bearing is observed with the
 //   standard uncertainty increment / sqrt(12). Without these a pallet seen
-//   square-on (§2.2 case C) would have no information along its front face.
+//   square-on (the paper's case C) would have no information along its front face.
 class PoseRefinement {
  public:
   PoseRefinement(const PalletModel& model, const RefinementOptions& options,

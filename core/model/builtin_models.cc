@@ -19,7 +19,7 @@ std::vector<PalletBlock> NineBlockGrid(const double xs[3], double block_depth, d
 
 // EPAL 1 / EUR pallet, EN 13698-1: 1200 x 800 x 144 mm, entered from the
 // 800 mm face. Blocks 145 mm along the entry direction; outer blocks 100 mm
-// wide, centre blocks 145 mm. Exactly the figures of conventions.md.
+// wide, centre blocks 145 mm. Exactly the figures of docs/formats.md.
 StatusOr<PalletModel> Euro() {
   const double xs[3] = {0.0725, 0.600, 1.1275};
   return PalletModel::Create("euro", true, NineBlockGrid(xs, 0.145, 0.800, 0.100, 0.145));

@@ -10,7 +10,7 @@ namespace palletdock {
 namespace {
 
 // Front faces must sit at x = 0 within this, so the pallet frame's origin is
-// where conventions.md puts it.
+// where docs/formats.md puts it.
 constexpr double kFrontFaceTolerance = 1e-3;
 
 std::string BlockField(size_t i, const char* field) {

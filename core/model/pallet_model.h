@@ -11,7 +11,7 @@
 namespace palletdock {
 
 // One rectangular footprint that the scan plane cuts (a block or a stringer),
-// in the pallet frame of conventions.md: x from the front face into the pallet.
+// in the pallet frame of docs/formats.md: x from the front face into the pallet.
 struct PalletBlock {
   double x = 0.0;      // centre
   double y = 0.0;      // centre
@@ -50,7 +50,7 @@ class PalletModel {
   Pose2d EquivalentPose(const Pose2d& pose) const;
 
   // Of `pose` and its half-turn equivalent, the one whose front face is nearer
-  // to `sensor` (conventions.md: the reported pose of a symmetric model).
+  // to `sensor` (docs/formats.md: the reported pose of a symmetric model).
   Pose2d CanonicalPose(const Pose2d& pose,
                        const Eigen::Vector2d& sensor = Eigen::Vector2d::Zero()) const;
 

@@ -15,7 +15,7 @@ namespace palletdock {
 // e.g. the LIDAR's) must end to enter a pallet, and how it approaches.
 struct DockingGoalOptions {
   // Distance from the pallet's front face back along the pallet's x axis to
-  // the final posture (conventions' pallet frame: x goes into the pallet).
+  // the final posture (docs/formats.md's pallet frame: x goes into the pallet).
   // Set it to the control point's distance behind the fork tips to have the
   // tips at the face, or less to end with the forks inside.
   double standoff = 0.3;  // m

@@ -9,7 +9,7 @@
 
 namespace palletdock {
 
-// A pose plus the path curvature there (conventions.md): (x, y, theta, kappa),
+// A pose plus the path curvature there (docs/formats.md): (x, y, theta, kappa),
 // kappa in 1/m, positive when turning left. PC-Sliding plans between postures
 // rather than poses so that the commanded curvature stays continuous.
 struct Posture {

@@ -11,7 +11,7 @@ namespace palletdock {
 
 // What the vehicle can steer. Curvature is bounded by the steering geometry;
 // its rate along the path by how fast the steering can move per metre
-// travelled (the dynamic compatibility §3 of the paper mentions).
+// travelled (the dynamic compatibility the paper's PC-Sliding mentions).
 struct VehicleLimits {
   double max_curvature = 3.0;        // 1/m (turning radius 0.33 m)
   double max_curvature_rate = 10.0;  // 1/m^2

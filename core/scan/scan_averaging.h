@@ -8,7 +8,7 @@
 
 namespace palletdock {
 
-// Several scans from a standing truck fused beam by beam (§2.1: "averaging
+// Several scans from a standing truck fused beam by beam (the paper: "averaging
 // (20 scans) for random noise reduction").
 struct AveragedScan {
   BeamGeometry geometry;

@@ -10,7 +10,7 @@
 
 namespace palletdock {
 
-// The paper's differential-drive mockup (1.1 m diameter, §3): two driven
+// The paper's differential-drive mockup (1.1 m diameter, in its PC-Sliding tests): two driven
 // wheels on a common axle, the control point midway between them.
 struct DifferentialDriveOptions {
   double track_width = 0.95;            // m between the wheels' contact points

@@ -34,7 +34,7 @@ struct DockingSimulationOptions {
   TricycleForkliftOptions forklift;
 
   // Fix noise is drawn in the pallet frame with the standard uncertainties
-  // the paper measured for its pallet localisation (§2.4): 5 mm along the
+  // the paper measured for its pallet localisation (its uncertainty evaluation): 5 mm along the
   // pallet axis, 1 mm across it, 0.4 deg in heading.
   double localization_period = 0.1;                // s; 0 disables the fixes
   double localization_longitudinal_sigma = 0.005;  // m

@@ -69,7 +69,7 @@ ScannerSpec SickS3000() {
   spec.beams.beam_count = 761;
   spec.beams.range_min = 0.1;
   spec.beams.range_max = 30.0;
-  // The localizer's design figure (conventions: 10 mm range noise).
+  // The localizer's design figure (docs/accuracy.md: 10 mm range noise).
   spec.range_sigma = 0.01;
   // The S3000 measured-data telegram gives distances as 13-bit centimetres.
   spec.range_quantization = 0.01;

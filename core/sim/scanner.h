@@ -48,20 +48,20 @@ struct ScannerSpec {
   // Time between consecutive scans, seconds; stamps of simulated scans.
   double scan_period = 0.1;
   // No-return beams are written as NaN if set, else as range_max + 1 m
-  // (finite, so a scan survives JSON, and still a no-return by conventions.md).
+  // (finite, so a scan survives JSON, and still a no-return by docs/formats.md).
   bool no_return_as_nan = false;
 
   // Checks every field; the message names the first bad one.
   bool IsValid(std::string* error) const;
 };
 
-// SICK S3000 safety scanner as used in §2.4: 190 deg at 0.25 deg (761 beams),
+// SICK S3000 safety scanner as the paper used: 190 deg at 0.25 deg (761 beams),
 // 80 ms scan time, measured data in whole centimetres. range_max 30 m is
 // taken as the usable range on ordinary (not retro-reflective) surfaces; the
 // localizer works within 5 m, so nothing here depends on the exact figure.
 ScannerSpec SickS3000();
 
-// SICK LD-OEM1000 of §2.1: 360 deg at 0.125 deg (2880 beams), 5 Hz head,
+// SICK LD-OEM1000 of the paper: 360 deg at 0.125 deg (2880 beams), 5 Hz head,
 // 1/256 m range resolution, range_max 30 m as for the S3000.
 ScannerSpec SickOem1000();
 

@@ -25,7 +25,7 @@ constexpr double kSensorClearance = 0.3;
 constexpr double kLineOfSightClearance = 0.02;
 // Obstacles do not touch each other, so each stays a separate solid.
 constexpr double kObstacleSpacing = 0.02;
-// Boxes: "block-sized" ones mimic a pallet block (§2.2 case B: "shape and
+// Boxes: "block-sized" ones mimic a pallet block (the paper's case B: "shape and
 // dimension similar to that of the pallet slats"); others are cartons and crates.
 constexpr double kBlockBoxMin = 0.08, kBlockBoxMax = 0.18;
 constexpr double kCrateMin = 0.20, kCrateMax = 0.80;
@@ -309,7 +309,7 @@ class Generator {
             NormalizeAngle(truth.theta + dtheta)};
   }
 
-  // §2.2 case A is only well posed when the prior points at the target: a
+  // The paper's case A is only well posed when the prior points at the target: a
   // prior nearer the neighbour makes the neighbour the right answer.
   std::optional<Pose2d> SamplePriorNearer(const Pose2d& target, const Pose2d& other) {
     const Eigen::Vector2d other_front = other.Translation();

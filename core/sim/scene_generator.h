@@ -17,11 +17,11 @@
 namespace palletdock {
 
 // The scene families the localizer is measured on; the ambiguous cases are
-// those of §2.2.
+// the paper's (docs/accuracy.md).
 enum class SceneKind {
   kClean,     // one pallet in view, nothing else
   kBoxes,     // one to three boxes beside the pallet, some block-sized (case B)
-  kPipes,     // vertical pipes around the pallet (§2.4's disturbance)
+  kPipes,     // vertical pipes around the pallet (the paper's disturbance)
   kWall,      // a long wall just behind the pallet's back face
   kAdjacent,  // a second pallet of the same model side by side (case A)
   kFrontal,   // pallet on the sensor's x axis, front face square to the beams (case C)
@@ -117,7 +117,7 @@ struct SceneGeneratorOptions {
 struct GeneratedScene {
   SceneKind kind = SceneKind::kClean;
   Scene scene;
-  // The pose the localizer must report (conventions.md: the canonical pose,
+  // The pose the localizer must report (docs/formats.md: the canonical pose,
   // front face nearer the sensor); none for kEmpty.
   std::optional<Pose2d> target;
   // Canonical poses of every pallet in the scene, the target first.

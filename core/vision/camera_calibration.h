@@ -9,7 +9,7 @@
 
 namespace palletdock {
 
-// A colour camera and where it sits relative to the LIDAR (conventions.md,
+// A colour camera and where it sits relative to the LIDAR (docs/formats.md,
 // "Camera calibration"): p_camera = rotation * p_lidar + translation, camera
 // frame and distortion model as OpenCV's.
 struct CameraCalibration {

@@ -19,7 +19,7 @@
 
 namespace palletdock {
 
-// The statistical filter of §2.3.
+// The paper's statistical colour filter (docs/method.md).
 struct ColourFilterOptions {
   // Each laser point gets the mean colour of the (2 w + 1)^2 pixels around
   // its projection.
@@ -93,7 +93,7 @@ struct FusionReport {
 };
 
 // Removes laser returns whose projection does not fall near pallet-coloured
-// pixels (§2.3): laser points into the image through the calibration; a
+// pixels (the paper's filter): laser points into the image through the calibration; a
 // colour mask of the region of interest around the projected scan;
 // morphological clean-up; connected regions; the region belonging to the
 // prior's pallet (every region with laser points when detecting); Chauvenet's

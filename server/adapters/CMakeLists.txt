@@ -1,4 +1,4 @@
-# proto <-> core translation and the JSON files of conventions.md. The only
+# proto <-> core translation and the JSON files of docs/formats.md. The only
 # place besides proto/ that knows protobuf; core never sees it.
 add_library(palletdock_adapters STATIC
   calibration_adapter.cc

@@ -9,7 +9,7 @@
 
 namespace palletdock {
 
-// Every field of conventions.md must be present with its count of numbers
+// Every field of docs/formats.md must be present with its count of numbers
 // ("camera_matrix: expected 9 numbers, got 4"); then CameraCalibration's own
 // validation, whose errors name the field too.
 StatusOr<CameraCalibration> CalibrationFromProto(const v1::CameraCalibration& proto);
@@ -19,7 +19,7 @@ v1::CameraCalibration CalibrationToProto(const CameraCalibration& calibration);
 // Reads a calibration JSON file; errors are prefixed with the path.
 StatusOr<CameraCalibration> ReadCalibrationFile(const std::string& path);
 
-// The calibration as one line of JSON (conventions.md field names).
+// The calibration as one line of JSON (docs/formats.md field names).
 std::string CalibrationToJson(const CameraCalibration& calibration);
 
 }  // namespace palletdock

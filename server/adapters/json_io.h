@@ -40,7 +40,7 @@ StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t max_byte
 Status ReadJsonFile(const std::string& path, google::protobuf::Message* message);
 
 // One line of JSON in protobuf's JSON mapping, snake_case field names as
-// conventions.md; unset fields are left out.
+// docs/formats.md; unset fields are left out.
 std::string MessageToJson(const google::protobuf::Message& message);
 
 }  // namespace palletdock

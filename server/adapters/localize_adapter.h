@@ -12,7 +12,7 @@ namespace palletdock {
 // The request's structure: every scan's geometry fields and the prior's
 // x, y, theta present; a search window only together with a prior (without
 // one the localizer detects over the whole scan, so a window would be
-// silently ignored). Unset search fields take conventions.md's defaults.
+// silently ignored). Unset search fields take docs/formats.md's defaults.
 // Values are checked by ValidateLocalizeRequest, not here. The model field
 // is not part of the core request: see ResolveModel.
 StatusOr<LocalizeRequest> RequestFromProto(const v1::LocalizeRequest& request);
@@ -27,7 +27,7 @@ v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet);
 
 v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate);
 
-// conventions.md's localize result: pose, covariance and match_ratio of the
+// docs/formats.md's localize result: pose, covariance and match_ratio of the
 // best pallet only when accepted, reason only when not, elapsed_ms from the
 // diagnostics.
 v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& result);

@@ -17,7 +17,7 @@ v1::Posture PostureToProto(const Posture& posture);
 // field name ("start").
 StatusOr<Posture> PostureFromProto(const v1::Posture& posture);
 
-// The path of conventions.md: start, goal, segments and samples every
+// The path of docs/formats.md: start, goal, segments and samples every
 // `sample_step` metres (positive); with a profile each sample carries its
 // planned speed and the path its duration.
 v1::Path PathToProto(const Path& path, const Posture& goal, double sample_step,
@@ -26,7 +26,7 @@ v1::Path PathToProto(const Path& path, const Posture& goal, double sample_step,
 // the field: "segments[1].kappa: expected 4 coefficients".
 StatusOr<Path> PathFromProto(const v1::Path& path);
 
-// One JSON line of a path, snake_case field names (conventions.md).
+// One JSON line of a path, snake_case field names (docs/formats.md).
 std::string PathToJson(const v1::Path& path);
 
 // The summary of a simulated docking run; its plan sampled every

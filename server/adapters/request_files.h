@@ -12,7 +12,7 @@
 
 namespace palletdock {
 
-// A localize request file of conventions.md, read and validated.
+// A localize request file of docs/formats.md, read and validated.
 struct LocalizeFile {
   LocalizeRequest request;
   PalletModel model;
@@ -31,13 +31,13 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request);
 // handful, and it bounds the work one file can cause.
 inline constexpr int kMaxScansPerRequest = 100;
 
-// Reads and validates a request JSON file (conventions.md); errors name the file and the field.
+// Reads and validates a request JSON file (docs/formats.md); errors name the file and the field.
 StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path);
 
 // Serialises a request for a file (scans, prior, search, model name or path).
 std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::string& model);
 
-// One JSON line of conventions.md's localize result.
+// One JSON line of docs/formats.md's localize result.
 std::string LocalizeResultToJsonLine(const std::string& file, const LocalizeResult& result);
 
 // Writes the truth file of a simulated scene.

@@ -52,7 +52,7 @@ TEST_F(ModelAdapterTest, BuiltinModelsRoundTripThroughJsonFiles) {
 }
 
 TEST_F(ModelAdapterTest, ConventionsExampleFileIsRead) {
-  // conventions.md's model JSON: one EUR block row, written by hand.
+  // docs/formats.md's model JSON: one EUR block row, written by hand.
   const std::string path = Write("row.json", R"({"name": "row", "symmetric_half_turn": false,
       "blocks": [{"x": 0.0725, "y": -0.35, "depth": 0.145, "width": 0.100},
                  {"x": 0.0725, "y": 0.0, "depth": 0.145, "width": 0.145},

@@ -1,4 +1,4 @@
-// A camera calibration file (conventions.md) as palletctl localize --calib and
+// A camera calibration file (docs/formats.md) as palletctl localize --calib and
 // palletctl calibrate read it: JSON -> v1::CameraCalibration -> adapter ->
 // CameraCalibration::Validate.
 #include <cstddef>

@@ -1,4 +1,4 @@
-// A localize request file (conventions.md) as palletctl localize --local reads
+// A localize request file (docs/formats.md) as palletctl localize --local reads
 // it: JSON -> v1::LocalizeRequest -> adapters -> core validation -> model.
 #include <cstddef>
 #include <cstdint>

@@ -1,4 +1,4 @@
-// A pallet model file (conventions.md) as a request's "model" path resolves:
+// A pallet model file (docs/formats.md) as a request's "model" path resolves:
 // ResolveModel -> JSON -> v1::PalletModel -> adapter -> PalletModel::Create.
 #include <cstddef>
 #include <cstdint>

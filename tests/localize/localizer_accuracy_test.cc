@@ -109,7 +109,7 @@ TEST(LocalizerAccuracyTest, NoPalletFalsePositives) {
   EXPECT_LE(RunCase(SceneKind::kEmpty, 500, 700000).AcceptedRate(), 0.005);
 }
 
-// The other built-in models and the 360 deg, 0.125 deg scanner of §2.1: the
+// The other built-in models and the 360 deg, 0.125 deg scanner of the paper: the
 // method and its thresholds are not tuned to one pallet or one scanner.
 TEST(LocalizerAccuracyTest, OtherModelsAndScanner) {
   // The half EUR pallet (800 x 600) is the size of the crates the scenes put

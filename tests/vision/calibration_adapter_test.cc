@@ -1,4 +1,4 @@
-// The calibration file of conventions.md through the adapters.
+// The calibration file of docs/formats.md through the adapters.
 #include "server/adapters/calibration_adapter.h"
 
 #include <gtest/gtest.h>

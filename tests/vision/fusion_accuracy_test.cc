@@ -1,4 +1,4 @@
-// §2.3's colour filter measured on the ambiguous cases of §2.2: the same
+// The paper's colour filter measured on its ambiguous cases: the same
 // seeded scenes localized from LIDAR alone and with the camera.
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@ namespace {
 
 Lighting Nominal(std::uint64_t) { return Lighting(); }
 
-// Case A of §2.2: >= 99 % with vision, and better than LIDAR alone (100 %
+// The paper's case A: >= 99 % with vision, and better than LIDAR alone (100 %
 // against 99.7 % when this was written). The filter cannot split a
 // neighbour standing in front of the target from it (one wood-coloured
 // region in the camera's view); the localizer's search beside the window
