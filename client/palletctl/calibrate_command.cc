@@ -30,7 +30,7 @@ constexpr char kUsage[] =
     "\n"
     "intrinsics: finds the chessboard in each image (images where it is not found\n"
     "are named and left out), calibrates the camera (OpenCV) and writes a\n"
-    "calibration file (conventions.md) with identity extrinsics; prints the\n"
+    "calibration file (docs/formats.md) with identity extrinsics; prints the\n"
     "reprojection RMS.\n"
     "extrinsics: for each DIR/STEM.png (or .jpg) with a DIR/STEM.json holding the\n"
     "scans taken at the same time (a localize request file), the board plane from\n"

@@ -31,7 +31,7 @@ constexpr char kUsage[] =
     "                               [--colour-temperature T] [--wood-boxes P]\n"
     "\n"
     "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
-    "localize request, conventions.md) and DIR/scene-0001.truth.json (the true pallet\n"
+    "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
     "poses), creating DIR.\n"
     "\n"
     "  --kind KIND        clean, boxes, pipes, wall, adjacent, frontal, empty or worn\n"

@@ -65,7 +65,7 @@ StatusOr<PalletModel> PalletModel::Create(std::string name, bool symmetric_half_
   }
   if (std::abs(model.min_x_) > kFrontFaceTolerance) {
     return Status::InvalidArgument(
-        "blocks: the front face must be at x = 0 (pallet frame of conventions.md), found x = " +
+        "blocks: the front face must be at x = 0 (pallet frame of docs/formats.md), found x = " +
         std::to_string(model.min_x_));
   }
   return model;

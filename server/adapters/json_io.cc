@@ -60,7 +60,7 @@ std::string TranslateParseError(const std::string& raw) {
       }
     }
     return JoinPath(parent, path) +
-           ": unknown field (see conventions.md for the fields of this file)";
+           ": unknown field (see docs/formats.md for the fields of this file)";
   }
   const std::string kNotList = ": Proto field is not repeating, cannot start list.";
   if (EndsWith(first_line, kNotList))
