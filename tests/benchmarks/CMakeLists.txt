@@ -1,7 +1,7 @@
 find_package(benchmark REQUIRED)
 
 # Benchmarks are built with the tests but never run by ctest: speed is
-# measured by running them by hand (see README), not asserted.
+# measured by running them by hand (see docs/accuracy.md), not asserted.
 function(palletdock_add_benchmark name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE palletdock_core benchmark::benchmark benchmark::benchmark_main)
