@@ -36,7 +36,7 @@ constexpr char kUsage[] =
     "\n"
     "  --local                  simulate in this process\n"
     "  (through a server: palletctl dock --server HOST:PORT --simulate)\n"
-    "  --pallet x,y,theta       pallet pose (conventions' pallet frame), metres, radians\n"
+    "  --pallet x,y,theta       pallet pose (docs/formats.md's pallet frame), metres, radians\n"
     "  --goal x,y,theta,kappa   follow a path to this posture instead (e.g. Fig. 11),\n"
     "                           m, m, rad, 1/m\n"
     "  --start x,y,theta,kappa  true start posture, m, m, rad, 1/m (default 0,0,0,0)\n"

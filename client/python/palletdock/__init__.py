@@ -3,7 +3,7 @@
     import palletdock
     with palletdock.Client("127.0.0.1:50051") as server:
         print(server.health())                      # "SERVING"
-        found = server.localize_file("scene.json")  # a conventions.md request file
+        found = server.localize_file("scene.json")  # a docs/formats.md request file
         if found.accepted:
             plan = server.plan(pallet=found.pose)   # path to the fork-entry posture
             print(plan.length, plan.end())
