@@ -34,7 +34,7 @@ constexpr char kUsage[] =
     "the only one in view: another pallet's pixels would be learned as background.\n"
     "Prints how many images and pixels were used.\n"
     "\n"
-    "  --calib FILE                 camera calibration (conventions.md)\n"
+    "  --calib FILE                 camera calibration (docs/formats.md)\n"
     "  --out FILE                   colour model file to write\n"
     "  --image-dir DIR              where the images are (default: beside each request)\n"
     "  --min-match R                least acceptance match ratio of a fit to learn from\n"

@@ -1,4 +1,4 @@
-// palletctl localize: runs the localizer on request files (conventions.md).
+// palletctl localize: runs the localizer on request files (docs/formats.md).
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -40,13 +40,13 @@ constexpr char kUsage[] =
     "                          [--colour-model FILE] [--plot FILE.png | --plot-dir DIR]\n"
     "                          REQUEST.json...\n"
     "\n"
-    "Finds the pallet in each request file (conventions.md, \"Localize request\") and\n"
+    "Finds the pallet in each request file (docs/formats.md, \"Localize request\") and\n"
     "prints one result per file, in the order given.\n"
     "\n"
     "  --local             run the localizer in this process\n"
     "  --server HOST:PORT  ask a palletdockd server; the same seed gives the same\n"
     "                      answers as --local (model files are read here and sent)\n"
-    "  --json              one JSON line per file (conventions.md, \"Localize result\")\n"
+    "  --json              one JSON line per file (docs/formats.md, \"Localize result\")\n"
     "                      instead of a table\n"
     "  --seed N            seed of the randomised search (default 1): the same seed\n"
     "                      gives the same answer\n"
@@ -55,9 +55,9 @@ constexpr char kUsage[] =
     "                      instead of the analytic one\n"
     "  --image FILE        colour image taken with the scans (also with --server): the laser\n"
     "                      returns that do not fall on pallet-coloured pixels are\n"
-    "                      removed before the fit (§2.3); applies to every request\n"
+    "                      removed before the fit; applies to every request\n"
     "  --image-dir DIR     as --image, DIR/STEM.png (or .jpg) for REQUEST STEM.json\n"
-    "  --calib FILE        camera calibration (conventions.md), needed with an image\n"
+    "  --calib FILE        camera calibration (docs/formats.md), needed with an image\n"
     "  --plot FILE.png     draw the localization: scan points, the fitted (or best\n"
     "                      rejected) model, the ray-cast test's simulated points\n"
     "                      matched and unmatched, covariance, prior and window, verdict\n"
@@ -263,7 +263,7 @@ StatusOr<std::string> ImagePathFor(const CommandLine& flags, const std::string& 
                                  dir.string() + " (--image-dir)");
 }
 
-// The colour filter of §2.3 for one request, from its image.
+// The paper's colour filter (docs/method.md) for one request, from its image.
 StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
     const CommandLine& flags, const CameraCalibration& calibration, const ColourModel& colour,
     const std::string& request_path, const LocalizeFile& file) {

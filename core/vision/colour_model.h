@@ -22,7 +22,7 @@ struct ColourComponent {
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
 };
 
-// The pallet's colour as a statistical decision in CIE L*a*b* (§2.3's "pixels
+// The pallet's colour as a statistical decision in CIE L*a*b* (the paper's "pixels
 // with certain RGB characteristic", made robust). Features are the
 // chromaticity (a*, b*) / (L* + 16): L* + 16 is proportional to the cube root
 // of luminance, as a* and b* are in the cube-root range, so the ratio does not

@@ -1,4 +1,4 @@
-// What the colour fusion of §2.3 costs: the filter alone on a 640 x 480
+// What the paper's colour fusion costs: the filter alone on a 640 x 480
 // image, and a localization with and without it, on 32 seeded case-B scenes;
 // the same with a learned mixture model (4 pallet and 8 background colours)
 // on new-pine pallets and wood-coloured boxes under varied light, through
