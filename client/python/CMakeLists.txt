@@ -13,7 +13,14 @@ endif()
 
 set(python_out ${CMAKE_BINARY_DIR}/python)
 set(proto_dir ${PROJECT_SOURCE_DIR}/proto)
-set(protos geometry scan model localize sim planning calibration palletdock_service)
+# Every palletdock.v1 file, so that a new one (imported by the service) can
+# never be missing from the package.
+file(GLOB proto_paths CONFIGURE_DEPENDS ${proto_dir}/palletdock/v1/*.proto)
+set(protos)
+foreach(path ${proto_paths})
+  get_filename_component(name ${path} NAME_WE)
+  list(APPEND protos ${name})
+endforeach()
 
 set(generated)
 set(proto_files)
