@@ -18,7 +18,7 @@ constexpr double kBreakMinimum = 0.04;
 // Work bounds for a cluttered scan: pairs proposed, and proposals scored
 // against the points (each scoring visits every point).
 constexpr size_t kMaxProposals = 4000;
-constexpr size_t kMaxScored = 48;
+constexpr size_t kMaxScored = 400;
 
 struct Cluster {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // of its points
