@@ -22,21 +22,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 180-degree, 0.5-degree scan of `segments` seen from the origin, noise
-// free: the scene's truth is known exactly.
+// A 180-degree, 0.5-degree scan of `segments`, noise free.
 LaserScan CastScan(const std::vector<Segment2d>& segments) {
-  LaserScan scan;
-  scan.angle_min = -kPi / 2;
-  scan.angle_increment = DegToRad(0.5);
-  scan.range_min = 0.05;
-  scan.range_max = 30.0;
-  for (int i = 0; i < 361; ++i) {
-    const double a = scan.BeamAngle(i);
-    const std::optional<double> hit =
-        IntersectSegments({Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}}, segments);
-    scan.ranges.push_back(hit ? *hit : std::nan(""));
-  }
-  return scan;
+  return palletdock::CastScan(segments, -kPi / 2, DegToRad(0.5), 361);
 }
 
 class PalletctlLocalizeTest : public PalletctlTest {

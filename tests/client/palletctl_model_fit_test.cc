@@ -22,21 +22,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 190-degree, 0.25-degree scan of `segments` from the origin, noise free,
-// ranges in whole centimetres as an S3000 reports them.
+// A 190-degree, 0.25-degree scan of `segments`, noise free, ranges in whole
+// centimetres as an S3000 reports them.
 LaserScan CastScan(const std::vector<Segment2d>& segments) {
-  LaserScan scan;
-  scan.angle_min = DegToRad(-95.0);
-  scan.angle_increment = DegToRad(0.25);
-  scan.range_min = 0.05;
-  scan.range_max = 30.0;
-  for (int i = 0; i < 761; ++i) {
-    const double a = scan.BeamAngle(i);
-    const std::optional<double> hit =
-        IntersectSegments({Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}}, segments);
-    scan.ranges.push_back(hit ? std::round(*hit * 100.0) / 100.0 : std::nan(""));
-  }
-  return scan;
+  return palletdock::CastScan(segments, DegToRad(-95.0), DegToRad(0.25), 761, 0.01);
 }
 
 // A site's pallets: EUR pallets whose rows behind the front face stand 4

@@ -4,14 +4,41 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/geometry/ray_cast.h"
+#include "core/geometry/segment2d.h"
+#include "core/scan/laser_scan.h"
+
 namespace palletdock {
+
+// A scan of `segments` seen from the origin, noise free, so that a scene's
+// truth is known exactly: `beams` beams from `angle_min` in steps of
+// `increment`, ranges rounded to multiples of `unit` when it is positive (a
+// real scanner's interface unit).
+inline LaserScan CastScan(const std::vector<Segment2d>& segments, double angle_min,
+                          double increment, int beams, double unit = 0.0) {
+  LaserScan scan;
+  scan.angle_min = angle_min;
+  scan.angle_increment = increment;
+  scan.range_min = 0.05;
+  scan.range_max = 30.0;
+  for (int i = 0; i < beams; ++i) {
+    const double a = scan.BeamAngle(i);
+    std::optional<double> hit =
+        IntersectSegments({Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}}, segments);
+    if (hit && unit > 0.0) hit = std::round(*hit / unit) * unit;
+    scan.ranges.push_back(hit ? *hit : std::nan(""));
+  }
+  return scan;
+}
 
 // What a user or a script sees of one palletctl run.
 struct Outcome {
