@@ -10,3 +10,6 @@ foreach(module common geometry model scan localize sim planning vision docking)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Not part of palletdock_core: see cli/CMakeLists.txt.
+add_subdirectory(cli)

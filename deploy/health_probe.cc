@@ -10,62 +10,70 @@
 #include <vector>
 
 #include "client/lib/palletdock_client.h"
+#include "core/cli/command_line.h"
+#include "core/cli/flag.h"
 
 namespace {
 
-constexpr char kUsage[] =
+using palletdock::cli::Flag;
+
+constexpr char kSynopsis[] =
     "usage: palletdock-health-probe [--tls-ca FILE [--tls-cert FILE --tls-key FILE]\n"
     "                               [--tls-server-name NAME]] [HOST:PORT] [TIMEOUT_SECONDS]\n"
     "Exit 0 if grpc.health.v1 says SERVING, 1 if NOT_SERVING or unreachable, 2 for bad\n"
-    "arguments. Defaults 127.0.0.1:50051 and 3 seconds.\n"
-    "  --tls-ca FILE           TLS: CA certificates (PEM) of the server's certificate\n"
-    "  --tls-cert, --tls-key   client certificate and key (PEM) when the server wants one\n"
-    "  --tls-server-name NAME  the name in the server's certificate, when not HOST\n";
+    "arguments. Defaults 127.0.0.1:50051 and 3 seconds (at most 600).\n";
+
+constexpr char kDefaultTarget[] = "127.0.0.1:50051";
+constexpr double kDefaultTimeout = 3.0;  // s
+
+// The probe's flags: the parser takes these, --help prints them.
+const std::vector<Flag>& ProbeFlags() {
+  static const std::vector<Flag> flags = {
+      {"tls-ca", "FILE", "TLS: CA certificates (PEM) of the server's certificate"},
+      {"tls-cert", "FILE", "client certificate (PEM) when the server wants one"},
+      {"tls-key", "FILE", "the client certificate's private key (PEM)"},
+      {"tls-server-name", "NAME", "the name in the server's certificate, when not HOST"},
+      {"help", "", "this text"},
+  };
+  return flags;
+}
+
+std::string Usage() { return kSynopsis + palletdock::cli::FlagHelp(ProbeFlags()); }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> positional;
-  std::string ca, cert, key, server_name;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    std::string* value = arg == "--tls-ca"            ? &ca
-                         : arg == "--tls-cert"        ? &cert
-                         : arg == "--tls-key"         ? &key
-                         : arg == "--tls-server-name" ? &server_name
-                                                      : nullptr;
-    if (value == nullptr && arg.rfind("--", 0) == 0) {
-      std::fprintf(stderr, "palletdock-health-probe: unknown option %s\n%s", arg.c_str(), kUsage);
-      return 2;
-    }
-    if (value == nullptr) {
-      positional.push_back(arg);
-    } else if (i + 1 < argc) {
-      *value = argv[++i];
-    } else {
-      std::fprintf(stderr, "palletdock-health-probe: %s needs a value\n", arg.c_str());
-      return 2;
-    }
-  }
-  if (positional.size() > 2) {
-    std::fputs(kUsage, stderr);
+  const palletdock::StatusOr<palletdock::cli::CommandLine> flags =
+      palletdock::cli::CommandLine::Parse(std::vector<std::string>(argv + 1, argv + argc),
+                                          ProbeFlags());
+  if (!flags.ok()) {
+    std::fprintf(stderr, "palletdock-health-probe: %s\n%s", flags.status().message().c_str(),
+                 Usage().c_str());
     return 2;
   }
-  const std::string target = !positional.empty() ? positional[0] : "127.0.0.1:50051";
-  double timeout = 3.0;
+  if (flags->Has("help")) {
+    std::fputs(Usage().c_str(), stdout);
+    return 0;
+  }
+  const std::vector<std::string>& positional = flags->positional();
+  if (positional.size() > 2) {
+    std::fputs(Usage().c_str(), stderr);
+    return 2;
+  }
+  const std::string target = !positional.empty() ? positional[0] : kDefaultTarget;
+  double timeout = kDefaultTimeout;
   if (positional.size() > 1) {
-    char* end = nullptr;
-    timeout = std::strtod(positional[1].c_str(), &end);
-    if (*end != '\0' || !(timeout > 0.0 && timeout <= 600.0)) {
+    if (!palletdock::cli::ParseFiniteDouble(positional[1], &timeout) ||
+        !(timeout > 0.0 && timeout <= 600.0)) {
       std::fprintf(stderr, "palletdock-health-probe: TIMEOUT_SECONDS: not in (0, 600]: '%s'\n",
                    positional[1].c_str());
       return 2;
     }
   }
+  const std::string ca = flags->Value("tls-ca").value_or("");
+  const std::string cert = flags->Value("tls-cert").value_or("");
+  const std::string key = flags->Value("tls-key").value_or("");
+  const std::string server_name = flags->Value("tls-server-name").value_or("");
   palletdock::client::TlsOptions tls;
   if (const grpc::Status read = palletdock::client::ReadTlsFiles(ca, cert, key, &tls); !read.ok()) {
     std::fprintf(stderr, "palletdock-health-probe: %s\n", read.error_message().c_str());

@@ -27,7 +27,7 @@ add_library(palletdock_server STATIC
 )
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(palletdock_server PUBLIC
-  palletdock_core palletdock_adapters palletdock_grpc
+  palletdock_core palletdock_cli palletdock_adapters palletdock_grpc
   gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
 
 add_executable(palletdockd main.cc)

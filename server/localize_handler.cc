@@ -25,10 +25,6 @@
 namespace palletdock::server {
 namespace {
 
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
 // The status of a localization that ran (`result` empty when its call was
 // cancelled before it started), with `reply` and the log filled on success.
 grpc::Status LocalizeAnswer(const std::optional<StatusOr<LocalizeResult>>& result, bool cancelled,
@@ -76,7 +72,7 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limit
     // size the header states is checked first: a 62 KB PNG of zeros claiming
     // 8000 x 8000 took 250 MB and 2 s before the check on the result.
     StatusOr<ImageSize> size = EncodedImageSize(data);
-    if (!size.ok()) return Prefixed("image.data: ", size.status());
+    if (!size.ok()) return size.status().WithContext("image.data");
     // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
     if (size->width > limits.max_image_pixels / size->height)
       return Status::InvalidArgument(
@@ -126,7 +122,7 @@ StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& 
                                    std::to_string(limits.max_model_blocks) +
                                    " (limits.max_model_blocks)");
   StatusOr<PalletModel> built = ModelFromProto(model);
-  if (!built.ok()) return Prefixed(field + ".", built.status());
+  if (!built.ok()) return built.status().WithPrefix(field + ".");
   char extent[96];
   std::snprintf(extent, sizeof(extent), "%.3f x %.3f m", built->Depth(), built->Width());
   char limit[32];
@@ -227,8 +223,8 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   }
 
   StatusOr<LocalizeRequest> request = RequestFromProto(call.request());
-  if (!request.ok()) return Prefixed("request.", request.status());
-  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return Prefixed("request.", s);
+  if (!request.ok()) return request.status().WithPrefix("request.");
+  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return s.WithPrefix("request.");
   job.request = std::move(request).value();
 
   if (call.has_image() != call.has_calibration())
@@ -240,11 +236,11 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
     ColourModel colour = options.colour_model;
     if (call.has_colour_model()) {
       StatusOr<ColourModel> sent = ColourModelFromProto(call.colour_model());
-      if (!sent.ok()) return Prefixed("colour_model.", sent.status());
+      if (!sent.ok()) return sent.status().WithPrefix("colour_model.");
       colour = std::move(sent).value();
     }
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
-    if (!calibration.ok()) return Prefixed("calibration.", calibration.status());
+    if (!calibration.ok()) return calibration.status().WithPrefix("calibration.");
     StatusOr<cv::Mat> image = DecodeImage(call.image(), options.limits);
     if (!image.ok()) return image.status();
     StatusOr<std::shared_ptr<ColourPointFilter>> filter =

@@ -13,13 +13,6 @@
 #include "server/pool_call.h"
 
 namespace palletdock::server {
-namespace {
-
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
-}  // namespace
 
 StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptions& options) {
   PlanJob job;
@@ -28,20 +21,20 @@ StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptio
   job.docking = options.docking.goal;
   if (!call.has_start()) return Status::InvalidArgument("start: missing");
   StatusOr<Posture> start = PostureFromProto(call.start());
-  if (!start.ok()) return Prefixed("start.", start.status());
+  if (!start.ok()) return start.status().WithPrefix("start.");
   if (!start->IsFinite()) return Status::InvalidArgument("start: must be finite");
   job.start = *start;
   switch (call.target_case()) {
     case v1::PlanPathCall::kGoal: {
       StatusOr<Posture> goal = PostureFromProto(call.goal());
-      if (!goal.ok()) return Prefixed("goal.", goal.status());
+      if (!goal.ok()) return goal.status().WithPrefix("goal.");
       if (!goal->IsFinite()) return Status::InvalidArgument("goal: must be finite");
       job.goal = *goal;
       break;
     }
     case v1::PlanPathCall::kPallet: {
       StatusOr<Pose2d> pallet = PoseFromProto(call.pallet());
-      if (!pallet.ok()) return Prefixed("pallet.", pallet.status());
+      if (!pallet.ok()) return pallet.status().WithPrefix("pallet.");
       if (!pallet->IsFinite()) return Status::InvalidArgument("pallet: must be finite");
       job.pallet = *pallet;
       break;

@@ -1,10 +1,19 @@
 #include "server/server_options.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <optional>
 #include <thread>
+#include <type_traits>
+#include <variant>
 
+#include "core/cli/command_line.h"
+#include "core/cli/flag.h"
+#include "core/common/option_checks.h"
 #include "palletdock/v1/server_config.pb.h"
 #include "server/adapters/colour_model_adapter.h"
 #include "server/adapters/json_io.h"
@@ -12,14 +21,196 @@
 namespace palletdock::server {
 namespace {
 
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
+// A reference to one field of ServerOptions.
+template <typename T>
+using Ref = T& (*)(ServerOptions&);
+using Field = std::variant<std::monostate, Ref<std::string>, Ref<bool>, Ref<int>, Ref<int64_t>,
+                           Ref<uint64_t>, Ref<double>>;
 
-bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
+// Where a flag's help goes in --help.
+enum class Section { kGeneral, kSecurity, kRateLimits, kConnections };
 
-constexpr char kUsage[] =
+// One setting of palletdockd, written once: its flag and config key, their
+// help and default, and the option they set. The flags the parser takes, the
+// config keys read from the --config file (through protobuf reflection on
+// v1::ServerConfig) and the whole of --help are generated from kSettings.
+struct Setting {
+  Section section;
+  const char* flag;        // "" = config file only
+  const char* key;         // "" = flag only; else a field path in v1::ServerConfig
+  const char* value_name;  // "" for a switch
+  const char* help;        // with its unit
+  Field field;             // std::monostate: handled by the parser (--config, --help)
+  // Shown instead of the default value read from ServerOptions{} (nullptr:
+  // that value; "": none).
+  const char* default_text = nullptr;
+  // Run after the setting was set from the config file.
+  void (*also)(ServerOptions&) = nullptr;
+};
+
+// Captureless lambdas turned into Refs: `+[](ServerOptions& o) -> auto& {...}`.
+#define PALLETDOCK_FIELD(expr)      \
+  +[](ServerOptions & o) -> auto& { \
+    return o.expr;                  \
+  }
+
+const Setting kSettings[] = {
+    {Section::kGeneral, "listen", "listen", "HOST:PORT",
+     "gRPC address (port 0 picks a free port; the address is printed as 'listening on ...'; "
+     "unix:PATH for a socket)",
+     PALLETDOCK_FIELD(listen)},
+    {Section::kGeneral, "metrics", "metrics", "HOST:PORT",
+     "Prometheus text format on http://HOST:PORT/metrics ('' disables)", PALLETDOCK_FIELD(metrics)},
+    {Section::kGeneral, "config", "", "FILE", "JSON config file, keys below; flags override it",
+     std::monostate()},
+    {Section::kGeneral, "workers", "workers", "N",
+     "threads doing localizations and plans, a count in [0, 256]", PALLETDOCK_FIELD(workers),
+     "0: one per core"},
+    {Section::kGeneral, "queue-capacity", "queue_capacity", "N",
+     "requests that may wait for a worker, a count; beyond that new requests get "
+     "RESOURCE_EXHAUSTED at once",
+     PALLETDOCK_FIELD(queue_capacity), "4 per worker"},
+    {Section::kGeneral, "drain-seconds", "drain_seconds", "S",
+     "on SIGTERM or SIGINT, seconds given to in-flight calls and streams before the server exits",
+     PALLETDOCK_FIELD(drain_seconds)},
+    {Section::kSecurity, "tls-cert", "tls.cert_file", "FILE",
+     "server certificate chain (PEM): serve gRPC over TLS", PALLETDOCK_FIELD(tls.cert_file)},
+    {Section::kSecurity, "tls-key", "tls.key_file", "FILE", "the certificate's private key (PEM)",
+     PALLETDOCK_FIELD(tls.key_file)},
+    {Section::kSecurity, "tls-client-ca", "tls.client_ca_file", "FILE",
+     "CA certificates (PEM): mutual TLS, every client must present a certificate this CA "
+     "signed. A certificate whose subject CN is 'truck:ID' is truck ID: its Dock streams and "
+     "unary calls act for ID only (another start.truck_id gets PERMISSION_DENIED). Any other "
+     "CN (a WMS) may make unary calls but may not open Dock streams.",
+     PALLETDOCK_FIELD(tls.client_ca_file)},
+    {Section::kSecurity, "allow-insecure-plaintext", "allow_insecure_plaintext", "",
+     "serve plaintext gRPC on a non-loopback address; without it palletdockd refuses to start "
+     "plaintext off loopback",
+     PALLETDOCK_FIELD(allow_insecure_plaintext), ""},
+    {Section::kRateLimits, "rate-limit-requests", "rate_limits.requests_per_second", "R",
+     "unary calls per second of a truck certificate, and Dock stream opens per second of a truck",
+     PALLETDOCK_FIELD(rate_limits.requests.per_second)},
+    {Section::kRateLimits, "rate-limit-requests-burst", "rate_limits.requests_burst", "B",
+     "calls at once after an idle time, a count", PALLETDOCK_FIELD(rate_limits.requests.burst)},
+    {Section::kRateLimits, "rate-limit-stream-messages", "rate_limits.stream_messages_per_second",
+     "R",
+     "messages per second in one truck's Dock stream (13 x a truck's 25 Hz scans + 50 Hz "
+     "odometry)",
+     PALLETDOCK_FIELD(rate_limits.stream_messages.per_second)},
+    {Section::kRateLimits, "rate-limit-stream-burst", "rate_limits.stream_messages_burst", "B",
+     "stream messages at once, a count (an unpaced simulated docking; replay long logs slower "
+     "or raise it)",
+     PALLETDOCK_FIELD(rate_limits.stream_messages.burst)},
+    {Section::kConnections, "max-connection-age", "connections.max_connection_age", "S",
+     "seconds after which a connection is asked to go away, so clients reconnect and rebalance "
+     "onto new pods behind a headless Service (0 = never)",
+     PALLETDOCK_FIELD(connections.max_connection_age)},
+    {Section::kConnections, "max-connection-age-grace", "connections.max_connection_age_grace", "S",
+     "seconds calls and Dock streams on such a connection get to finish",
+     PALLETDOCK_FIELD(connections.max_connection_age_grace)},
+    {Section::kConnections, "keepalive-time", "connections.keepalive_time", "S",
+     "seconds between pings of an idle connection (>= 1)",
+     PALLETDOCK_FIELD(connections.keepalive_time)},
+    {Section::kConnections, "keepalive-timeout", "connections.keepalive_timeout", "S",
+     "seconds without a ping answer before the connection is closed (>= 1)",
+     PALLETDOCK_FIELD(connections.keepalive_timeout)},
+    {Section::kGeneral, "", "limits.max_message_bytes", "", "largest request message, bytes",
+     PALLETDOCK_FIELD(limits.max_message_bytes)},
+    {Section::kGeneral, "", "limits.max_scans_per_request", "", "scans in one Localize call",
+     PALLETDOCK_FIELD(limits.max_scans_per_request)},
+    {Section::kGeneral, "", "limits.max_beams_per_scan", "", "beams in one scan",
+     PALLETDOCK_FIELD(limits.max_beams_per_scan)},
+    {Section::kGeneral, "", "limits.max_monte_carlo_samples", "", "monte_carlo_samples of a call",
+     PALLETDOCK_FIELD(limits.max_monte_carlo_samples)},
+    {Section::kGeneral, "", "limits.max_streams", "", "simultaneous Dock streams",
+     PALLETDOCK_FIELD(limits.max_streams)},
+    {Section::kGeneral, "", "limits.max_image_bytes", "", "image data in one Localize call, bytes",
+     PALLETDOCK_FIELD(limits.max_image_bytes)},
+    {Section::kGeneral, "", "limits.max_image_pixels", "", "decoded image width x height, pixels",
+     PALLETDOCK_FIELD(limits.max_image_pixels)},
+    {Section::kGeneral, "", "limits.max_model_blocks", "", "blocks of a model_definition",
+     PALLETDOCK_FIELD(limits.max_model_blocks)},
+    {Section::kGeneral, "", "limits.max_model_extent", "",
+     "m, depth and width of a model_definition", PALLETDOCK_FIELD(limits.max_model_extent)},
+    {Section::kGeneral, "", "limits.max_distance_field_bytes", "",
+     "bytes of the distance field one model may need",
+     PALLETDOCK_FIELD(limits.max_distance_field_bytes)},
+    {Section::kGeneral, "", "limits.distance_field_cache_bytes", "",
+     "bytes of distance fields kept for reuse, least recently used dropped beyond it",
+     PALLETDOCK_FIELD(limits.distance_field_cache_bytes)},
+    {Section::kGeneral, "", "limits.max_stream_image_bytes", "",
+     "encoded bytes of one Dock stream image", PALLETDOCK_FIELD(limits.max_stream_image_bytes)},
+    {Section::kGeneral, "", "limits.max_session_image_bytes", "",
+     "bytes of decoded images one Dock session keeps",
+     PALLETDOCK_FIELD(limits.max_session_image_bytes)},
+    {Section::kGeneral, "", "limits.max_image_memory_bytes", "",
+     "bytes of decoded Dock images of all streams; an image beyond it is dropped and counted",
+     PALLETDOCK_FIELD(limits.max_image_memory_bytes)},
+    {Section::kGeneral, "", "limits.max_model_name_length", "", "characters of a model name",
+     PALLETDOCK_FIELD(limits.max_model_name_length)},
+    {Section::kGeneral, "", "localizer.seed", "", "seed when a call gives none",
+     PALLETDOCK_FIELD(localizer.seed)},
+    {Section::kGeneral, "", "localizer.range_sigma", "",
+     "scanner range sigma, m, when a call gives none", PALLETDOCK_FIELD(localizer.range_sigma)},
+    {Section::kGeneral, "", "localizer.max_detection_range", "",
+     "detection range without a prior, m", PALLETDOCK_FIELD(localizer.max_detection_range)},
+    {Section::kGeneral, "", "localizer.max_attempts", "",
+     "genetic-search rounds before giving up, a count", PALLETDOCK_FIELD(localizer.max_attempts)},
+    {Section::kGeneral, "", "planner.max_curvature", "", "1/m, PlanPath and Dock plans",
+     PALLETDOCK_FIELD(planner.limits.max_curvature)},
+    {Section::kGeneral, "", "planner.max_curvature_rate", "", "1/m^2, PlanPath and Dock plans",
+     PALLETDOCK_FIELD(planner.limits.max_curvature_rate)},
+    {Section::kGeneral, "", "docking.initial_scans", "",
+     "scans averaged for a stream's first fit, a count in [1, 100]",
+     PALLETDOCK_FIELD(docking.initial_scans)},
+    {Section::kGeneral, "", "docking.max_localize_attempts", "",
+     "first-fit attempts before aborting, a count",
+     PALLETDOCK_FIELD(docking.max_localize_attempts)},
+    {Section::kGeneral, "", "docking.relocalize_period", "",
+     "s between re-localizations while driving", PALLETDOCK_FIELD(docking.relocalize_period)},
+    {Section::kGeneral, "", "docking.near_relocalize_period", "",
+     "s between re-localizations once at most docking.near_distance of path are left",
+     PALLETDOCK_FIELD(docking.near_relocalize_period)},
+    {Section::kGeneral, "", "docking.near_distance", "",
+     "m of path left from which docking.near_relocalize_period applies",
+     PALLETDOCK_FIELD(docking.near_distance)},
+    {Section::kGeneral, "", "docking.fix_gain", "",
+     "share in (0, 1] of a re-localization in the position", PALLETDOCK_FIELD(docking.fix_gain)},
+    {Section::kGeneral, "", "docking.heading_fix_gain", "",
+     "share in (0, 1] of a re-localization in the heading",
+     PALLETDOCK_FIELD(docking.heading_fix_gain)},
+    {Section::kGeneral, "", "docking.drift_gain", "",
+     "share of a re-localization in the odometry's heading drift rate (0: off; below "
+     "docking.heading_fix_gain)",
+     PALLETDOCK_FIELD(docking.drift_gain)},
+    {Section::kGeneral, "", "docking.stopping_lag", "",
+     "s the drive lags a stop, when the truck's start.vehicle.stopping_lag is unset",
+     PALLETDOCK_FIELD(docking.controller.stopping_lead_time)},
+    {Section::kGeneral, "", "docking.standoff", "",
+     "final posture's distance before the pallet face, m", PALLETDOCK_FIELD(docking.goal.standoff)},
+    {Section::kGeneral, "", "docking.final_approach_length", "", "straight final approach, m",
+     PALLETDOCK_FIELD(docking.goal.final_approach_length), nullptr,
+     [](ServerOptions& o) {
+       o.docking.controller.final_approach_distance = o.docking.goal.final_approach_length;
+     }},
+    {Section::kGeneral, "", "docking.lookahead", "", "PC-Sliding lookahead, m",
+     PALLETDOCK_FIELD(docking.controller.lookahead)},
+    {Section::kGeneral, "dock-idle-timeout", "docking.idle_timeout", "S",
+     "seconds a Dock stream may be silent (nothing read, or a write blocked) before it is "
+     "cancelled and its docking aborted",
+     PALLETDOCK_FIELD(docking.idle_timeout)},
+    {Section::kGeneral, "dock-resume-grace", "docking.resume_grace", "S",
+     "seconds a Dock session whose stream broke is kept for the truck to resume it",
+     PALLETDOCK_FIELD(docking.resume_grace)},
+    {Section::kGeneral, "", "vision.colour_model_file", "",
+     "colour model JSON (docs/formats.md) for calls that send images but no colour_model",
+     PALLETDOCK_FIELD(colour_model_file), "the shipped default model"},
+    {Section::kGeneral, "help", "", "", "this text", std::monostate(), ""},
+};
+
+#undef PALLETDOCK_FIELD
+
+constexpr char kSynopsis[] =
     "usage: palletdockd [--listen HOST:PORT] [--metrics HOST:PORT] [--config FILE]\n"
     "                   [--workers N] [--queue-capacity N] [--drain-seconds S]\n"
     "                   [--tls-cert FILE --tls-key FILE [--tls-client-ca FILE]]\n"
@@ -28,303 +219,283 @@ constexpr char kUsage[] =
     "The palletdock gRPC server (service palletdock.v1.Palletdock, standard\n"
     "grpc.health.v1 health checking and server reflection). Runs with no\n"
     "configuration: built-in pallet models and the defaults below.\n"
-    "\n"
-    "  --listen HOST:PORT     gRPC address (default 127.0.0.1:50051; port 0 picks a\n"
-    "                         free port; the address is printed as 'listening on ...')\n"
-    "  --metrics HOST:PORT    Prometheus text format on http://HOST:PORT/metrics\n"
-    "                         (default 127.0.0.1:9464; '' disables)\n"
-    "  --config FILE          JSON config file, keys below; flags override it\n"
-    "  --workers N            threads doing localizations and plans (default: one per core)\n"
-    "  --queue-capacity N     requests that may wait for a worker; beyond that new\n"
-    "                         requests get RESOURCE_EXHAUSTED at once (default 4 per worker)\n"
-    "  --drain-seconds S      on SIGTERM or SIGINT, time given to in-flight calls and\n"
-    "                         streams before the server exits (default 10)\n"
-    "  --dock-idle-timeout S  a Dock stream silent this long (nothing read, or a write\n"
-    "                         blocked) is cancelled and its docking aborted (default 10)\n"
-    "  --dock-resume-grace S  a Dock session whose stream broke is kept this long for\n"
-    "                         the truck to resume it (default 15)\n"
-    "  --help                 this text\n"
-    "\n"
-    "Security:\n"
-    "  --tls-cert FILE        server certificate chain (PEM): serve gRPC over TLS\n"
-    "  --tls-key FILE         the certificate's private key (PEM)\n"
-    "  --tls-client-ca FILE   CA certificates (PEM): mutual TLS, every client must present\n"
-    "                         a certificate this CA signed. A certificate whose subject CN\n"
-    "                         is 'truck:ID' is truck ID: its Dock streams and unary calls\n"
-    "                         act for ID only (another start.truck_id gets\n"
-    "                         PERMISSION_DENIED). Any other CN (a WMS) may make unary\n"
-    "                         calls but may not open Dock streams.\n"
-    "  --allow-insecure-plaintext  serve plaintext gRPC on a non-loopback address; without\n"
-    "                         it palletdockd refuses to start plaintext off loopback\n"
-    "\n"
-    "Per-truck rate limits (token buckets; a rate of 0 disables one). Beyond them the\n"
-    "call, or the Dock stream, ends with RESOURCE_EXHAUSTED naming the truck and the limit:\n"
-    "  --rate-limit-requests R        unary calls per second of a truck certificate, and\n"
-    "                                 Dock stream opens per second of a truck (20)\n"
-    "  --rate-limit-requests-burst B  calls at once after an idle time (40)\n"
-    "  --rate-limit-stream-messages R messages per second in one truck's Dock stream\n"
-    "                                 (1000: 13 x a truck's 25 Hz scans + 50 Hz odometry)\n"
-    "  --rate-limit-stream-burst B    stream messages at once (2000: an unpaced simulated\n"
-    "                                 docking; replay long logs slower or raise it)\n"
-    "\n"
-    "Connections (HTTP/2; seconds):\n"
-    "  --max-connection-age S        connections older than this are asked to go away, so\n"
-    "                                clients reconnect and rebalance onto new pods behind a\n"
-    "                                headless Service (600; 0 = never)\n"
-    "  --max-connection-age-grace S  calls and Dock streams on such a connection get this\n"
-    "                                long to finish (120)\n"
-    "  --keepalive-time S            ping an idle connection this often (60)\n"
-    "  --keepalive-timeout S         close it when a ping gets no answer this long (20)\n"
-    "\n"
-    "Config file keys (palletdock.v1.ServerConfig in protobuf's JSON mapping; every\n"
-    "key optional, unknown keys are an error):\n"
-    "  listen, metrics, workers, queue_capacity, drain_seconds   as the flags\n"
-    "  tls.cert_file, tls.key_file, tls.client_ca_file           as --tls-cert, --tls-key,\n"
-    "                                                            --tls-client-ca\n"
-    "  allow_insecure_plaintext        as the flag (false)\n"
-    "  rate_limits.requests_per_second          (20)\n"
-    "  rate_limits.requests_burst               (40)\n"
-    "  rate_limits.stream_messages_per_second   (1000)\n"
-    "  rate_limits.stream_messages_burst        (2000)\n"
-    "  connections.max_connection_age           (600)\n"
-    "  connections.max_connection_age_grace     (120)\n"
-    "  connections.keepalive_time               (60)\n"
-    "  connections.keepalive_timeout            (20)\n"
-    "  limits.max_message_bytes        largest request message (16777216)\n"
-    "  limits.max_scans_per_request    scans in one Localize call (100)\n"
-    "  limits.max_beams_per_scan       beams in one scan (10000)\n"
-    "  limits.max_monte_carlo_samples  monte_carlo_samples of a call (1000)\n"
-    "  limits.max_streams              simultaneous Dock streams (200)\n"
-    "  limits.max_image_bytes          image data in one Localize call (8388608)\n"
-    "  limits.max_image_pixels         decoded image width x height (16777216)\n"
-    "  limits.max_model_blocks         blocks of a model_definition (64)\n"
-    "  limits.max_model_extent         m, depth and width of a model_definition (3)\n"
-    "  limits.max_distance_field_bytes distance field one model may need (8388608)\n"
-    "  limits.distance_field_cache_bytes  distance fields kept for reuse, least\n"
-    "                                  recently used dropped beyond it (67108864)\n"
-    "  limits.max_stream_image_bytes   encoded bytes of one Dock stream image (1048576)\n"
-    "  limits.max_session_image_bytes  decoded images one Dock session keeps (33554432)\n"
-    "  limits.max_image_memory_bytes   decoded Dock images of all streams; an image\n"
-    "                                  beyond it is dropped and counted (268435456)\n"
-    "  limits.max_model_name_length    characters of a model name (128)\n"
-    "  localizer.seed                  seed when a call gives none (1)\n"
-    "  localizer.range_sigma           scanner range sigma, m, when a call gives none (0.01)\n"
-    "  localizer.max_detection_range   detection range without a prior, m (5)\n"
-    "  localizer.max_attempts          genetic-search rounds before giving up (3)\n"
-    "  planner.max_curvature           1/m, PlanPath and Dock plans (3)\n"
-    "  planner.max_curvature_rate      1/m^2 (10)\n"
-    "  docking.initial_scans           scans averaged for a stream's first fit (5)\n"
-    "  docking.max_localize_attempts   first-fit attempts before aborting (3)\n"
-    "  docking.relocalize_period       s between re-localizations while driving (0.5)\n"
-    "  docking.fix_gain                share of a re-localization in the position (0.3)\n"
-    "  docking.heading_fix_gain        share of a re-localization in the heading (0.15)\n"
-    "  docking.near_relocalize_period  s between re-localizations once at most\n"
-    "                                  docking.near_distance m of path are left (0.1, 1.5)\n"
-    "  docking.drift_gain              share of a re-localization in the odometry's\n"
-    "                                  heading drift rate (0: off)\n"
-    "  docking.stopping_lag            s the drive lags a stop, when the truck's\n"
-    "                                  start.vehicle.stopping_lag is unset (0.1)\n"
-    "  docking.standoff                final posture's distance before the pallet face, m (0.3)\n"
-    "  docking.final_approach_length   straight final approach, m (0.8)\n"
-    "  docking.lookahead               PC-Sliding lookahead, m (0.45)\n"
-    "  docking.idle_timeout            s a Dock stream may be silent (nothing read, or a\n"
-    "                                  write blocked) before it is cancelled and its\n"
-    "                                  docking aborted (10); flag --dock-idle-timeout\n"
-    "  docking.resume_grace            s a session whose stream broke is kept for the\n"
-    "                                  truck to resume it (15); flag --dock-resume-grace\n"
-    "  vision.colour_model_file        colour model JSON for calls that send images but no\n"
-    "                                  colour_model (the shipped default model)\n"
+    "\n";
+
+const char* const kSectionTitles[] = {
+    "",
+    "\nSecurity:\n",
+    "\nPer-truck rate limits (token buckets; a rate of 0 disables one). Beyond them the\n"
+    "call, or the Dock stream, ends with RESOURCE_EXHAUSTED naming the truck and the limit:\n",
+    "\nConnections (HTTP/2):\n",
+};
+
+constexpr char kExample[] =
     "\n"
     "Example: {\"listen\": \"0.0.0.0:50051\", \"workers\": 2, \"limits\": {\"max_streams\": 60},\n"
     "          \"tls\": {\"cert_file\": \"server.pem\", \"key_file\": \"server.key\",\n"
     "                  \"client_ca_file\": \"fleet-ca.pem\"}}\n";
 
-// Copies the set fields of the config into the options.
-void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
-  if (c.has_listen()) o->listen = c.listen();
-  if (c.has_metrics()) o->metrics = c.metrics();
-  if (c.has_workers()) o->workers = c.workers();
-  if (c.has_queue_capacity()) o->queue_capacity = c.queue_capacity();
-  if (c.has_drain_seconds()) o->drain_seconds = c.drain_seconds();
-  if (c.tls().has_cert_file()) o->tls.cert_file = c.tls().cert_file();
-  if (c.tls().has_key_file()) o->tls.key_file = c.tls().key_file();
-  if (c.tls().has_client_ca_file()) o->tls.client_ca_file = c.tls().client_ca_file();
-  if (c.has_allow_insecure_plaintext()) o->allow_insecure_plaintext = c.allow_insecure_plaintext();
-  const v1::RateLimitConfig& r = c.rate_limits();
-  if (r.has_requests_per_second()) o->rate_limits.requests.per_second = r.requests_per_second();
-  if (r.has_requests_burst()) o->rate_limits.requests.burst = r.requests_burst();
-  if (r.has_stream_messages_per_second())
-    o->rate_limits.stream_messages.per_second = r.stream_messages_per_second();
-  if (r.has_stream_messages_burst())
-    o->rate_limits.stream_messages.burst = r.stream_messages_burst();
-  const v1::ConnectionConfig& n = c.connections();
-  if (n.has_max_connection_age()) o->connections.max_connection_age = n.max_connection_age();
-  if (n.has_max_connection_age_grace())
-    o->connections.max_connection_age_grace = n.max_connection_age_grace();
-  if (n.has_keepalive_time()) o->connections.keepalive_time = n.keepalive_time();
-  if (n.has_keepalive_timeout()) o->connections.keepalive_timeout = n.keepalive_timeout();
-  const v1::Limits& l = c.limits();
-  if (l.has_max_message_bytes()) o->limits.max_message_bytes = l.max_message_bytes();
-  if (l.has_max_scans_per_request()) o->limits.max_scans_per_request = l.max_scans_per_request();
-  if (l.has_max_beams_per_scan()) o->limits.max_beams_per_scan = l.max_beams_per_scan();
-  if (l.has_max_monte_carlo_samples())
-    o->limits.max_monte_carlo_samples = l.max_monte_carlo_samples();
-  if (l.has_max_streams()) o->limits.max_streams = l.max_streams();
-  if (l.has_max_image_bytes()) o->limits.max_image_bytes = l.max_image_bytes();
-  if (l.has_max_image_pixels()) o->limits.max_image_pixels = l.max_image_pixels();
-  if (l.has_max_model_blocks()) o->limits.max_model_blocks = l.max_model_blocks();
-  if (l.has_max_model_extent()) o->limits.max_model_extent = l.max_model_extent();
-  if (l.has_max_distance_field_bytes())
-    o->limits.max_distance_field_bytes = l.max_distance_field_bytes();
-  if (l.has_distance_field_cache_bytes())
-    o->limits.distance_field_cache_bytes = l.distance_field_cache_bytes();
-  if (l.has_max_stream_image_bytes()) o->limits.max_stream_image_bytes = l.max_stream_image_bytes();
-  if (l.has_max_session_image_bytes())
-    o->limits.max_session_image_bytes = l.max_session_image_bytes();
-  if (l.has_max_image_memory_bytes()) o->limits.max_image_memory_bytes = l.max_image_memory_bytes();
-  if (l.has_max_model_name_length()) o->limits.max_model_name_length = l.max_model_name_length();
-  if (c.vision().has_colour_model_file()) o->colour_model_file = c.vision().colour_model_file();
-  const v1::LocalizerConfig& z = c.localizer();
-  if (z.has_seed()) o->localizer.seed = z.seed();
-  if (z.has_range_sigma()) o->localizer.range_sigma = z.range_sigma();
-  if (z.has_max_detection_range()) o->localizer.max_detection_range = z.max_detection_range();
-  if (z.has_max_attempts()) o->localizer.max_attempts = z.max_attempts();
-  const v1::PlannerConfig& p = c.planner();
-  if (p.has_max_curvature()) o->planner.limits.max_curvature = p.max_curvature();
-  if (p.has_max_curvature_rate()) o->planner.limits.max_curvature_rate = p.max_curvature_rate();
-  o->docking.planner = o->planner;
-  const v1::DockingConfig& d = c.docking();
-  if (d.has_initial_scans()) o->docking.initial_scans = d.initial_scans();
-  if (d.has_max_localize_attempts()) o->docking.max_localize_attempts = d.max_localize_attempts();
-  if (d.has_relocalize_period()) o->docking.relocalize_period = d.relocalize_period();
-  if (d.has_fix_gain()) o->docking.fix_gain = d.fix_gain();
-  if (d.has_heading_fix_gain()) o->docking.heading_fix_gain = d.heading_fix_gain();
-  if (d.has_near_relocalize_period())
-    o->docking.near_relocalize_period = d.near_relocalize_period();
-  if (d.has_near_distance()) o->docking.near_distance = d.near_distance();
-  if (d.has_drift_gain()) o->docking.drift_gain = d.drift_gain();
-  if (d.has_stopping_lag()) o->docking.controller.stopping_lead_time = d.stopping_lag();
-  if (d.has_standoff()) o->docking.goal.standoff = d.standoff();
-  if (d.has_final_approach_length()) {
-    o->docking.goal.final_approach_length = d.final_approach_length();
-    o->docking.controller.final_approach_distance = d.final_approach_length();
+// The default of `setting` as --help shows it.
+std::string DefaultText(const Setting& setting) {
+  if (setting.default_text != nullptr) return setting.default_text;
+  ServerOptions defaults;
+  return std::visit(
+      [&defaults](auto ref) -> std::string {
+        if constexpr (std::is_same_v<decltype(ref), std::monostate>) {
+          return "";
+        } else {
+          const auto& value = ref(defaults);
+          using T = std::decay_t<decltype(value)>;
+          if constexpr (std::is_same_v<T, std::string>)
+            return value;
+          else if constexpr (std::is_same_v<T, bool>)
+            return value ? "true" : "false";
+          else
+            return cli::FormatNumber(static_cast<double>(value));
+        }
+      },
+      setting.field);
+}
+
+cli::Flag FlagOf(const Setting& setting) {
+  return {setting.flag, setting.value_name, setting.help, DefaultText(setting)};
+}
+
+// The flags of the table, in its order.
+std::vector<cli::Flag> ServerFlags() {
+  std::vector<cli::Flag> flags;
+  for (const Setting& s : kSettings) {
+    if (*s.flag != '\0') flags.push_back(FlagOf(s));
   }
-  if (d.has_lookahead()) o->docking.controller.lookahead = d.lookahead();
-  if (d.has_idle_timeout()) o->docking.idle_timeout = d.idle_timeout();
-  if (d.has_resume_grace()) o->docking.resume_grace = d.resume_grace();
+  return flags;
 }
 
-StatusOr<int> ParseInt(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || value < -1000000000L || value > 1000000000L)
-    return Status::InvalidArgument("--" + flag + ": not an integer: '" + text + "'");
-  return static_cast<int>(value);
+const Setting* SettingOfFlag(const std::string& flag) {
+  for (const Setting& s : kSettings) {
+    if (flag == s.flag) return &s;
+  }
+  return nullptr;
 }
 
-StatusOr<double> ParseDouble(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(value))
-    return Status::InvalidArgument("--" + flag + ": not a number: '" + text + "'");
-  return value;
+// A field of a config message read generically.
+using ConfigValue = std::variant<int64_t, uint64_t, double, bool, std::string>;
+
+// The value at `path` ("limits.max_streams") of `config` when it is set.
+// A path that names no field is a mistake in kSettings and aborts (the
+// tests read every key).
+std::optional<ConfigValue> SetValue(const google::protobuf::Message& config,
+                                    const std::string& path) {
+  const google::protobuf::Message* message = &config;
+  size_t start = 0;
+  for (;;) {
+    const size_t dot = path.find('.', start);
+    const std::string name = path.substr(start, dot == std::string::npos ? dot : dot - start);
+    const google::protobuf::FieldDescriptor* field =
+        message->GetDescriptor()->FindFieldByName(name);
+    if (field == nullptr) {
+      std::fprintf(stderr, "internal error: config key %s names no ServerConfig field\n",
+                   path.c_str());
+      std::abort();
+    }
+    const google::protobuf::Reflection* reflection = message->GetReflection();
+    if (!reflection->HasField(*message, field)) return std::nullopt;
+    if (dot != std::string::npos) {
+      message = &reflection->GetMessage(*message, field);
+      start = dot + 1;
+      continue;
+    }
+    using Cpp = google::protobuf::FieldDescriptor::CppType;
+    switch (field->cpp_type()) {
+      case Cpp::CPPTYPE_INT32:
+        return ConfigValue(int64_t{reflection->GetInt32(*message, field)});
+      case Cpp::CPPTYPE_INT64:
+        return ConfigValue(int64_t{reflection->GetInt64(*message, field)});
+      case Cpp::CPPTYPE_UINT32:
+        return ConfigValue(uint64_t{reflection->GetUInt32(*message, field)});
+      case Cpp::CPPTYPE_UINT64:
+        return ConfigValue(uint64_t{reflection->GetUInt64(*message, field)});
+      case Cpp::CPPTYPE_DOUBLE:
+        return ConfigValue(reflection->GetDouble(*message, field));
+      case Cpp::CPPTYPE_BOOL:
+        return ConfigValue(reflection->GetBool(*message, field));
+      case Cpp::CPPTYPE_STRING:
+        return ConfigValue(reflection->GetString(*message, field));
+      default:
+        std::fprintf(stderr, "internal error: config key %s has an unsupported type\n",
+                     path.c_str());
+        std::abort();
+    }
+  }
+}
+
+// Stores `value` in the field `ref` of `options` (the proto field's type
+// fits the option's: kSettings pairs them, the tests read every key).
+void Store(const Field& ref, const ConfigValue& value, ServerOptions* options) {
+  std::visit(
+      [options](auto r, const auto& v) {
+        if constexpr (!std::is_same_v<decltype(r), std::monostate>) {
+          auto& target = r(*options);
+          using T = std::decay_t<decltype(target)>;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, std::string> == std::is_same_v<V, std::string>)
+            target = static_cast<T>(v);
+        }
+      },
+      ref, value);
+}
+
+// Copies the set fields of the config into the options.
+void ApplyConfig(const v1::ServerConfig& config, ServerOptions* options) {
+  for (const Setting& s : kSettings) {
+    if (*s.key == '\0') continue;
+    const std::optional<ConfigValue> value = SetValue(config, s.key);
+    if (!value) continue;
+    Store(s.field, *value, options);
+    if (s.also != nullptr) s.also(*options);
+  }
+  options->docking.planner = options->planner;
+}
+
+// Sets the option of `flag` from its command-line `text`.
+Status ApplyFlag(const cli::CommandLine& flags, const std::string& flag, ServerOptions* options) {
+  const Setting* setting = SettingOfFlag(flag);
+  if (setting == nullptr) return Status::Ok();
+  const std::string text = flags.Value(flag).value_or("");
+  Status status = Status::Ok();
+  std::visit(
+      [&](auto ref) {
+        if constexpr (!std::is_same_v<decltype(ref), std::monostate>) {
+          auto& target = ref(*options);
+          using T = std::decay_t<decltype(target)>;
+          if constexpr (std::is_same_v<T, std::string>) {
+            target = text;
+          } else if constexpr (std::is_same_v<T, bool>) {
+            target = true;  // a switch
+          } else if constexpr (std::is_same_v<T, double>) {
+            const StatusOr<double> v = flags.Double(flag, target);
+            if (v.ok())
+              target = *v;
+            else
+              status = v.status();
+          } else {
+            const StatusOr<long long> v = flags.Integer(flag, 0);
+            if (!v.ok()) {
+              status = v.status();
+            } else if (*v < -1000000000LL || *v > 1000000000LL ||
+                       *v < static_cast<long long>(std::numeric_limits<T>::min())) {
+              status = Status::InvalidArgument("--" + flag + ": '" + text + "' is out of range");
+            } else {
+              target = static_cast<T>(*v);
+            }
+          }
+        }
+      },
+      setting->field);
+  return status;
 }
 
 }  // namespace
 
 bool DockingSessionOptions::IsValid(std::string* error) const {
   if (initial_scans < 1 || initial_scans > 100)
-    return Fail(error, "docking.initial_scans: must be in [1, 100]");
-  if (max_localize_attempts < 1) return Fail(error, "docking.max_localize_attempts: must be >= 1");
+    return OptionError(error, "docking.initial_scans: must be in [1, 100]");
+  if (max_localize_attempts < 1)
+    return OptionError(error, "docking.max_localize_attempts: must be >= 1");
   if (!(std::isfinite(relocalize_period) && relocalize_period >= 0.0))
-    return Fail(error, "docking.relocalize_period: must be >= 0 seconds");
+    return OptionError(error, "docking.relocalize_period: must be >= 0 seconds");
   if (!(std::isfinite(near_relocalize_period) && near_relocalize_period >= 0.0))
-    return Fail(error, "docking.near_relocalize_period: must be >= 0 seconds");
+    return OptionError(error, "docking.near_relocalize_period: must be >= 0 seconds");
   if (!(std::isfinite(near_distance) && near_distance >= 0.0))
-    return Fail(error, "docking.near_distance: must be >= 0 m");
+    return OptionError(error, "docking.near_distance: must be >= 0 m");
   if (!(std::isfinite(controller.stopping_lead_time) && controller.stopping_lead_time >= 0.0 &&
         controller.stopping_lead_time <= 2.0))
-    return Fail(error, "docking.stopping_lag: must be in [0, 2] seconds");
+    return OptionError(error, "docking.stopping_lag: must be in [0, 2] seconds");
   if (!(fix_gain > 0.0 && fix_gain <= 1.0))
-    return Fail(error, "docking.fix_gain: must be in (0, 1]");
+    return OptionError(error, "docking.fix_gain: must be in (0, 1]");
   if (!(heading_fix_gain > 0.0 && heading_fix_gain <= 1.0))
-    return Fail(error, "docking.heading_fix_gain: must be in (0, 1]");
+    return OptionError(error, "docking.heading_fix_gain: must be in (0, 1]");
   if (!(drift_gain >= 0.0 && drift_gain < heading_fix_gain))
-    return Fail(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
-  if (!Positive(max_fix_position_jump))
-    return Fail(error, "docking.max_fix_position_jump: must be positive");
+    return OptionError(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
+  if (!IsPositiveFinite(max_fix_position_jump))
+    return OptionError(error, "docking.max_fix_position_jump: must be positive");
   if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
-    return Fail(error, "docking.resume_grace: must be in [0, 3600] seconds");
+    return OptionError(error, "docking.resume_grace: must be in [0, 3600] seconds");
   if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
-    return Fail(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
-  if (!Positive(max_fix_heading_jump))
-    return Fail(error, "docking.max_fix_heading_jump: must be positive");
+    return OptionError(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
+  if (!IsPositiveFinite(max_fix_heading_jump))
+    return OptionError(error, "docking.max_fix_heading_jump: must be positive");
   std::string sub;
-  if (!goal.IsValid(&sub)) return Fail(error, "docking.goal: " + sub);
-  if (!planner.IsValid(&sub)) return Fail(error, "planner: " + sub);
-  if (!controller.IsValid(&sub)) return Fail(error, "docking." + sub);
+  if (!goal.IsValid(&sub)) return OptionError(error, "docking.goal: " + sub);
+  if (!planner.IsValid(&sub)) return OptionError(error, "planner: " + sub);
+  if (!controller.IsValid(&sub)) return OptionError(error, "docking." + sub);
   return true;
 }
 
 bool RequestLimits::IsValid(std::string* error) const {
-  if (max_message_bytes < 1024) return Fail(error, "limits.max_message_bytes: must be >= 1024");
-  if (max_scans_per_request < 1) return Fail(error, "limits.max_scans_per_request: must be >= 1");
-  if (max_beams_per_scan < 2) return Fail(error, "limits.max_beams_per_scan: must be >= 2");
+  if (max_message_bytes < 1024)
+    return OptionError(error, "limits.max_message_bytes: must be >= 1024");
+  if (max_scans_per_request < 1)
+    return OptionError(error, "limits.max_scans_per_request: must be >= 1");
+  if (max_beams_per_scan < 2) return OptionError(error, "limits.max_beams_per_scan: must be >= 2");
   if (max_monte_carlo_samples < 2)
-    return Fail(error, "limits.max_monte_carlo_samples: must be >= 2");
-  if (max_streams < 1) return Fail(error, "limits.max_streams: must be >= 1");
-  if (max_image_bytes < 1) return Fail(error, "limits.max_image_bytes: must be >= 1");
-  if (max_image_pixels < 1) return Fail(error, "limits.max_image_pixels: must be >= 1");
+    return OptionError(error, "limits.max_monte_carlo_samples: must be >= 2");
+  if (max_streams < 1) return OptionError(error, "limits.max_streams: must be >= 1");
+  if (max_image_bytes < 1) return OptionError(error, "limits.max_image_bytes: must be >= 1");
+  if (max_image_pixels < 1) return OptionError(error, "limits.max_image_pixels: must be >= 1");
   if (max_model_blocks < 1 || max_model_blocks > 10000)
-    return Fail(error, "limits.max_model_blocks: must be in [1, 10000]");
+    return OptionError(error, "limits.max_model_blocks: must be in [1, 10000]");
   if (!(std::isfinite(max_model_extent) && max_model_extent > 0.0 && max_model_extent <= 20.0))
-    return Fail(error, "limits.max_model_extent: must be in (0, 20] m");
+    return OptionError(error, "limits.max_model_extent: must be in (0, 20] m");
   if (max_distance_field_bytes < (64 << 10))
-    return Fail(error, "limits.max_distance_field_bytes: must be >= 65536");
+    return OptionError(error, "limits.max_distance_field_bytes: must be >= 65536");
   if (distance_field_cache_bytes < 0)
-    return Fail(error, "limits.distance_field_cache_bytes: must be >= 0 (0 keeps none)");
-  if (max_stream_image_bytes < 1) return Fail(error, "limits.max_stream_image_bytes: must be >= 1");
+    return OptionError(error, "limits.distance_field_cache_bytes: must be >= 0 (0 keeps none)");
+  if (max_stream_image_bytes < 1)
+    return OptionError(error, "limits.max_stream_image_bytes: must be >= 1");
   if (max_session_image_bytes < 1)
-    return Fail(error, "limits.max_session_image_bytes: must be >= 1");
+    return OptionError(error, "limits.max_session_image_bytes: must be >= 1");
   if (max_image_memory_bytes < max_session_image_bytes)
-    return Fail(error, "limits.max_image_memory_bytes: must be >= limits.max_session_image_bytes");
+    return OptionError(error,
+                       "limits.max_image_memory_bytes: must be >= limits.max_session_image_bytes");
   if (max_model_name_length < 8 || max_model_name_length > 4096)
-    return Fail(error, "limits.max_model_name_length: must be in [8, 4096]");
+    return OptionError(error, "limits.max_model_name_length: must be in [8, 4096]");
   return true;
 }
 
 bool CheckListenAddress(const std::string& address, const std::string& field, bool allow_unix,
                         std::string* error) {
   const std::string what = field + ": '" + address + "'";
-  if (address.empty()) return Fail(error, field + ": empty; give HOST:PORT");
+  if (address.empty()) return OptionError(error, field + ": empty; give HOST:PORT");
   if (allow_unix && (address.rfind("unix:", 0) == 0 || address.rfind("unix-abstract:", 0) == 0))
-    return address.find(':') + 1 < address.size() || Fail(error, what + " names no socket path");
+    return address.find(':') + 1 < address.size() ||
+           OptionError(error, what + " names no socket path");
   std::string host, port;
   if (address[0] == '[') {
     const size_t close = address.find(']');
-    if (close == std::string::npos) return Fail(error, what + " has '[' but no ']'");
+    if (close == std::string::npos) return OptionError(error, what + " has '[' but no ']'");
     host = address.substr(0, close + 1);
     if (close + 1 >= address.size() || address[close + 1] != ':')
-      return Fail(error, what + " has no port; give [V6]:PORT (port 0 picks a free one)");
+      return OptionError(error, what + " has no port; give [V6]:PORT (port 0 picks a free one)");
     port = address.substr(close + 2);
   } else {
     const size_t colon = address.rfind(':');
     if (colon == std::string::npos)
-      return Fail(error, what + " has no port; give HOST:PORT (port 0 picks a free one)");
+      return OptionError(error, what + " has no port; give HOST:PORT (port 0 picks a free one)");
     host = address.substr(0, colon);
     port = address.substr(colon + 1);
     if (host.find(':') != std::string::npos)
-      return Fail(error, what + ": write an IPv6 host in brackets, [V6]:PORT");
+      return OptionError(error, what + ": write an IPv6 host in brackets, [V6]:PORT");
   }
   if (host.empty() || host == "[]")
-    return Fail(error, what + " has no host; give HOST:PORT (0.0.0.0:PORT for every interface)");
+    return OptionError(error,
+                       what + " has no host; give HOST:PORT (0.0.0.0:PORT for every interface)");
   for (char c : host) {
     if (std::isspace(static_cast<unsigned char>(c)) || !std::isprint(static_cast<unsigned char>(c)))
-      return Fail(error, field + ": the host holds spaces or control characters");
+      return OptionError(error, field + ": the host holds spaces or control characters");
   }
   if (port.empty() || port.size() > 5 ||
       port.find_first_not_of("0123456789") != std::string::npos || std::stoi(port) > 65535)
-    return Fail(error, what + ": the port must be a number in [0, 65535]");
+    return OptionError(error, what + ": the port must be a number in [0, 65535]");
   return true;
 }
 
@@ -359,21 +530,22 @@ bool ServerOptions::IsValid(std::string* error) const {
   if (!CheckListenAddress(listen, "listen (--listen)", true, error)) return false;
   if (!metrics.empty() && !CheckListenAddress(metrics, "metrics (--metrics)", false, error))
     return false;
-  if (workers < 0 || workers > 256) return Fail(error, "workers: must be in [0, 256]");
+  if (workers < 0 || workers > 256) return OptionError(error, "workers: must be in [0, 256]");
   if (queue_capacity < -1 || queue_capacity > 100000)
-    return Fail(error, "queue_capacity: must be in [0, 100000]");
+    return OptionError(error, "queue_capacity: must be in [0, 100000]");
   if (!(std::isfinite(drain_seconds) && drain_seconds >= 0.0))
-    return Fail(error, "drain_seconds: must be >= 0");
+    return OptionError(error, "drain_seconds: must be >= 0");
   if (tls.enabled() != !tls.key_file.empty())
-    return Fail(error, tls.enabled()
-                           ? "tls.key_file (--tls-key): missing; tls.cert_file needs it"
-                           : "tls.cert_file (--tls-cert): missing; tls.key_file needs it");
+    return OptionError(error, tls.enabled()
+                                  ? "tls.key_file (--tls-key): missing; tls.cert_file needs it"
+                                  : "tls.cert_file (--tls-cert): missing; tls.key_file needs it");
   if (tls.mutual() && !tls.enabled())
-    return Fail(error,
-                "tls.client_ca_file (--tls-client-ca): mutual TLS needs tls.cert_file and "
-                "tls.key_file (--tls-cert, --tls-key) too");
+    return OptionError(error,
+                       "tls.client_ca_file (--tls-client-ca): mutual TLS needs tls.cert_file and "
+                       "tls.key_file (--tls-cert, --tls-key) too");
   if (!tls.enabled() && !allow_insecure_plaintext && !IsLoopbackAddress(listen))
-    return Fail(error, "listen: " + listen +
+    return OptionError(error,
+                       "listen: " + listen +
                            " is not a loopback address and TLS is off: give tls.cert_file and "
                            "tls.key_file (--tls-cert, --tls-key), or allow_insecure_plaintext "
                            "(--allow-insecure-plaintext) on a network you trust");
@@ -381,9 +553,9 @@ bool ServerOptions::IsValid(std::string* error) const {
        {std::pair<const char*, RateLimit>{"requests", rate_limits.requests},
         {"stream_messages", rate_limits.stream_messages}}) {
     if (!(std::isfinite(limit.per_second) && limit.per_second >= 0.0))
-      return Fail(error, std::string("rate_limits.") + name + "_per_second: must be >= 0");
+      return OptionError(error, std::string("rate_limits.") + name + "_per_second: must be >= 0");
     if (limit.enabled() && !(std::isfinite(limit.burst) && limit.burst >= 1.0))
-      return Fail(error, std::string("rate_limits.") + name + "_burst: must be >= 1");
+      return OptionError(error, std::string("rate_limits.") + name + "_burst: must be >= 1");
   }
   for (const auto& [name, seconds] :
        {std::pair<const char*, double>{"max_connection_age", connections.max_connection_age},
@@ -392,119 +564,84 @@ bool ServerOptions::IsValid(std::string* error) const {
         {"keepalive_timeout", connections.keepalive_timeout}}) {
     // gRPC takes milliseconds in an int.
     if (!(std::isfinite(seconds) && seconds >= 0.0 && seconds <= 2e6))
-      return Fail(error, std::string("connections.") + name + ": must be in [0, 2000000] s");
+      return OptionError(error, std::string("connections.") + name + ": must be in [0, 2000000] s");
   }
   if (connections.keepalive_time < 1.0 || connections.keepalive_timeout < 1.0)
-    return Fail(error, "connections.keepalive_time, keepalive_timeout: must be >= 1 s");
+    return OptionError(error, "connections.keepalive_time, keepalive_timeout: must be >= 1 s");
   std::string sub;
   if (!limits.IsValid(error)) return false;
-  if (!localizer.IsValid(&sub)) return Fail(error, "localizer." + sub);
-  if (!planner.IsValid(&sub)) return Fail(error, "planner." + sub);
+  if (!localizer.IsValid(&sub)) return OptionError(error, "localizer." + sub);
+  if (!planner.IsValid(&sub)) return OptionError(error, "planner." + sub);
   return docking.IsValid(error);
 }
 
 StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string>& args) {
   ServerCommandLine result;
-  std::vector<std::pair<std::string, std::string>> flags;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg == "--help" || arg == "-h") {
-      result.help = true;
-      return result;
-    }
-    if (arg.rfind("--", 0) != 0)
-      return Status::InvalidArgument("unexpected argument '" + arg + "'");
-    std::string name = arg.substr(2), value;
-    if (name == "allow-insecure-plaintext") {
-      flags.emplace_back(name, "true");
-      continue;
-    }
-    if (const size_t eq = name.find('='); eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    } else if (i + 1 < args.size()) {
-      value = args[++i];
-    } else {
-      return Status::InvalidArgument("--" + name + ": needs a value");
-    }
-    static const char* const kFlags[] = {"listen",
-                                         "metrics",
-                                         "config",
-                                         "workers",
-                                         "queue-capacity",
-                                         "drain-seconds",
-                                         "tls-cert",
-                                         "tls-key",
-                                         "tls-client-ca",
-                                         "rate-limit-requests",
-                                         "rate-limit-requests-burst",
-                                         "rate-limit-stream-messages",
-                                         "rate-limit-stream-burst",
-                                         "max-connection-age",
-                                         "max-connection-age-grace",
-                                         "keepalive-time",
-                                         "keepalive-timeout",
-                                         "dock-idle-timeout",
-                                         "dock-resume-grace"};
-    bool known = false;
-    for (const char* f : kFlags) known = known || name == f;
-    if (!known) return Status::InvalidArgument("unknown flag --" + name + " (see --help)");
-    flags.emplace_back(name, value);
+  std::vector<std::string> spelled = args;
+  for (std::string& arg : spelled) {
+    if (arg == "-h") arg = "--help";
   }
+  StatusOr<cli::CommandLine> flags =
+      cli::CommandLine::Parse(spelled, ServerFlags(), /*stop_at_help=*/true);
+  if (!flags.ok()) return flags.status();
+  if (flags->Has("help")) {
+    result.help = true;
+    return result;
+  }
+  if (!flags->positional().empty())
+    return Status::InvalidArgument("unexpected argument '" + flags->positional().front() + "'");
   ServerOptions& options = result.options;
   options.docking.planner = options.planner;
-  for (const auto& [name, value] : flags) {
-    if (name != "config") continue;
+  for (const std::string& file : flags->Values("config")) {
     v1::ServerConfig config;
-    if (Status s = ReadJsonFile(value, &config); !s.ok()) return s;
+    if (Status s = ReadJsonFile(file, &config); !s.ok()) return s;
     ApplyConfig(config, &options);
     if (config.vision().has_colour_model_file()) {
       StatusOr<ColourModel> colour = ReadColourModelFile(options.colour_model_file);
       if (!colour.ok())
-        return colour.status().WithContext("vision.colour_model_file").WithContext(value);
+        return colour.status().WithContext("vision.colour_model_file").WithContext(file);
       options.colour_model = std::move(colour).value();
     }
   }
-  for (const auto& [name, value] : flags) {
-    if (name == "listen") options.listen = value;
-    if (name == "metrics") options.metrics = value;
-    if (name == "workers") {
-      StatusOr<int> v = ParseInt(name, value);
-      if (!v.ok()) return v.status();
-      options.workers = *v;
-    }
-    if (name == "queue-capacity") {
-      StatusOr<int> v = ParseInt(name, value);
-      if (!v.ok()) return v.status();
-      options.queue_capacity = *v;
-    }
-    if (name == "tls-cert") options.tls.cert_file = value;
-    if (name == "tls-key") options.tls.key_file = value;
-    if (name == "tls-client-ca") options.tls.client_ca_file = value;
-    if (name == "allow-insecure-plaintext") options.allow_insecure_plaintext = true;
-    const std::pair<const char*, double*> seconds_flags[] = {
-        {"drain-seconds", &options.drain_seconds},
-        {"rate-limit-requests", &options.rate_limits.requests.per_second},
-        {"rate-limit-requests-burst", &options.rate_limits.requests.burst},
-        {"rate-limit-stream-messages", &options.rate_limits.stream_messages.per_second},
-        {"rate-limit-stream-burst", &options.rate_limits.stream_messages.burst},
-        {"max-connection-age", &options.connections.max_connection_age},
-        {"max-connection-age-grace", &options.connections.max_connection_age_grace},
-        {"keepalive-time", &options.connections.keepalive_time},
-        {"keepalive-timeout", &options.connections.keepalive_timeout},
-        {"dock-idle-timeout", &options.docking.idle_timeout},
-        {"dock-resume-grace", &options.docking.resume_grace}};
-    for (const auto& [flag, target] : seconds_flags) {
-      if (name != flag) continue;
-      StatusOr<double> v = ParseDouble(name, value);
-      if (!v.ok()) return v.status();
-      *target = *v;
-    }
+  for (const cli::Flag& flag : ServerFlags()) {
+    if (!flags->Has(flag.name)) continue;
+    if (Status s = ApplyFlag(*flags, flag.name, &options); !s.ok()) return s;
   }
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   return result;
 }
 
-std::string ServerUsage() { return kUsage; }
+std::string ServerUsage() {
+  std::string usage = kSynopsis;
+  for (const Section section :
+       {Section::kGeneral, Section::kSecurity, Section::kRateLimits, Section::kConnections}) {
+    std::vector<cli::Flag> flags;
+    for (const Setting& s : kSettings) {
+      if (s.section == section && *s.flag != '\0') flags.push_back(FlagOf(s));
+    }
+    usage += kSectionTitles[static_cast<int>(section)] + cli::FlagHelp(flags, 92, 34);
+  }
+  usage +=
+      "\nConfig file keys (palletdock.v1.ServerConfig in protobuf's JSON mapping; every\n"
+      "key optional, unknown keys are an error):\n";
+  constexpr int kColumn = 42;
+  for (const Setting& s : kSettings) {
+    if (*s.key == '\0') continue;
+    std::string line = std::string("  ") + s.key;
+    line += std::string(std::max<int>(2, kColumn - static_cast<int>(line.size())), ' ');
+    std::string help = *s.flag != '\0' ? std::string("as --") + s.flag : std::string(s.help);
+    if (*s.flag == '\0' && !DefaultText(s).empty()) help += cli::DefaultNote(DefaultText(s));
+    usage += line + cli::Wrap(help, static_cast<int>(line.size()), kColumn, 92) + "\n";
+  }
+  return usage + kExample;
+}
+
+std::vector<std::string> ServerConfigKeys() {
+  std::vector<std::string> keys;
+  for (const Setting& s : kSettings) {
+    if (*s.key != '\0') keys.push_back(s.key);
+  }
+  return keys;
+}
 
 }  // namespace palletdock::server

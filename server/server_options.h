@@ -130,6 +130,10 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
 // `palletdockd --help`: every flag and config key with its default.
 std::string ServerUsage();
 
+// Every config key palletdockd reads ("limits.max_streams"), in --help's
+// order: the table ServerUsage and ParseServerCommandLine are generated from.
+std::vector<std::string> ServerConfigKeys();
+
 }  // namespace palletdock::server
 
 #endif  // PALLETDOCK_SERVER_SERVER_OPTIONS_H_

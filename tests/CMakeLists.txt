@@ -15,6 +15,7 @@ foreach(dir common geometry model scan localize sim planning vision docking adap
     add_subdirectory(${dir})
   endif()
 endforeach()
+add_subdirectory(cli)
 add_subdirectory(fuzz)
 
 if(PALLETDOCK_BUILD_BENCHMARKS)

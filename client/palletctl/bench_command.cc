@@ -32,32 +32,51 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl bench --server HOST:PORT --concurrency N --duration S\n"
-    "                       [--rpc localize|dock] [--scenes K] [--no-baseline]\n"
-    "                       [--rounds R] [--metrics HOST:PORT]\n"
-    "\n"
-    "Loads a palletdockd server and prints throughput and latency percentiles, with a\n"
-    "progress line on stderr while it runs.\n"
-    "\n"
-    "  --rpc localize  (default) N callers, each on its own connection (all driven\n"
-    "                  by one thread), send Localize back to back for S seconds,\n"
-    "                  cycling over K seeded simulated scenes (10 scans of a SICK\n"
-    "                  S3000 each, with a prior; default K = 16). Unless\n"
-    "                  --no-baseline, the same requests also run in this\n"
-    "                  process on one thread and on one thread per core, and the\n"
-    "                  server's figures are compared with both (against all cores: the\n"
-    "                  RPC path's cost, when the server runs on this machine). The three\n"
-    "                  take turns in R rounds (default 3) of S/R seconds each, so a\n"
-    "                  shared machine's drifting speed falls on all of them alike.\n"
-    "  --metrics HOST:PORT  the server's /metrics address: also prints the server's CPU\n"
-    "                  time per call against the in-process CPU time per localization,\n"
-    "                  the RPC path's own cost without the load generator's.\n"
-    "  --rpc dock      N simulated trucks each dock in real time (25 Hz scans, 50 Hz\n"
-    "                  odometry) again and again for S seconds; prints command latency\n"
-    "                  (odometry sent to command received), messages sent and answered,\n"
-    "                  and docking outcomes.\n"
-    "  --help          this text\n";
+// Defaults of the flags.
+constexpr int kDefaultConcurrency = 2;
+constexpr double kDefaultDuration = 10.0;  // s
+constexpr int kDefaultScenes = 16;
+constexpr int kDefaultRounds = 3;
+
+// The command line of `palletctl bench`: its flags, their help and defaults.
+CommandSpec BenchSpec() {
+  return {
+      "bench",
+      "usage: palletctl bench --server HOST:PORT --concurrency N --duration S\n"
+      "                       [--rpc localize|dock] [--scenes K] [--no-baseline]\n"
+      "                       [--rounds R] [--metrics HOST:PORT]\n"
+      "\n"
+      "Loads a palletdockd server and prints throughput and latency percentiles, with a\n"
+      "progress line on stderr while it runs.\n"
+      "\n"
+      "--rpc localize: N callers, each on its own connection (all driven by one thread),\n"
+      "send Localize back to back for S seconds, cycling over K seeded simulated scenes\n"
+      "(10 scans of a SICK S3000 each, with a prior). Unless --no-baseline, the same\n"
+      "requests also run in this process on one thread and on one thread per core, and\n"
+      "the server's figures are compared with both (against all cores: the RPC path's\n"
+      "cost, when the server runs on this machine). The three take turns in R rounds of\n"
+      "S/R seconds each, so a shared machine's drifting speed falls on all of them alike.\n"
+      "--rpc dock: N simulated trucks each dock in real time (25 Hz scans, 50 Hz\n"
+      "odometry) again and again for S seconds; prints command latency (odometry sent to\n"
+      "command received), messages sent and answered, and docking outcomes.\n"
+      "\n",
+      {
+          {"server", "HOST:PORT", "the palletdockd server to load (required)"},
+          {"concurrency", "N", "callers (localize) or trucks (dock), a count in [1, 1000]",
+           std::to_string(kDefaultConcurrency)},
+          {"duration", "S", "seconds of load, in (0, 3600]", cli::FormatNumber(kDefaultDuration)},
+          {"rpc", "KIND", "what to load: localize or dock", "localize"},
+          {"scenes", "K", "localize: simulated scenes cycled over, a count in [1, 1000]",
+           std::to_string(kDefaultScenes)},
+          {"no-baseline", "", "localize: skip the in-process comparison runs"},
+          {"rounds", "R", "localize: turns of server and baselines, a count in [1, 100]",
+           std::to_string(kDefaultRounds)},
+          {"metrics", "HOST:PORT",
+           "localize: the server's /metrics address: also prints the server's CPU time per "
+           "call (ms) against the in-process CPU time per localization, the RPC path's own "
+           "cost without the load generator's"},
+      }};
+}
 
 struct Stats {
   std::vector<double> latencies;
@@ -408,19 +427,17 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
 
 int RunBench(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "bench", args,
-          {"server", "concurrency", "duration", "rpc", "scenes", "rounds", "metrics"},
-          {"no-baseline"}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = BenchSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("server")) {
-    std::fprintf(stderr, "palletctl bench: --server HOST:PORT is required\n\n%s", kUsage);
+    std::fprintf(stderr, "palletctl bench: --server HOST:PORT is required\n\n%s",
+                 Usage(spec).c_str());
     return kExitBadInput;
   }
-  const StatusOr<long long> concurrency = flags.Integer("concurrency", 2);
-  const StatusOr<double> duration = flags.Double("duration", 10.0);
-  const StatusOr<long long> scenes = flags.Integer("scenes", 16);
-  const StatusOr<long long> rounds = flags.Integer("rounds", 3);
+  const StatusOr<long long> concurrency = flags.Integer("concurrency", kDefaultConcurrency);
+  const StatusOr<double> duration = flags.Double("duration", kDefaultDuration);
+  const StatusOr<long long> scenes = flags.Integer("scenes", kDefaultScenes);
+  const StatusOr<long long> rounds = flags.Integer("rounds", kDefaultRounds);
   if (!concurrency.ok() || *concurrency < 1 || *concurrency > 1000) {
     std::fprintf(stderr, "palletctl bench: --concurrency: must be in [1, 1000]\n");
     return kExitBadInput;

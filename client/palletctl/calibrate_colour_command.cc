@@ -20,33 +20,46 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl calibrate colour --calib FILE --out FILE [--image-dir DIR]\n"
-    "                                  [--min-match R] [--pallet-components N]\n"
-    "                                  [--background-components N] [--seed N] REQUEST.json...\n"
-    "\n"
-    "Learns the vision filter's colour model (for localize --colour-model and\n"
-    "palletdockd's vision.colour_model_file) from the site's own pallets: each\n"
-    "REQUEST.json (a localize request) with its image STEM.png or STEM.jpg is\n"
-    "localized with LIDAR alone; where the fit is accepted with confidence, the\n"
-    "fitted pallet's blocks are projected into the image as pallet pixels and the\n"
-    "rest (away from the pallet) is background. Use scenes where the pallet is\n"
-    "the only one in view: another pallet's pixels would be learned as background.\n"
-    "Prints how many images and pixels were used.\n"
-    "\n"
-    "  --calib FILE                 camera calibration (docs/formats.md)\n"
-    "  --out FILE                   colour model file to write\n"
-    "  --image-dir DIR              where the images are (default: beside each request)\n"
-    "  --min-match R                least acceptance match ratio of a fit to learn from\n"
-    "                               (default 0.85)\n"
-    "  --pallet-components N        most pallet colours in the mixture (default 4)\n"
-    "  --background-components N    most background colours, 0 for none (default 8)\n"
-    "  --seed N                     seed of the localizer and of k-means (default 1)\n"
-    "  --help                       this text\n"
-    "\n"
-    "Exit status: 0 when the model was written, 2 for bad input (a request without\n"
-    "an image, no usable request; the message names the file), 1 when the file\n"
-    "could not be written.\n";
+// Seed of the localizer and of k-means without --seed.
+constexpr int kDefaultSeed = 1;
+
+// The command line of `palletctl calibrate colour`: its flags, their help
+// and defaults.
+CommandSpec ColourSpec() {
+  const ColourCalibrationOptions options;
+  return {
+      "calibrate colour",
+      "usage: palletctl calibrate colour --calib FILE --out FILE [--image-dir DIR]\n"
+      "                                  [--min-match R] [--pallet-components N]\n"
+      "                                  [--background-components N] [--seed N] REQUEST.json...\n"
+      "\n"
+      "Learns the vision filter's colour model (for localize --colour-model and\n"
+      "palletdockd's vision.colour_model_file) from the site's own pallets: each\n"
+      "REQUEST.json (a localize request) with its image STEM.png or STEM.jpg is\n"
+      "localized with LIDAR alone; where the fit is accepted with confidence, the\n"
+      "fitted pallet's blocks are projected into the image as pallet pixels and the\n"
+      "rest (away from the pallet) is background. Use scenes where the pallet is\n"
+      "the only one in view: another pallet's pixels would be learned as background.\n"
+      "Prints how many images and pixels were used.\n"
+      "\n",
+      {
+          {"calib", "FILE", "camera calibration (JSON, docs/formats.md)"},
+          {"out", "FILE", "colour model file to write (JSON, docs/formats.md)"},
+          {"image-dir", "DIR", "where the images are", "beside each request"},
+          {"min-match", "R", "least acceptance match ratio of a fit to learn from, in [0, 1]",
+           cli::FormatNumber(options.min_match_ratio)},
+          {"pallet-components", "N", "most pallet colours in the mixture, a count in [1, 16]",
+           std::to_string(options.learning.pallet_components)},
+          {"background-components", "N", "most background colours, a count in [0, 32], 0 for none",
+           std::to_string(options.learning.background_components)},
+          {"seed", "N", "seed of the localizer and of k-means, an integer >= 0",
+           std::to_string(kDefaultSeed)},
+      },
+      "\n"
+      "Exit status: 0 when the model was written, 2 for bad input (a request without\n"
+      "an image, no usable request; the message names the file), 1 when the file\n"
+      "could not be written.\n"};
+}
 
 int BadInput(const std::string& message) {
   std::fprintf(stderr, "palletctl calibrate colour: %s\n", message.c_str());
@@ -79,12 +92,7 @@ StatusOr<int> IntegerFlag(const CommandLine& flags, const char* name, int fallba
 
 int RunCalibrateColour(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done =
-          ParseCommandLine("calibrate colour", args,
-                           {"calib", "out", "image-dir", "min-match", "pallet-components",
-                            "background-components", "seed"},
-                           {}, kUsage, &flags))
-    return *done;
+  if (const std::optional<int> done = ParseCommandLine(ColourSpec(), args, &flags)) return *done;
   if (!flags.Has("calib")) return BadInput("--calib FILE is required");
   if (!flags.Has("out")) return BadInput("--out FILE is required");
   if (flags.positional().empty()) return BadInput("no request files given");
@@ -103,7 +111,7 @@ int RunCalibrateColour(const std::vector<std::string>& args) {
       IntegerFlag(flags, "background-components", options.learning.background_components, 0, 32);
   if (!background.ok()) return BadInput(background.status().message());
   options.learning.background_components = *background;
-  const StatusOr<int> seed = IntegerFlag(flags, "seed", 1, 0, 1 << 30);
+  const StatusOr<int> seed = IntegerFlag(flags, "seed", kDefaultSeed, 0, 1 << 30);
   if (!seed.ok()) return BadInput(seed.status().message());
   options.learning.seed = static_cast<std::uint64_t>(*seed);
   if (std::string error; !options.IsValid(&error)) return BadInput(error);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,32 +22,40 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl calibrate intrinsics --board CxR --square M --out FILE IMAGE...\n"
-    "       palletctl calibrate extrinsics --intrinsics FILE --pairs DIR --window-deg MIN,MAX\n"
-    "                                      --board CxR --square M --out FILE\n"
-    "       palletctl calibrate colour --calib FILE --out FILE REQUEST.json...\n"
-    "                                  (see palletctl calibrate colour --help)\n"
-    "\n"
-    "intrinsics: finds the chessboard in each image (images where it is not found\n"
-    "are named and left out), calibrates the camera (OpenCV) and writes a\n"
-    "calibration file (docs/formats.md) with identity extrinsics; prints the\n"
-    "reprojection RMS.\n"
-    "extrinsics: for each DIR/STEM.png (or .jpg) with a DIR/STEM.json holding the\n"
-    "scans taken at the same time (a localize request file), the board plane from\n"
-    "the image (PnP) and the board's returns within the bearing window; then the\n"
-    "closed-form estimate and the Ceres refinement. Writes the intrinsics file's\n"
-    "camera with the extrinsics, their RMS and covariance.\n"
-    "\n"
-    "  --board CxR         INNER corners per row and column (e.g. 9x6 for a board of\n"
-    "                      10x7 squares)\n"
-    "  --square M          square side, metres (e.g. 0.025)\n"
-    "  --window-deg A,B    bearings (degrees, LIDAR frame) between which the board stands\n"
-    "  --out FILE          calibration file to write\n"
-    "  --help              this text\n"
-    "\n"
-    "Exit status: 0 when the calibration was written, 2 for bad input, 1 when the\n"
-    "file could not be written.\n";
+// The command line of `palletctl calibrate intrinsics|extrinsics`.
+CommandSpec CalibrateSpec() {
+  return {
+      "calibrate",
+      "usage: palletctl calibrate intrinsics --board CxR --square M --out FILE IMAGE...\n"
+      "       palletctl calibrate extrinsics --intrinsics FILE --pairs DIR --window-deg MIN,MAX\n"
+      "                                      --board CxR --square M --out FILE\n"
+      "       palletctl calibrate colour --calib FILE --out FILE REQUEST.json...\n"
+      "                                  (see palletctl calibrate colour --help)\n"
+      "\n"
+      "intrinsics: finds the chessboard in each image (images where it is not found\n"
+      "are named and left out), calibrates the camera (OpenCV) and writes a\n"
+      "calibration file (docs/formats.md) with identity extrinsics; prints the\n"
+      "reprojection RMS.\n"
+      "extrinsics: for each DIR/STEM.png (or .jpg) with a DIR/STEM.json holding the\n"
+      "scans taken at the same time (a localize request file), the board plane from\n"
+      "the image (PnP) and the board's returns within the bearing window; then the\n"
+      "closed-form estimate and the Ceres refinement. Writes the intrinsics file's\n"
+      "camera with the extrinsics, their RMS and covariance.\n"
+      "\n",
+      {
+          {"board", "CxR",
+           "INNER corners per row and column, a count (e.g. 9x6 for a board of 10x7 squares)"},
+          {"square", "M", "square side, metres (e.g. 0.025)"},
+          {"window-deg", "A,B", "bearings (degrees, LIDAR frame) between which the board stands"},
+          {"intrinsics", "FILE",
+           "extrinsics: the calibration file (JSON, docs/formats.md) of `calibrate intrinsics`"},
+          {"pairs", "DIR", "extrinsics: the folder of STEM.png (or .jpg) + STEM.json pairs"},
+          {"out", "FILE", "calibration file to write (JSON, docs/formats.md)"},
+      },
+      "\n"
+      "Exit status: 0 when the calibration was written, 2 for bad input, 1 when the\n"
+      "file could not be written.\n"};
+}
 
 int BadInput(const std::string& message) {
   std::fprintf(stderr, "palletctl calibrate: %s\n", message.c_str());
@@ -209,20 +218,17 @@ int RunExtrinsics(const CommandLine& flags) {
 int RunCalibrate(const std::vector<std::string>& args) {
   if (!args.empty() && args.front() == "colour")
     return RunCalibrateColour(std::vector<std::string>(args.begin() + 1, args.end()));
-  const StatusOr<CommandLine> flags = CommandLine::Parse(
-      args, {"board", "square", "out", "intrinsics", "pairs", "window-deg"}, {"help"});
-  if (!flags.ok()) return BadInput(flags.status().message());
-  if (flags->Has("help")) {
-    std::fputs(kUsage, stdout);
-    return kExitOk;
-  }
-  const std::string mode = flags->positional().empty() ? "" : flags->positional().front();
-  if (mode == "intrinsics") return RunIntrinsics(*flags);
+  const CommandSpec spec = CalibrateSpec();
+  CommandLine flags;
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
+  const std::string mode = flags.positional().empty() ? "" : flags.positional().front();
+  if (mode == "intrinsics") return RunIntrinsics(flags);
   if (mode == "extrinsics") {
-    if (flags->positional().size() > 1) return BadInput("extrinsics takes no positional arguments");
-    return RunExtrinsics(*flags);
+    if (flags.positional().size() > 1) return BadInput("extrinsics takes no positional arguments");
+    return RunExtrinsics(flags);
   }
-  std::fprintf(stderr, "palletctl calibrate: say intrinsics, extrinsics or colour\n\n%s", kUsage);
+  std::fprintf(stderr, "palletctl calibrate: say intrinsics, extrinsics or colour\n\n%s",
+               Usage(spec).c_str());
   return kExitBadInput;
 }
 

@@ -32,45 +32,54 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl localize (--local | --server HOST:PORT) [--json] [--seed N] [--range-sigma "
-    "M]\n"
-    "                          [--monte-carlo N]\n"
-    "                          [--image FILE | --image-dir DIR] [--calib FILE]\n"
-    "                          [--colour-model FILE] [--plot FILE.png | --plot-dir DIR]\n"
-    "                          REQUEST.json...\n"
-    "\n"
-    "Finds the pallet in each request file (docs/formats.md, \"Localize request\") and\n"
-    "prints one result per file, in the order given.\n"
-    "\n"
-    "  --local             run the localizer in this process\n"
-    "  --server HOST:PORT  ask a palletdockd server; the same seed gives the same\n"
-    "                      answers as --local (model files are read here and sent)\n"
-    "  --json              one JSON line per file (docs/formats.md, \"Localize result\")\n"
-    "                      instead of a table\n"
-    "  --seed N            seed of the randomised search (default 1): the same seed\n"
-    "                      gives the same answer\n"
-    "  --range-sigma M     the scanner's range standard uncertainty, metres (default 0.01)\n"
-    "  --monte-carlo N     report a Monte Carlo covariance from N perturbed re-fits\n"
-    "                      instead of the analytic one\n"
-    "  --image FILE        colour image taken with the scans (also with --server): the laser\n"
-    "                      returns that do not fall on pallet-coloured pixels are\n"
-    "                      removed before the fit; applies to every request\n"
-    "  --image-dir DIR     as --image, DIR/STEM.png (or .jpg) for REQUEST STEM.json\n"
-    "  --calib FILE        camera calibration (docs/formats.md), needed with an image\n"
-    "  --plot FILE.png     draw the localization: scan points, the fitted (or best\n"
-    "                      rejected) model, the ray-cast test's simulated points\n"
-    "                      matched and unmatched, covariance, prior and window, verdict\n"
-    "                      (one request only)\n"
-    "  --plot-dir DIR      as --plot, DIR/STEM.png for each REQUEST STEM.json\n"
-    "  --colour-model FILE the pallets' colours for the filter (palletctl calibrate\n"
-    "                      colour writes one; default: the shipped model). When the\n"
-    "                      filter misleads, the answer is LIDAR alone's (vision:\n"
-    "                      fallback in the result)\n"
-    "  --help              this text\n"
-    "\n"
-    "Exit status: 0 when every request was answered (accepted or not), 2 for bad\n"
-    "input (the message names the file and field), 1 for other failures.\n";
+// The command line of `palletctl localize`: its flags, their help and
+// defaults.
+CommandSpec LocalizeSpec() {
+  const LocalizerOptions defaults;
+  return {"localize",
+          "usage: palletctl localize (--local | --server HOST:PORT) [--json] [--seed N] "
+          "[--range-sigma M]\n"
+          "                          [--monte-carlo N]\n"
+          "                          [--image FILE | --image-dir DIR] [--calib FILE]\n"
+          "                          [--colour-model FILE] [--plot FILE.png | --plot-dir DIR]\n"
+          "                          REQUEST.json...\n"
+          "\n"
+          "Finds the pallet in each request file (docs/formats.md, \"Localize request\") and\n"
+          "prints one result per file, in the order given.\n"
+          "\n",
+          {
+              {"local", "", "run the localizer in this process"},
+              {"server", "HOST:PORT",
+               "ask a palletdockd server; the same seed gives the same answers as --local "
+               "(model files are read here and sent)"},
+              {"json", "",
+               "one JSON line per file (docs/formats.md, \"Localize result\") instead of a table"},
+              {"seed", "N",
+               "seed of the randomised search, an integer >= 0: the same seed gives the same "
+               "answer",
+               std::to_string(defaults.seed)},
+              {"range-sigma", "M", "the scanner's range standard uncertainty, metres",
+               cli::FormatNumber(defaults.range_sigma)},
+              {"monte-carlo", "N",
+               "report a Monte Carlo covariance from N (a count) perturbed re-fits instead of the "
+               "analytic one"},
+              {"image", "FILE",
+               "colour image (PNG or JPEG) taken with the scans (also with --server): the laser "
+               "returns that do not fall on pallet-coloured pixels are removed before the fit; "
+               "applies to every request"},
+              {"image-dir", "DIR", "as --image, DIR/STEM.png (or .jpg) for REQUEST STEM.json"},
+              {"calib", "FILE", "camera calibration (JSON, docs/formats.md), needed with an image"},
+              {"plot", "FILE.png",
+               "draw the localization: scan points, the fitted (or best rejected) model, the "
+               "ray-cast test's simulated points matched and unmatched, covariance, prior and "
+               "window, verdict (one request only)"},
+              {"plot-dir", "DIR", "as --plot, DIR/STEM.png for each REQUEST STEM.json"},
+              ColourModelFlag(),
+          },
+          "\n"
+          "Exit status: 0 when every request was answered (accepted or not), 2 for bad\n"
+          "input (the message names the file and field), 1 for other failures.\n"};
+}
 
 // One row of the table for people.
 struct Row {
@@ -282,21 +291,17 @@ StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
 
 int RunLocalize(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "localize", args,
-          {"server", "seed", "range-sigma", "monte-carlo", "image", "image-dir", "calib", "plot",
-           "plot-dir", "colour-model"},
-          {"local", "json"}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = LocalizeSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (flags.Has("server") == flags.Has("local")) {
     std::fprintf(stderr,
                  "palletctl localize: give --local (the localizer in this process) or --server "
                  "HOST:PORT\n\n%s",
-                 kUsage);
+                 Usage(spec).c_str());
     return kExitBadInput;
   }
   if (flags.positional().empty()) {
-    std::fprintf(stderr, "palletctl localize: no request files given\n\n%s", kUsage);
+    std::fprintf(stderr, "palletctl localize: no request files given\n\n%s", Usage(spec).c_str());
     return kExitBadInput;
   }
   if (flags.Has("plot") && flags.Has("plot-dir")) {

@@ -17,28 +17,35 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl model fit --out MODEL.json [--model NAME|FILE] [--name NAME] [--seed N]\n"
-    "                           [--range-sigma M] REQUEST.json...\n"
-    "\n"
-    "Estimates the real block layout of a site's pallets from a few localize requests\n"
-    "that each have one of them in view (a prior is optional: without one the pallet is\n"
-    "detected), and writes it as a pallet model file that localize, dock and palletdockd\n"
-    "take wherever they take a model. Real pallets stand centimetres off their drawing\n"
-    "(rows behind the front face deeper, blocks across the face wider apart); a model\n"
-    "fitted to the site's own pallets leaves the acceptance test its whole tolerance for\n"
-    "the scanner's noise. Give scans of several pallets, from several places.\n"
-    "\n"
-    "  --out MODEL.json  the model file to write\n"
-    "  --model NAME|FILE the model to start from (default: the first request's model)\n"
-    "  --name NAME       the fitted model's name (default: the start model's name + '-site')\n"
-    "  --seed N          seed of the randomised search (default 1)\n"
-    "  --range-sigma M   the scanner's range standard uncertainty, metres (default 0.01)\n"
-    "  --help            this text\n"
-    "\n"
-    "Prints how many requests had a pallet accepted before and after, and the\n"
-    "deviation found. Exit status: 0 on success, 2 for bad input (the message names the\n"
-    "file and field) or too few pallets found, 1 for other failures.\n";
+// The command line of `palletctl model fit`: its flags, their help and defaults.
+CommandSpec FitSpec() {
+  return {
+      "model fit",
+      "usage: palletctl model fit --out MODEL.json [--model NAME|FILE] [--name NAME] [--seed N]\n"
+      "                           [--range-sigma M] REQUEST.json...\n"
+      "\n"
+      "Estimates the real block layout of a site's pallets from a few localize requests\n"
+      "that each have one of them in view (a prior is optional: without one the pallet is\n"
+      "detected), and writes it as a pallet model file that localize, dock and palletdockd\n"
+      "take wherever they take a model. Real pallets stand centimetres off their drawing\n"
+      "(rows behind the front face deeper, blocks across the face wider apart); a model\n"
+      "fitted to the site's own pallets leaves the acceptance test its whole tolerance for\n"
+      "the scanner's noise. Give scans of several pallets, from several places.\n"
+      "\n",
+      {
+          {"out", "MODEL.json", "the model file to write (JSON, docs/formats.md)"},
+          {"model", "NAME|FILE", "the model to start from", "the first request's model"},
+          {"name", "NAME", "the fitted model's name", "the start model's name + '-site'"},
+          {"seed", "N", "seed of the randomised search, an integer >= 0",
+           std::to_string(LocalizerOptions().seed)},
+          {"range-sigma", "M", "the scanner's range standard uncertainty, metres",
+           cli::FormatNumber(LocalizerOptions().range_sigma)},
+      },
+      "\n"
+      "Prints how many requests had a pallet accepted before and after, and the\n"
+      "deviation found. Exit status: 0 on success, 2 for bad input (the message names the\n"
+      "file and field) or too few pallets found, 1 for other failures.\n"};
+}
 
 int Fail(int status, const std::string& message) {
   std::fprintf(stderr, "palletctl model fit: %s\n", message.c_str());
@@ -47,13 +54,12 @@ int Fail(int status, const std::string& message) {
 
 int RunFit(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "model fit", args, {"out", "model", "name", "seed", "range-sigma"}, {}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = FitSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("out")) return Fail(kExitBadInput, "--out MODEL.json is required");
   if (flags.positional().empty()) return Fail(kExitBadInput, "no request files given");
   LocalizerOptions options;
-  const StatusOr<long long> seed = flags.Integer("seed", 1);
+  const StatusOr<long long> seed = flags.Integer("seed", static_cast<long long>(options.seed));
   if (!seed.ok()) return Fail(kExitBadInput, seed.status().message());
   if (*seed < 0) return Fail(kExitBadInput, "--seed: must be >= 0");
   options.seed = static_cast<std::uint64_t>(*seed);
@@ -125,8 +131,8 @@ int RunFit(const std::vector<std::string>& args) {
 int RunModel(const std::vector<std::string>& args) {
   if (!args.empty() && args[0] == "fit") return RunFit({args.begin() + 1, args.end()});
   const bool help = !args.empty() && (args[0] == "--help" || args[0] == "-h");
-  std::fprintf(help ? stdout : stderr, "%s%s", help ? "" : "palletctl model: give a sub-command\n\n",
-               kUsage);
+  std::fprintf(help ? stdout : stderr, "%s%s",
+               help ? "" : "palletctl model: give a sub-command\n\n", Usage(FitSpec()).c_str());
   return help ? kExitOk : kExitBadInput;
 }
 

@@ -20,37 +20,50 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl plan (--local | --server HOST:PORT) [--start x,y,theta,kappa] (--goal "
-    "x,y,theta,kappa |\n"
-    "                      --pallet x,y,theta) [--json] [--sample-step M]\n"
-    "                      [--standoff M] [--approach-length M]\n"
-    "                      [--max-curvature K] [--max-curvature-rate R]\n"
-    "\n"
-    "Plans a forward, curvature-continuous path of cubic-curvature segments from\n"
-    "the start posture to the goal posture, or to the fork-entry posture of a pallet\n"
-    "whose pose is given in the start's frame. Metres, 1/m; angles (theta) in\n"
-    "radians, or in degrees with a deg suffix: --pallet 2.5,1.8,82.2deg.\n"
-    "\n"
-    "  --local                 plan in this process\n"
-    "  --server HOST:PORT      ask a palletdockd server (same answer as --local)\n"
-    "  --start x,y,theta,kappa start posture, m, m, rad, 1/m (default 0,0,0,0: the\n"
-    "                          vehicle frame)\n"
-    "  --goal x,y,theta,kappa  goal posture, m, m, rad, 1/m\n"
-    "  --pallet x,y,theta      pallet pose, m, m, rad (docs/formats.md's pallet frame)\n"
-    "                          instead of --goal\n"
-    "  --standoff M            with --pallet: final posture this far before the front\n"
-    "                          face, m (default 0.3)\n"
-    "  --approach-length M     with --pallet: straight final approach, m (default 0.8)\n"
-    "  --max-curvature K       vehicle limit, 1/m (default 3)\n"
-    "  --max-curvature-rate R  vehicle limit on dkappa/ds, 1/m^2 (default 10)\n"
-    "  --sample-step M         spacing of the samples in --json output, m (default 0.05)\n"
-    "  --json                  print the path as one line of JSON (docs/formats.md)\n"
-    "  --help                  this text\n"
-    "\n"
-    "Exit status: 0 when a path was planned, 2 for bad input (the message names the\n"
-    "flag or field), 1 when the goal is infeasible within the limits (the message\n"
-    "says why).\n";
+// Spacing of the --json samples, m.
+constexpr double kDefaultSampleStep = 0.05;
+
+// The command line of `palletctl plan`: its flags, their help and defaults.
+CommandSpec PlanSpec() {
+  const PathSolverOptions solver;
+  const DockingGoalOptions goal;
+  return {"plan",
+          "usage: palletctl plan (--local | --server HOST:PORT) [--start x,y,theta,kappa] (--goal "
+          "x,y,theta,kappa |\n"
+          "                      --pallet x,y,theta) [--json] [--sample-step M]\n"
+          "                      [--standoff M] [--approach-length M]\n"
+          "                      [--max-curvature K] [--max-curvature-rate R]\n"
+          "\n"
+          "Plans a forward, curvature-continuous path of cubic-curvature segments from\n"
+          "the start posture to the goal posture, or to the fork-entry posture of a pallet\n"
+          "whose pose is given in the start's frame. Metres, 1/m; angles (theta) in\n"
+          "radians, or in degrees with a deg suffix: --pallet 2.5,1.8,82.2deg.\n"
+          "\n",
+          {
+              {"local", "", "plan in this process"},
+              {"server", "HOST:PORT", "ask a palletdockd server (same answer as --local)"},
+              {"start", "x,y,theta,kappa", "start posture, m, m, rad, 1/m",
+               "0,0,0,0: the vehicle frame"},
+              {"goal", "x,y,theta,kappa", "goal posture, m, m, rad, 1/m"},
+              {"pallet", "x,y,theta",
+               "pallet pose, m, m, rad (docs/formats.md's pallet frame) instead of --goal"},
+              {"standoff", "M", "with --pallet: final posture this far before the front face, m",
+               cli::FormatNumber(goal.standoff)},
+              {"approach-length", "M", "with --pallet: straight final approach, m",
+               cli::FormatNumber(goal.final_approach_length)},
+              {"max-curvature", "K", "vehicle limit, 1/m",
+               cli::FormatNumber(solver.limits.max_curvature)},
+              {"max-curvature-rate", "R", "vehicle limit on dkappa/ds, 1/m^2",
+               cli::FormatNumber(solver.limits.max_curvature_rate)},
+              {"sample-step", "M", "spacing of the samples in --json output, m",
+               cli::FormatNumber(kDefaultSampleStep)},
+              {"json", "", "print the path as one line of JSON (docs/formats.md)"},
+          },
+          "\n"
+          "Exit status: 0 when a path was planned, 2 for bad input (the message names the\n"
+          "flag or field), 1 when the goal is infeasible within the limits (the message\n"
+          "says why).\n"};
+}
 
 StatusOr<Posture> PostureFlag(const CommandLine& flags, const std::string& name) {
   const StatusOr<std::vector<double>> v = flags.Doubles(name, 4, {2});
@@ -85,16 +98,12 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
 
 int RunPlan(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done =
-          ParseCommandLine("plan", args,
-                           {"server", "start", "goal", "pallet", "standoff", "approach-length",
-                            "max-curvature", "max-curvature-rate", "sample-step"},
-                           {"local", "json"}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = PlanSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (flags.Has("server") == flags.Has("local")) {
     std::fprintf(stderr,
                  "palletctl plan: give --local (plan in this process) or --server HOST:PORT\n\n%s",
-                 kUsage);
+                 Usage(spec).c_str());
     return kExitBadInput;
   }
   if (!flags.positional().empty()) {
@@ -117,7 +126,7 @@ int RunPlan(const std::vector<std::string>& args) {
   }
   PathSolverOptions options;
   DockingGoalOptions docking;
-  double sample_step = 0.05;
+  double sample_step = kDefaultSampleStep;
   for (auto [flag, target] : {std::pair{"max-curvature", &options.limits.max_curvature},
                               std::pair{"max-curvature-rate", &options.limits.max_curvature_rate},
                               std::pair{"standoff", &docking.standoff},

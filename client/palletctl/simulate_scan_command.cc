@@ -23,46 +23,6 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl simulate-scan --kind KIND --seed N --out DIR [--count M] [--scans K]\n"
-    "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
-    "                               [--range-noise M] [--no-prior] [--image]\n"
-    "                               [--pallet-look LOOK] [--brightness B]\n"
-    "                               [--colour-temperature T] [--wood-boxes P]\n"
-    "\n"
-    "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
-    "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
-    "poses), creating DIR.\n"
-    "\n"
-    "  --kind KIND        clean, boxes, pipes, wall, adjacent, frontal, empty or worn\n"
-    "                     (worn: a pallet off its drawing as real ones are: rows\n"
-    "                     deeper, blocks narrower, now and then one missing)\n"
-    "  --seed N           seed of the first scene; the same seed gives the same files\n"
-    "  --out DIR          directory to write to\n"
-    "  --count M          scenes to write (default 1)\n"
-    "  --scans K          scans per request, averaged by the localizer (default 10)\n"
-    "  --scanner NAME     simulated scanner: s3000 (default), s3000-field (an S3000\n"
-    "                     as real warehouse scans showed it: 2 cm range offset, 0.5 %\n"
-    "                     scale error, more mixed pixels and dropouts) or oem1000\n"
-    "  --model NAME       built-in pallet model (default euro)\n"
-    "  --range-noise M    range noise standard deviation, metres (default: the\n"
-    "                     scanner's, 0.01 for s3000, 0.012 for s3000-field)\n"
-    "  --no-prior         leave the prior out: the localizer then detects\n"
-    "  --image            also write DIR/scene-0001.png, what the simulated truck's\n"
-    "                     camera sees, and DIR/calib.json, its calibration\n"
-    "  --pallet-look LOOK with --image: how the pallets look: simulated-wood (default),\n"
-    "                     new-pine, brown, grey-wood, blue, red or plastic\n"
-    "  --brightness B     with --image: light level, 1 nominal (0.3 .. 2 are a\n"
-    "                     warehouse's range; default 1)\n"
-    "  --colour-temperature T  with --image: -1 cold (about 9000 K) .. +1 warm (about\n"
-    "                     3500 K) light (default 0)\n"
-    "  --wood-boxes P     with --image: chance that a box is wood-coloured (kraft\n"
-    "                     cardboard with the other looks; default 0.05)\n"
-    "  --help             this text\n"
-    "\n"
-    "Exit status: 0 when every file was written, 2 for bad options, 1 when a file\n"
-    "could not be written.\n";
-
 // Bounds the work and disk one command can cause.
 constexpr long long kMaxScenes = 100000;
 // The scan noise of a scene comes from its own stream, so changing --scans
@@ -84,6 +44,62 @@ struct Settings {
   Lighting lighting;
 };
 
+// The command line of `palletctl simulate-scan`: its flags, their help and
+// defaults (those of Settings).
+CommandSpec SimulateScanSpec() {
+  const Settings defaults;
+  return {"simulate-scan",
+          "usage: palletctl simulate-scan --kind KIND --seed N --out DIR [--count M] [--scans K]\n"
+          "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
+          "                               [--range-noise M] [--no-prior] [--image]\n"
+          "                               [--pallet-look LOOK] [--brightness B]\n"
+          "                               [--colour-temperature T] [--wood-boxes P]\n"
+          "\n"
+          "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
+          "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
+          "poses), creating DIR.\n"
+          "\n",
+          {
+              {"kind", "KIND",
+               "clean, boxes, pipes, wall, adjacent, frontal, empty or worn (worn: a pallet off "
+               "its drawing as real ones are: rows deeper, blocks narrower, now and then one "
+               "missing)"},
+              {"seed", "N",
+               "seed of the first scene, an integer >= 0; the same seed gives the same files"},
+              {"out", "DIR", "directory to write to"},
+              {"count", "M", "scenes to write, a count", std::to_string(defaults.count)},
+              {"scans", "K", "scans per request, averaged by the localizer, a count",
+               std::to_string(defaults.scans)},
+              {"scanner", "NAME",
+               "simulated scanner: s3000 (default), s3000-field (an S3000 as real warehouse "
+               "scans showed it: 2 cm range offset, 0.5 % scale error, more mixed pixels and "
+               "dropouts) or oem1000"},
+              {"model", "NAME", "built-in pallet model", kDefaultModelName},
+              {"range-noise", "M", "range noise standard deviation, metres",
+               "the scanner's, 0.01 for s3000, 0.012 for s3000-field"},
+              {"no-prior", "", "leave the prior out: the localizer then detects"},
+              {"image", "",
+               "also write DIR/scene-0001.png, what the simulated truck's camera sees, and "
+               "DIR/calib.json, its calibration"},
+              {"pallet-look", "LOOK",
+               "with --image: how the pallets look: simulated-wood (default), new-pine, brown, "
+               "grey-wood, blue, red or plastic"},
+              {"brightness", "B",
+               "with --image: light level, a factor, 1 nominal (0.3 .. 2 are a warehouse's range)",
+               cli::FormatNumber(defaults.lighting.brightness)},
+              {"colour-temperature", "T",
+               "with --image: -1 cold (about 9000 K) .. +1 warm (about 3500 K) light",
+               cli::FormatNumber(defaults.lighting.colour_temperature)},
+              {"wood-boxes", "P",
+               "with --image: chance in [0, 1] that a box is wood-coloured (kraft cardboard with "
+               "the other looks)",
+               cli::FormatNumber(defaults.appearance.wood_like_probability)},
+          },
+          "\n"
+          "Exit status: 0 when every file was written, 2 for bad options, 1 when a file\n"
+          "could not be written.\n"};
+}
+
 StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   Settings s;
   const auto kind = flags.Value("kind");
@@ -102,13 +118,13 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   if (!out || out->empty()) return Status::InvalidArgument("--out is required (see --help)");
   s.out = *out;
 
-  const StatusOr<long long> count = flags.Integer("count", 1);
+  const StatusOr<long long> count = flags.Integer("count", s.count);
   if (!count.ok()) return count.status();
   if (*count < 1 || *count > kMaxScenes)
     return Status::InvalidArgument("--count: must be in [1, " + std::to_string(kMaxScenes) + "]");
   s.count = *count;
 
-  const StatusOr<long long> scans = flags.Integer("scans", 10);
+  const StatusOr<long long> scans = flags.Integer("scans", s.scans);
   if (!scans.ok()) return scans.status();
   if (*scans < 1 || *scans > kMaxScansPerRequest)
     return Status::InvalidArgument("--scans: must be in [1, " +
@@ -240,11 +256,7 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
 
 int RunSimulateScan(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "simulate-scan", args,
-          {"kind", "seed", "out", "count", "scans", "scanner", "model", "range-noise",
-           "pallet-look", "brightness", "colour-temperature", "wood-boxes"},
-          {"no-prior", "image"}, kUsage, &flags))
+  if (const std::optional<int> done = ParseCommandLine(SimulateScanSpec(), args, &flags))
     return *done;
   if (!flags.positional().empty()) {
     std::fprintf(stderr, "palletctl simulate-scan: unexpected argument '%s' (see --help)\n",

@@ -4,6 +4,14 @@
 
 namespace palletdock::palletctl {
 
+Flag ColourModelFlag() {
+  return {"colour-model", "FILE",
+          "the pallets' colours for the filter (JSON, docs/formats.md; palletctl calibrate colour "
+          "writes one). When the filter misleads, the answer is LIDAR alone's (vision: fallback "
+          "in the result)",
+          "the shipped model"};
+}
+
 StatusOr<ColourModel> ColourModelFromFlags(const CommandLine& flags) {
   const std::optional<std::string> path = flags.Value("colour-model");
   if (!path) return DefaultPalletColourModel();

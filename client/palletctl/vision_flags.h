@@ -10,6 +10,9 @@
 
 namespace palletdock::palletctl {
 
+// --colour-model FILE's entry in a command's flag table.
+Flag ColourModelFlag();
+
 // --colour-model FILE read and validated (errors name the file and field),
 // or the shipped default model without the flag.
 StatusOr<ColourModel> ColourModelFromFlags(const CommandLine& flags);

@@ -1,1 +1,6 @@
-target_sources(palletdock_core PRIVATE status.cc)
+# Status and the option checks sit below every module, and the health probe
+# needs Status (through palletdock_cli) without the algorithms' Ceres and
+# OpenCV, so they are a target of their own that palletdock_core links.
+add_library(palletdock_common STATIC status.cc)
+target_include_directories(palletdock_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(palletdock_core PUBLIC palletdock_common)

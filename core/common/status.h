@@ -47,6 +47,10 @@ class Status {
 
   // Returns a copy whose message is prefixed with `context` ("scans[2]: ...").
   Status WithContext(const std::string& context) const;
+  // The same status with `prefix` written before the message as it is, for
+  // field paths: Status("pose.x: not finite").WithPrefix("start.") is
+  // "start.pose.x: not finite", where WithContext would write "start: pose...".
+  Status WithPrefix(const std::string& prefix) const;
 
   // "INVALID_ARGUMENT: message", for logs and people.
   std::string ToString() const;

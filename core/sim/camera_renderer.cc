@@ -8,6 +8,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 
 namespace {
@@ -26,11 +28,6 @@ constexpr double kWallThickness = 0.02;
 // Wood grain: stripes across the board's width, lightly wavy along it.
 constexpr double kGrainDepth = 0.07;
 constexpr double kGrainFrequency = 35.0;  // stripes per metre
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 }  // namespace
 
@@ -193,22 +190,23 @@ CameraCalibration SimulatedForkliftCamera() {
 
 bool Lighting::IsValid(std::string* error) const {
   if (!(std::isfinite(brightness) && brightness > 0.0 && brightness <= 10.0))
-    return Fail(error, "brightness: must be in (0, 10]");
+    return OptionError(error, "brightness: must be in (0, 10]");
   if (!(std::isfinite(colour_temperature) && std::abs(colour_temperature) <= 2.0))
-    return Fail(error, "colour_temperature: must be in [-2, 2]");
+    return OptionError(error, "colour_temperature: must be in [-2, 2]");
   if (!light_direction.allFinite() || light_direction.norm() < 1e-9)
-    return Fail(error, "light_direction: must be a finite non-zero vector");
-  if (!(ambient >= 0.0 && ambient <= 1.0)) return Fail(error, "ambient: must be in [0, 1]");
+    return OptionError(error, "light_direction: must be a finite non-zero vector");
+  if (!(ambient >= 0.0 && ambient <= 1.0)) return OptionError(error, "ambient: must be in [0, 1]");
   return true;
 }
 
 bool CameraRenderOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(lidar_height) && lidar_height > kBottomTop && lidar_height < kBlockTop))
-    return Fail(error, "lidar_height: must be in (0.022, 0.100) so the scan plane cuts the blocks");
+    return OptionError(error,
+                       "lidar_height: must be in (0.022, 0.100) so the scan plane cuts the blocks");
   if (supersampling < 1 || supersampling > 8)
-    return Fail(error, "supersampling: must be in [1, 8]");
+    return OptionError(error, "supersampling: must be in [1, 8]");
   if (!(std::isfinite(noise_sigma) && noise_sigma >= 0.0 && noise_sigma <= 50.0))
-    return Fail(error, "noise_sigma: must be in [0, 50]");
+    return OptionError(error, "noise_sigma: must be in [0, 50]");
   return true;
 }
 

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 namespace {
-
-bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 // First-order lag towards `target`, then the acceleration limit.
 double Actuate(double current, double target, double lag, double max_rate, double dt) {
@@ -24,15 +24,13 @@ void Midpoint(double left, double right, double track, double* speed, double* ka
 }  // namespace
 
 bool DifferentialDriveOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!Positive(track_width)) return fail("diff.track_width: must be positive");
-  if (!Positive(max_wheel_speed)) return fail("diff.max_wheel_speed: must be positive");
-  if (!Positive(max_wheel_acceleration))
-    return fail("diff.max_wheel_acceleration: must be positive");
-  if (!Positive(wheel_lag)) return fail("diff.wheel_lag: must be positive");
+  if (!IsPositiveFinite(track_width))
+    return OptionError(error, "diff.track_width: must be positive");
+  if (!IsPositiveFinite(max_wheel_speed))
+    return OptionError(error, "diff.max_wheel_speed: must be positive");
+  if (!IsPositiveFinite(max_wheel_acceleration))
+    return OptionError(error, "diff.max_wheel_acceleration: must be positive");
+  if (!IsPositiveFinite(wheel_lag)) return OptionError(error, "diff.wheel_lag: must be positive");
   return disturbance.IsValid(error);
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/common/option_checks.h"
 #include "core/common/random.h"
 
 namespace palletdock {
@@ -18,11 +19,6 @@ const Eigen::Vector3d kOtherColours[] = {
     {0.88, 0.76, 0.15},  // yellow
 };
 constexpr int kOtherColourCount = sizeof(kOtherColours) / sizeof(kOtherColours[0]);
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 ObjectLook Clutter(Rng& rng, const AppearanceOptions& options, double height) {
   ObjectLook look;
@@ -49,15 +45,15 @@ ObjectLook Clutter(Rng& rng, const AppearanceOptions& options, double height) {
 
 bool AppearanceOptions::IsValid(std::string* error) const {
   if (!(wood_like_probability >= 0.0 && wood_like_probability <= 1.0))
-    return Fail(error, "wood_like_probability: must be in [0, 1]");
+    return OptionError(error, "wood_like_probability: must be in [0, 1]");
   if (!(std::isfinite(box_min_height) && box_min_height > 0.0))
-    return Fail(error, "box_min_height: must be positive");
+    return OptionError(error, "box_min_height: must be positive");
   if (!(std::isfinite(box_max_height) && box_max_height >= box_min_height && box_max_height < 50))
-    return Fail(error, "box_max_height: must be in [box_min_height, 50)");
+    return OptionError(error, "box_max_height: must be in [box_min_height, 50)");
   if (!(std::isfinite(pipe_height) && pipe_height > 0.0 && pipe_height < 50))
-    return Fail(error, "pipe_height: must be in (0, 50)");
+    return OptionError(error, "pipe_height: must be in (0, 50)");
   if (!(std::isfinite(wall_height) && wall_height > 0.0 && wall_height < 50))
-    return Fail(error, "wall_height: must be in (0, 50)");
+    return OptionError(error, "wall_height: must be in (0, 50)");
   return true;
 }
 

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 namespace {
-
-bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 double Actuate(double current, double target, double lag, double max_rate, double dt) {
   const double lagged = current + (target - current) * (1.0 - std::exp(-dt / lag));
@@ -16,18 +16,20 @@ double Actuate(double current, double target, double lag, double max_rate, doubl
 }  // namespace
 
 bool TricycleForkliftOptions::IsValid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!Positive(wheelbase)) return fail("forklift.wheelbase: must be positive");
-  if (!(Positive(max_steering_angle) && max_steering_angle < 1.5707))
-    return fail("forklift.max_steering_angle: must be in (0, pi/2)");
-  if (!Positive(max_steering_rate)) return fail("forklift.max_steering_rate: must be positive");
-  if (!Positive(steering_lag)) return fail("forklift.steering_lag: must be positive");
-  if (!Positive(max_speed)) return fail("forklift.max_speed: must be positive");
-  if (!Positive(max_acceleration)) return fail("forklift.max_acceleration: must be positive");
-  if (!Positive(drive_lag)) return fail("forklift.drive_lag: must be positive");
+  if (!IsPositiveFinite(wheelbase))
+    return OptionError(error, "forklift.wheelbase: must be positive");
+  if (!(IsPositiveFinite(max_steering_angle) && max_steering_angle < 1.5707))
+    return OptionError(error, "forklift.max_steering_angle: must be in (0, pi/2)");
+  if (!IsPositiveFinite(max_steering_rate))
+    return OptionError(error, "forklift.max_steering_rate: must be positive");
+  if (!IsPositiveFinite(steering_lag))
+    return OptionError(error, "forklift.steering_lag: must be positive");
+  if (!IsPositiveFinite(max_speed))
+    return OptionError(error, "forklift.max_speed: must be positive");
+  if (!IsPositiveFinite(max_acceleration))
+    return OptionError(error, "forklift.max_acceleration: must be positive");
+  if (!IsPositiveFinite(drive_lag))
+    return OptionError(error, "forklift.drive_lag: must be positive");
   return disturbance.IsValid(error);
 }
 

@@ -5,21 +5,20 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 
 bool ChessboardSpec::IsValid(std::string* error) const {
-  auto fail = [&](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
   // OpenCV needs at least 3 corners each way to tell the board's orientation.
-  if (columns < 3 || columns > 100) return fail("columns: must be in [3, 100]");
-  if (rows < 3 || rows > 100) return fail("rows: must be in [3, 100]");
-  if (columns == rows) return fail("rows: must differ from columns (else the board is ambiguous)");
+  if (columns < 3 || columns > 100) return OptionError(error, "columns: must be in [3, 100]");
+  if (rows < 3 || rows > 100) return OptionError(error, "rows: must be in [3, 100]");
+  if (columns == rows)
+    return OptionError(error, "rows: must differ from columns (else the board is ambiguous)");
   if (!(std::isfinite(square) && square > 0.0 && square < 1.0))
-    return fail("square: must be in (0, 1) metres");
+    return OptionError(error, "square: must be in (0, 1) metres");
   if (!(std::isfinite(border) && border >= 0.5 && border <= 10.0))
-    return fail("border: must be in [0.5, 10] squares");
+    return OptionError(error, "border: must be in [0.5, 10] squares");
   return true;
 }
 

@@ -4,13 +4,10 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 // The convex hull of a box's eight corners (LIDAR frame, footprint
 // `corners` between heights z0 and z1) filled with `value`, unless a corner
@@ -52,21 +49,22 @@ std::vector<Eigen::Vector2d> Footprint(const Pose2d& pose, double x0, double x1,
 bool PalletMaskOptions::IsValid(std::string* error) const {
   for (double v : {block_below, block_above, pallet_below, pallet_above}) {
     if (!(std::isfinite(v) && v >= 0.0 && v <= 5.0))
-      return Fail(error,
-                  "block_below, block_above, pallet_below, pallet_above: must be in [0, 5] m");
+      return OptionError(
+          error, "block_below, block_above, pallet_below, pallet_above: must be in [0, 5] m");
   }
   if (block_below > pallet_below || block_above > pallet_above)
-    return Fail(error, "block_below, block_above: must not exceed pallet_below, pallet_above");
+    return OptionError(error,
+                       "block_below, block_above: must not exceed pallet_below, pallet_above");
   if (ignore_band_pixels < 0 || ignore_band_pixels > 100)
-    return Fail(error, "ignore_band_pixels: must be in [0, 100]");
+    return OptionError(error, "ignore_band_pixels: must be in [0, 100]");
   return true;
 }
 
 bool ColourCalibrationOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(min_match_ratio) && min_match_ratio >= 0.0 && min_match_ratio <= 1.0))
-    return Fail(error, "min_match_ratio: must be in [0, 1]");
+    return OptionError(error, "min_match_ratio: must be in [0, 1]");
   if (!(std::isfinite(max_position_sigma) && max_position_sigma > 0.0))
-    return Fail(error, "max_position_sigma: must be positive (metres)");
+    return OptionError(error, "max_position_sigma: must be positive (metres)");
   if (!mask.IsValid(error)) return false;
   return learning.IsValid(error);
 }

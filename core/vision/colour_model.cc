@@ -6,6 +6,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 namespace {
 
@@ -134,19 +136,16 @@ cv::Mat BalancedLab(const cv::Mat& bgr, const cv::Scalar& gains) {
 }
 
 bool ColourLearningOptions::IsValid(std::string* error) const {
-  auto fail = [error](const char* message) {
-    if (error) *error = message;
-    return false;
-  };
   if (pallet_components < 1 || pallet_components > 16)
-    return fail("pallet_components: must be in [1, 16]");
+    return OptionError(error, "pallet_components: must be in [1, 16]");
   if (background_components < 0 || background_components > 32)
-    return fail("background_components: must be in [0, 32]");
+    return OptionError(error, "background_components: must be in [0, 32]");
   if (!(std::isfinite(gate) && gate > 0.0 && gate <= 100.0))
-    return fail("gate: must be in (0, 100]");
+    return OptionError(error, "gate: must be in (0, 100]");
   if (!(std::isfinite(min_log_ratio) && std::abs(min_log_ratio) <= 100.0))
-    return fail("min_log_ratio: must be in [-100, 100]");
-  if (max_samples_per_class < 1000) return fail("max_samples_per_class: must be >= 1000");
+    return OptionError(error, "min_log_ratio: must be in [-100, 100]");
+  if (max_samples_per_class < 1000)
+    return OptionError(error, "max_samples_per_class: must be >= 1000");
   return true;
 }
 

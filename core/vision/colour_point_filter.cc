@@ -7,15 +7,11 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/option_checks.h"
 #include "core/vision/colour_calibration.h"
 
 namespace palletdock {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 bool InImage(const Eigen::Vector2d& p, int width, int height) {
   return p.x() >= 0.0 && p.y() >= 0.0 && p.x() < width && p.y() < height;
@@ -97,26 +93,26 @@ bool OccludedGap(const std::vector<size_t>& a, const std::vector<size_t>& b,
 
 bool ColourFilterOptions::IsValid(std::string* error) const {
   if (colour_window < 0 || colour_window > 20)
-    return Fail(error, "colour_window: must be in [0, 20]");
+    return OptionError(error, "colour_window: must be in [0, 20]");
   if (!(std::isfinite(roi_below) && roi_below >= 0.0 && roi_below <= 5.0))
-    return Fail(error, "roi_below: must be in [0, 5] metres");
+    return OptionError(error, "roi_below: must be in [0, 5] metres");
   if (!(std::isfinite(roi_above) && roi_above >= 0.0 && roi_above <= 5.0))
-    return Fail(error, "roi_above: must be in [0, 5] metres");
+    return OptionError(error, "roi_above: must be in [0, 5] metres");
   if (roi_padding < 0 || roi_padding > 1000)
-    return Fail(error, "roi_padding: must be in [0, 1000]");
+    return OptionError(error, "roi_padding: must be in [0, 1000]");
   if (opening_radius < 0 || opening_radius > 20)
-    return Fail(error, "opening_radius: must be in [0, 20]");
+    return OptionError(error, "opening_radius: must be in [0, 20]");
   if (closing_radius < 0 || closing_radius > 20)
-    return Fail(error, "closing_radius: must be in [0, 20]");
-  if (min_region_pixels < 1) return Fail(error, "min_region_pixels: must be >= 1");
-  if (min_region_points < 1) return Fail(error, "min_region_points: must be >= 1");
+    return OptionError(error, "closing_radius: must be in [0, 20]");
+  if (min_region_pixels < 1) return OptionError(error, "min_region_pixels: must be >= 1");
+  if (min_region_points < 1) return OptionError(error, "min_region_points: must be >= 1");
   if (!(std::isfinite(chauvenet_criterion) && chauvenet_criterion > 0.0 &&
         chauvenet_criterion < 1.0))
-    return Fail(error, "chauvenet_criterion: must be in (0, 1)");
+    return OptionError(error, "chauvenet_criterion: must be in (0, 1)");
   if (!(std::isfinite(margin_pixels) && margin_pixels >= 0.0 && margin_pixels <= 100.0))
-    return Fail(error, "margin_pixels: must be in [0, 100]");
+    return OptionError(error, "margin_pixels: must be in [0, 100]");
   if (!(std::isfinite(margin_sigmas) && margin_sigmas >= 0.0 && margin_sigmas <= 10.0))
-    return Fail(error, "margin_sigmas: must be in [0, 10]");
+    return OptionError(error, "margin_sigmas: must be in [0, 10]");
   return true;
 }
 

@@ -11,13 +11,10 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/option_checks.h"
+
 namespace palletdock {
 namespace {
-
-bool Fail(std::string* error, const char* message) {
-  if (error) *error = message;
-  return false;
-}
 
 struct PointToPlane {
   PointToPlane(const Eigen::Vector3d& n, double d, const Eigen::Vector2d& p)
@@ -147,12 +144,14 @@ StatusOr<BoardObservation> BoardPlaneFromCorners(const std::vector<cv::Point2f>&
 
 bool BoardPointOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(min_angle) && std::isfinite(max_angle) && min_angle < max_angle))
-    return Fail(error, "min_angle: must be finite and below max_angle");
-  if (!(std::isfinite(max_gap) && max_gap > 0.0)) return Fail(error, "max_gap: must be positive");
+    return OptionError(error, "min_angle: must be finite and below max_angle");
+  if (!(std::isfinite(max_gap) && max_gap > 0.0))
+    return OptionError(error, "max_gap: must be positive");
   if (!(std::isfinite(max_line_distance) && max_line_distance > 0.0))
-    return Fail(error, "max_line_distance: must be positive");
-  if (edge_beams < 0 || edge_beams > 100) return Fail(error, "edge_beams: must be in [0, 100]");
-  if (min_points < 3) return Fail(error, "min_points: must be at least 3");
+    return OptionError(error, "max_line_distance: must be positive");
+  if (edge_beams < 0 || edge_beams > 100)
+    return OptionError(error, "edge_beams: must be in [0, 100]");
+  if (min_points < 3) return OptionError(error, "min_points: must be at least 3");
   return true;
 }
 
@@ -203,11 +202,11 @@ StatusOr<std::vector<Eigen::Vector2d>> ExtractBoardPoints(const std::vector<Lase
 
 bool ExtrinsicCalibrationOptions::IsValid(std::string* error) const {
   if (max_iterations < 1 || max_iterations > 10000)
-    return Fail(error, "max_iterations: must be in [1, 10000]");
+    return OptionError(error, "max_iterations: must be in [1, 10000]");
   if (!(std::isfinite(corner_sigma) && corner_sigma > 0.0))
-    return Fail(error, "corner_sigma: must be positive");
+    return OptionError(error, "corner_sigma: must be positive");
   if (!(std::isfinite(laser_sigma) && laser_sigma > 0.0))
-    return Fail(error, "laser_sigma: must be positive");
+    return OptionError(error, "laser_sigma: must be positive");
   return true;
 }
 

@@ -89,6 +89,10 @@ target_compile_definitions(hardening_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(hardening_integration_test palletdockd)
 palletdock_add_test(hardening_unit_test hardening_unit_test.cc LIBS palletdock_server)
+# palletdockd's flag and config-key table (server_options.cc) against
+# ServerConfig and docs/operations.md.
+palletdock_add_test(server_options_test server_options_test.cc LIBS palletdock_server)
+target_compile_definitions(server_options_test PRIVATE PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Docking accuracy of simulated trucks over live streams, with emulated
 # network latency, jitter and loss.
 palletdock_add_test(dock_accuracy_integration_test

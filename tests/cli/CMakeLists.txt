@@ -1,0 +1,1 @@
+palletdock_add_test(command_line_test command_line_test.cc LIBS palletdock_cli)
