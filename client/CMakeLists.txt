@@ -21,7 +21,7 @@ add_executable(palletctl
   palletctl/calibrate_colour_command.cc
   palletctl/tls_flags.cc
 )
-target_link_libraries(palletctl PRIVATE palletdock_core palletdock_adapters palletdock_client)
+target_link_libraries(palletctl PRIVATE palletdock_core palletdock_proto palletdock_client)
 target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(python)

@@ -1,7 +1,13 @@
 # The wire API and, through protobuf's JSON mapping, the JSON file formats of
 # docs/formats.md. Generated headers are included as "palletdock/v1/xxx.pb.h".
+#
+# palletdock_proto: the generated messages of every palletdock.v1 file (the
+# service's too: its .pb.cc holds messages only) and, in convert/, the
+# proto <-> core conversion that the server and the client share. It knows
+# protobuf but not gRPC, so palletctl --local and the tests use it without a
+# channel.
 add_library(palletdock_proto STATIC)
-target_sources(palletdock_proto PRIVATE
+set(palletdock_proto_files
   palletdock/v1/geometry.proto
   palletdock/v1/scan.proto
   palletdock/v1/model.proto
@@ -10,20 +16,21 @@ target_sources(palletdock_proto PRIVATE
   palletdock/v1/planning.proto
   palletdock/v1/calibration.proto
   palletdock/v1/colour_model.proto
+  palletdock/v1/palletdock_service.proto
 )
+target_sources(palletdock_proto PRIVATE ${palletdock_proto_files})
 protobuf_generate(TARGET palletdock_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(palletdock_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(palletdock_proto PUBLIC protobuf::libprotobuf)
+target_link_libraries(palletdock_proto PUBLIC palletdock_core protobuf::libprotobuf)
+add_subdirectory(convert)
 
-# The gRPC services (messages and stubs: palletdock.v1 and the standard
-# grpc.health.v1) and palletdockd's config file, apart
-# so that palletdock_proto, which palletctl --local and the adapters use,
-# stays free of gRPC.
+# The gRPC services (the stubs of palletdock.v1 and the standard
+# grpc.health.v1) and palletdockd's config file, apart so that
+# palletdock_proto stays free of gRPC.
 add_library(palletdock_grpc STATIC)
 target_sources(palletdock_grpc PRIVATE
-  palletdock/v1/palletdock_service.proto
   palletdock/v1/server_config.proto
   grpc/health/v1/health.proto
 )
@@ -31,6 +38,7 @@ protobuf_generate(TARGET palletdock_grpc LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET palletdock_grpc LANGUAGE grpc
+  PROTOS palletdock/v1/palletdock_service.proto grpc/health/v1/health.proto
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=\$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}

@@ -1,6 +1,4 @@
-add_subdirectory(adapters)
-
-# palletdockd: the gRPC service over the adapters and core. Everything but
+# palletdockd: the gRPC service over the conversion library (proto/convert) and core. Everything but
 # main() is a library so the tests can run the pieces in-process too.
 add_library(palletdock_server STATIC
   allocator_tuning.cc
@@ -27,7 +25,7 @@ add_library(palletdock_server STATIC
 )
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(palletdock_server PUBLIC
-  palletdock_core palletdock_adapters palletdock_grpc
+  palletdock_core palletdock_proto palletdock_grpc
   gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
 
 add_executable(palletdockd main.cc)

@@ -7,9 +7,9 @@
 
 #include "core/docking/posture_prediction.h"
 #include "core/planning/docking_goal.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
 
 namespace palletdock::server {
 namespace {

@@ -7,8 +7,8 @@
 
 #include "core/planning/docking_goal.h"
 #include "core/planning/path_solver.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "server/grpc_status.h"
 #include "server/pool_call.h"
 

@@ -6,8 +6,8 @@
 #include <thread>
 
 #include "palletdock/v1/server_config.pb.h"
-#include "server/adapters/colour_model_adapter.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/colour_model_adapter.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock::server {
 namespace {

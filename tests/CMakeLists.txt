@@ -10,7 +10,7 @@ function(palletdock_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(dir common geometry model scan localize sim planning vision docking adapters client server deploy soak)
+foreach(dir common geometry model scan localize sim planning vision docking convert client server deploy soak)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

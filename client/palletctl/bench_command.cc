@@ -27,7 +27,7 @@
 #include "core/model/builtin_models.h"
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scene_generator.h"
-#include "server/adapters/localize_adapter.h"
+#include "proto/convert/localize_adapter.h"
 
 namespace palletdock::palletctl {
 namespace {

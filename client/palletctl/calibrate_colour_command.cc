@@ -13,9 +13,9 @@
 #include "client/palletctl/commands.h"
 #include "core/localize/localizer.h"
 #include "core/vision/colour_calibration.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/colour_model_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/colour_model_adapter.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock::palletctl {
 namespace {

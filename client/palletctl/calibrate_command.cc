@@ -15,8 +15,8 @@
 #include "core/vision/chessboard.h"
 #include "core/vision/extrinsic_calibration.h"
 #include "core/vision/intrinsic_calibration.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock::palletctl {
 namespace {

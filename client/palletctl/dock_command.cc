@@ -13,7 +13,7 @@
 #include "client/palletctl/simulated_truck.h"
 #include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock::palletctl {
 namespace {

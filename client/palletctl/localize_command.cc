@@ -22,12 +22,12 @@
 #include "core/model/builtin_models.h"
 #include "core/vision/colour_point_filter.h"
 #include "core/vision/vision_localization.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/colour_model_adapter.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/model_adapter.h"
-#include "server/adapters/pose_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/colour_model_adapter.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/model_adapter.h"
+#include "proto/convert/pose_adapter.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock::palletctl {
 namespace {

@@ -10,9 +10,9 @@
 #include "core/localize/localizer.h"
 #include "core/localize/site_model_fit.h"
 #include "core/model/model_deviation.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/model_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/model_adapter.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock::palletctl {
 namespace {

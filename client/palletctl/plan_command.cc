@@ -15,7 +15,7 @@
 #include "core/planning/docking_goal.h"
 #include "core/planning/path_solver.h"
 #include "core/planning/velocity_profile.h"
-#include "server/adapters/path_adapter.h"
+#include "proto/convert/path_adapter.h"
 
 namespace palletdock::palletctl {
 namespace {

@@ -16,8 +16,8 @@
 #include "core/geometry/angle.h"
 #include "core/model/builtin_models.h"
 #include "core/sim/docking_simulation.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/path_adapter.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/path_adapter.h"
 
 namespace palletdock::palletctl {
 namespace {

@@ -17,8 +17,8 @@
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scanner.h"
 #include "core/sim/scene_generator.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock::palletctl {
 namespace {

@@ -18,11 +18,11 @@
 #include "core/sim/scanner.h"
 #include "core/sim/scene_appearance.h"
 #include "core/sim/tricycle_forklift_model.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
-#include "server/adapters/scan_adapter.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
+#include "proto/convert/scan_adapter.h"
 
 namespace palletdock::palletctl {
 namespace {

@@ -1,6 +1,6 @@
 #include "client/palletctl/vision_flags.h"
 
-#include "server/adapters/colour_model_adapter.h"
+#include "proto/convert/colour_model_adapter.h"
 
 namespace palletdock::palletctl {
 

@@ -14,5 +14,5 @@ foreach(bench localizer planning vision)
 endforeach()
 # Reads request files for the real-scan benchmark.
 if(TARGET localizer_benchmark)
-  target_link_libraries(localizer_benchmark PRIVATE palletdock_adapters)
+  target_link_libraries(localizer_benchmark PRIVATE palletdock_proto)
 endif()

@@ -20,7 +20,7 @@
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scanner.h"
 #include "core/sim/scene_generator.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock {
 namespace {

@@ -1,6 +1,6 @@
 foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test
         palletctl_model_fit_test palletctl_ros_scan_test palletctl_cli_frictions_test)
-  palletdock_add_test(${name} ${name}.cc LIBS palletdock_adapters)
+  palletdock_add_test(${name} ${name}.cc LIBS palletdock_proto)
   target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
                                              PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} palletctl)

@@ -13,7 +13,7 @@
 
 #include "core/geometry/angle.h"
 #include "palletdock/v1/planning.pb.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 #include "tests/client/palletctl_runner.h"
 
 namespace palletdock {

@@ -13,8 +13,8 @@
 #include "core/geometry/ray_cast.h"
 #include "core/model/builtin_models.h"
 #include "palletdock/v1/localize.pb.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/request_files.h"
 #include "tests/client/palletctl_runner.h"
 
 namespace palletdock {

@@ -12,9 +12,9 @@
 #include "core/model/model_deviation.h"
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/model.pb.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/model_adapter.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/model_adapter.h"
+#include "proto/convert/request_files.h"
 #include "tests/client/palletctl_runner.h"
 
 namespace palletdock {

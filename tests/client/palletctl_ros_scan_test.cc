@@ -10,7 +10,7 @@
 #include "core/geometry/pose2d.h"
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/sim.pb.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 #include "tests/client/palletctl_runner.h"
 
 namespace palletdock {

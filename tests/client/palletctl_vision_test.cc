@@ -16,9 +16,9 @@
 #include "core/vision/chessboard.h"
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/sim.pb.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/request_files.h"
 #include "tests/client/palletctl_runner.h"
 
 namespace palletdock {

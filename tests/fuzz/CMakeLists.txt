@@ -31,7 +31,7 @@ if(NOT PALLETDOCK_FUZZ)
     set_tests_properties(fuzz_replay_${target} PROPERTIES LABELS "fuzz-replay" TIMEOUT 120)
   endforeach()
 
-  palletdock_add_test(encoded_image_size_test encoded_image_size_test.cc LIBS palletdock_adapters)
+  palletdock_add_test(encoded_image_size_test encoded_image_size_test.cc LIBS palletdock_proto)
 
   # Builds the clang tree in a sub-directory over this build's libraries and
   # fuzzes every target for 10 s. Fails when clang or libFuzzer is missing:
@@ -55,7 +55,6 @@ set(PALLETDOCK_FUZZ_PREBUILT_DIR "${PROJECT_SOURCE_DIR}/build" CACHE PATH
 set(prebuilt ${PALLETDOCK_FUZZ_PREBUILT_DIR})
 set(archives
   ${prebuilt}/server/libpalletdock_server.a
-  ${prebuilt}/server/adapters/libpalletdock_adapters.a
   ${prebuilt}/proto/libpalletdock_grpc.a
   ${prebuilt}/proto/libpalletdock_proto.a
   ${prebuilt}/core/libpalletdock_core.a)
@@ -72,15 +71,15 @@ set(instrument -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover
 set(sanitize_link -fsanitize=fuzzer,address,undefined)
 
 add_library(palletdock_fuzz_instrumented OBJECT
-  ${PROJECT_SOURCE_DIR}/server/adapters/calibration_adapter.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/encoded_image_size.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/json_io.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/localize_adapter.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/model_adapter.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/path_adapter.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/pose_adapter.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/request_files.cc
-  ${PROJECT_SOURCE_DIR}/server/adapters/scan_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/calibration_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/encoded_image_size.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/json_io.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/localize_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/model_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/path_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/pose_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/request_files.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/scan_adapter.cc
   ${PROJECT_SOURCE_DIR}/server/dock_handler.cc
   ${PROJECT_SOURCE_DIR}/server/localize_handler.cc
   ${PROJECT_SOURCE_DIR}/server/plan_path_handler.cc

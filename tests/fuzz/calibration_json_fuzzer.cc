@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "server/adapters/calibration_adapter.h"
+#include "proto/convert/calibration_adapter.h"
 #include "tests/fuzz/expect_rejection.h"
 #include "tests/fuzz/scratch_file.h"
 

@@ -1,6 +1,6 @@
 // EncodedImageSize against images OpenCV encodes at known sizes, and against
 // the header forms it must refuse without decoding.
-#include "server/adapters/encoded_image_size.h"
+#include "proto/convert/encoded_image_size.h"
 
 #include <gtest/gtest.h>
 

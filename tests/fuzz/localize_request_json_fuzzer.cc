@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "server/adapters/request_files.h"
+#include "proto/convert/request_files.h"
 #include "tests/fuzz/expect_rejection.h"
 #include "tests/fuzz/scratch_file.h"
 

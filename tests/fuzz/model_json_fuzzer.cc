@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "server/adapters/model_adapter.h"
+#include "proto/convert/model_adapter.h"
 #include "tests/fuzz/expect_rejection.h"
 #include "tests/fuzz/scratch_file.h"
 

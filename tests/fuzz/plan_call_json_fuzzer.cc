@@ -6,7 +6,7 @@
 #include <string_view>
 
 #include "palletdock/v1/palletdock_service.pb.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 #include "server/plan_path_handler.h"
 #include "tests/fuzz/expect_rejection.h"
 

@@ -1,11 +1,11 @@
-#include "server/adapters/path_adapter.h"
+#include "proto/convert/path_adapter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/planning/path_solver.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

@@ -3,7 +3,7 @@ palletdock_add_test(server_integration_test
   server_integration_test.cc
   server_process.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(server_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
@@ -13,7 +13,7 @@ add_dependencies(server_integration_test palletdockd palletctl)
 palletdock_add_test(fault_integration_test
   fault_integration_test.cc
   server_process.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(fault_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_integration_test palletdockd)
@@ -21,7 +21,7 @@ palletdock_add_test(fault_resume_integration_test
   fault_resume_integration_test.cc
   server_process.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(fault_resume_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_resume_integration_test palletdockd)
@@ -41,7 +41,7 @@ palletdock_add_test(rate_limiter_test rate_limiter_test.cc LIBS palletdock_serve
 palletdock_add_test(tls_integration_test
   tls_integration_test.cc
   server_process.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(tls_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
@@ -73,7 +73,7 @@ palletdock_add_test(dock_vision_integration_test
   dock_vision_integration_test.cc
   server_process.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(dock_vision_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_vision_integration_test palletdockd)
@@ -84,7 +84,7 @@ add_dependencies(dock_vision_integration_test palletdockd)
 palletdock_add_test(hardening_integration_test
   hardening_integration_test.cc
   server_process.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(hardening_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(hardening_integration_test palletdockd)
@@ -95,7 +95,7 @@ palletdock_add_test(dock_accuracy_integration_test
   dock_accuracy_integration_test.cc
   server_process.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_adapters)
+  LIBS palletdock_client palletdock_proto)
 target_compile_definitions(dock_accuracy_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_accuracy_integration_test palletdockd)

@@ -12,9 +12,9 @@
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/simulated_truck.h"
 #include "core/sim/camera_renderer.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {

@@ -20,9 +20,9 @@
 #include "core/geometry/angle.h"
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scene_generator.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {

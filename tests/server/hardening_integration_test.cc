@@ -25,9 +25,9 @@
 
 #include "client/lib/palletdock_client.h"
 #include "core/geometry/angle.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {

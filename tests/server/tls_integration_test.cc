@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "client/lib/palletdock_client.h"
-#include "server/adapters/path_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/path_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {

@@ -12,8 +12,8 @@
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scene_generator.h"
 #include "palletdock/v1/sim.pb.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock {
 namespace {

@@ -39,9 +39,9 @@
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scanner.h"
 #include "core/sim/scene_generator.h"
-#include "server/adapters/calibration_adapter.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/calibration_adapter.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/pose_adapter.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {

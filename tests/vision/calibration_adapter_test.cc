@@ -1,5 +1,5 @@
 // The calibration file of docs/formats.md through the adapters.
-#include "server/adapters/calibration_adapter.h"
+#include "proto/convert/calibration_adapter.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "core/sim/camera_renderer.h"
 #include "palletdock/v1/calibration.pb.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

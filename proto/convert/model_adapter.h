@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_MODEL_ADAPTER_H_
-#define PALLETDOCK_SERVER_ADAPTERS_MODEL_ADAPTER_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_MODEL_ADAPTER_H_
+#define PALLETDOCK_PROTO_CONVERT_MODEL_ADAPTER_H_
 
 #include <string>
 
@@ -26,4 +26,4 @@ StatusOr<PalletModel> ResolveModel(const std::string& name_or_path,
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_MODEL_ADAPTER_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_MODEL_ADAPTER_H_

@@ -1,9 +1,9 @@
-#include "server/adapters/path_adapter.h"
+#include "proto/convert/path_adapter.h"
 
 #include <cmath>
 #include <vector>
 
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 

@@ -1,12 +1,12 @@
-#include "server/adapters/localize_adapter.h"
+#include "proto/convert/localize_adapter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "palletdock/v1/sim.pb.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/request_files.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/request_files.h"
 
 namespace palletdock {
 namespace {

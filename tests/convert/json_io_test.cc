@@ -1,4 +1,4 @@
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_PATH_ADAPTER_H_
-#define PALLETDOCK_SERVER_ADAPTERS_PATH_ADAPTER_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_PATH_ADAPTER_H_
+#define PALLETDOCK_PROTO_CONVERT_PATH_ADAPTER_H_
 
 #include <string>
 
@@ -37,4 +37,4 @@ v1::DockingSimulationSummary DockingSummaryToProto(const DockingSimulationResult
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_PATH_ADAPTER_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_PATH_ADAPTER_H_

@@ -1,4 +1,4 @@
-#include "server/adapters/colour_model_adapter.h"
+#include "proto/convert/colour_model_adapter.h"
 
 #include <gtest/gtest.h>
 

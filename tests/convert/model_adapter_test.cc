@@ -1,4 +1,4 @@
-#include "server/adapters/model_adapter.h"
+#include "proto/convert/model_adapter.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "core/model/builtin_models.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

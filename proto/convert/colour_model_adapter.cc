@@ -1,8 +1,8 @@
-#include "server/adapters/colour_model_adapter.h"
+#include "proto/convert/colour_model_adapter.h"
 
 #include <google/protobuf/util/json_util.h>
 
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

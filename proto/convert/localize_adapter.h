@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_LOCALIZE_ADAPTER_H_
-#define PALLETDOCK_SERVER_ADAPTERS_LOCALIZE_ADAPTER_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_LOCALIZE_ADAPTER_H_
+#define PALLETDOCK_PROTO_CONVERT_LOCALIZE_ADAPTER_H_
 
 #include <string>
 
@@ -34,4 +34,4 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_LOCALIZE_ADAPTER_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_LOCALIZE_ADAPTER_H_

@@ -1,4 +1,4 @@
-#include "server/adapters/encoded_image_size.h"
+#include "proto/convert/encoded_image_size.h"
 
 #include <cstddef>
 

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_JSON_IO_H_
-#define PALLETDOCK_SERVER_ADAPTERS_JSON_IO_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_JSON_IO_H_
+#define PALLETDOCK_PROTO_CONVERT_JSON_IO_H_
 
 #include <google/protobuf/message.h>
 
@@ -45,4 +45,4 @@ std::string MessageToJson(const google::protobuf::Message& message);
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_JSON_IO_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_JSON_IO_H_

@@ -1,4 +1,4 @@
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/struct.pb.h>

@@ -1,4 +1,4 @@
-#include "server/adapters/request_files.h"
+#include "proto/convert/request_files.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_SCAN_ADAPTER_H_
-#define PALLETDOCK_SERVER_ADAPTERS_SCAN_ADAPTER_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_SCAN_ADAPTER_H_
+#define PALLETDOCK_PROTO_CONVERT_SCAN_ADAPTER_H_
 
 #include "core/common/status.h"
 #include "core/scan/laser_scan.h"
@@ -22,4 +22,4 @@ v1::LaserScan ScanToProto(const LaserScan& scan);
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_SCAN_ADAPTER_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_SCAN_ADAPTER_H_

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_REQUEST_FILES_H_
-#define PALLETDOCK_SERVER_ADAPTERS_REQUEST_FILES_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
+#define PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
 
 #include <cstdint>
 #include <string>
@@ -46,4 +46,4 @@ std::string SceneTruthToJson(const std::string& kind, uint64_t seed, const std::
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_REQUEST_FILES_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_ENCODED_IMAGE_SIZE_H_
-#define PALLETDOCK_SERVER_ADAPTERS_ENCODED_IMAGE_SIZE_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_ENCODED_IMAGE_SIZE_H_
+#define PALLETDOCK_PROTO_CONVERT_ENCODED_IMAGE_SIZE_H_
 
 #include <cstdint>
 #include <string_view>
@@ -24,4 +24,4 @@ StatusOr<ImageSize> EncodedImageSize(std::string_view data);
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_ENCODED_IMAGE_SIZE_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_ENCODED_IMAGE_SIZE_H_

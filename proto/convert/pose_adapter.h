@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_ADAPTERS_POSE_ADAPTER_H_
-#define PALLETDOCK_SERVER_ADAPTERS_POSE_ADAPTER_H_
+#ifndef PALLETDOCK_PROTO_CONVERT_POSE_ADAPTER_H_
+#define PALLETDOCK_PROTO_CONVERT_POSE_ADAPTER_H_
 
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
@@ -15,4 +15,4 @@ v1::Pose2D PoseToProto(const Pose2d& pose);
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_ADAPTERS_POSE_ADAPTER_H_
+#endif  // PALLETDOCK_PROTO_CONVERT_POSE_ADAPTER_H_

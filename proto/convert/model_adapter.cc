@@ -1,11 +1,11 @@
-#include "server/adapters/model_adapter.h"
+#include "proto/convert/model_adapter.h"
 
 #include <filesystem>
 #include <utility>
 #include <vector>
 
 #include "core/model/builtin_models.h"
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

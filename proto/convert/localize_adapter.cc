@@ -1,7 +1,7 @@
-#include "server/adapters/localize_adapter.h"
+#include "proto/convert/localize_adapter.h"
 
-#include "server/adapters/pose_adapter.h"
-#include "server/adapters/scan_adapter.h"
+#include "proto/convert/pose_adapter.h"
+#include "proto/convert/scan_adapter.h"
 
 namespace palletdock {
 namespace {

@@ -1,4 +1,4 @@
-#include "server/adapters/scan_adapter.h"
+#include "proto/convert/scan_adapter.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,6 +1,6 @@
-#include "server/adapters/calibration_adapter.h"
+#include "proto/convert/calibration_adapter.h"
 
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {

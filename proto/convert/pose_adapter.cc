@@ -1,4 +1,4 @@
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/pose_adapter.h"
 
 namespace palletdock {
 

@@ -1,4 +1,4 @@
-#include "server/adapters/request_files.h"
+#include "proto/convert/request_files.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,10 +9,10 @@
 #include "core/model/builtin_models.h"
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/sim.pb.h"
-#include "server/adapters/json_io.h"
-#include "server/adapters/localize_adapter.h"
-#include "server/adapters/model_adapter.h"
-#include "server/adapters/pose_adapter.h"
+#include "proto/convert/json_io.h"
+#include "proto/convert/localize_adapter.h"
+#include "proto/convert/model_adapter.h"
+#include "proto/convert/pose_adapter.h"
 
 namespace palletdock {
 

@@ -1,11 +1,11 @@
-#include "server/adapters/scan_adapter.h"
+#include "proto/convert/scan_adapter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "server/adapters/json_io.h"
+#include "proto/convert/json_io.h"
 
 namespace palletdock {
 namespace {
