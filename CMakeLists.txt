@@ -23,12 +23,28 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# palletdock_include_root(TARGET DIR...): TARGET's public include root holds
+# only the DIRs of the source tree (symbolic links under the build tree), so
+# that includes keep their "core/localize/localizer.h" form while the build
+# enforces the layers of docs/design.md: a file can include only what the
+# targets it links export (core cannot include proto/ or server/, the server
+# cannot include core/sim).
+function(palletdock_include_root target)
+  set(root ${PROJECT_BINARY_DIR}/include/${target})
+  file(REMOVE_RECURSE ${root})  # removes the links, never what they point to
+  foreach(dir ${ARGN})
+    get_filename_component(parent ${root}/${dir} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${root}/${dir} SYMBOLIC)
+  endforeach()
+  target_include_directories(${target} PUBLIC ${root})
+endfunction()
+
 add_subdirectory(core)
-foreach(dir proto server client deploy)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(deploy)
 
 if(PALLETDOCK_BUILD_TESTS)
   enable_testing()

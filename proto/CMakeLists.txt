@@ -24,6 +24,7 @@ protobuf_generate(TARGET palletdock_proto LANGUAGE cpp
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(palletdock_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(palletdock_proto PUBLIC palletdock_core protobuf::libprotobuf)
+palletdock_include_root(palletdock_proto proto/convert)
 add_subdirectory(convert)
 
 # The gRPC services (the stubs of palletdock.v1 and the standard

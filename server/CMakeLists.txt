@@ -7,6 +7,7 @@ add_library(palletdock_server STATIC
   grpc_status.cc
   health_service.cc
   http_endpoint.cc
+  localization_metrics.cc
   localize_handler.cc
   log.cc
   malformed_request.cc
@@ -17,12 +18,14 @@ add_library(palletdock_server STATIC
   process_metrics.cc
   prometheus_metrics.cc
   rate_limiter.cc
+  request_checks.cc
   server_options.cc
   session_registry.cc
   tls_credentials.cc
   tls_identity.cc
   work_pool.cc
 )
+palletdock_include_root(palletdock_server server)
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(palletdock_server PUBLIC
   palletdock_core palletdock_proto palletdock_grpc

@@ -6,14 +6,16 @@ include(GoogleTest)
 function(palletdock_add_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE palletdock_core ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  # Tests may include anything (fixtures under tests/, the simulator).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} palletdock_sim palletdock_core
+                        GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(dir common geometry model scan localize sim planning vision docking convert client server deploy soak)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir geometry model scan localize sim planning vision docking convert client server
+        deploy soak)
+  add_subdirectory(${dir})
 endforeach()
 add_subdirectory(fuzz)
 

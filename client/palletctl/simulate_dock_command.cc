@@ -17,6 +17,7 @@
 #include "core/model/builtin_models.h"
 #include "core/sim/docking_simulation.h"
 #include "proto/convert/json_io.h"
+#include "proto/convert/sim/docking_summary_adapter.h"
 #include "proto/convert/path_adapter.h"
 
 namespace palletdock::palletctl {

@@ -1,4 +1,4 @@
-target_sources(palletdock_core PRIVATE
+target_sources(palletdock_sim PRIVATE
   scene.cc
   scanner.cc
   lidar_simulator.cc

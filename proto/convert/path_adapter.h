@@ -7,7 +7,6 @@
 #include "core/planning/path.h"
 #include "core/planning/posture.h"
 #include "core/planning/velocity_profile.h"
-#include "core/sim/docking_simulation.h"
 #include "palletdock/v1/planning.pb.h"
 
 namespace palletdock {
@@ -28,12 +27,6 @@ StatusOr<Path> PathFromProto(const v1::Path& path);
 
 // One JSON line of a path, snake_case field names (docs/formats.md).
 std::string PathToJson(const v1::Path& path);
-
-// The summary of a simulated docking run; its plan sampled every
-// `sample_step` metres.
-v1::DockingSimulationSummary DockingSummaryToProto(const DockingSimulationResult& result,
-                                                   const std::string& vehicle, uint64_t seed,
-                                                   double sample_step);
 
 }  // namespace palletdock
 

@@ -4,15 +4,13 @@ find_package(benchmark REQUIRED)
 # measured by running them by hand (see docs/accuracy.md), not asserted.
 function(palletdock_add_benchmark name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE palletdock_core benchmark::benchmark benchmark::benchmark_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE palletdock_sim palletdock_core benchmark::benchmark
+                        benchmark::benchmark_main)
 endfunction()
 
-foreach(bench localizer planning vision)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}_benchmark.cc)
-    palletdock_add_benchmark(${bench}_benchmark ${bench}_benchmark.cc)
-  endif()
-endforeach()
+palletdock_add_benchmark(localizer_benchmark localizer_benchmark.cc)
+palletdock_add_benchmark(planning_benchmark planning_benchmark.cc)
+palletdock_add_benchmark(vision_benchmark vision_benchmark.cc)
 # Reads request files for the real-scan benchmark.
-if(TARGET localizer_benchmark)
-  target_link_libraries(localizer_benchmark PRIVATE palletdock_proto)
-endif()
+target_link_libraries(localizer_benchmark PRIVATE palletdock_proto)
