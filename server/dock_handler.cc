@@ -10,20 +10,21 @@
 #include <utility>
 
 #include "core/geometry/angle.h"
-#include "core/model/builtin_models.h"
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
 #include "core/vision/vision_localization.h"
 #include "proto/convert/calibration_adapter.h"
-#include "proto/convert/encoded_image_size.h"
+#include "proto/convert/call_model.h"
 #include "proto/convert/colour_model_adapter.h"
-#include "proto/convert/model_adapter.h"
+#include "proto/convert/encoded_image_size.h"
+#include "proto/convert/image_decoding.h"
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
 #include "proto/convert/scan_adapter.h"
+#include "proto/convert/vehicle_adapter.h"
 #include "server/grpc_status.h"
-#include "server/localize_handler.h"
-#include "server/plan_path_handler.h"
+#include "server/localization_metrics.h"
+#include "server/request_checks.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -155,7 +156,7 @@ StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
     reservation = budget->TryReserve(DecodedImageBytes(*calibration));
     if (!reservation) return StampedImage{image.stamp(), nullptr};
   }
-  StatusOr<cv::Mat> bgr = DecodeImage(image.image(), limits);
+  StatusOr<cv::Mat> bgr = DecodeImage(image.image(), ImageLimitsOf(limits));
   if (!bgr.ok()) return Prefixed("image.", bgr.status());
   if (bgr->cols != calibration->image_width || bgr->rows != calibration->image_height)
     return wrong_size(bgr->cols, bgr->rows);
@@ -209,23 +210,14 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
     return Status::InvalidArgument(
         "start." + (message.rfind("prior", 0) == 0 ? "pallet_" + message : message));
   }
-  if (start.has_model_definition()) {
-    if (start.has_model())
-      return Status::InvalidArgument("start.model: give either model or model_definition");
-    StatusOr<std::shared_ptr<const PalletModel>> model =
-        ClientModel(start.model_definition(), options.limits, "start.model_definition");
-    if (!model.ok()) return model.status();
-    params.model = std::move(model).value();
-    params.model_name = params.model->name();
-    params.client_model = true;
-  } else {
-    params.model_name = start.has_model() ? start.model() : "euro";
-    StatusOr<PalletModel> model = BuiltinModel(params.model_name);
-    if (!model.ok())
-      return Status::InvalidArgument("start.model: '" + CappedText(params.model_name, 64) +
-                                     "' is not a built-in model");
-    params.model = std::make_shared<const PalletModel>(std::move(model).value());
-  }
+  StatusOr<CallModel> model = ModelOfCall(
+      start.has_model() ? std::optional<std::string>(start.model()) : std::nullopt,
+      start.has_model_definition() ? &start.model_definition() : nullptr,
+      ClientModelLimitsOf(options.limits), "start.model", "start.model_definition");
+  if (!model.ok()) return model.status();
+  params.model = std::move(model->model);
+  params.model_name = std::move(model->name);
+  params.client_model = model->client_model;
   if (start.has_calibration()) {
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(start.calibration());
     if (!calibration.ok()) return Prefixed("start.calibration.", calibration.status());

@@ -7,6 +7,7 @@
 
 #include "core/docking/posture_prediction.h"
 #include "core/planning/docking_goal.h"
+#include "proto/convert/diagnostics_adapter.h"
 #include "proto/convert/localize_adapter.h"
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
@@ -197,16 +198,7 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
   } else {
     *report->mutable_result() = ResultToProto("", *result);
     report->mutable_result()->clear_file();
-    report->mutable_diagnostics()->set_localize_seconds(result->diagnostics.elapsed_seconds);
-    report->mutable_diagnostics()->set_points(result->diagnostics.points);
-    report->mutable_diagnostics()->set_points_removed_by_filter(
-        result->diagnostics.points_removed_by_filter);
-    report->mutable_diagnostics()->set_points_in_region(result->diagnostics.points_in_region);
-    report->mutable_diagnostics()->set_vision(FilterUseName(result->diagnostics.filter_use));
-    report->mutable_diagnostics()->set_vision_fallback_reason(
-        result->diagnostics.filter_fallback_reason);
-    report->mutable_diagnostics()->set_generations(result->diagnostics.generations);
-    report->mutable_diagnostics()->set_energy_evaluations(result->diagnostics.energy_evaluations);
+    *report->mutable_diagnostics() = DiagnosticsToProto(result->diagnostics);
   }
   const bool accepted = result.ok() && result->accepted && !result->pallets.empty();
 

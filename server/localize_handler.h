@@ -7,7 +7,6 @@
 #include <chrono>
 #include <functional>
 #include <memory>
-#include <opencv2/core.hpp>
 #include <string>
 
 #include "core/common/metrics_sink.h"
@@ -40,37 +39,6 @@ struct LocalizeJob {
 // the call's root ("request.scans[1].ranges: ...", "model_definition.blocks[0].width: ...").
 StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
                                          const ServerOptions& options);
-
-// Checks a scan list against the limits; `field` prefixes messages
-// ("request.scans" gives "request.scans[3].ranges: ...").
-Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& scans,
-                       const RequestLimits& limits, const std::string& field);
-
-// The image of a call as 8-bit BGR, within the limits; errors name the
-// field from the image ("image.data: ...", "image.encoding: ...").
-StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const RequestLimits& limits);
-
-// A client's model (model_definition) within `limits`, checked before any
-// work and in order of cost: the name's length and the block count first
-// (the overlap check is quadratic in blocks), then the model, its extent and
-// the bytes of the distance field a localization would build. `field`
-// prefixes messages ("model_definition" gives "model_definition.blocks: ...").
-StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& model,
-                                                         const RequestLimits& limits,
-                                                         const std::string& field);
-
-// The value of the "model" metric label: a built-in model's name; client
-// models share "model_definition", so that clients cannot grow the metrics
-// without bound by sending new names.
-std::string ModelLabel(const std::string& model_name, bool client_model);
-
-// Checks one scan's beam count; `field` prefixes messages ("scan.ranges: ...").
-Status CheckBeamLimits(const v1::LaserScan& scan, const RequestLimits& limits,
-                       const std::string& field);
-
-// Reports one localization's outcome and search effort.
-void ReportLocalization(MetricsSink* metrics, const std::string& model,
-                        const StatusOr<LocalizeResult>& result);
 
 // The Localize RPC: validate, run on the work pool, translate back.
 class LocalizeHandler {

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/common/capped_text.h"
+
 namespace palletdock::server {
 
 using LogFields = std::vector<std::pair<std::string, std::string>>;
@@ -18,11 +20,6 @@ using LogFields = std::vector<std::pair<std::string, std::string>>;
 // name or a NUL in it neither floods nor cuts the line), so that log tools can
 // filter by truck or outcome.
 void LogEvent(const std::string& event, const LogFields& fields);
-
-// `text` made safe to echo (in a grpc-message, a log line): control
-// characters and NUL become '?', and beyond `max_bytes` it is cut (at a
-// UTF-8 character boundary) with "...[N bytes cut]" appended.
-std::string CappedText(const std::string& text, size_t max_bytes);
 
 // Longest log field value and error message echoed to a client.
 inline constexpr size_t kMaxLogValueBytes = 1024;

@@ -25,11 +25,6 @@
 
 namespace palletdock::server {
 
-// Overrides `limits` and `velocity` with the set fields of `vehicle`; every
-// set field must be finite and positive (errors name "<field>.max_speed" etc.).
-Status ApplyVehicleParameters(const v1::VehicleParameters& vehicle, const std::string& field,
-                              VehicleLimits* limits, VelocityProfileOptions* velocity);
-
 // A PlanPath call translated and validated: what the solver needs.
 struct PlanJob {
   Posture start;

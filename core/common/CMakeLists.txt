@@ -1,1 +1,1 @@
-target_sources(palletdock_core PRIVATE status.cc)
+target_sources(palletdock_core PRIVATE status.cc capped_text.cc)

@@ -3,8 +3,11 @@
 # protobuf; core never sees it.
 target_sources(palletdock_proto PRIVATE
   calibration_adapter.cc
+  call_model.cc
   colour_model_adapter.cc
+  diagnostics_adapter.cc
   encoded_image_size.cc
+  image_decoding.cc
   json_io.cc
   localize_adapter.cc
   model_adapter.cc
@@ -12,4 +15,10 @@ target_sources(palletdock_proto PRIVATE
   pose_adapter.cc
   request_files.cc
   scan_adapter.cc
+  vehicle_adapter.cc
 )
+
+# The conversion of the simulator's results (palletctl simulate-dock), apart
+# so that palletdock_proto, which palletdockd links, needs no simulator.
+add_library(palletdock_proto_sim STATIC sim/docking_summary_adapter.cc)
+target_link_libraries(palletdock_proto_sim PUBLIC palletdock_proto palletdock_sim)

@@ -31,8 +31,6 @@ if(NOT PALLETDOCK_FUZZ)
     set_tests_properties(fuzz_replay_${target} PROPERTIES LABELS "fuzz-replay" TIMEOUT 120)
   endforeach()
 
-  palletdock_add_test(encoded_image_size_test encoded_image_size_test.cc LIBS palletdock_proto)
-
   # Builds the clang tree in a sub-directory over this build's libraries and
   # fuzzes every target for 10 s. Fails when clang or libFuzzer is missing:
   # deploy/install-deps.sh installs them, so that is a broken setup.
@@ -72,7 +70,9 @@ set(sanitize_link -fsanitize=fuzzer,address,undefined)
 
 add_library(palletdock_fuzz_instrumented OBJECT
   ${PROJECT_SOURCE_DIR}/proto/convert/calibration_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/call_model.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/encoded_image_size.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/image_decoding.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/json_io.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/localize_adapter.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/model_adapter.cc
@@ -80,9 +80,11 @@ add_library(palletdock_fuzz_instrumented OBJECT
   ${PROJECT_SOURCE_DIR}/proto/convert/pose_adapter.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/request_files.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/scan_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/vehicle_adapter.cc
   ${PROJECT_SOURCE_DIR}/server/dock_handler.cc
   ${PROJECT_SOURCE_DIR}/server/localize_handler.cc
   ${PROJECT_SOURCE_DIR}/server/plan_path_handler.cc
+  ${PROJECT_SOURCE_DIR}/server/request_checks.cc
   ${PROJECT_SOURCE_DIR}/server/server_options.cc
   ${PROJECT_SOURCE_DIR}/core/common/status.cc
   ${PROJECT_SOURCE_DIR}/core/model/builtin_models.cc

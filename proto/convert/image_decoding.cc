@@ -1,0 +1,69 @@
+#include "proto/convert/image_decoding.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "proto/convert/encoded_image_size.h"
+
+namespace palletdock {
+namespace {
+
+Status Prefixed(const std::string& prefix, const Status& status) {
+  return Status(status.code(), prefix + status.message());
+}
+
+}  // namespace
+
+StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const ImageLimits& limits) {
+  const std::string& data = image.data();
+  if (data.empty()) return Status::InvalidArgument("image.data: empty");
+  if (data.size() > static_cast<size_t>(limits.max_bytes))
+    return Status::InvalidArgument("image.data: " + std::to_string(data.size()) +
+                                   " bytes, more than the limit of " +
+                                   std::to_string(limits.max_bytes));
+  const std::string& encoding = image.encoding();
+  cv::Mat bgr;
+  if (encoding.empty()) {
+    // imdecode allocates the whole image before reading the pixels, so the
+    // size the header states is checked first: a 62 KB PNG of zeros claiming
+    // 8000 x 8000 took 250 MB and 2 s before the check on the result.
+    StatusOr<ImageSize> size = EncodedImageSize(data);
+    if (!size.ok()) return Prefixed("image.data: ", size.status());
+    // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
+    if (size->width > limits.max_pixels / size->height)
+      return Status::InvalidArgument(
+          "image.data: " + std::to_string(size->width) + " x " + std::to_string(size->height) +
+          " pixels, more than the limit of " + std::to_string(limits.max_pixels));
+    const cv::Mat bytes(1, static_cast<int>(data.size()), CV_8UC1, const_cast<char*>(data.data()));
+    bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    if (bgr.empty()) return Status::InvalidArgument("image.data: not a PNG or JPEG image");
+  } else {
+    const int channels = encoding == "mono8"                          ? 1
+                         : (encoding == "bgr8" || encoding == "rgb8") ? 3
+                                                                      : 0;
+    if (channels == 0)
+      return Status::InvalidArgument("image.encoding: '" + encoding +
+                                     "' is not \"\", bgr8, rgb8 or mono8");
+    if (image.width() <= 0 || image.height() <= 0)
+      return Status::InvalidArgument("image.width: raw pixels need a positive width and height");
+    if (static_cast<long long>(image.width()) * image.height() > limits.max_pixels)
+      return Status::InvalidArgument("image.width: more pixels than the limit of " +
+                                     std::to_string(limits.max_pixels));
+    if (data.size() != static_cast<size_t>(image.width()) * image.height() * channels)
+      return Status::InvalidArgument("image.data: " + std::to_string(data.size()) +
+                                     " bytes, expected width x height x " +
+                                     std::to_string(channels));
+    const cv::Mat raw(image.height(), image.width(), channels == 1 ? CV_8UC1 : CV_8UC3,
+                      const_cast<char*>(data.data()));
+    if (encoding == "mono8") cv::cvtColor(raw, bgr, cv::COLOR_GRAY2BGR);
+    if (encoding == "rgb8") cv::cvtColor(raw, bgr, cv::COLOR_RGB2BGR);
+    if (encoding == "bgr8") bgr = raw.clone();
+  }
+  if (static_cast<long long>(bgr.cols) * bgr.rows > limits.max_pixels)
+    return Status::InvalidArgument("image.data: more pixels than the limit of " +
+                                   std::to_string(limits.max_pixels));
+  return bgr;
+}
+
+}  // namespace palletdock
