@@ -26,3 +26,8 @@ if(TARGET palletdock_python)
 endif()
 # The emulated network of the simulated truck (delays, order, loss).
 palletdock_add_test(network_emulation_test network_emulation_test.cc)
+# palletctl simulate-scan's command, in process.
+palletdock_add_test(simulate_scan_command_test simulate_scan_command_test.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/simulate_scan_command.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/command_line.cc
+  LIBS palletdock_proto)

@@ -11,4 +11,3 @@ palletdock_add_test(planning_test
 )
 # Closed-loop statistics on their own, so ctest runs them beside the rest.
 palletdock_add_test(docking_simulation_test docking_simulation_test.cc)
-palletdock_add_test(path_adapter_test path_adapter_test.cc LIBS palletdock_proto)

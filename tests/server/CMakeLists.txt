@@ -1,9 +1,15 @@
+# palletdockd started as a user starts it, on a free loopback port, and
+# stopped again: the tests here and the soak (tests/soak) share it.
+add_library(palletdock_server_process STATIC server_process.cc)
+target_include_directories(palletdock_server_process PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(palletdock_server_process PUBLIC palletdock_client)
+target_compile_definitions(palletdock_server_process PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+
 # palletdockd on loopback: the built server binary started as a user starts it.
 palletdock_add_test(server_integration_test
   server_integration_test.cc
-  server_process.cc
-  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
 target_compile_definitions(server_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>")
@@ -12,16 +18,13 @@ add_dependencies(server_integration_test palletdockd palletctl)
 # Faults: cancelled work, killed servers, broken networks, slow clients, overload.
 palletdock_add_test(fault_integration_test
   fault_integration_test.cc
-  server_process.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
 target_compile_definitions(fault_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_integration_test palletdockd)
 palletdock_add_test(fault_resume_integration_test
   fault_resume_integration_test.cc
-  server_process.cc
-  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
 target_compile_definitions(fault_resume_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_resume_integration_test palletdockd)
@@ -40,8 +43,7 @@ palletdock_add_test(rate_limiter_test rate_limiter_test.cc LIBS palletdock_serve
 # started as a user starts it.
 palletdock_add_test(tls_integration_test
   tls_integration_test.cc
-  server_process.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
 target_compile_definitions(tls_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
   PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
@@ -62,8 +64,7 @@ target_include_directories(reflection_client_proto PUBLIC ${CMAKE_CURRENT_BINARY
 target_link_libraries(reflection_client_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
 palletdock_add_test(reflection_integration_test
   reflection_integration_test.cc
-  server_process.cc
-  LIBS reflection_client_proto palletdock_client)
+  LIBS palletdock_server_process reflection_client_proto palletdock_client)
 target_compile_definitions(reflection_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(reflection_integration_test palletdockd)
@@ -71,9 +72,7 @@ add_dependencies(reflection_integration_test palletdockd)
 # Dock streams with camera images and the vision filter.
 palletdock_add_test(dock_vision_integration_test
   dock_vision_integration_test.cc
-  server_process.cc
-  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
 target_compile_definitions(dock_vision_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_vision_integration_test palletdockd)
@@ -83,8 +82,7 @@ add_dependencies(dock_vision_integration_test palletdockd)
 # malformed protobuf, Dock start validation and parked sessions.
 palletdock_add_test(hardening_integration_test
   hardening_integration_test.cc
-  server_process.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
 target_compile_definitions(hardening_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(hardening_integration_test palletdockd)
@@ -93,9 +91,7 @@ palletdock_add_test(hardening_unit_test hardening_unit_test.cc LIBS palletdock_s
 # network latency, jitter and loss.
 palletdock_add_test(dock_accuracy_integration_test
   dock_accuracy_integration_test.cc
-  server_process.cc
-  ${PROJECT_SOURCE_DIR}/client/palletctl/simulated_truck.cc
-  LIBS palletdock_client palletdock_proto)
+  LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
 target_compile_definitions(dock_accuracy_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_accuracy_integration_test palletdockd)
