@@ -3,5 +3,5 @@
 # below server/, client/ and deploy/, which may not depend on each other, and
 # is its own target so that palletdock_core (the algorithms) does not carry it.
 add_library(palletdock_cli STATIC command_line.cc flag.cc)
-target_include_directories(palletdock_cli PUBLIC ${PROJECT_SOURCE_DIR})
+palletdock_include_root(palletdock_cli core/cli)
 target_link_libraries(palletdock_cli PUBLIC palletdock_common)

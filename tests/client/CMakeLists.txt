@@ -1,6 +1,6 @@
 foreach(name palletctl_localize_test palletctl_plan_test palletctl_vision_test
         palletctl_model_fit_test palletctl_ros_scan_test palletctl_cli_frictions_test)
-  palletdock_add_test(${name} ${name}.cc LIBS palletdock_adapters)
+  palletdock_add_test(${name} ${name}.cc LIBS palletdock_proto)
   target_compile_definitions(${name} PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
                                              PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} palletctl)
@@ -26,3 +26,8 @@ if(TARGET palletdock_python)
 endif()
 # The emulated network of the simulated truck (delays, order, loss).
 palletdock_add_test(network_emulation_test network_emulation_test.cc)
+# palletctl simulate-scan's command, in process.
+palletdock_add_test(simulate_scan_command_test simulate_scan_command_test.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/simulate_scan_command.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/command_line.cc
+  LIBS palletdock_proto palletdock_cli)

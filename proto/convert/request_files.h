@@ -1,0 +1,49 @@
+#ifndef PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
+#define PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/common/status.h"
+#include "core/geometry/pose2d.h"
+#include "core/localize/localizer.h"
+#include "core/model/pallet_model.h"
+
+namespace palletdock {
+
+// A localize request file of docs/formats.md, read and validated.
+struct LocalizeFile {
+  LocalizeRequest request;
+  PalletModel model;
+  std::string model_name;  // as the file gave it (built-in name or path), default "euro"
+  // Likely mistakes in a valid file, for people ("scans[0].ranges: ... would
+  // fit as millimetres"); see UnitWarnings.
+  std::vector<std::string> warnings;
+};
+
+// Values that are valid but look like a unit mistake, each naming the field:
+// ranges that mostly lie beyond range_max but would fit in millimetres, and
+// prior or search angles of more than 2 pi (degrees for radians).
+std::vector<std::string> UnitWarnings(const LocalizeRequest& request);
+
+// Requests with more scans than this are refused: a standing truck averages a
+// handful, and it bounds the work one file can cause.
+inline constexpr int kMaxScansPerRequest = 100;
+
+// Reads and validates a request JSON file (docs/formats.md); errors name the file and the field.
+StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path);
+
+// Serialises a request for a file (scans, prior, search, model name or path).
+std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::string& model);
+
+// One JSON line of docs/formats.md's localize result.
+std::string LocalizeResultToJsonLine(const std::string& file, const LocalizeResult& result);
+
+// Writes the truth file of a simulated scene.
+std::string SceneTruthToJson(const std::string& kind, uint64_t seed, const std::string& model,
+                             const std::string& scanner, const std::vector<Pose2d>& pallets);
+
+}  // namespace palletdock
+
+#endif  // PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
