@@ -6,6 +6,7 @@ add_library(palletdock_server STATIC
   allocator_tuning.cc
   dock_handler.cc
   docking_session.cc
+  fair_queue.cc
   grpc_status.cc
   health_service.cc
   http_endpoint.cc

@@ -472,7 +472,7 @@ grpc::Status DockHandler::Handle(
         result = filter_status;
       std::lock_guard<std::mutex> lock(mailbox->mutex);
       mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
-    });
+    }, WorkClass{"truck:" + truck});
   };
 
   send();

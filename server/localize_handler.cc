@@ -256,6 +256,22 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   return job;
 }
 
+double LocalizeWorkUnits(const LocalizeJob& job) {
+  // Measured (release build, this repository's 2-core VM): a search costs
+  // ~2 us per beam of its scans, a distance-field build ~15 ns per cell and
+  // face, so one beam evaluation is worth ~100 cell-face distances.
+  constexpr double kFaceCellsPerBeam = 100.0;
+  double beams = 0.0;
+  for (const LaserScan& scan : job.request.scans) beams += static_cast<double>(scan.ranges.size());
+  const UncertaintyOptions& u = job.options.uncertainty;
+  double units = beams * (1.0 + (u.monte_carlo ? u.monte_carlo_samples : 0));
+  if (job.model && !DistanceFieldCached(*job.model)) {
+    const double cells = static_cast<double>(DistanceFieldBytes(*job.model)) / (4 * sizeof(float));
+    units += cells * static_cast<double>(job.model->segments().size()) / kFaceCellsPerBeam;
+  }
+  return units;
+}
+
 void ReportLocalization(MetricsSink* metrics, const std::string& model,
                         const StatusOr<LocalizeResult>& result) {
   {
@@ -292,7 +308,8 @@ void ReportLocalization(MetricsSink* metrics, const std::string& model,
 LocalizeHandler::LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics)
     : options_(options), pool_(pool), metrics_(metrics) {}
 
-void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+void LocalizeHandler::Start(const std::string& client, const v1::LocalizeCall& call,
+                            v1::LocalizeReply* reply,
                             std::shared_ptr<const std::atomic<bool>> cancelled,
                             std::chrono::system_clock::time_point deadline, UnaryDone done) const {
   StatusOr<LocalizeJob> job = PrepareLocalizeJob(call, *options_);
@@ -300,8 +317,12 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
     done(ToGrpcStatus(job.status()), {});
     return;
   }
+  const double work_units = LocalizeWorkUnits(*job);
+  const double threshold = options_->expensive_lane.work_units;
+  const WorkClass work_class{client, threshold > 0.0 && work_units > threshold};
   LogFields log = {{"model", CappedText(job->model_name, 128)},
                    {"scans", std::to_string(job->request.scans.size())}};
+  if (work_class.expensive) log.emplace_back("lane", "expensive");
   auto shared_job = std::make_shared<const LocalizeJob>(std::move(job).value());
   using Outcome = PoolOutcome<StatusOr<LocalizeResult>>;
   RunOnPoolThen<StatusOr<LocalizeResult>>(
@@ -324,7 +345,8 @@ void LocalizeHandler::Start(const v1::LocalizeCall& call, v1::LocalizeReply* rep
         const grpc::Status status = LocalizeAnswer(outcome.result, outcome.cancelled, deadline,
                                                    outcome.queue_seconds, reply, &log);
         done(status, std::move(log));
-      });
+      },
+      work_class);
 }
 
 }  // namespace palletdock::server

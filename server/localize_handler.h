@@ -68,6 +68,14 @@ std::string ModelLabel(const std::string& model_name, bool client_model);
 Status CheckBeamLimits(const v1::LaserScan& scan, const RequestLimits& limits,
                        const std::string& field);
 
+// The estimated work of a localization in beam evaluations, known before it
+// runs: its beams x (1 + Monte Carlo samples: each sample refines the pose
+// again on every beam), plus, for a model whose distance field is not
+// cached yet, the field's build (grid cells x model faces, at
+// kFaceCellsPerBeam per beam evaluation). Above
+// expensive_lane.work_units the call goes to the work pool's expensive lane.
+double LocalizeWorkUnits(const LocalizeJob& job);
+
 // Reports one localization's outcome and search effort.
 void ReportLocalization(MetricsSink* metrics, const std::string& model,
                         const StatusOr<LocalizeResult>& result);
@@ -81,8 +89,9 @@ class LocalizeHandler {
   // Validates `call` here and localizes on the pool; `done` runs exactly
   // once, here (bad input, full queue) or on the worker, after `reply` is
   // filled. `cancelled` is the call's cancel flag (a passed `deadline`
-  // raises it too); the search stops when it rises.
-  void Start(const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+  // raises it too); the search stops when it rises. `client` (the caller's
+  // connection) is its turn in the pool's queue.
+  void Start(const std::string& client, const v1::LocalizeCall& call, v1::LocalizeReply* reply,
              std::shared_ptr<const std::atomic<bool>> cancelled,
              std::chrono::system_clock::time_point deadline, UnaryDone done) const;
 

@@ -52,7 +52,8 @@ void SetConnectionArguments(const ConnectionOptions& c, grpc::ServerBuilder* bui
 PalletdockServer::PalletdockServer(const ServerOptions& options)
     : options_(options),
       metrics_(PROJECT_VERSION),
-      pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_),
+      pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_,
+            {options_.expensive_lane.threads, options_.expensive_lane.queue_capacity}),
       sessions_(options_.limits.max_streams, options_.docking.resume_grace,
                 options_.docking.idle_timeout, &metrics_),
       truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
@@ -124,6 +125,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                                       std::to_string(server->metrics_port_)},
             {"workers", std::to_string(server->pool_.threads())},
             {"queue_capacity", std::to_string(server->pool_.capacity())},
+            {"expensive_threads", std::to_string(server->pool_.expensive_lane().threads)},
             {"tls", !options.tls.enabled() ? "off"
                     : options.tls.mutual() ? "mutual"
                                            : "on"},

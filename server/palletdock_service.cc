@@ -131,7 +131,7 @@ void PalletdockService::ServeLocalize(LocalizeCall* call) {
                {{"malformed", "yes"}});
           return;
         }
-        localize_.Start(call->request(), call->reply(), std::move(cancelled),
+        localize_.Start(call->context()->peer(), call->request(), call->reply(), std::move(cancelled),
                         call->context()->deadline(), std::move(done));
       },
       [call](double seconds) { call->reply()->mutable_diagnostics()->set_total_seconds(seconds); },

@@ -35,10 +35,13 @@ struct PoolOutcome {
 // waits in a queue that cannot take it). Work whose call was cancelled before a worker took it
 // never runs, so no core goes to an answer nobody waits for; running work sees the cancel through
 // the `abandoned` check it is given (the localizer polls it between generations and stops).
+// `work_class` says whose turn the work waits in and whether it goes to the
+// expensive lane (WorkPool::TrySubmit).
 template <typename T>
 void RunOnPoolThen(WorkPool* pool, std::shared_ptr<const std::atomic<bool>> cancelled,
                    std::function<T(const std::function<bool()>& abandoned)> work,
-                   std::function<void(PoolOutcome<T>)> then) {
+                   std::function<void(PoolOutcome<T>)> then,
+                   const WorkClass& work_class = {}) {
   const auto queued = std::chrono::steady_clock::now();
   // The task owns `then` until it runs; a refused submission leaves it here.
   auto shared_then = std::make_shared<std::function<void(PoolOutcome<T>)>>(std::move(then));
@@ -55,12 +58,17 @@ void RunOnPoolThen(WorkPool* pool, std::shared_ptr<const std::atomic<bool>> canc
     if (!abandoned()) outcome.result = work(abandoned);
     outcome.cancelled = abandoned();
     (*shared_then)(std::move(outcome));
-  });
+  }, work_class);
   if (accepted) return;
   PoolOutcome<T> refused;
-  refused.status = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                                "server busy: the work queue is full (" +
-                                    std::to_string(pool->capacity()) + " waiting); retry later");
+  refused.status = grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      work_class.expensive
+          ? "server busy: the expensive lane's queue is full (" +
+                std::to_string(pool->expensive_lane().capacity) +
+                " expensive calls waiting, see limits.expensive_work_units); retry later"
+          : "server busy: the work queue is full (" + std::to_string(pool->capacity()) +
+                " waiting); retry later");
   (*shared_then)(std::move(refused));
 }
 

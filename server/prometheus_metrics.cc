@@ -66,6 +66,11 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   gauge("palletdock_work_busy_workers", "Workers running a task.");
   counter("palletdock_work_rejected_total",
           "Tasks refused because the work queue was full (answered RESOURCE_EXHAUSTED).");
+  gauge("palletdock_work_expensive_queue_depth",
+        "Expensive tasks waiting for the expensive lane (see limits.expensive_work_units).");
+  gauge("palletdock_work_expensive_busy", "Expensive lane threads running a task.");
+  counter("palletdock_work_expensive_total",
+          "Tasks sent to the expensive lane (accepted; refused ones count as rejected).");
   counter("palletdock_rate_limited_total",
           "Calls and Dock streams refused by a per-truck rate limit (RESOURCE_EXHAUSTED), by "
           "rpc and limit (requests, stream_messages).");
@@ -84,9 +89,11 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   // Unlabelled series exist from the start, so a dashboard sees 0, not "no data".
   for (const char* name : {"palletdock_dock_streams_active", "palletdock_trucks_active",
                            "palletdock_distance_field_cache_bytes", "palletdock_work_queue_depth",
-                           "palletdock_work_busy_workers"})
+                           "palletdock_work_busy_workers", "palletdock_work_expensive_queue_depth",
+                           "palletdock_work_expensive_busy"})
     gauges_[name]->Add({});
   counters_["palletdock_work_rejected_total"]->Add({});
+  counters_["palletdock_work_expensive_total"]->Add({});
   unknown_ = &counters_["palletdock_metrics_unknown_total"]->Add({});
 }
 

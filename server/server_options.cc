@@ -82,6 +82,10 @@ constexpr char kUsage[] =
     "  tls.cert_file, tls.key_file, tls.client_ca_file           as --tls-cert, --tls-key,\n"
     "                                                            --tls-client-ca\n"
     "  allow_insecure_plaintext        as the flag (false)\n"
+    "  expensive_lane.work_units       a Localize above this many beam evaluations is\n"
+    "                                  expensive: own threads, lower priority (200000)\n"
+    "  expensive_lane.threads          threads running expensive calls (1)\n"
+    "  expensive_lane.queue_capacity   expensive calls waiting beyond it are refused (2)\n"
     "  rate_limits.requests_per_second          (20)\n"
     "  rate_limits.requests_burst               (40)\n"
     "  rate_limits.stream_messages_per_second   (1000)\n"
@@ -146,6 +150,11 @@ void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (c.has_workers()) o->workers = c.workers();
   if (c.has_queue_capacity()) o->queue_capacity = c.queue_capacity();
   if (c.has_drain_seconds()) o->drain_seconds = c.drain_seconds();
+  if (c.expensive_lane().has_work_units())
+    o->expensive_lane.work_units = c.expensive_lane().work_units();
+  if (c.expensive_lane().has_threads()) o->expensive_lane.threads = c.expensive_lane().threads();
+  if (c.expensive_lane().has_queue_capacity())
+    o->expensive_lane.queue_capacity = c.expensive_lane().queue_capacity();
   if (c.tls().has_cert_file()) o->tls.cert_file = c.tls().cert_file();
   if (c.tls().has_key_file()) o->tls.key_file = c.tls().key_file();
   if (c.tls().has_client_ca_file()) o->tls.client_ca_file = c.tls().client_ca_file();
@@ -364,6 +373,12 @@ bool ServerOptions::IsValid(std::string* error) const {
     return Fail(error, "queue_capacity: must be in [0, 100000]");
   if (!(std::isfinite(drain_seconds) && drain_seconds >= 0.0))
     return Fail(error, "drain_seconds: must be >= 0");
+  if (!(std::isfinite(expensive_lane.work_units) && expensive_lane.work_units >= 0.0))
+    return Fail(error, "expensive_lane.work_units: must be >= 0");
+  if (expensive_lane.threads < 1 || expensive_lane.threads > 256)
+    return Fail(error, "expensive_lane.threads: must be in [1, 256]");
+  if (expensive_lane.queue_capacity < 0 || expensive_lane.queue_capacity > 100000)
+    return Fail(error, "expensive_lane.queue_capacity: must be in [0, 100000]");
   if (tls.enabled() != !tls.key_file.empty())
     return Fail(error, tls.enabled()
                            ? "tls.key_file (--tls-key): missing; tls.cert_file needs it"

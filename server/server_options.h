@@ -77,6 +77,15 @@ struct ConnectionOptions {
   double keepalive_timeout = 20.0;          // s without a ping answer before closing
 };
 
+// Expensive Localize calls (WorkPool's expensive lane, docs/operations.md):
+// estimated work above `work_units` beam evaluations runs on `threads` of
+// its own, at most `queue_capacity` waiting. `work_units` 0: none is.
+struct ExpensiveLaneOptions {
+  double work_units = 200000.0;
+  int threads = 1;
+  int queue_capacity = 2;
+};
+
 // Everything palletdockd can be told; the defaults run a server with no
 // configuration at all.
 struct ServerOptions {
@@ -91,6 +100,7 @@ struct ServerOptions {
   RateLimitOptions rate_limits;
   ConnectionOptions connections;
   RequestLimits limits;
+  ExpensiveLaneOptions expensive_lane;
   LocalizerOptions localizer;
   PathSolverOptions planner;
   DockingSessionOptions docking;

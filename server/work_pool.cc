@@ -45,8 +45,8 @@ class WorkPool::WakeEvent final : public CompletionEvent {
 
 thread_local WorkPool::Worker* WorkPool::current_worker_ = nullptr;
 
-WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics)
-    : thread_count_(threads), capacity_(capacity), metrics_(metrics) {}
+WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics, ExpensiveLane lane)
+    : thread_count_(threads), capacity_(capacity), metrics_(metrics), lane_(lane) {}
 
 WorkPool::~WorkPool() { Stop(); }
 
@@ -65,6 +65,7 @@ void WorkPool::Start(std::unique_ptr<grpc::ServerCompletionQueue> queue,
   }
   for (const auto& worker : workers_)
     worker->thread = std::thread([this, w = worker.get()] { RunWorker(w); });
+  for (int i = 0; i < lane_.threads; ++i) expensive_threads_.emplace_back([this] { RunExpensive(); });
 }
 
 void WorkPool::StopReceiving() {
@@ -85,7 +86,9 @@ void WorkPool::Stop() {
     // the tasks left run, and no event is in a worker's hands.
     auto quiet = [this] {
       std::unique_lock<std::mutex> lock(mutex_);
-      quiet_.wait(lock, [this] { return active_ == 0 && tasks_.empty(); });
+      quiet_.wait(lock, [this] {
+        return active_ == 0 && tasks_.empty() && expensive_tasks_.empty();
+      });
     };
     quiet();
     // Events still on the queue (a call that arrived just before the
@@ -103,14 +106,17 @@ void WorkPool::Stop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       queue_shut_ = true;
+      lane_ends_ = true;
     }
+    expensive_ready_.notify_all();
     // The workers take the events left, then run the tasks left, then end.
     queue_->Shutdown();
   }
   for (const auto& worker : workers_) worker->thread.join();
+  for (std::thread& thread : expensive_threads_) thread.join();
   // Never started: what was queued runs here.
-  for (std::function<void()>& task : tasks_) task();
-  tasks_.clear();
+  for (FairQueue* queue : {&tasks_, &expensive_tasks_})
+    for (std::function<void()>& task : queue->TakeAll()) task();
 }
 
 void WorkPool::AskForCalls() {
@@ -150,17 +156,31 @@ void WorkPool::WakeIdleWorkerLocked() {
   wake->alarm.Set(queue_.get(), std::chrono::system_clock::now(), wake);
 }
 
-void WorkPool::RunTask(const std::function<void()>& task) {
+void WorkPool::RunTask(const std::function<void()>& task, const char* busy_gauge) {
   if (Worker* worker = current_worker_; worker != nullptr)
     worker->last_look = std::chrono::steady_clock::now();
   EnterActive();
-  metrics_->AddToGauge("palletdock_work_busy_workers", {}, 1.0);
+  metrics_->AddToGauge(busy_gauge, {}, 1.0);
   task();
-  metrics_->AddToGauge("palletdock_work_busy_workers", {}, -1.0);
+  metrics_->AddToGauge(busy_gauge, {}, -1.0);
   LeaveActive();
 }
 
-bool WorkPool::TrySubmit(std::function<void()> task) {
+bool WorkPool::TrySubmit(std::function<void()> task, const WorkClass& work) {
+  if (work.expensive) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (static_cast<int>(expensive_tasks_.size()) >= lane_.capacity || stopping_) {
+        metrics_->Increment("palletdock_work_rejected_total", {});
+        return false;
+      }
+      expensive_tasks_.Push(work.client, std::move(task));
+    }
+    expensive_ready_.notify_one();
+    metrics_->Increment("palletdock_work_expensive_total", {});
+    metrics_->AddToGauge("palletdock_work_expensive_queue_depth", {}, 1.0);
+    return true;
+  }
   Worker* self = current_worker_;
   if (self != nullptr && self->pool == this && self->taking_arrival) {
     self->taking_arrival = false;
@@ -178,7 +198,7 @@ bool WorkPool::TrySubmit(std::function<void()> task) {
       metrics_->Increment("palletdock_work_rejected_total", {});
       return false;
     }
-    tasks_.push_back(std::move(task));
+    tasks_.Push(work.client, std::move(task));
     WakeIdleWorkerLocked();
   }
   metrics_->AddToGauge("palletdock_work_queue_depth", {}, 1.0);
@@ -224,10 +244,7 @@ void WorkPool::RunWorker(Worker* worker) {
   (void)setpriority(PRIO_PROCESS, thread, std::min(19, inherited + kWorkerNiceness));
   auto pop = [this](std::function<void()>* task) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (tasks_.empty()) return false;
-    *task = std::move(tasks_.front());
-    tasks_.pop_front();
-    return true;
+    return tasks_.Pop(task);
   };
   for (;;) {
     // The calls that arrived while every worker was busy go to the bounded
@@ -237,9 +254,7 @@ void WorkPool::RunWorker(Worker* worker) {
     std::function<void()> task;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!tasks_.empty()) {
-        task = std::move(tasks_.front());
-        tasks_.pop_front();
+      if (tasks_.Pop(&task)) {
         ++active_;  // with the pop, so that Stop() never sees it neither queued nor running
       } else {
         ++idle_;
@@ -269,6 +284,25 @@ void WorkPool::RunWorker(Worker* worker) {
     RunTask(task);
   }
   current_worker_ = nullptr;
+}
+
+void WorkPool::RunExpensive() {
+  // Below the workers (see kExpensiveNiceness); best effort, as theirs.
+  const auto thread = static_cast<id_t>(syscall(SYS_gettid));
+  const int inherited = getpriority(PRIO_PROCESS, thread);
+  (void)setpriority(PRIO_PROCESS, thread, std::min(19, inherited + kExpensiveNiceness));
+  for (;;) {
+    std::function<void()> task;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      expensive_ready_.wait(lock, [this] { return !expensive_tasks_.empty() || lane_ends_; });
+      if (!expensive_tasks_.Pop(&task)) break;  // empty: the lane ends
+      ++active_;  // with the pop, as in RunWorker
+    }
+    metrics_->AddToGauge("palletdock_work_expensive_queue_depth", {}, -1.0);
+    RunTask(task, "palletdock_work_expensive_busy");
+    LeaveActive();
+  }
 }
 
 }  // namespace palletdock::server

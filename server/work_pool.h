@@ -5,16 +5,31 @@
 
 #include <chrono>
 #include <condition_variable>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "core/common/metrics_sink.h"
+#include "server/fair_queue.h"
 
 namespace palletdock::server {
+
+// Who a work pool task is for and what it costs (see WorkPool).
+struct WorkClass {
+  std::string client;  // round-robin key: a connection, a truck
+  bool expensive = false;
+};
+
+// The work pool's expensive lane: `threads` >= 1 run expensive tasks,
+// `capacity` >= 0 more may wait for them (beyond that they are refused like
+// a full queue).
+struct ExpensiveLane {
+  int threads = 1;
+  int capacity = 2;
+};
 
 // A fixed set of worker threads behind a bounded queue: the heavy work
 // (localizations, plans) runs here, so its concurrency is the number of
@@ -46,17 +61,33 @@ namespace palletdock::server {
 // then goes to the bounded queue, or is refused when that is full. A call's
 // later events (a cancel, its answer sent) are seen the same way, so a
 // cancelled search stops within that interval.
+//
+// Isolation (one client's costly calls must not slow every other truck):
+// - Waiting tasks are taken round robin per client (FairQueue), so a burst
+//   from one client delays another client's call by one task, not by all.
+// - Expensive work (WorkClass::expensive: large scan sets, Monte Carlo
+//   covariance, a large client model's first distance field) never runs on
+//   a worker. It goes to the expensive lane: its own threads (not pollers of
+//   the completion queue) behind a small queue of its own, at a lower CPU
+//   priority than the workers. However many expensive calls arrive, every
+//   worker stays free for the cheap calls, and where a cheap call and
+//   expensive work share a core the cheap call gets it first. The lane's
+//   threads are the only cap expensive work needs: each task runs on one
+//   thread (the localizer, OpenCV and Eigen start none of their own, see
+//   docs/operations.md).
 class WorkPool {
  public:
+
   // Asks gRPC for the next calls on `queue` unless asked for already. Runs
   // with the pool's lock held: it must not call back into the pool.
   using RequestCalls = std::function<void(grpc::ServerCompletionQueue* queue)>;
 
   // `threads` >= 1, `capacity` >= 0 waiting tasks. Queue depth, busy workers
   // and rejections go to `metrics` (palletdock_work_queue_depth,
-  // palletdock_work_busy_workers, palletdock_work_rejected_total); it must
-  // outlive the pool. No thread runs before Start.
-  WorkPool(int threads, int capacity, MetricsSink* metrics);
+  // palletdock_work_busy_workers, palletdock_work_rejected_total; the lane's
+  // in palletdock_work_expensive_queue_depth, palletdock_work_expensive_busy)
+  // go to `metrics`; it must outlive the pool. No thread runs before Start.
+  WorkPool(int threads, int capacity, MetricsSink* metrics, ExpensiveLane lane = {});
   // Stop()s.
   ~WorkPool();
 
@@ -80,10 +111,12 @@ class WorkPool {
   // task runs: what they reference may be destroyed. Idempotent.
   void Stop();
 
-  // Runs `task` at once when called from a worker handling the arrival of a
-  // call it took while idle; otherwise queues it, false (and the task is
-  // dropped) when `capacity` tasks already wait. Tasks must not throw.
-  bool TrySubmit(std::function<void()> task);
+  // A cheap task: runs at once when called from a worker handling the
+  // arrival of a call it took while idle; otherwise queues it in `work`'s
+  // client's turn, false (and the task is dropped) when `capacity` tasks
+  // already wait. An expensive task always goes to the expensive lane's
+  // queue, false when that is full. Tasks must not throw.
+  bool TrySubmit(std::function<void()> task, const WorkClass& work = {});
 
   // From work running on a worker: handles the events that reached the
   // completion queue meanwhile (a cancel raises its call's flag; a call that
@@ -94,6 +127,7 @@ class WorkPool {
 
   int threads() const { return thread_count_; }
   int capacity() const { return capacity_; }
+  const ExpensiveLane& expensive_lane() const { return lane_; }
 
  private:
   struct Worker;
@@ -102,6 +136,10 @@ class WorkPool {
   // Added to the process's nice value for the worker threads (Linux
   // per-thread priority; see RunWorker()).
   static constexpr int kWorkerNiceness = 5;
+  // And for the expensive lane's threads: a worker's weight is about 10x
+  // theirs in Linux's scheduler (nice 5 against 15), so a cheap call that
+  // shares a core with expensive work gets ~90 % of it.
+  static constexpr int kExpensiveNiceness = 15;
   // How often a busy worker looks at the completion queue. Looking costs
   // little (measured: every 1 ms lost about 1 % of the throughput, every
   // 10 ms nothing measurable), and most localizations end before the first
@@ -109,8 +147,11 @@ class WorkPool {
   static constexpr std::chrono::milliseconds kLookInterval{10};
 
   void RunWorker(Worker* worker);
-  // Runs `task` on the calling worker, counted busy.
-  void RunTask(const std::function<void()>& task);
+  // An expensive lane thread: runs the lane's tasks until Stop() ends it.
+  void RunExpensive();
+  // Runs `task` on the calling thread, counted busy in `busy_gauge`.
+  void RunTask(const std::function<void()>& task,
+               const char* busy_gauge = "palletdock_work_busy_workers");
   // active_ up and down around work (mutex_ not held).
   void EnterActive();
   void LeaveActive();
@@ -131,18 +172,23 @@ class WorkPool {
   const int thread_count_;
   const int capacity_;
   MetricsSink* const metrics_;
+  const ExpensiveLane lane_;
   RequestCalls request_calls_;
   std::unique_ptr<grpc::ServerCompletionQueue> queue_;
   std::vector<std::unique_ptr<Worker>> workers_;
+  std::vector<std::thread> expensive_threads_;
 
   std::mutex mutex_;
-  std::condition_variable quiet_;  // active_ fell to 0
-  std::deque<std::function<void()>> tasks_;
+  std::condition_variable quiet_;           // active_ fell to 0
+  std::condition_variable expensive_ready_;  // an expensive task, or the lane's end
+  FairQueue tasks_;
+  FairQueue expensive_tasks_;
   int active_ = 0;  // tasks running and events being handled
   int idle_ = 0;    // workers waiting on the queue
   bool receiving_ = false;
   bool stopping_ = false;    // Stop() ran: no new tasks
   bool queue_shut_ = false;  // the completion queue is shut down: no alarms
+  bool lane_ends_ = false;   // the expensive lane's threads end when idle
 };
 
 }  // namespace palletdock::server

@@ -66,6 +66,13 @@ void DistanceFieldCache::EvictLocked() {
   }
 }
 
+bool DistanceFieldCache::Contains(const PalletModel& model, double resolution,
+                                  double margin) const {
+  const std::string key = Key(model, resolution, margin);
+  std::lock_guard<std::mutex> lock(mutex_);
+  return index_.count(key) != 0;
+}
+
 size_t DistanceFieldCache::bytes() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return bytes_;

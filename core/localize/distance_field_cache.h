@@ -41,6 +41,10 @@ class DistanceFieldCache {
                                                 double margin,
                                                 const std::function<bool()>& cancelled);
 
+  // Whether Get would find the field without building it (a server
+  // schedules a call that must build a large one as expensive work).
+  bool Contains(const PalletModel& model, double resolution, double margin) const;
+
   size_t bytes() const;
   size_t entries() const;
   size_t capacity() const;

@@ -182,6 +182,10 @@ size_t DistanceFieldBytes(const PalletModel& model) {
   return ModelDistanceField::BytesFor(model, kFieldResolution, kFieldMargin);
 }
 
+bool DistanceFieldCached(const PalletModel& model) {
+  return DistanceFieldCache::Shared().Contains(model, kFieldResolution, kFieldMargin);
+}
+
 Status ValidateLocalizeRequest(const LocalizeRequest& request) {
   if (Status s = ValidateScanSet(request.scans); !s.ok()) return s;
   return ValidatePriorAndSearch(request.prior, request.search);

@@ -47,6 +47,10 @@ Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWi
 // building it: a server refuses models whose field would be too large).
 size_t DistanceFieldBytes(const PalletModel& model);
 
+// Whether a localization on `model` finds its distance field in the shared
+// cache (DistanceFieldCache::Shared()) instead of building it.
+bool DistanceFieldCached(const PalletModel& model);
+
 struct LocalizedPallet {
   Pose2d pose;  // pallet frame in the LIDAR frame, canonical for symmetric models
   // Covariance of (x, y, theta), from the least-squares fit at the optimum.

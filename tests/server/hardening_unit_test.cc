@@ -7,8 +7,10 @@
 #include <string>
 
 #include "core/common/metrics_sink.h"
+#include "core/model/builtin_models.h"
 #include "server/http_endpoint.h"
 #include "server/image_memory_budget.h"
+#include "server/localize_handler.h"
 #include "server/log.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
@@ -26,6 +28,42 @@ TEST(CappedTextTest, ReplacesControlCharactersAndCutsLongText) {
   EXPECT_EQ(CappedText(std::string(1000, 'x'), 10), "xxxxxxxxxx...[990 bytes cut]");
   // Never inside a UTF-8 character: "é" is two bytes.
   EXPECT_EQ(CappedText("ab\xc3\xa9", 3), "ab...[2 bytes cut]");
+}
+
+// Which calls go to the expensive lane (expensive_lane.work_units, 200000
+// beam evaluations by default): the count follows from the request alone.
+TEST(LocalizeWorkUnitsTest, CountsBeamsMonteCarloSamplesAndAnUncachedFieldBuild) {
+  LocalizeJob job;
+  job.model = std::make_shared<const PalletModel>(*BuiltinModel("euro"));
+  LaserScan scan;
+  scan.ranges.assign(761, 2.0);
+  job.request.scans.assign(5, scan);
+  const double euro_field = LocalizeWorkUnits(job) - 5 * 761;  // not built in this process
+  EXPECT_GT(euro_field, 0.0);
+  EXPECT_LT(LocalizeWorkUnits(job), 20000.0);  // a typical call: cheap
+  job.options.uncertainty.monte_carlo = true;
+  job.options.uncertainty.monte_carlo_samples = 1000;
+  EXPECT_DOUBLE_EQ(LocalizeWorkUnits(job), 5 * 761 * 1001 + euro_field);
+
+  // A client model of 64 small blocks over 2.9 x 2.9 m: its first field
+  // alone is expensive (~130k cells x 256 faces).
+  v1::PalletModel blocks;
+  blocks.set_name("many-blocks");
+  blocks.set_symmetric_half_turn(false);
+  for (int i = 0; i < 64; ++i) {
+    v1::PalletBlock* b = blocks.add_blocks();
+    b->set_x(0.05 + (i / 8) * 0.4);
+    b->set_y(-1.4 + (i % 8) * 0.4);
+    b->set_depth(0.1);
+    b->set_width(0.1);
+  }
+  StatusOr<std::shared_ptr<const PalletModel>> model =
+      ClientModel(blocks, RequestLimits(), "model_definition");
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  LocalizeJob client;
+  client.model = *model;
+  client.request.scans.assign(1, scan);
+  EXPECT_GT(LocalizeWorkUnits(client), ExpensiveLaneOptions().work_units);
 }
 
 TEST(ListenAddressTest, NeedsAHostAndAPortInRange) {

@@ -19,15 +19,20 @@
 
 #include "core/common/metrics_sink.h"
 #include "server/completion_event.h"
+#include "server/health_service.h"
 
 namespace palletdock::server {
 namespace {
 
-// A gRPC server with no port and no service, owning the pool's queue.
+// A gRPC server with no port (and no service but `service`, if given),
+// owning the pool's queue.
 class PoolOnServer {
  public:
-  PoolOnServer(int threads, int capacity) : pool_(threads, capacity, &metrics_) {
+  PoolOnServer(int threads, int capacity, ExpensiveLane lane = {},
+               grpc::Service* service = nullptr)
+      : pool_(threads, capacity, &metrics_, lane) {
     grpc::ServerBuilder builder;
+    if (service != nullptr) builder.RegisterService(service);
     std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
     queue_ = queue.get();
     server_ = builder.BuildAndStart();
@@ -37,6 +42,8 @@ class PoolOnServer {
   WorkPool& pool() { return pool_; }
   // The pool's completion queue (events for it stand in for calls).
   grpc::ServerCompletionQueue* queue() { return queue_; }
+  // A channel to the server's services.
+  std::shared_ptr<grpc::Channel> channel() { return server_->InProcessChannel({}); }
   void Stop() {
     if (!server_) return;
     pool_.StopReceiving();
@@ -164,6 +171,94 @@ TEST(WorkPoolTest, WhatArrivedWhileEveryWorkerWasBusyIsTakenBeforeTheNextTask) {
   ASSERT_TRUE(WaitFor(finished, 1));
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(order, (std::vector<std::string>{"arrival", "queued task"}));
+}
+
+// Issue 15's isolation, as an order of events rather than a timing: while
+// one client's expensive work runs (held as long as the test likes), more
+// of it waits in the expensive lane's own queue, and cheap work of another
+// client runs on every worker, side by side, and ends first.
+TEST(WorkPoolTest, ExpensiveWorkHoldsNoWorkerSoAnotherClientsCheapWorkRunsFirst) {
+  PoolOnServer server(/*threads=*/2, /*capacity=*/4, ExpensiveLane{/*threads=*/1, /*capacity=*/2});
+  Gate expensive_gate;
+  std::atomic<int> expensive_started{0};
+  const WorkClass expensive{"client-a", true};
+  ASSERT_TRUE(server.pool().TrySubmit(expensive_gate.HeldTask(&expensive_started), expensive));
+  ASSERT_TRUE(WaitFor(expensive_started, 1));
+  // Two more wait for the lane (its one thread is busy), a fourth is refused.
+  ASSERT_TRUE(server.pool().TrySubmit(expensive_gate.HeldTask(&expensive_started), expensive));
+  ASSERT_TRUE(server.pool().TrySubmit(expensive_gate.HeldTask(&expensive_started), expensive));
+  bool refused_ran = false;
+  EXPECT_FALSE(server.pool().TrySubmit([&] { refused_ran = true; }, expensive));
+
+  // Another client's cheap tasks: both workers take one at once.
+  Gate cheap_gate;
+  std::atomic<int> cheap_running{0};
+  const WorkClass cheap{"client-b", false};
+  ASSERT_TRUE(server.pool().TrySubmit(cheap_gate.HeldTask(&cheap_running), cheap));
+  ASSERT_TRUE(server.pool().TrySubmit(cheap_gate.HeldTask(&cheap_running), cheap));
+  EXPECT_TRUE(WaitFor(cheap_running, 2)) << "a worker is held by expensive work";
+  std::atomic<int> cheap_finished{0};
+  cheap_gate.Open();
+  ASSERT_TRUE(server.pool().TrySubmit([&] { ++cheap_finished; }, cheap));
+  EXPECT_TRUE(WaitFor(cheap_finished, 1));
+  // All of it while the first expensive task still ran and the others waited.
+  EXPECT_EQ(expensive_started.load(), 1);
+
+  expensive_gate.Open();
+  EXPECT_TRUE(WaitFor(expensive_started, 3));
+  server.Stop();
+  EXPECT_FALSE(refused_ran);
+}
+
+TEST(WorkPoolTest, WaitingTasksAreTakenInTurnPerClient) {
+  PoolOnServer server(/*threads=*/1, /*capacity=*/8);
+  Gate gate;
+  ASSERT_TRUE(OccupyTheWorker(server.pool(), gate));
+  std::mutex mutex;
+  std::vector<std::string> order;
+  std::atomic<int> finished{0};
+  auto task = [&](const std::string& name) {
+    return [&, name] {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        order.push_back(name);
+      }
+      ++finished;
+    };
+  };
+  // Client a queues a burst, then b and c one call each.
+  for (const char* name : {"a1", "a2", "a3"}) ASSERT_TRUE(server.pool().TrySubmit(task(name), {"a"}));
+  ASSERT_TRUE(server.pool().TrySubmit(task("b1"), {"b"}));
+  ASSERT_TRUE(server.pool().TrySubmit(task("c1"), {"c"}));
+  gate.Open();
+  ASSERT_TRUE(WaitFor(finished, 5));
+  std::lock_guard<std::mutex> lock(mutex);
+  // b and c wait behind one of a's tasks, not behind its whole burst.
+  EXPECT_EQ(order, (std::vector<std::string>{"a1", "b1", "c1", "a2", "a3"}));
+}
+
+// Health is served by gRPC's synchronous threads, never by the pool: it
+// answers while every worker and the expensive lane are held.
+TEST(WorkPoolTest, HealthAnswersWhileEveryWorkerAndTheExpensiveLaneAreHeld) {
+  HealthService health;
+  health.SetServing(true);
+  PoolOnServer server(/*threads=*/2, /*capacity=*/4, ExpensiveLane{1, 1}, &health);
+  Gate gate;
+  std::atomic<int> started{0};
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started), {"x", true}));
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started), {"y"}));
+  ASSERT_TRUE(server.pool().TrySubmit(gate.HeldTask(&started), {"z"}));
+  ASSERT_TRUE(WaitFor(started, 3));
+  auto stub = grpc::health::v1::Health::NewStub(server.channel());
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::health::v1::HealthCheckRequest request;
+  grpc::health::v1::HealthCheckResponse response;
+  const grpc::Status status = stub->Check(&context, request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  gate.Open();
+  health.Shutdown();
 }
 
 TEST(WorkPoolTest, StopRunsTheQueuedTasksAndThenRefusesNewOnes) {

@@ -6,14 +6,23 @@
 //   idle      Localize latency of a simulated EUR scene (median, p99)
 //   models    N distinct client models (model_definition): RSS after, cache bytes
 //   images    S Dock streams each sending K images of the largest allowed size
-//   expensive the most expensive Localize the limits allow, sent in a loop,
-//             while another truck's Localize and health checks are timed
+//   latency   issue 15's isolation bar, in R rounds: another truck's Localize
+//             timed alone (idle median), then while one client sends the most
+//             expensive Localize the limits allow from C concurrent calls in a
+//             loop (loaded p50/p99), health checked every 50 ms meanwhile;
+//             PASS when loaded p99 <= 3x idle median and health max <= 100 ms
 //   faults    HTTP junk on /metrics, malformed protobuf, SIGTERM with calls in
 //             flight (exit status)
+// In the latency phase the other truck, the expensive client and the health
+// checker each have a connection of their own, as separate trucks do.
 //
-// Usage: palletdock_soak [--models N] [--streams S] [--images K]
-//                        [--calls N] [--expensive-seconds T] [--config FILE]
-//                        [--rss-limit-mb M]
+// Usage: palletdock_soak [--phases idle,models,images,latency,faults]
+//                        [--models N] [--streams S] [--images K]
+//                        [--calls N] [--expensive-seconds T]
+//                        [--expensive-callers C] [--rounds R]
+//                        [--config FILE] [--rss-limit-mb M]
+// The latency bar alone, as the lead reruns it on a quiet machine:
+//   palletdock_soak --phases latency --rounds 3
 #include <grpcpp/impl/codegen/client_unary_call.h>
 #include <signal.h>
 
@@ -29,6 +38,8 @@
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -101,19 +112,167 @@ v1::PalletModel ClientModel(int variant, int blocks) {
 }
 
 struct Args {
+  std::set<std::string> phases = {"idle", "models", "images", "latency", "faults"};
   int models = 1000;
   int streams = 200;
   int images = 3;
   int calls = 200;
   double expensive_seconds = 20.0;
+  int expensive_callers = 2;
+  int rounds = 1;
   double rss_limit_mb = 1024.0;
   std::string config;
+  bool Has(const char* phase) const { return phases.count(phase) != 0; }
 };
+
+// The 1, 5 and 15 minute load averages: timings on a shared machine mean
+// little without them.
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double one = 0.0, five = 0.0, fifteen = 0.0;
+  in >> one >> five >> fifteen;
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.2f %.2f %.2f", one, five, fifteen);
+  return text;
+}
+
+// The most expensive Localize the default limits allow: 100 scans of 10000
+// beams (limits.max_scans_per_request, max_beams_per_scan), 1000 Monte
+// Carlo samples (max_monte_carlo_samples), a 20 m search window and a new
+// 64-block client model of 2.9 x 2.9 m (max_model_blocks,
+// max_model_extent) with each call, so that each needs its distance field
+// built.
+v1::LocalizeCall ExpensiveCall() {
+  LocalizeRequest r;
+  std::mt19937 noise(7);
+  std::uniform_real_distribution<double> range(0.5, 10.0);
+  LaserScan scan;
+  scan.angle_min = -3.1;
+  scan.angle_increment = 6.2 / 10000;
+  scan.range_min = 0.05;
+  scan.range_max = 30.0;
+  for (int i = 0; i < 10000; ++i) scan.ranges.push_back(range(noise));
+  r.scans.assign(100, scan);
+  r.prior = Pose2d{3.0, 0.0, 0.0};
+  r.search = {20.0, kPi};
+  v1::LocalizeCall call;
+  *call.mutable_request() = RequestToProto(r, "euro");
+  call.mutable_request()->clear_model();
+  call.set_monte_carlo_samples(1000);
+  return call;
+}
 
 void PrintLatency(const char* label, const std::vector<double>& seconds) {
   std::printf("%-10s %5zu calls  median %7.2f ms  p99 %7.2f ms  max %7.2f ms\n", label,
               seconds.size(), 1e3 * Percentile(seconds, 0.5), 1e3 * Percentile(seconds, 0.99),
               1e3 * Percentile(seconds, 1.0));
+}
+
+// Issue 15's latency bar, one round: the other truck's Localize alone, then
+// while the expensive client keeps `callers` of the most expensive calls in
+// flight. Returns whether the round met both bars.
+bool LatencyRound(const Args& args, int round, const testing::ServerProcess& server,
+                  const std::vector<v1::LocalizeCall>& scenes) {
+  // Each a connection of its own, as separate trucks have.
+  client::PalletdockClient truck(server.address(), {}, client::Connection::kOwn);
+  client::PalletdockClient attacker(server.address(), {}, client::Connection::kOwn);
+  client::PalletdockClient checker(server.address(), {}, client::Connection::kOwn);
+  truck.WaitForConnected(10.0);
+  attacker.WaitForConnected(10.0);
+  checker.WaitForConnected(10.0);
+  auto timed_calls = [&](int count, std::vector<double>* seconds, int* failed,
+                         const std::atomic<bool>* stop) {
+    for (int i = 0; i < count && !(stop != nullptr && stop->load()); ++i) {
+      v1::LocalizeReply reply;
+      const auto t = Clock::now();
+      if (truck.Localize(scenes[i % scenes.size()], &reply, 30.0).ok())
+        seconds->push_back(Since(t));
+      else
+        ++*failed;
+    }
+  };
+  std::vector<double> warm, idle, loaded;
+  int failed = 0;
+  const std::string load_before = LoadAverage();
+  timed_calls(20, &warm, &failed, nullptr);  // connection, caches, CPU frequency
+  timed_calls(args.calls, &idle, &failed, nullptr);
+  const double idle_median = Percentile(idle, 0.5);
+
+  const std::string metrics_before = testing::MetricsText(server.metrics_port());
+  std::atomic<bool> stop{false};
+  std::atomic<int> expensive_ok{0}, expensive_other{0};
+  std::atomic<int> expensive_variant{100000 + 1000 * round};
+  std::vector<std::thread> expensive;
+  for (int c = 0; c < args.expensive_callers; ++c) {
+    expensive.emplace_back([&] {
+      v1::LocalizeCall call = ExpensiveCall();
+      while (!stop) {
+        *call.mutable_model_definition() = ClientModel(expensive_variant++, 64);
+        v1::LocalizeReply reply;
+        const grpc::Status status = attacker.Localize(call, &reply, 10.0);
+        (status.ok() ? expensive_ok : expensive_other)++;
+        // A refused call (expensive lane full) is retried after a pause, as
+        // the README asks of RESOURCE_EXHAUSTED.
+        if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED)
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    });
+  }
+  std::vector<double> health;
+  int health_failed = 0;
+  std::thread health_thread([&] {
+    while (!stop) {
+      bool serving = false;
+      const auto t = Clock::now();
+      if (checker.CheckHealth(&serving, 5.0).ok() && serving)
+        health.push_back(Since(t));
+      else
+        ++health_failed;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  // The expensive calls are under way (sent, parsed, running) before timing.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  std::thread deadline([&] {
+    const auto end = Clock::now() + std::chrono::duration<double>(args.expensive_seconds);
+    while (!stop && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    stop = true;
+  });
+  int loaded_failed = 0;
+  timed_calls(1 << 30, &loaded, &loaded_failed, &stop);
+  deadline.join();
+  for (std::thread& t : expensive) t.join();
+  health_thread.join();
+  const std::string metrics_after = testing::MetricsText(server.metrics_port());
+  auto delta = [&](const char* name) {
+    return testing::MetricSum(metrics_after, name, {}) -
+           testing::MetricSum(metrics_before, name, {});
+  };
+
+  const double p50 = Percentile(loaded, 0.5), p99 = Percentile(loaded, 0.99);
+  const double ratio = idle_median > 0.0 ? p99 / idle_median : 0.0;
+  const double health_max = Percentile(health, 1.0);
+  const bool latency_ok = !loaded.empty() && ratio <= 3.0 && loaded_failed == 0;
+  const bool health_ok = !health.empty() && health_max <= 0.100 && health_failed == 0;
+  std::printf("latency round %d/%d (load average before %s, after %s)\n", round + 1, args.rounds,
+              load_before.c_str(), LoadAverage().c_str());
+  std::printf("  other truck idle      %5zu calls  median %7.2f ms  p99 %7.2f ms  max %7.2f ms\n",
+              idle.size(), 1e3 * idle_median, 1e3 * Percentile(idle, 0.99),
+              1e3 * Percentile(idle, 1.0));
+  std::printf("  other truck loaded    %5zu calls  p50    %7.2f ms  p99 %7.2f ms  max %7.2f ms  "
+              "(%d failed)\n",
+              loaded.size(), 1e3 * p50, 1e3 * p99, 1e3 * Percentile(loaded, 1.0), loaded_failed);
+  std::printf("  expensive client      %d concurrent calls for %.0f s: %d OK, %d not OK "
+              "(deadline 10 s); %.0f sent to the expensive lane, %.0f refused\n",
+              args.expensive_callers, args.expensive_seconds, expensive_ok.load(),
+              expensive_other.load(), delta("palletdock_work_expensive_total"),
+              delta("palletdock_work_rejected_total"));
+  std::printf("  health                %5zu checks max %7.2f ms  p99 %7.2f ms  (%d failed)\n",
+              health.size(), 1e3 * health_max, 1e3 * Percentile(health, 0.99), health_failed);
+  std::printf("  RESULT loaded p99 / idle median = %.2f (bar <= 3): %s; health max %.1f ms "
+              "(bar <= 100): %s\n",
+              ratio, latency_ok ? "PASS" : "FAIL", 1e3 * health_max, health_ok ? "PASS" : "FAIL");
+  return latency_ok && health_ok;
 }
 
 int Run(const Args& args) {
@@ -128,203 +287,171 @@ int Run(const Args& args) {
   const pid_t pid = server.pid();
   client::PalletdockClient client(server.address());
   client.WaitForConnected(10.0);
-  std::printf("palletdockd pid %d on %s; RSS at start %.1f MiB\n", pid, server.address().c_str(),
-              MemoryMib(pid, "VmRSS:"));
+  std::printf("palletdockd pid %d on %s (--workers 2%s); RSS at start %.1f MiB; load average %s\n",
+              pid, server.address().c_str(),
+              args.config.empty() ? "" : (" --config " + args.config).c_str(),
+              MemoryMib(pid, "VmRSS:"), LoadAverage().c_str());
   bool within = true;
-
-  // idle
+  bool latency = true;
   std::vector<v1::LocalizeCall> scenes;
   for (int k = 0; k < 8; ++k) scenes.push_back(SceneCall(k));
-  std::vector<double> idle;
-  for (int i = 0; i < args.calls; ++i) {
-    v1::LocalizeReply reply;
-    const auto t = Clock::now();
-    if (client.Localize(scenes[i % scenes.size()], &reply, 30.0).ok()) idle.push_back(Since(t));
-  }
-  PrintLatency("idle", idle);
-  const double idle_median = Percentile(idle, 0.5);
 
-  // models
-  int refused = 0;
-  const auto models_start = Clock::now();
-  for (int m = 0; m < args.models; ++m) {
-    v1::LocalizeCall call = scenes[m % scenes.size()];
-    call.mutable_request()->clear_model();
-    *call.mutable_model_definition() = ClientModel(m, 9);
-    call.mutable_model_definition()->set_name("client-" + std::to_string(m));
-    v1::LocalizeReply reply;
-    const grpc::Status status = client.Localize(call, &reply, 30.0);
-    if (!status.ok() && refused++ == 0)
-      std::printf("           first error: %s\n", status.error_message().c_str());
-  }
-  const double models_rss = MemoryMib(pid, "VmRSS:");
-  std::printf(
-      "models     %d distinct client models in %.1f s (%d not OK): RSS %.1f MiB, cache %.1f "
-      "MiB\n",
-      args.models, Since(models_start), refused, models_rss,
-      testing::MetricSum(testing::MetricsText(server.metrics_port()),
-                         "palletdock_distance_field_cache_bytes", {}) /
-          (1 << 20));
-  within = within && models_rss < args.rss_limit_mb;
-
-  // images: the largest calibration a session may keep one image of
-  // (limits.max_session_image_bytes 32 MiB: 3840 x 2912 x 3 bytes) and PNGs
-  // just under limits.max_stream_image_bytes (1 MiB), noise in one corner.
-  const int width = 3840, height = 2912;
-  cv::Mat pixels = cv::Mat::zeros(height, width, CV_8UC3);
-  std::mt19937 random(3);
-  int patch = 600;
-  std::vector<uchar> png;
-  for (;; patch -= 20) {
-    cv::Mat corner = pixels(cv::Rect(0, 0, patch, patch));
-    for (int r = 0; r < patch; ++r)
-      for (int c = 0; c < patch * 3; ++c) corner.ptr<uchar>(r)[c] = random() & 0xff;
-    cv::imencode(".png", pixels, png);
-    if (png.size() < (1u << 20) - 4096) break;
-    pixels.setTo(0);
-  }
-  CameraCalibration camera;
-  camera.image_width = width;
-  camera.image_height = height;
-  camera.camera_matrix << 2000.0, 0.0, 0.5 * width, 0.0, 2000.0, 0.5 * height, 0.0, 0.0, 1.0;
-  v1::DockRequest image;
-  image.mutable_image()->mutable_image()->set_data(std::string(png.begin(), png.end()));
-  std::atomic<bool> sampling{true};
-  std::atomic<double> peak{0.0};
-  std::thread sampler([&] {
-    while (sampling) {
-      peak = std::max(peak.load(), MemoryMib(pid, "VmRSS:"));
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
-  std::atomic<int> opened{0}, sent{0};
-  const auto images_start = Clock::now();
-  std::vector<std::thread> trucks;
-  for (int s = 0; s < args.streams; ++s) {
-    trucks.emplace_back([&, s] {
-      v1::DockStart start;
-      start.set_truck_id("soak-" + std::to_string(s));
-      *start.mutable_pallet_prior() = PoseToProto({3.0, 0.0, 0.0});
-      *start.mutable_calibration() = CalibrationToProto(camera);
-      std::unique_ptr<client::DockStream> stream;
-      v1::DockResponse first;
-      client::BackoffOptions once;
-      once.max_attempts = 1;
-      if (!client.OpenDock(start, once, &stream, &first).ok()) return;
-      ++opened;
-      for (int k = 0; k < args.images; ++k) {
-        v1::DockRequest request = image;
-        request.mutable_image()->set_stamp(k * 0.1);
-        if (stream->Send(request)) ++sent;
-      }
-      stream->CloseSend();
-      v1::DockResponse response;
-      while (stream->Read(&response)) {
-      }
-      stream->Finish();
-    });
-  }
-  for (std::thread& t : trucks) t.join();
-  sampling = false;
-  sampler.join();
-  const std::string metrics = testing::MetricsText(server.metrics_port());
-  std::printf(
-      "images     %d/%d streams, %d images of %zu bytes (%d x %d) in %.1f s: peak RSS "
-      "%.1f MiB, after %.1f MiB, dropped %.0f\n",
-      opened.load(), args.streams, sent.load(), png.size(), width, height, Since(images_start),
-      peak.load(), MemoryMib(pid, "VmRSS:"),
-      testing::MetricSum(metrics, "palletdock_images_dropped_total", {}));
-  within = within && peak.load() < args.rss_limit_mb;
-
-  // expensive
-  std::atomic<bool> stop{false};
-  std::atomic<int> expensive_calls{0};
-  std::thread expensive([&] {
-    LocalizeRequest r;
-    std::mt19937 noise(7);
-    std::uniform_real_distribution<double> range(0.5, 10.0);
-    LaserScan scan;
-    scan.angle_min = -3.1;
-    scan.angle_increment = 6.2 / 10000;
-    scan.range_min = 0.05;
-    scan.range_max = 30.0;
-    for (int i = 0; i < 10000; ++i) scan.ranges.push_back(range(noise));
-    r.scans.assign(100, scan);
-    r.prior = Pose2d{3.0, 0.0, 0.0};
-    r.search = {20.0, kPi};
-    v1::LocalizeCall call;
-    *call.mutable_request() = RequestToProto(r, "euro");
-    call.mutable_request()->clear_model();
-    call.set_monte_carlo_samples(1000);
-    for (int m = 0; !stop; ++m) {
-      *call.mutable_model_definition() = ClientModel(100000 + m, 64);
+  if (args.Has("idle")) {
+    std::vector<double> idle;
+    for (int i = 0; i < args.calls; ++i) {
       v1::LocalizeReply reply;
-      client.Localize(call, &reply, 10.0);
-      ++expensive_calls;
-    }
-  });
-  std::vector<double> busy, health;
-  std::thread checker([&] {
-    while (!stop) {
-      bool serving = false;
       const auto t = Clock::now();
-      client.CheckHealth(&serving, 5.0);
-      health.push_back(Since(t));
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (client.Localize(scenes[i % scenes.size()], &reply, 30.0).ok()) idle.push_back(Since(t));
     }
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const auto expensive_start = Clock::now();
-  for (int i = 0; Since(expensive_start) < args.expensive_seconds; ++i) {
-    v1::LocalizeReply reply;
-    const auto t = Clock::now();
-    if (client.Localize(scenes[i % scenes.size()], &reply, 30.0).ok()) busy.push_back(Since(t));
+    PrintLatency("idle", idle);
   }
-  stop = true;
-  expensive.join();
-  checker.join();
-  PrintLatency("busy", busy);
-  std::printf(
-      "           p99 / idle median = %.2f (target <= 3); %d expensive calls; health max "
-      "%.1f ms p99 %.1f ms (target <= 100); RSS %.1f MiB, peak %.1f MiB\n",
-      Percentile(busy, 0.99) / idle_median, expensive_calls.load(), 1e3 * Percentile(health, 1.0),
-      1e3 * Percentile(health, 0.99), MemoryMib(pid, "VmRSS:"), MemoryMib(pid, "VmHWM:"));
 
-  // faults
-  std::string junk, answer;
-  for (const char* path : {"/", "/favicon.ico"}) {
-    testing::RunCommand("curl -s -o /dev/null -w '%{http_code}' http://127.0.0.1:" +
-                            std::to_string(server.metrics_port()) + path,
-                        &answer);
-    junk += std::string(path) + " " + answer + " ";
-  }
-  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
-  grpc::Slice slice(std::string("\xff\xff\xff\xff\x0f"));
-  grpc::ByteBuffer request(&slice, 1), response;
-  grpc::ClientContext context;
-  const grpc::Status malformed =
-      grpc::internal::BlockingUnaryCall<grpc::ByteBuffer, grpc::ByteBuffer>(
-          channel.get(),
-          grpc::internal::RpcMethod("/palletdock.v1.Palletdock/Localize",
-                                    grpc::internal::RpcMethod::NORMAL_RPC),
-          &context, request, &response);
-  std::vector<std::future<grpc::Status>> in_flight;
-  for (int i = 0; i < 4; ++i)
-    in_flight.push_back(std::async(std::launch::async, [&] {
+  if (args.Has("models")) {
+    int refused = 0;
+    const auto models_start = Clock::now();
+    for (int m = 0; m < args.models; ++m) {
+      v1::LocalizeCall call = scenes[m % scenes.size()];
+      call.mutable_request()->clear_model();
+      *call.mutable_model_definition() = ClientModel(m, 9);
+      call.mutable_model_definition()->set_name("client-" + std::to_string(m));
       v1::LocalizeReply reply;
-      v1::LocalizeCall call = scenes[0];
-      call.set_monte_carlo_samples(1000);
-      return client.Localize(call, &reply, 30.0);
-    }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const int exit_status = server.Stop(SIGTERM, 60.0);
-  for (auto& f : in_flight) f.get();
-  std::printf(
-      "faults     GET / and /favicon.ico: %s; malformed Localize: %d; SIGTERM with 4 "
-      "calls in flight: exit %d\n",
-      junk.c_str(), static_cast<int>(malformed.error_code()), exit_status);
+      const grpc::Status status = client.Localize(call, &reply, 30.0);
+      if (!status.ok() && refused++ == 0)
+        std::printf("           first error: %s\n", status.error_message().c_str());
+    }
+    const double models_rss = MemoryMib(pid, "VmRSS:");
+    std::printf(
+        "models     %d distinct client models in %.1f s (%d not OK): RSS %.1f MiB, peak %.1f MiB, "
+        "cache %.1f MiB\n",
+        args.models, Since(models_start), refused, models_rss, MemoryMib(pid, "VmHWM:"),
+        testing::MetricSum(testing::MetricsText(server.metrics_port()),
+                           "palletdock_distance_field_cache_bytes", {}) /
+            (1 << 20));
+    within = within && MemoryMib(pid, "VmHWM:") < args.rss_limit_mb;
+  }
+
+  if (args.Has("images")) {
+    client::PalletdockClient& trucks_client = client;
+    // images: the largest calibration a session may keep one image of
+    // (limits.max_session_image_bytes 32 MiB: 3840 x 2912 x 3 bytes) and PNGs
+    // just under limits.max_stream_image_bytes (1 MiB), noise in one corner.
+    const int width = 3840, height = 2912;
+    cv::Mat pixels = cv::Mat::zeros(height, width, CV_8UC3);
+    std::mt19937 random(3);
+    int patch = 600;
+    std::vector<uchar> png;
+    for (;; patch -= 20) {
+      cv::Mat corner = pixels(cv::Rect(0, 0, patch, patch));
+      for (int r = 0; r < patch; ++r)
+        for (int c = 0; c < patch * 3; ++c) corner.ptr<uchar>(r)[c] = random() & 0xff;
+      cv::imencode(".png", pixels, png);
+      if (png.size() < (1u << 20) - 4096) break;
+      pixels.setTo(0);
+    }
+    CameraCalibration camera;
+    camera.image_width = width;
+    camera.image_height = height;
+    camera.camera_matrix << 2000.0, 0.0, 0.5 * width, 0.0, 2000.0, 0.5 * height, 0.0, 0.0, 1.0;
+    v1::DockRequest image;
+    image.mutable_image()->mutable_image()->set_data(std::string(png.begin(), png.end()));
+    std::atomic<bool> sampling{true};
+    std::atomic<double> peak{0.0};
+    std::thread sampler([&] {
+      while (sampling) {
+        peak = std::max(peak.load(), MemoryMib(pid, "VmRSS:"));
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+    std::atomic<int> opened{0}, sent{0};
+    const auto images_start = Clock::now();
+    std::vector<std::thread> trucks;
+    for (int s = 0; s < args.streams; ++s) {
+      trucks.emplace_back([&, s] {
+        v1::DockStart start;
+        start.set_truck_id("soak-" + std::to_string(s));
+        *start.mutable_pallet_prior() = PoseToProto({3.0, 0.0, 0.0});
+        *start.mutable_calibration() = CalibrationToProto(camera);
+        std::unique_ptr<client::DockStream> stream;
+        v1::DockResponse first;
+        client::BackoffOptions once;
+        once.max_attempts = 1;
+        if (!trucks_client.OpenDock(start, once, &stream, &first).ok()) return;
+        ++opened;
+        for (int k = 0; k < args.images; ++k) {
+          v1::DockRequest request = image;
+          request.mutable_image()->set_stamp(k * 0.1);
+          if (stream->Send(request)) ++sent;
+        }
+        stream->CloseSend();
+        v1::DockResponse response;
+        while (stream->Read(&response)) {
+        }
+        stream->Finish();
+      });
+    }
+    for (std::thread& t : trucks) t.join();
+    sampling = false;
+    sampler.join();
+    const std::string metrics = testing::MetricsText(server.metrics_port());
+    std::printf(
+        "images     %d/%d streams, %d images of %zu bytes (%d x %d) in %.1f s: peak RSS "
+        "%.1f MiB, after %.1f MiB, dropped %.0f\n",
+        opened.load(), args.streams, sent.load(), png.size(), width, height, Since(images_start),
+        peak.load(), MemoryMib(pid, "VmRSS:"),
+        testing::MetricSum(metrics, "palletdock_images_dropped_total", {}));
+    within = within && peak.load() < args.rss_limit_mb;
+  }
+
+  if (args.Has("latency")) {
+    for (int round = 0; round < args.rounds; ++round)
+      latency = LatencyRound(args, round, server, scenes) && latency;
+    std::printf("latency    RSS %.1f MiB, peak %.1f MiB\n", MemoryMib(pid, "VmRSS:"),
+                MemoryMib(pid, "VmHWM:"));
+  }
+
+  int exit_status = 0;
+  if (args.Has("faults")) {
+    client::PalletdockClient& truck = client;
+    // faults
+    std::string junk, answer;
+    for (const char* path : {"/", "/favicon.ico"}) {
+      testing::RunCommand("curl -s -o /dev/null -w '%{http_code}' http://127.0.0.1:" +
+                              std::to_string(server.metrics_port()) + path,
+                          &answer);
+      junk += std::string(path) + " " + answer + " ";
+    }
+    auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+    grpc::Slice slice(std::string("\xff\xff\xff\xff\x0f"));
+    grpc::ByteBuffer request(&slice, 1), response;
+    grpc::ClientContext context;
+    const grpc::Status malformed =
+        grpc::internal::BlockingUnaryCall<grpc::ByteBuffer, grpc::ByteBuffer>(
+            channel.get(),
+            grpc::internal::RpcMethod("/palletdock.v1.Palletdock/Localize",
+                                      grpc::internal::RpcMethod::NORMAL_RPC),
+            &context, request, &response);
+    std::vector<std::future<grpc::Status>> in_flight;
+    for (int i = 0; i < 4; ++i)
+      in_flight.push_back(std::async(std::launch::async, [&] {
+        v1::LocalizeReply reply;
+        v1::LocalizeCall call = scenes[0];
+        call.set_monte_carlo_samples(1000);
+        return truck.Localize(call, &reply, 30.0);
+      }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    exit_status = server.Stop(SIGTERM, 60.0);
+    for (auto& f : in_flight) f.get();
+    std::printf(
+        "faults     GET / and /favicon.ico: %s; malformed Localize: %d; SIGTERM with 4 "
+        "calls in flight: exit %d\n",
+        junk.c_str(), static_cast<int>(malformed.error_code()), exit_status);
+  } else {
+    exit_status = server.Stop(SIGTERM, 60.0);
+  }
   std::printf("RSS within %.0f MiB: %s\n", args.rss_limit_mb, within ? "yes" : "NO");
-  return within && exit_status == 0 ? 0 : 1;
+  if (args.Has("latency"))
+    std::printf("latency bars (every round): %s\n", latency ? "PASS" : "FAIL");
+  return within && latency && exit_status == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -345,6 +472,25 @@ int main(int argc, char** argv) {
       args.calls = std::atoi(value);
     else if (flag == "--expensive-seconds")
       args.expensive_seconds = std::atof(value);
+    else if (flag == "--expensive-callers")
+      args.expensive_callers = std::atoi(value);
+    else if (flag == "--rounds")
+      args.rounds = std::atoi(value);
+    else if (flag == "--phases") {
+      args.phases.clear();
+      std::stringstream list(value);
+      for (std::string phase; std::getline(list, phase, ',');) {
+        if (phase != "idle" && phase != "models" && phase != "images" && phase != "latency" &&
+            phase != "faults") {
+          std::fprintf(stderr,
+                       "palletdock_soak: --phases: unknown phase '%s' (idle, models, images, "
+                       "latency, faults)\n",
+                       phase.c_str());
+          return 2;
+        }
+        args.phases.insert(phase);
+      }
+    }
     else if (flag == "--rss-limit-mb")
       args.rss_limit_mb = std::atof(value);
     else if (flag == "--config")
@@ -361,5 +507,7 @@ int main(int argc, char** argv) {
   args.images = std::clamp(args.images, 0, 100);
   args.calls = std::clamp(args.calls, 10, 100000);
   args.expensive_seconds = std::clamp(args.expensive_seconds, 1.0, 3600.0);
+  args.expensive_callers = std::clamp(args.expensive_callers, 1, 16);
+  args.rounds = std::clamp(args.rounds, 1, 20);
   return palletdock::Run(args);
 }
