@@ -29,7 +29,9 @@ namespace palletdock::server {
 // parsed here: gRPC's own parse failure of an async call answers INTERNAL
 // "Unable to parse request" and asks for the next call without the service
 // ever hearing of it, so such calls were neither counted nor logged. Here a
-// malformed request is served like any other, with parsed() false.
+// malformed request is served like any other, with parsed() false. The
+// serving function parses (Parse()), so that it can choose the thread that
+// parses a large request (megabytes of beams cost milliseconds).
 template <typename Request, typename Reply>
 class AsyncUnaryCall {
  public:
@@ -54,6 +56,13 @@ class AsyncUnaryCall {
   AsyncUnaryCall& operator=(const AsyncUnaryCall&) = delete;
 
   grpc::ServerContext* context() { return &context_; }
+  // Bytes of the request as received, before Parse().
+  size_t request_bytes() const { return request_bytes_; }
+  // Parses the request (once, before request() and parsed() are used).
+  void Parse() {
+    parsed_ = grpc::SerializationTraits<Request>::Deserialize(&raw_request_, &request_).ok();
+    raw_request_.Clear();
+  }
   // False when the request's bytes were not a Request message.
   bool parsed() const { return parsed_; }
   const Request& request() const { return request_; }
@@ -99,8 +108,7 @@ class AsyncUnaryCall {
       delete this;
       return;
     }
-    parsed_ = grpc::SerializationTraits<Request>::Deserialize(&raw_request_, &request_).ok();
-    raw_request_.Clear();
+    request_bytes_ = raw_request_.Length();
     (*serve_)(this);
   }
   void Done(bool /*ok*/) {
@@ -118,6 +126,7 @@ class AsyncUnaryCall {
   std::shared_ptr<std::atomic<bool>> cancelled_;
   grpc::ServerContext context_;
   grpc::ByteBuffer raw_request_;
+  size_t request_bytes_ = 0;
   bool parsed_ = false;
   Request request_;
   Reply reply_;

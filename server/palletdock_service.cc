@@ -8,6 +8,7 @@
 
 #include "server/grpc_status.h"
 #include "server/malformed_request.h"
+#include "server/pool_call.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -23,6 +24,7 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
                                      SessionRegistry* sessions, TruckLimits* truck_limits,
                                      MetricsSink* metrics)
     : options_(options),
+      pool_(pool),
       truck_limits_(truck_limits),
       metrics_(metrics),
       request_localize_(
@@ -123,6 +125,31 @@ void PalletdockService::RunUnary(
 }
 
 void PalletdockService::ServeLocalize(LocalizeCall* call) {
+  // A large request goes to the expensive lane whole (parse, checks and
+  // the work it asks for, which then runs on that lane thread too). When
+  // the lane's queue is full it is refused unparsed (answered, counted and
+  // logged as any call).
+  if (call->request_bytes() > kLargeRequestBytes) {
+    if (pool_->TrySubmit(
+            [this, call] {
+              call->Parse();
+              ServeParsedLocalize(call);
+            },
+            {call->context()->peer(), true}))
+      return;
+    RunUnary(
+        "Localize", call->context(), call->cancelled(),
+        [this](std::shared_ptr<const std::atomic<bool>>, UnaryDone done) {
+          done(PoolBusyStatus(*pool_, true), {{"lane", "expensive"}});
+        },
+        nullptr, [call](const grpc::Status& status) { call->Finish(status); });
+    return;
+  }
+  call->Parse();
+  ServeParsedLocalize(call);
+}
+
+void PalletdockService::ServeParsedLocalize(LocalizeCall* call) {
   RunUnary(
       "Localize", call->context(), call->cancelled(),
       [this, call](std::shared_ptr<const std::atomic<bool>> cancelled, UnaryDone done) {

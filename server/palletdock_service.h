@@ -73,7 +73,15 @@ class PalletdockService final
 
   using LocalizeCall = AsyncUnaryCall<v1::LocalizeCall, v1::LocalizeReply>;
 
+  // A request of more bytes than this is parsed and checked on the work
+  // pool's expensive lane (8 MB of beams take milliseconds that a worker
+  // owes other trucks); typical calls are tens of KB.
+  static constexpr size_t kLargeRequestBytes = 1 << 20;
+
+  // A Localize call arrived: parsed here, or on the expensive lane when large.
   void ServeLocalize(LocalizeCall* call);
+  // A parsed one.
+  void ServeParsedLocalize(LocalizeCall* call);
 
   // The steps every unary call shares: Enter, admission, then `start` (the
   // handler), whose answer is counted, logged and handed to `finish`.
@@ -89,6 +97,7 @@ class PalletdockService final
               const grpc::Status& status, LogFields fields) const;
 
   const ServerOptions* options_;
+  WorkPool* pool_;
   TruckLimits* truck_limits_;
   MetricsSink* metrics_;
   std::mutex mutex_;

@@ -15,6 +15,18 @@
 
 namespace palletdock::server {
 
+// The RESOURCE_EXHAUSTED answer of a call the pool refused.
+inline grpc::Status PoolBusyStatus(const WorkPool& pool, bool expensive) {
+  return grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      expensive ? "server busy: the expensive lane's queue is full (" +
+                      std::to_string(pool.expensive_lane().capacity) +
+                      " expensive calls waiting, see expensive_lane in docs/operations.md); retry "
+                      "later"
+                : "server busy: the work queue is full (" + std::to_string(pool.capacity()) +
+                      " waiting); retry later");
+}
+
 // What became of a unary call's work on the pool. `status` is OK when a
 // worker took the work (its answer in `result`, none if the call was
 // cancelled before it started) and RESOURCE_EXHAUSTED when the queue was
@@ -61,14 +73,7 @@ void RunOnPoolThen(WorkPool* pool, std::shared_ptr<const std::atomic<bool>> canc
   }, work_class);
   if (accepted) return;
   PoolOutcome<T> refused;
-  refused.status = grpc::Status(
-      grpc::StatusCode::RESOURCE_EXHAUSTED,
-      work_class.expensive
-          ? "server busy: the expensive lane's queue is full (" +
-                std::to_string(pool->expensive_lane().capacity) +
-                " expensive calls waiting, see limits.expensive_work_units); retry later"
-          : "server busy: the work queue is full (" + std::to_string(pool->capacity()) +
-                " waiting); retry later");
+  refused.status = PoolBusyStatus(*pool, work_class.expensive);
   (*shared_then)(std::move(refused));
 }
 

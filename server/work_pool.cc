@@ -44,6 +44,7 @@ class WorkPool::WakeEvent final : public CompletionEvent {
 };
 
 thread_local WorkPool::Worker* WorkPool::current_worker_ = nullptr;
+thread_local bool WorkPool::on_expensive_lane_ = false;
 
 WorkPool::WorkPool(int threads, int capacity, MetricsSink* metrics, ExpensiveLane lane)
     : thread_count_(threads), capacity_(capacity), metrics_(metrics), lane_(lane) {}
@@ -167,6 +168,10 @@ void WorkPool::RunTask(const std::function<void()>& task, const char* busy_gauge
 }
 
 bool WorkPool::TrySubmit(std::function<void()> task, const WorkClass& work) {
+  if (work.expensive && on_expensive_lane_) {
+    task();  // inside the lane's task, which counts as busy already
+    return true;
+  }
   if (work.expensive) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -291,6 +296,7 @@ void WorkPool::RunExpensive() {
   const auto thread = static_cast<id_t>(syscall(SYS_gettid));
   const int inherited = getpriority(PRIO_PROCESS, thread);
   (void)setpriority(PRIO_PROCESS, thread, std::min(19, inherited + kExpensiveNiceness));
+  on_expensive_lane_ = true;
   for (;;) {
     std::function<void()> task;
     {

@@ -114,8 +114,10 @@ class WorkPool {
   // A cheap task: runs at once when called from a worker handling the
   // arrival of a call it took while idle; otherwise queues it in `work`'s
   // client's turn, false (and the task is dropped) when `capacity` tasks
-  // already wait. An expensive task always goes to the expensive lane's
-  // queue, false when that is full. Tasks must not throw.
+  // already wait. An expensive task goes to the expensive lane's queue,
+  // false when that is full; from a lane thread (the task it runs asking
+  // for more expensive work, e.g. a large call parsed there) it runs at
+  // once. Tasks must not throw.
   bool TrySubmit(std::function<void()> task, const WorkClass& work = {});
 
   // From work running on a worker: handles the events that reached the
@@ -168,6 +170,8 @@ class WorkPool {
 
   // The worker the calling thread is, if any.
   static thread_local Worker* current_worker_;
+  // Whether the calling thread is an expensive lane thread.
+  static thread_local bool on_expensive_lane_;
 
   const int thread_count_;
   const int capacity_;

@@ -30,8 +30,8 @@ bool ServerProcess::Start(const std::vector<std::string>& args, std::string* err
   char log_template[] = "/tmp/palletdockd_log_XXXXXX";
   const int log_fd = mkstemp(log_template);
   log_path_ = log_template;
-  std::vector<std::string> argv = {PALLETDOCKD_PATH, "--listen", "127.0.0.1:0", "--metrics",
-                                   "127.0.0.1:0"};
+  std::vector<std::string> argv = {binary_.empty() ? PALLETDOCKD_PATH : binary_, "--listen",
+                                   "127.0.0.1:0", "--metrics", "127.0.0.1:0"};
   argv.insert(argv.end(), args.begin(), args.end());
   pid_ = fork();
   if (pid_ == 0) {

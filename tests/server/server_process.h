@@ -35,8 +35,11 @@ class ServerProcess {
   int metrics_port() const { return metrics_port_; }
   // Everything the server logged so far.
   std::string Log() const;
+  // Another palletdockd binary than the built one (before Start).
+  void set_binary(const std::string& path) { binary_ = path; }
 
  private:
+  std::string binary_;
   pid_t pid_ = -1;
   std::string address_;
   int metrics_port_ = 0;

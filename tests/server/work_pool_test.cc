@@ -210,6 +210,26 @@ TEST(WorkPoolTest, ExpensiveWorkHoldsNoWorkerSoAnotherClientsCheapWorkRunsFirst)
   EXPECT_FALSE(refused_ran);
 }
 
+// A large Localize is parsed on the lane, and the localization it then asks
+// for runs there at once instead of waiting behind itself.
+TEST(WorkPoolTest, ExpensiveWorkAskedForOnTheLaneRunsThereAtOnce) {
+  PoolOnServer server(/*threads=*/1, /*capacity=*/1, ExpensiveLane{1, 1});
+  std::atomic<int> finished{0};
+  std::atomic<bool> inner_ran_inline{false};
+  ASSERT_TRUE(server.pool().TrySubmit(
+      [&] {
+        const std::thread::id outer = std::this_thread::get_id();
+        std::thread::id inner;
+        const bool accepted =
+            server.pool().TrySubmit([&] { inner = std::this_thread::get_id(); }, {"a", true});
+        inner_ran_inline = accepted && inner == outer;
+        ++finished;
+      },
+      {"a", true}));
+  ASSERT_TRUE(WaitFor(finished, 1));
+  EXPECT_TRUE(inner_ran_inline.load());
+}
+
 TEST(WorkPoolTest, WaitingTasksAreTakenInTurnPerClient) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/8);
   Gate gate;

@@ -19,8 +19,10 @@
 // Usage: palletdock_soak [--phases idle,models,images,latency,faults]
 //                        [--models N] [--streams S] [--images K]
 //                        [--calls N] [--expensive-seconds T]
-//                        [--expensive-callers C] [--rounds R]
+//                        [--expensive-callers C] [--expensive-scans N]
+//                        [--rounds R]
 //                        [--config FILE] [--rss-limit-mb M]
+//                        [--palletdockd PATH (another build, to compare)]
 // The latency bar alone, as the lead reruns it on a quiet machine:
 //   palletdock_soak --phases latency --rounds 3
 #include <grpcpp/impl/codegen/client_unary_call.h>
@@ -119,9 +121,11 @@ struct Args {
   int calls = 200;
   double expensive_seconds = 20.0;
   int expensive_callers = 2;
+  int expensive_scans = 100;
   int rounds = 1;
   double rss_limit_mb = 1024.0;
   std::string config;
+  std::string palletdockd;  // another binary than the built one
   bool Has(const char* phase) const { return phases.count(phase) != 0; }
 };
 
@@ -142,7 +146,9 @@ std::string LoadAverage() {
 // 64-block client model of 2.9 x 2.9 m (max_model_blocks,
 // max_model_extent) with each call, so that each needs its distance field
 // built.
-v1::LocalizeCall ExpensiveCall() {
+// `scans` < 100 sends fewer scans (a smaller message, the same Monte Carlo
+// work per beam), to tell the cost of receiving 8 MB from that of the work.
+v1::LocalizeCall ExpensiveCall(int scans) {
   LocalizeRequest r;
   std::mt19937 noise(7);
   std::uniform_real_distribution<double> range(0.5, 10.0);
@@ -152,7 +158,7 @@ v1::LocalizeCall ExpensiveCall() {
   scan.range_min = 0.05;
   scan.range_max = 30.0;
   for (int i = 0; i < 10000; ++i) scan.ranges.push_back(range(noise));
-  r.scans.assign(100, scan);
+  r.scans.assign(scans, scan);
   r.prior = Pose2d{3.0, 0.0, 0.0};
   r.search = {20.0, kPi};
   v1::LocalizeCall call;
@@ -205,7 +211,7 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
   std::vector<std::thread> expensive;
   for (int c = 0; c < args.expensive_callers; ++c) {
     expensive.emplace_back([&] {
-      v1::LocalizeCall call = ExpensiveCall();
+      v1::LocalizeCall call = ExpensiveCall(args.expensive_scans);
       while (!stop) {
         *call.mutable_model_definition() = ClientModel(expensive_variant++, 64);
         v1::LocalizeReply reply;
@@ -262,9 +268,10 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
   std::printf("  other truck loaded    %5zu calls  p50    %7.2f ms  p99 %7.2f ms  max %7.2f ms  "
               "(%d failed)\n",
               loaded.size(), 1e3 * p50, 1e3 * p99, 1e3 * Percentile(loaded, 1.0), loaded_failed);
-  std::printf("  expensive client      %d concurrent calls for %.0f s: %d OK, %d not OK "
-              "(deadline 10 s); %.0f sent to the expensive lane, %.0f refused\n",
-              args.expensive_callers, args.expensive_seconds, expensive_ok.load(),
+  std::printf("  expensive client      %d concurrent calls (%d x 10000 beams, 1000 samples) for "
+              "%.0f s: %d OK, %d not OK (deadline 10 s); %.0f sent to the expensive lane, %.0f "
+              "refused\n",
+              args.expensive_callers, args.expensive_scans, args.expensive_seconds, expensive_ok.load(),
               expensive_other.load(), delta("palletdock_work_expensive_total"),
               delta("palletdock_work_rejected_total"));
   std::printf("  health                %5zu checks max %7.2f ms  p99 %7.2f ms  (%d failed)\n",
@@ -280,6 +287,7 @@ int Run(const Args& args) {
   std::string error;
   std::vector<std::string> flags = {"--workers", "2"};
   if (!args.config.empty()) flags.insert(flags.end(), {"--config", args.config});
+  if (!args.palletdockd.empty()) server.set_binary(args.palletdockd);
   if (!server.Start(flags, &error)) {
     std::fprintf(stderr, "soak: %s\n", error.c_str());
     return 1;
@@ -474,6 +482,8 @@ int main(int argc, char** argv) {
       args.expensive_seconds = std::atof(value);
     else if (flag == "--expensive-callers")
       args.expensive_callers = std::atoi(value);
+    else if (flag == "--expensive-scans")
+      args.expensive_scans = std::atoi(value);
     else if (flag == "--rounds")
       args.rounds = std::atoi(value);
     else if (flag == "--phases") {
@@ -495,6 +505,8 @@ int main(int argc, char** argv) {
       args.rss_limit_mb = std::atof(value);
     else if (flag == "--config")
       args.config = value;
+    else if (flag == "--palletdockd")
+      args.palletdockd = value;
     else {
       std::fprintf(stderr, "palletdock_soak: unknown flag %s (see the comment at the top)\n",
                    argv[i]);
@@ -508,6 +520,7 @@ int main(int argc, char** argv) {
   args.calls = std::clamp(args.calls, 10, 100000);
   args.expensive_seconds = std::clamp(args.expensive_seconds, 1.0, 3600.0);
   args.expensive_callers = std::clamp(args.expensive_callers, 1, 16);
+  args.expensive_scans = std::clamp(args.expensive_scans, 1, 100);
   args.rounds = std::clamp(args.rounds, 1, 20);
   return palletdock::Run(args);
 }
