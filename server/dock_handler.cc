@@ -23,6 +23,7 @@
 #include "server/adapters/scan_adapter.h"
 #include "server/grpc_status.h"
 #include "server/localize_handler.h"
+#include "server/malformed_request.h"
 #include "server/plan_path_handler.h"
 #include "server/tls_identity.h"
 
@@ -387,13 +388,16 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   return grpc::Status::OK;
 }
 
-grpc::Status DockHandler::Handle(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
+grpc::Status DockHandler::Handle(grpc::ServerContext* context, ParsingDockStream* stream,
+                                 LogFields* log) const {
   v1::DockRequest request;
   sessions_->Opening(context);
   const bool opened = stream->Read(&request);
   sessions_->Opened(context);
+  if (stream->malformed()) {
+    log->emplace_back("malformed", "yes");
+    return MalformedRequest("Dock", "palletdock.v1.DockRequest", metrics_);
+  }
   if (!opened)
     return grpc::Status(grpc::StatusCode::CANCELLED,
                         context->IsCancelled()
@@ -553,6 +557,10 @@ grpc::Status DockHandler::Handle(
       status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "kind: empty request");
       break;
     }
+  }
+  if (status.ok() && stream->malformed()) {
+    log->emplace_back("malformed", "yes");
+    status = MalformedRequest("Dock", "palletdock.v1.DockRequest", metrics_);
   }
   // A stream that broke (the network, or the call cancelled) leaves the
   // session parked for a resume, even a finished one whose end the truck

@@ -11,6 +11,7 @@
 #include "server/docking_session.h"
 #include "server/image_memory_budget.h"
 #include "server/log.h"
+#include "server/parsing_dock_stream.h"
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
@@ -59,8 +60,10 @@ class DockHandler {
   DockHandler(const ServerOptions* options, WorkPool* pool, SessionRegistry* sessions,
               TruckLimits* truck_limits, MetricsSink* metrics);
 
-  grpc::Status Handle(grpc::ServerContext* context,
-                      grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream,
+  // A message that does not parse ends the stream INVALID_ARGUMENT, counted
+  // in palletdock_malformed_requests_total{rpc="Dock"} and logged
+  // malformed=yes (the docking ends as on other bad input).
+  grpc::Status Handle(grpc::ServerContext* context, ParsingDockStream* stream,
                       LogFields* log) const;
 
  private:

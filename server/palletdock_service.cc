@@ -1,5 +1,7 @@
 #include "server/palletdock_service.h"
 
+#include <grpcpp/support/method_handler.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -34,7 +36,18 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
       serve_localize_([this](LocalizeCall* call) { ServeLocalize(call); }),
       localize_(options, pool, metrics),
       plan_path_(options, pool, metrics),
-      dock_(options, pool, sessions, truck_limits, metrics) {}
+      dock_(options, pool, sessions, truck_limits, metrics) {
+  // Dock's bytes go to ServeDock unparsed (method 2 of palletdock.v1.Palletdock,
+  // in the proto's order; the synchronous API has no WithRawMethod_ for it).
+  constexpr int kDockMethod = 2;
+  MarkMethodStreamed(
+      kDockMethod,
+      new grpc::internal::BidiStreamingHandler<PalletdockService, grpc::ByteBuffer,
+                                               grpc::ByteBuffer>(
+          [](PalletdockService* service, grpc::ServerContext* context,
+             ParsingDockStream::Raw* raw) { return service->ServeDock(context, raw); },
+          this));
+}
 
 grpc::Status PalletdockService::AdmitUnary(const std::string& rpc,
                                            const grpc::ServerContextBase& context, LogFields* log) {
@@ -198,9 +211,10 @@ grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context,
   return *answer->status;
 }
 
-grpc::Status PalletdockService::Dock(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) {
+grpc::Status PalletdockService::ServeDock(grpc::ServerContext* context,
+                                          ParsingDockStream::Raw* raw) {
+  ParsingDockStream parsing(raw);
+  ParsingDockStream* stream = &parsing;
   const auto start = std::chrono::steady_clock::now();
   LogFields log;
   if (!Enter()) {

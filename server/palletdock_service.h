@@ -53,8 +53,8 @@ class PalletdockService final
   grpc::Status PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
                         v1::PlanPathReply* reply) override;
 
-  grpc::Status Dock(grpc::ServerContext* context,
-                    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) override;
+  // Dock, registered raw (see ParsingDockStream) in the constructor.
+  grpc::Status ServeDock(grpc::ServerContext* context, ParsingDockStream::Raw* raw);
 
   // From now on new calls get UNAVAILABLE; waits up to `seconds` for the
   // calls and streams in flight to end. True when they all did.

@@ -395,6 +395,58 @@ TEST(HardeningTest, MalformedRequestsAreCountedLoggedAndInvalidArgument) {
   EXPECT_NE(log.find("malformed=yes"), std::string::npos);
 }
 
+// A Dock stream's message that is not a DockRequest, first or after a
+// good start: the stream ends INVALID_ARGUMENT naming the message, counted
+// and logged as malformed (it used to end as if the truck had closed it).
+TEST(HardeningTest, MalformedDockMessagesAreCountedLoggedAndInvalidArgument) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  const grpc::internal::RpcMethod dock("/palletdock.v1.Palletdock/Dock",
+                                       grpc::internal::RpcMethod::BIDI_STREAMING);
+  auto bytes_of = [](const std::string& text) {
+    grpc::Slice slice(text);
+    return grpc::ByteBuffer(&slice, 1);
+  };
+  v1::DockRequest start;
+  *start.mutable_start() = StartFor("t-malformed");
+  for (const bool after_start : {false, true}) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+    std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>> stream(
+        grpc::internal::ClientReaderWriterFactory<grpc::ByteBuffer, grpc::ByteBuffer>::Create(
+            channel.get(), dock, &context));
+    grpc::ByteBuffer response;
+    if (after_start) {
+      ASSERT_TRUE(stream->Write(bytes_of(start.SerializeAsString())));
+      ASSERT_TRUE(stream->Read(&response));  // the session
+    }
+    ASSERT_TRUE(stream->Write(bytes_of("\xff\xff\xff\xff\x0f")));
+    stream->WritesDone();
+    while (stream->Read(&response)) {
+    }
+    const grpc::Status status = stream->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << after_start;
+    EXPECT_NE(status.error_message().find("palletdock.v1.DockRequest"), std::string::npos)
+        << status.error_message();
+  }
+  EXPECT_EQ(Metric(server, "palletdock_malformed_requests_total", {"rpc=\"Dock\""}), 2.0);
+  EXPECT_EQ(
+      Metric(server, "palletdock_requests_total", {"rpc=\"Dock\"", "code=\"INVALID_ARGUMENT\""}),
+      2.0);
+  // The docking that had started ended (as on bad input), not parked for a resume.
+  EXPECT_EQ(Metric(server, "palletdock_dockings_total", {}), 1.0);
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+  const std::string log = server.Log();
+  size_t lines = 0;
+  for (size_t at = log.find("rpc=Dock"); at != std::string::npos; at = log.find("rpc=Dock", at + 1)) {
+    const std::string line = log.substr(at, log.find('\n', at) - at);
+    if (line.find("malformed=yes") != std::string::npos) ++lines;
+  }
+  EXPECT_EQ(lines, 2u) << log;
+}
+
 TEST(HardeningTest, DockStartIsValidatedAsFullyAsLocalize) {
   ServerProcess server;
   std::string error;
