@@ -285,7 +285,7 @@ DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRe
       sessions_(sessions),
       truck_limits_(truck_limits),
       metrics_(metrics),
-      image_budget_(options->limits.max_image_memory_bytes) {}
+      image_budget_(options->limits.max_image_memory_bytes, metrics) {}
 
 grpc::Status DockHandler::Admit(grpc::ServerContext* context, const std::string& field,
                                 const std::string& truck) const {

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "core/common/metrics_sink.h"
+
 namespace palletdock::server {
 
 // Bytes of decoded Dock stream images, all streams together. An image
@@ -12,9 +14,12 @@ namespace palletdock::server {
 // its header) and gives it back when the last holder (the session's kept
 // images, a localization using it) lets go, so the decoded images of every
 // stream stay within the budget whatever the trucks send.
+//
+// With `metrics`, the bytes in use are the gauge palletdock_dock_image_bytes.
 class ImageMemoryBudget {
  public:
-  explicit ImageMemoryBudget(int64_t capacity_bytes) : capacity_(capacity_bytes) {}
+  explicit ImageMemoryBudget(int64_t capacity_bytes, MetricsSink* metrics = nullptr)
+      : capacity_(capacity_bytes), metrics_(metrics) {}
 
   ImageMemoryBudget(const ImageMemoryBudget&) = delete;
   ImageMemoryBudget& operator=(const ImageMemoryBudget&) = delete;
@@ -23,7 +28,7 @@ class ImageMemoryBudget {
   class Reservation {
    public:
     Reservation(ImageMemoryBudget* budget, int64_t bytes) : budget_(budget), bytes_(bytes) {}
-    ~Reservation() { budget_->used_.fetch_sub(bytes_); }
+    ~Reservation() { budget_->Add(-bytes_); }
     Reservation(const Reservation&) = delete;
     Reservation& operator=(const Reservation&) = delete;
 
@@ -39,6 +44,7 @@ class ImageMemoryBudget {
     do {
       if (bytes > capacity_ - used) return nullptr;
     } while (!used_.compare_exchange_weak(used, used + bytes));
+    Report(bytes);
     return std::make_shared<Reservation>(this, bytes);
   }
 
@@ -46,7 +52,17 @@ class ImageMemoryBudget {
   int64_t capacity() const { return capacity_; }
 
  private:
+  void Add(int64_t bytes) {
+    used_.fetch_add(bytes);
+    Report(bytes);
+  }
+  void Report(int64_t bytes) {
+    if (metrics_ != nullptr)
+      metrics_->AddToGauge("palletdock_dock_image_bytes", {}, static_cast<double>(bytes));
+  }
+
   const int64_t capacity_;
+  MetricsSink* const metrics_;
   std::atomic<int64_t> used_{0};
 };
 

@@ -79,6 +79,9 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   counter("palletdock_images_dropped_total",
           "Dock stream images not kept, by reason (memory: limits.max_image_memory_bytes "
           "reached).");
+  gauge("palletdock_dock_image_bytes",
+        "Bytes of decoded Dock stream images held now, all streams (at most "
+        "limits.max_image_memory_bytes; a parked session holds none).");
   gauge("palletdock_distance_field_cache_bytes",
         "Bytes of model distance fields kept for reuse (limits.distance_field_cache_bytes).");
   gauge("palletdock_build_info", "Always 1; the labels say which build runs.");
@@ -90,6 +93,7 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   for (const char* name : {"palletdock_dock_streams_active", "palletdock_trucks_active",
                            "palletdock_distance_field_cache_bytes", "palletdock_work_queue_depth",
                            "palletdock_work_busy_workers", "palletdock_work_expensive_queue_depth",
+                           "palletdock_dock_image_bytes",
                            "palletdock_work_expensive_busy"})
     gauges_[name]->Add({});
   counters_["palletdock_work_rejected_total"]->Add({});

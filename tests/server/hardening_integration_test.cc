@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -585,6 +586,35 @@ TEST(HardeningTest, DockImagesStayWithinTheirMemoryLimits) {
     streams[i]->Finish();
   }
   EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+// A session whose stream broke is parked for a resume without its decoded
+// images (stale by then): their bytes leave the budget at once.
+TEST(HardeningTest, AParkedSessionHoldsNoImageMemory) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  client::PalletdockClient client(server.address());
+  v1::DockStart start = StartFor("parks-with-camera");
+  *start.mutable_calibration() = CalibrationToProto(Camera(1024, 1024));
+  std::unique_ptr<client::DockStream> stream;
+  v1::DockResponse first;
+  ASSERT_TRUE(client.OpenDock(start, Once(), &stream, &first).ok());
+  for (int k = 0; k < 2; ++k) ASSERT_TRUE(stream->Send(ZeroImage(1024, 1024, 0.1 * k)));
+  auto image_bytes = [&] { return Metric(server, "palletdock_dock_image_bytes", {}); };
+  auto wait_until = [](const std::function<bool()>& done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!done() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return done();
+  };
+  // The live session keeps its images: 1024 x 1024 x 3 bytes each.
+  EXPECT_TRUE(wait_until([&] { return image_bytes() >= 1024.0 * 1024 * 3; })) << image_bytes();
+  stream->Cancel();  // the stream breaks: the session parks
+  EXPECT_TRUE(wait_until([&] { return image_bytes() == 0.0; })) << image_bytes();
+  EXPECT_EQ(Metric(server, "palletdock_trucks_active", {}), 1.0);  // still there, parked
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+  EXPECT_NE(server.Log().find("state=parked"), std::string::npos) << server.Log();
 }
 
 }  // namespace
