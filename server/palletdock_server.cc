@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <exception>
+#include <opencv2/core/utility.hpp>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -73,6 +74,11 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                            MetricsPage({server->metrics_.registry(), server->process_metrics_}));
     server->metrics_port_ = server->http_->port();
   }
+  // OpenCV runs its image functions (colour conversion, morphology of the
+  // vision filter) on a TBB pool as wide as the machine: one request with an
+  // image would then take every core from the other trucks. Each request
+  // runs on the one thread the work pool gives it (see WorkPool).
+  cv::setNumThreads(0);
   DistanceFieldCache::Shared().SetCapacity(
       static_cast<size_t>(options.limits.distance_field_cache_bytes));
 

@@ -73,8 +73,8 @@ struct ExpensiveLane {
 //   worker stays free for the cheap calls, and where a cheap call and
 //   expensive work share a core the cheap call gets it first. The lane's
 //   threads are the only cap expensive work needs: each task runs on one
-//   thread (the localizer, OpenCV and Eigen start none of their own, see
-//   docs/operations.md).
+//   thread (the localizer and Eigen start none of their own, and the server
+//   turns OpenCV's pool off, see PalletdockServer::Start).
 class WorkPool {
  public:
 
