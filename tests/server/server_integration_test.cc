@@ -700,7 +700,13 @@ TEST_F(ServerTest, MetricsParseAsPrometheusTextAndCountRequests) {
 TEST(ServerLimitsTest, FullQueueIsRefusedAtOnceAndAbandonedWorkIsSkipped) {
   ServerProcess server;
   std::string error;
-  ASSERT_TRUE(server.Start({"--workers", "1", "--queue-capacity", "1"}, &error)) << error;
+  // The workers' queue: with expensive_lane.work_units 0 no call goes to
+  // the expensive lane (whose queue work_pool_test checks).
+  const std::string config = ::testing::TempDir() + "/palletdockd_no_expensive_lane.json";
+  std::ofstream(config) << R"({"expensive_lane": {"work_units": 0}})";
+  ASSERT_TRUE(
+      server.Start({"--workers", "1", "--queue-capacity", "1", "--config", config}, &error))
+      << error;
   client::PalletdockClient client(server.address());
   ASSERT_TRUE(client.WaitForConnected(5.0));
   const v1::LocalizeCall slow = SlowCall();

@@ -466,6 +466,7 @@ int Run(const Args& args) {
 }  // namespace palletdock
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // each figure as it is measured, also into a pipe
   palletdock::Args args;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
