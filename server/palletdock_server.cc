@@ -4,8 +4,8 @@
 
 #include <chrono>
 #include <exception>
-#include <opencv2/core/utility.hpp>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <utility>
 #include <vector>
 

@@ -41,12 +41,11 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
   // in the proto's order; the synchronous API has no WithRawMethod_ for it).
   constexpr int kDockMethod = 2;
   MarkMethodStreamed(
-      kDockMethod,
-      new grpc::internal::BidiStreamingHandler<PalletdockService, grpc::ByteBuffer,
-                                               grpc::ByteBuffer>(
-          [](PalletdockService* service, grpc::ServerContext* context,
-             ParsingDockStream::Raw* raw) { return service->ServeDock(context, raw); },
-          this));
+      kDockMethod, new grpc::internal::BidiStreamingHandler<PalletdockService, grpc::ByteBuffer,
+                                                            grpc::ByteBuffer>(
+                       [](PalletdockService* service, grpc::ServerContext* context,
+                          ParsingDockStream::Raw* raw) { return service->ServeDock(context, raw); },
+                       this));
 }
 
 grpc::Status PalletdockService::AdmitUnary(const std::string& rpc,
@@ -171,8 +170,8 @@ void PalletdockService::ServeParsedLocalize(LocalizeCall* call) {
                {{"malformed", "yes"}});
           return;
         }
-        localize_.Start(call->context()->peer(), call->request(), call->reply(), std::move(cancelled),
-                        call->context()->deadline(), std::move(done));
+        localize_.Start(call->context()->peer(), call->request(), call->reply(),
+                        std::move(cancelled), call->context()->deadline(), std::move(done));
       },
       [call](double seconds) { call->reply()->mutable_diagnostics()->set_total_seconds(seconds); },
       [call](const grpc::Status& status) { call->Finish(status); });

@@ -52,25 +52,26 @@ struct PoolOutcome {
 template <typename T>
 void RunOnPoolThen(WorkPool* pool, std::shared_ptr<const std::atomic<bool>> cancelled,
                    std::function<T(const std::function<bool()>& abandoned)> work,
-                   std::function<void(PoolOutcome<T>)> then,
-                   const WorkClass& work_class = {}) {
+                   std::function<void(PoolOutcome<T>)> then, const WorkClass& work_class = {}) {
   const auto queued = std::chrono::steady_clock::now();
   // The task owns `then` until it runs; a refused submission leaves it here.
   auto shared_then = std::make_shared<std::function<void(PoolOutcome<T>)>>(std::move(then));
-  const bool accepted = pool->TrySubmit([cancelled, work = std::move(work), shared_then, queued] {
-    PoolOutcome<T> outcome;
-    outcome.queue_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - queued).count();
-    // Asked between generations: also when the worker looks at the events
-    // of its completion queue, this call's cancel among them.
-    const std::function<bool()> abandoned = [&cancelled] {
-      WorkPool::HandleEventsWhileBusy();
-      return cancelled->load();
-    };
-    if (!abandoned()) outcome.result = work(abandoned);
-    outcome.cancelled = abandoned();
-    (*shared_then)(std::move(outcome));
-  }, work_class);
+  const bool accepted = pool->TrySubmit(
+      [cancelled, work = std::move(work), shared_then, queued] {
+        PoolOutcome<T> outcome;
+        outcome.queue_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - queued).count();
+        // Asked between generations: also when the worker looks at the events
+        // of its completion queue, this call's cancel among them.
+        const std::function<bool()> abandoned = [&cancelled] {
+          WorkPool::HandleEventsWhileBusy();
+          return cancelled->load();
+        };
+        if (!abandoned()) outcome.result = work(abandoned);
+        outcome.cancelled = abandoned();
+        (*shared_then)(std::move(outcome));
+      },
+      work_class);
   if (accepted) return;
   PoolOutcome<T> refused;
   refused.status = PoolBusyStatus(*pool, work_class.expensive);

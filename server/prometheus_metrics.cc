@@ -93,8 +93,7 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   for (const char* name : {"palletdock_dock_streams_active", "palletdock_trucks_active",
                            "palletdock_distance_field_cache_bytes", "palletdock_work_queue_depth",
                            "palletdock_work_busy_workers", "palletdock_work_expensive_queue_depth",
-                           "palletdock_dock_image_bytes",
-                           "palletdock_work_expensive_busy"})
+                           "palletdock_dock_image_bytes", "palletdock_work_expensive_busy"})
     gauges_[name]->Add({});
   counters_["palletdock_work_rejected_total"]->Add({});
   counters_["palletdock_work_expensive_total"]->Add({});

@@ -66,7 +66,8 @@ void WorkPool::Start(std::unique_ptr<grpc::ServerCompletionQueue> queue,
   }
   for (const auto& worker : workers_)
     worker->thread = std::thread([this, w = worker.get()] { RunWorker(w); });
-  for (int i = 0; i < lane_.threads; ++i) expensive_threads_.emplace_back([this] { RunExpensive(); });
+  for (int i = 0; i < lane_.threads; ++i)
+    expensive_threads_.emplace_back([this] { RunExpensive(); });
 }
 
 void WorkPool::StopReceiving() {
@@ -87,9 +88,8 @@ void WorkPool::Stop() {
     // the tasks left run, and no event is in a worker's hands.
     auto quiet = [this] {
       std::unique_lock<std::mutex> lock(mutex_);
-      quiet_.wait(lock, [this] {
-        return active_ == 0 && tasks_.empty() && expensive_tasks_.empty();
-      });
+      quiet_.wait(lock,
+                  [this] { return active_ == 0 && tasks_.empty() && expensive_tasks_.empty(); });
     };
     quiet();
     // Events still on the queue (a call that arrived just before the
@@ -303,7 +303,7 @@ void WorkPool::RunExpensive() {
       std::unique_lock<std::mutex> lock(mutex_);
       expensive_ready_.wait(lock, [this] { return !expensive_tasks_.empty() || lane_ends_; });
       if (!expensive_tasks_.Pop(&task)) break;  // empty: the lane ends
-      ++active_;  // with the pop, as in RunWorker
+      ++active_;                                // with the pop, as in RunWorker
     }
     metrics_->AddToGauge("palletdock_work_expensive_queue_depth", {}, -1.0);
     RunTask(task, "palletdock_work_expensive_busy");

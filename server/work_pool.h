@@ -77,7 +77,6 @@ struct ExpensiveLane {
 //   turns OpenCV's pool off, see PalletdockServer::Start).
 class WorkPool {
  public:
-
   // Asks gRPC for the next calls on `queue` unless asked for already. Runs
   // with the pool's lock held: it must not call back into the pool.
   using RequestCalls = std::function<void(grpc::ServerCompletionQueue* queue)>;
@@ -183,7 +182,7 @@ class WorkPool {
   std::vector<std::thread> expensive_threads_;
 
   std::mutex mutex_;
-  std::condition_variable quiet_;           // active_ fell to 0
+  std::condition_variable quiet_;            // active_ fell to 0
   std::condition_variable expensive_ready_;  // an expensive task, or the lane's end
   FairQueue tasks_;
   FairQueue expensive_tasks_;

@@ -441,7 +441,8 @@ TEST(HardeningTest, MalformedDockMessagesAreCountedLoggedAndInvalidArgument) {
   EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
   const std::string log = server.Log();
   size_t lines = 0;
-  for (size_t at = log.find("rpc=Dock"); at != std::string::npos; at = log.find("rpc=Dock", at + 1)) {
+  for (size_t at = log.find("rpc=Dock"); at != std::string::npos;
+       at = log.find("rpc=Dock", at + 1)) {
     const std::string line = log.substr(at, log.find('\n', at) - at);
     if (line.find("malformed=yes") != std::string::npos) ++lines;
   }

@@ -704,8 +704,7 @@ TEST(ServerLimitsTest, FullQueueIsRefusedAtOnceAndAbandonedWorkIsSkipped) {
   // the expensive lane (whose queue work_pool_test checks).
   const std::string config = ::testing::TempDir() + "/palletdockd_no_expensive_lane.json";
   std::ofstream(config) << R"({"expensive_lane": {"work_units": 0}})";
-  ASSERT_TRUE(
-      server.Start({"--workers", "1", "--queue-capacity", "1", "--config", config}, &error))
+  ASSERT_TRUE(server.Start({"--workers", "1", "--queue-capacity", "1", "--config", config}, &error))
       << error;
   client::PalletdockClient client(server.address());
   ASSERT_TRUE(client.WaitForConnected(5.0));

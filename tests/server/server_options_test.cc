@@ -52,7 +52,8 @@ TEST(ServerOptionsTableTest, ConfigKeysLandInTheirOptions) {
           "localizer": {"seed": 7, "range_sigma": 0.02}, "planner": {"max_curvature": 2.5},
           "docking": {"final_approach_length": 0.7, "stopping_lag": 0.2, "lookahead": 0.5},
           "tls": {"cert_file": "a.pem", "key_file": "a.key"}, "allow_insecure_plaintext": true,
-          "rate_limits": {"stream_messages_burst": 3000}})");
+          "rate_limits": {"stream_messages_burst": 3000},
+          "expensive_lane": {"work_units": 5000, "queue_capacity": 3}})");
   const StatusOr<ServerCommandLine> parsed = ParseServerCommandLine({"--config", config});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   const ServerOptions& o = parsed->options;
@@ -73,6 +74,9 @@ TEST(ServerOptionsTableTest, ConfigKeysLandInTheirOptions) {
   EXPECT_EQ(o.tls.key_file, "a.key");
   EXPECT_TRUE(o.allow_insecure_plaintext);
   EXPECT_DOUBLE_EQ(o.rate_limits.stream_messages.burst, 3000.0);
+  EXPECT_DOUBLE_EQ(o.expensive_lane.work_units, 5000.0);
+  EXPECT_EQ(o.expensive_lane.queue_capacity, 3);
+  EXPECT_EQ(o.expensive_lane.threads, ExpensiveLaneOptions().threads);
   // Untouched keys keep their defaults.
   const ServerOptions defaults;
   EXPECT_EQ(o.limits.max_scans_per_request, defaults.limits.max_scans_per_request);

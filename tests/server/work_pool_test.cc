@@ -28,8 +28,7 @@ namespace {
 // owning the pool's queue.
 class PoolOnServer {
  public:
-  PoolOnServer(int threads, int capacity, ExpensiveLane lane = {},
-               grpc::Service* service = nullptr)
+  PoolOnServer(int threads, int capacity, ExpensiveLane lane = {}, grpc::Service* service = nullptr)
       : pool_(threads, capacity, &metrics_, lane) {
     grpc::ServerBuilder builder;
     if (service != nullptr) builder.RegisterService(service);
@@ -247,7 +246,8 @@ TEST(WorkPoolTest, WaitingTasksAreTakenInTurnPerClient) {
     };
   };
   // Client a queues a burst, then b and c one call each.
-  for (const char* name : {"a1", "a2", "a3"}) ASSERT_TRUE(server.pool().TrySubmit(task(name), {"a"}));
+  for (const char* name : {"a1", "a2", "a3"})
+    ASSERT_TRUE(server.pool().TrySubmit(task(name), {"a"}));
   ASSERT_TRUE(server.pool().TrySubmit(task("b1"), {"b"}));
   ASSERT_TRUE(server.pool().TrySubmit(task("c1"), {"c"}));
   gate.Open();

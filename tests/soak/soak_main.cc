@@ -265,20 +265,23 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
   std::printf("  other truck idle      %5zu calls  median %7.2f ms  p99 %7.2f ms  max %7.2f ms\n",
               idle.size(), 1e3 * idle_median, 1e3 * Percentile(idle, 0.99),
               1e3 * Percentile(idle, 1.0));
-  std::printf("  other truck loaded    %5zu calls  p50    %7.2f ms  p99 %7.2f ms  max %7.2f ms  "
-              "(%d failed)\n",
-              loaded.size(), 1e3 * p50, 1e3 * p99, 1e3 * Percentile(loaded, 1.0), loaded_failed);
-  std::printf("  expensive client      %d concurrent calls (%d x 10000 beams, 1000 samples) for "
-              "%.0f s: %d OK, %d not OK (deadline 10 s); %.0f sent to the expensive lane, %.0f "
-              "refused\n",
-              args.expensive_callers, args.expensive_scans, args.expensive_seconds, expensive_ok.load(),
-              expensive_other.load(), delta("palletdock_work_expensive_total"),
-              delta("palletdock_work_rejected_total"));
+  std::printf(
+      "  other truck loaded    %5zu calls  p50    %7.2f ms  p99 %7.2f ms  max %7.2f ms  "
+      "(%d failed)\n",
+      loaded.size(), 1e3 * p50, 1e3 * p99, 1e3 * Percentile(loaded, 1.0), loaded_failed);
+  std::printf(
+      "  expensive client      %d concurrent calls (%d x 10000 beams, 1000 samples) for "
+      "%.0f s: %d OK, %d not OK (deadline 10 s); %.0f sent to the expensive lane, %.0f "
+      "refused\n",
+      args.expensive_callers, args.expensive_scans, args.expensive_seconds, expensive_ok.load(),
+      expensive_other.load(), delta("palletdock_work_expensive_total"),
+      delta("palletdock_work_rejected_total"));
   std::printf("  health                %5zu checks max %7.2f ms  p99 %7.2f ms  (%d failed)\n",
               health.size(), 1e3 * health_max, 1e3 * Percentile(health, 0.99), health_failed);
-  std::printf("  RESULT loaded p99 / idle median = %.2f (bar <= 3): %s; health max %.1f ms "
-              "(bar <= 100): %s\n",
-              ratio, latency_ok ? "PASS" : "FAIL", 1e3 * health_max, health_ok ? "PASS" : "FAIL");
+  std::printf(
+      "  RESULT loaded p99 / idle median = %.2f (bar <= 3): %s; health max %.1f ms "
+      "(bar <= 100): %s\n",
+      ratio, latency_ok ? "PASS" : "FAIL", 1e3 * health_max, health_ok ? "PASS" : "FAIL");
   return latency_ok && health_ok;
 }
 
@@ -501,8 +504,7 @@ int main(int argc, char** argv) {
         }
         args.phases.insert(phase);
       }
-    }
-    else if (flag == "--rss-limit-mb")
+    } else if (flag == "--rss-limit-mb")
       args.rss_limit_mb = std::atof(value);
     else if (flag == "--config")
       args.config = value;
