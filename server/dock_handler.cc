@@ -25,6 +25,7 @@
 #include "server/grpc_status.h"
 #include "server/localization_metrics.h"
 #include "server/request_checks.h"
+#include "server/malformed_request.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -276,7 +277,7 @@ DockHandler::DockHandler(const ServerOptions* options, WorkPool* pool, SessionRe
       sessions_(sessions),
       truck_limits_(truck_limits),
       metrics_(metrics),
-      image_budget_(options->limits.max_image_memory_bytes) {}
+      image_budget_(options->limits.max_image_memory_bytes, metrics) {}
 
 grpc::Status DockHandler::Admit(grpc::ServerContext* context, const std::string& field,
                                 const std::string& truck) const {
@@ -379,13 +380,16 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   return grpc::Status::OK;
 }
 
-grpc::Status DockHandler::Handle(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
+grpc::Status DockHandler::Handle(grpc::ServerContext* context, ParsingDockStream* stream,
+                                 LogFields* log) const {
   v1::DockRequest request;
   sessions_->Opening(context);
   const bool opened = stream->Read(&request);
   sessions_->Opened(context);
+  if (stream->malformed()) {
+    log->emplace_back("malformed", "yes");
+    return MalformedRequest("Dock", "palletdock.v1.DockRequest", metrics_);
+  }
   if (!opened)
     return grpc::Status(grpc::StatusCode::CANCELLED,
                         context->IsCancelled()
@@ -464,7 +468,7 @@ grpc::Status DockHandler::Handle(
         result = filter_status;
       std::lock_guard<std::mutex> lock(mailbox->mutex);
       mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
-    });
+    }, WorkClass{"truck:" + truck});
   };
 
   send();
@@ -545,6 +549,10 @@ grpc::Status DockHandler::Handle(
       status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "kind: empty request");
       break;
     }
+  }
+  if (status.ok() && stream->malformed()) {
+    log->emplace_back("malformed", "yes");
+    status = MalformedRequest("Dock", "palletdock.v1.DockRequest", metrics_);
   }
   // A stream that broke (the network, or the call cancelled) leaves the
   // session parked for a resume, even a finished one whose end the truck

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <exception>
 #include <memory>
+#include <opencv2/core/utility.hpp>
 #include <utility>
 #include <vector>
 
@@ -52,7 +53,8 @@ void SetConnectionArguments(const ConnectionOptions& c, grpc::ServerBuilder* bui
 PalletdockServer::PalletdockServer(const ServerOptions& options)
     : options_(options),
       metrics_(PROJECT_VERSION),
-      pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_),
+      pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_,
+            {options_.expensive_lane.threads, options_.expensive_lane.queue_capacity}),
       sessions_(options_.limits.max_streams, options_.docking.resume_grace,
                 options_.docking.idle_timeout, &metrics_),
       truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
@@ -72,6 +74,11 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                            MetricsPage({server->metrics_.registry(), server->process_metrics_}));
     server->metrics_port_ = server->http_->port();
   }
+  // OpenCV runs its image functions (colour conversion, morphology of the
+  // vision filter) on a TBB pool as wide as the machine: one request with an
+  // image would then take every core from the other trucks. Each request
+  // runs on the one thread the work pool gives it (see WorkPool).
+  cv::setNumThreads(0);
   DistanceFieldCache::Shared().SetCapacity(
       static_cast<size_t>(options.limits.distance_field_cache_bytes));
 
@@ -124,6 +131,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                                       std::to_string(server->metrics_port_)},
             {"workers", std::to_string(server->pool_.threads())},
             {"queue_capacity", std::to_string(server->pool_.capacity())},
+            {"expensive_threads", std::to_string(server->pool_.expensive_lane().threads)},
             {"tls", !options.tls.enabled() ? "off"
                     : options.tls.mutual() ? "mutual"
                                            : "on"},

@@ -1,5 +1,7 @@
 #include "server/palletdock_service.h"
 
+#include <grpcpp/support/method_handler.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -8,6 +10,7 @@
 
 #include "server/grpc_status.h"
 #include "server/malformed_request.h"
+#include "server/pool_call.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -23,6 +26,7 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
                                      SessionRegistry* sessions, TruckLimits* truck_limits,
                                      MetricsSink* metrics)
     : options_(options),
+      pool_(pool),
       truck_limits_(truck_limits),
       metrics_(metrics),
       request_localize_(
@@ -32,7 +36,17 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
       serve_localize_([this](LocalizeCall* call) { ServeLocalize(call); }),
       localize_(options, pool, metrics),
       plan_path_(options, pool, metrics),
-      dock_(options, pool, sessions, truck_limits, metrics) {}
+      dock_(options, pool, sessions, truck_limits, metrics) {
+  // Dock's bytes go to ServeDock unparsed (method 2 of palletdock.v1.Palletdock,
+  // in the proto's order; the synchronous API has no WithRawMethod_ for it).
+  constexpr int kDockMethod = 2;
+  MarkMethodStreamed(
+      kDockMethod, new grpc::internal::BidiStreamingHandler<PalletdockService, grpc::ByteBuffer,
+                                                            grpc::ByteBuffer>(
+                       [](PalletdockService* service, grpc::ServerContext* context,
+                          ParsingDockStream::Raw* raw) { return service->ServeDock(context, raw); },
+                       this));
+}
 
 grpc::Status PalletdockService::AdmitUnary(const std::string& rpc,
                                            const grpc::ServerContextBase& context, LogFields* log) {
@@ -123,6 +137,31 @@ void PalletdockService::RunUnary(
 }
 
 void PalletdockService::ServeLocalize(LocalizeCall* call) {
+  // A large request goes to the expensive lane whole (parse, checks and
+  // the work it asks for, which then runs on that lane thread too). When
+  // the lane's queue is full it is refused unparsed (answered, counted and
+  // logged as any call).
+  if (call->request_bytes() > kLargeRequestBytes) {
+    if (pool_->TrySubmit(
+            [this, call] {
+              call->Parse();
+              ServeParsedLocalize(call);
+            },
+            {call->context()->peer(), true}))
+      return;
+    RunUnary(
+        "Localize", call->context(), call->cancelled(),
+        [this](std::shared_ptr<const std::atomic<bool>>, UnaryDone done) {
+          done(PoolBusyStatus(*pool_, true), {{"lane", "expensive"}});
+        },
+        nullptr, [call](const grpc::Status& status) { call->Finish(status); });
+    return;
+  }
+  call->Parse();
+  ServeParsedLocalize(call);
+}
+
+void PalletdockService::ServeParsedLocalize(LocalizeCall* call) {
   RunUnary(
       "Localize", call->context(), call->cancelled(),
       [this, call](std::shared_ptr<const std::atomic<bool>> cancelled, UnaryDone done) {
@@ -131,8 +170,8 @@ void PalletdockService::ServeLocalize(LocalizeCall* call) {
                {{"malformed", "yes"}});
           return;
         }
-        localize_.Start(call->request(), call->reply(), std::move(cancelled),
-                        call->context()->deadline(), std::move(done));
+        localize_.Start(call->context()->peer(), call->request(), call->reply(),
+                        std::move(cancelled), call->context()->deadline(), std::move(done));
       },
       [call](double seconds) { call->reply()->mutable_diagnostics()->set_total_seconds(seconds); },
       [call](const grpc::Status& status) { call->Finish(status); });
@@ -171,9 +210,10 @@ grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context,
   return *answer->status;
 }
 
-grpc::Status PalletdockService::Dock(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream) {
+grpc::Status PalletdockService::ServeDock(grpc::ServerContext* context,
+                                          ParsingDockStream::Raw* raw) {
+  ParsingDockStream parsing(raw);
+  ParsingDockStream* stream = &parsing;
   const auto start = std::chrono::steady_clock::now();
   LogFields log;
   if (!Enter()) {

@@ -73,6 +73,15 @@ const Setting kSettings[] = {
     {Section::kGeneral, "drain-seconds", "drain_seconds", "S",
      "on SIGTERM or SIGINT, seconds given to in-flight calls and streams before the server exits",
      PALLETDOCK_FIELD(drain_seconds)},
+    {Section::kGeneral, "", "expensive_lane.work_units", "",
+     "a Localize estimated above this many beam evaluations is expensive: it runs on the "
+     "expensive lane's own threads at a lower priority (0: none is)",
+     PALLETDOCK_FIELD(expensive_lane.work_units)},
+    {Section::kGeneral, "", "expensive_lane.threads", "", "threads running expensive calls",
+     PALLETDOCK_FIELD(expensive_lane.threads)},
+    {Section::kGeneral, "", "expensive_lane.queue_capacity", "",
+     "expensive calls that may wait for them; beyond that RESOURCE_EXHAUSTED at once",
+     PALLETDOCK_FIELD(expensive_lane.queue_capacity)},
     {Section::kSecurity, "tls-cert", "tls.cert_file", "FILE",
      "server certificate chain (PEM): serve gRPC over TLS", PALLETDOCK_FIELD(tls.cert_file)},
     {Section::kSecurity, "tls-key", "tls.key_file", "FILE", "the certificate's private key (PEM)",
@@ -535,6 +544,12 @@ bool ServerOptions::IsValid(std::string* error) const {
     return OptionError(error, "queue_capacity: must be in [0, 100000]");
   if (!(std::isfinite(drain_seconds) && drain_seconds >= 0.0))
     return OptionError(error, "drain_seconds: must be >= 0");
+  if (!(std::isfinite(expensive_lane.work_units) && expensive_lane.work_units >= 0.0))
+    return OptionError(error, "expensive_lane.work_units: must be >= 0");
+  if (expensive_lane.threads < 1 || expensive_lane.threads > 256)
+    return OptionError(error, "expensive_lane.threads: must be in [1, 256]");
+  if (expensive_lane.queue_capacity < 0 || expensive_lane.queue_capacity > 100000)
+    return OptionError(error, "expensive_lane.queue_capacity: must be in [0, 100000]");
   if (tls.enabled() != !tls.key_file.empty())
     return OptionError(error, tls.enabled()
                                   ? "tls.key_file (--tls-key): missing; tls.cert_file needs it"

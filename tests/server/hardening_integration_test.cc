@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -395,6 +396,59 @@ TEST(HardeningTest, MalformedRequestsAreCountedLoggedAndInvalidArgument) {
   EXPECT_NE(log.find("malformed=yes"), std::string::npos);
 }
 
+// A Dock stream's message that is not a DockRequest, first or after a
+// good start: the stream ends INVALID_ARGUMENT naming the message, counted
+// and logged as malformed (it used to end as if the truck had closed it).
+TEST(HardeningTest, MalformedDockMessagesAreCountedLoggedAndInvalidArgument) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  const grpc::internal::RpcMethod dock("/palletdock.v1.Palletdock/Dock",
+                                       grpc::internal::RpcMethod::BIDI_STREAMING);
+  auto bytes_of = [](const std::string& text) {
+    grpc::Slice slice(text);
+    return grpc::ByteBuffer(&slice, 1);
+  };
+  v1::DockRequest start;
+  *start.mutable_start() = StartFor("t-malformed");
+  for (const bool after_start : {false, true}) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+    std::unique_ptr<grpc::ClientReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>> stream(
+        grpc::internal::ClientReaderWriterFactory<grpc::ByteBuffer, grpc::ByteBuffer>::Create(
+            channel.get(), dock, &context));
+    grpc::ByteBuffer response;
+    if (after_start) {
+      ASSERT_TRUE(stream->Write(bytes_of(start.SerializeAsString())));
+      ASSERT_TRUE(stream->Read(&response));  // the session
+    }
+    ASSERT_TRUE(stream->Write(bytes_of("\xff\xff\xff\xff\x0f")));
+    stream->WritesDone();
+    while (stream->Read(&response)) {
+    }
+    const grpc::Status status = stream->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << after_start;
+    EXPECT_NE(status.error_message().find("palletdock.v1.DockRequest"), std::string::npos)
+        << status.error_message();
+  }
+  EXPECT_EQ(Metric(server, "palletdock_malformed_requests_total", {"rpc=\"Dock\""}), 2.0);
+  EXPECT_EQ(
+      Metric(server, "palletdock_requests_total", {"rpc=\"Dock\"", "code=\"INVALID_ARGUMENT\""}),
+      2.0);
+  // The docking that had started ended (as on bad input), not parked for a resume.
+  EXPECT_EQ(Metric(server, "palletdock_dockings_total", {}), 1.0);
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+  const std::string log = server.Log();
+  size_t lines = 0;
+  for (size_t at = log.find("rpc=Dock"); at != std::string::npos;
+       at = log.find("rpc=Dock", at + 1)) {
+    const std::string line = log.substr(at, log.find('\n', at) - at);
+    if (line.find("malformed=yes") != std::string::npos) ++lines;
+  }
+  EXPECT_EQ(lines, 2u) << log;
+}
+
 TEST(HardeningTest, DockStartIsValidatedAsFullyAsLocalize) {
   ServerProcess server;
   std::string error;
@@ -533,6 +587,35 @@ TEST(HardeningTest, DockImagesStayWithinTheirMemoryLimits) {
     streams[i]->Finish();
   }
   EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+// A session whose stream broke is parked for a resume without its decoded
+// images (stale by then): their bytes leave the budget at once.
+TEST(HardeningTest, AParkedSessionHoldsNoImageMemory) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  client::PalletdockClient client(server.address());
+  v1::DockStart start = StartFor("parks-with-camera");
+  *start.mutable_calibration() = CalibrationToProto(Camera(1024, 1024));
+  std::unique_ptr<client::DockStream> stream;
+  v1::DockResponse first;
+  ASSERT_TRUE(client.OpenDock(start, Once(), &stream, &first).ok());
+  for (int k = 0; k < 2; ++k) ASSERT_TRUE(stream->Send(ZeroImage(1024, 1024, 0.1 * k)));
+  auto image_bytes = [&] { return Metric(server, "palletdock_dock_image_bytes", {}); };
+  auto wait_until = [](const std::function<bool()>& done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!done() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return done();
+  };
+  // The live session keeps its images: 1024 x 1024 x 3 bytes each.
+  EXPECT_TRUE(wait_until([&] { return image_bytes() >= 1024.0 * 1024 * 3; })) << image_bytes();
+  stream->Cancel();  // the stream breaks: the session parks
+  EXPECT_TRUE(wait_until([&] { return image_bytes() == 0.0; })) << image_bytes();
+  EXPECT_EQ(Metric(server, "palletdock_trucks_active", {}), 1.0);  // still there, parked
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+  EXPECT_NE(server.Log().find("state=parked"), std::string::npos) << server.Log();
 }
 
 }  // namespace
