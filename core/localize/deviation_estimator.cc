@@ -104,6 +104,72 @@ double Median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
+// Each block behind the front row, after its row's offset, moved within
+// options.max_block_offset along x and y to where its own points put it
+// (least truncated squared distance on a grid). The front row stays where
+// the model has it: the pose is defined by it.
+void EstimateBlockOffsets(const PalletModel& model, const std::vector<BlockRow>& rows,
+                          const std::vector<Eigen::Vector2d>& near, const Eigen::Vector2d& sensor,
+                          double match_distance, const DeviationOptions& options,
+                          ModelDeviation* deviation) {
+  const size_t n = model.blocks().size();
+  deviation->block_dx.assign(n, 0.0);
+  deviation->block_dy.assign(n, 0.0);
+  const double bound = options.max_block_offset;
+  const int steps = static_cast<int>(std::floor(bound / options.step + 1e-9));
+  bool any = false;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    for (const int b : rows[r].blocks) {
+      PalletBlock block = model.blocks()[b];
+      block.x += deviation->row_offsets[r];
+      block.y *= 1.0 + deviation->width_scale;
+      const double reach = bound + match_distance;
+      std::vector<Eigen::Vector2d> mine;
+      for (const Eigen::Vector2d& q : near) {
+        if (std::abs(q.x() - block.x) < 0.5 * block.depth + reach &&
+            std::abs(q.y() - block.y) < 0.5 * block.width + reach)
+          mine.push_back(q);
+      }
+      if (static_cast<int>(mine.size()) < options.min_points) continue;
+      double best_cost = std::numeric_limits<double>::infinity();
+      int best_count = 0;
+      double best_dx = 0.0, best_dy = 0.0;
+      for (int i = -steps; i <= steps; ++i) {
+        for (int j = -steps; j <= steps; ++j) {
+          PalletBlock moved = block;
+          moved.y += j * options.step;
+          double cost = 0.0;
+          int count = 0;
+          for (const Eigen::Vector2d& q : mine) {
+            double front;
+            const double d =
+                std::min(match_distance, VisibleBlockDistance(moved, i * options.step, q, sensor, &front));
+            cost += d * d;
+            count += d < match_distance;
+          }
+          const double magnitude = std::hypot(i, j);
+          if (cost < best_cost - 1e-12 ||
+              (std::abs(cost - best_cost) <= 1e-12 &&
+               magnitude < std::hypot(best_dx, best_dy) / options.step)) {
+            best_cost = cost;
+            best_count = count;
+            best_dx = i * options.step;
+            best_dy = j * options.step;
+          }
+        }
+      }
+      if (best_count < options.min_points) continue;
+      deviation->block_dx[b] = best_dx;
+      deviation->block_dy[b] = best_dy;
+      any = any || best_dx != 0.0 || best_dy != 0.0;
+    }
+  }
+  if (!any) {
+    deviation->block_dx.clear();
+    deviation->block_dy.clear();
+  }
+}
+
 }  // namespace
 
 ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
@@ -150,6 +216,7 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
     const double refined = residuals.empty() ? *dx : *dx + Median(residuals);
     deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
   }
+  if (options.max_block_offset > 0.0) EstimateBlockOffsets(model, rows, near, sensor, match_distance, options, &deviation);
   // Deviations the sensor cannot resolve from noise are taken as none: on a
   // pallet true to its drawing they would only add noise to the pose.
   // Rows are resolved to about half the match distance; the spacing across

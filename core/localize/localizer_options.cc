@@ -54,6 +54,8 @@ bool DeviationOptions::IsValid(std::string* error) const {
     return OptionError(error, "deviation.max_width_scale: must be in [0, 0.3]");
   if (!(max_block_shrink >= 0.0 && max_block_shrink <= 0.5))
     return OptionError(error, "deviation.max_block_shrink: must be in [0, 0.5]");
+  if (!(max_block_offset >= 0.0 && max_block_offset <= 0.1))
+    return OptionError(error, "deviation.max_block_offset: must be in [0, 0.1] m");
   if (!(step > 0.0 && step <= 0.05))
     return OptionError(error, "deviation.step: must be in (0, 0.05]");
   if (min_points < 1) return OptionError(error, "deviation.min_points: must be at least 1");

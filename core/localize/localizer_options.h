@@ -98,6 +98,9 @@ struct DeviationOptions {
   double max_width_scale = 0.08;
   // Blocks may be this share smaller than drawn (both width and depth).
   double max_block_shrink = 0.3;
+  // Each block behind the front row may stand this far (along x and across)
+  // from where its row puts it; 0 turns the per-block offsets off.
+  double max_block_offset = 0.02;
   // Grid step of the searches (metres, and for the scale a plain share).
   double step = 0.005;
   // A part seen by fewer points than this keeps the model's figure.

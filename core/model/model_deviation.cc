@@ -4,22 +4,22 @@
 #include <cmath>
 
 namespace palletdock {
-namespace {
-
-constexpr double kSameRow = 0.01;
-
-}  // namespace
-
 std::vector<BlockRow> BlockRows(const PalletModel& model) {
   std::vector<int> order(model.blocks().size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return model.blocks()[a].x < model.blocks()[b].x;
   });
+  // Blocks overlapping by most of their depth along x stand side by side:
+  // a real pallet's blocks, each a centimetre or two off its row, still
+  // form the rows of the drawing.
   std::vector<BlockRow> rows;
   for (const int i : order) {
-    const double x = model.blocks()[i].x;
-    if (rows.empty() || x - rows.back().x > kSameRow) rows.push_back({x, {}});
+    const PalletBlock& b = model.blocks()[i];
+    const double same_row =
+        rows.empty() ? 0.0
+                     : 0.5 * std::min(b.depth, model.blocks()[rows.back().blocks.front()].depth);
+    if (rows.empty() || b.x - rows.back().x >= same_row) rows.push_back({b.x, {}});
     rows.back().blocks.push_back(i);
   }
   return rows;
@@ -42,6 +42,20 @@ StatusOr<PalletModel> WithDeviation(const PalletModel& model, const ModelDeviati
       return Status::InvalidArgument("row_offsets[" + std::to_string(r) +
                                      "]: must be finite and within 1 m");
     for (const int i : rows[r].blocks) blocks[i].x += row_offsets[r];
+  }
+  for (const std::vector<double>* offsets : {&deviation.block_dx, &deviation.block_dy}) {
+    if (offsets->empty()) continue;
+    if (offsets->size() != blocks.size())
+      return Status::InvalidArgument("block offsets: " + std::to_string(offsets->size()) +
+                                     " offsets for a model of " + std::to_string(blocks.size()) +
+                                     " blocks");
+    for (const double o : *offsets)
+      if (!std::isfinite(o) || std::abs(o) > 0.2)
+        return Status::InvalidArgument("block offsets: must be finite and within 0.2 m");
+  }
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    if (!deviation.block_dx.empty()) blocks[i].x += deviation.block_dx[i];
+    if (!deviation.block_dy.empty()) blocks[i].y += deviation.block_dy[i];
   }
   if (!std::isfinite(deviation.block_scale) || deviation.block_scale <= -0.9 ||
       deviation.block_scale > 0.5)

@@ -16,8 +16,9 @@ struct BlockRow {
   std::vector<int> blocks;        // indices into PalletModel::blocks()
 };
 
-// Rows of `model`, front row first. Blocks whose centres lie within 1 cm of
-// each other along x share a row.
+// Rows of `model`, front row first. Blocks whose centres lie within half a
+// block depth (along x) of the row's first block share it: they overlap by
+// most of their depth.
 std::vector<BlockRow> BlockRows(const PalletModel& model);
 
 // How a real pallet, as one scanner sees it, departs from its model's
@@ -36,6 +37,12 @@ struct ModelDeviation {
   // its front face where the drawing has it: real blocks are worn, chamfered
   // or of a smaller section than EPAL's.
   double block_scale = 0.0;
+  // Offset (x, y) of each block behind the front row, after the row offsets,
+  // metres; empty means none. A real pallet's blocks are nailed where its
+  // builder put them, each within centimetres of its row: one offset per row
+  // leaves the others' faces outside a gate of the scanner's noise.
+  std::vector<double> block_dx;
+  std::vector<double> block_dy;
 };
 
 // `model` with `deviation` applied. An empty row_offsets means none.

@@ -268,7 +268,8 @@ class Generator {
         k.y *= 1.0 + scale;
         k.width *= 1.0 - rng_.Uniform(0.0, w.max_block_shrink);
         if (r > 0) {
-          k.x += offset;
+          k.x += offset + rng_.Uniform(-w.max_block_offset, w.max_block_offset);
+          k.y += rng_.Uniform(-w.max_block_offset, w.max_block_offset);
           k.depth *= 1.0 - rng_.Uniform(0.0, w.max_block_shrink);
         }
       }
@@ -559,6 +560,8 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
     return OptionError(error, "wear.width_scale: need -0.2 <= min <= max <= 0.2");
   if (!FiniteIn(wear.max_block_shrink, 0.0, 0.6))
     return OptionError(error, "wear.max_block_shrink: must be in [0, 0.6]");
+  if (!FiniteIn(wear.max_block_offset, 0.0, 0.05))
+    return OptionError(error, "wear.max_block_offset: must be in [0, 0.05] m");
   if (!FiniteIn(wear.missing_block_probability, 0.0, 1.0))
     return OptionError(error, "wear.missing_block_probability: must be in [0, 1]");
   if (!FiniteIn(min_range, kSensorClearance + 0.1, 1000.0))

@@ -58,6 +58,10 @@ struct PalletWear {
   double max_block_shrink = 0.3;
   // Chance that one block behind the front row is missing.
   double missing_block_probability = 0.2;
+  // Each block behind the front row off its row's place by up to this much
+  // along x and across, uniformly (real blocks are nailed by hand: on the
+  // real scans single blocks stood a centimetre or two off their row).
+  double max_block_offset = 0.015;
 };
 
 // How scenes are drawn. Distances in metres, angles in radians. Ranges are

@@ -35,7 +35,7 @@ const PalletModel& Euro() {
 }
 
 TEST(DeviationEstimatorTest, FindsTheRowsAndSpacingOfAPalletOffItsDrawing) {
-  const ModelDeviation truth{{0.0, 0.045, 0.085}, 0.04};
+  const ModelDeviation truth{{0.0, 0.045, 0.085}, 0.04, 0.0, {}, {}};
   const PalletModel site = *WithDeviation(Euro(), truth);
   const Pose2d poses[] = {{1.5, 0.2, 0.2}, {2.4, -0.5, -0.4}, {1.0, 0.4, 0.5}};
   for (std::uint64_t k = 0; k < std::size(poses); ++k) {
@@ -62,7 +62,7 @@ TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBoun
   EXPECT_NEAR(d.width_scale, 0.0, 0.01);
 
   // Rear row 25 cm deeper: farther than any real pallet, beyond the bound.
-  const PalletModel far = *WithDeviation(Euro(), ModelDeviation{{0.0, 0.0, 0.25}, 0.0});
+  const PalletModel far = *WithDeviation(Euro(), ModelDeviation{{0.0, 0.0, 0.25}, 0.0, 0.0, {}, {}});
   const DeviationOptions options;
   const ModelDeviation bounded = EstimateDeviation(
       Euro(), pose, ToPoints(ScanOf(OnePallet(far, pose), 4), 0.01), 0.03, options);
