@@ -41,10 +41,27 @@ bool InOpening(const PalletModel& model, const Eigen::Vector2d& q, double margin
   return true;
 }
 
-Eigen::Vector2d BeamPoint(const BeamGeometry& g, int beam, double range) {
-  const double a = g.BeamAngle(beam);
-  return {range * std::cos(a), range * std::sin(a)};
-}
+// Unit directions of the beams, computed once per beam a test looks at: the
+// coupling looks at dozens of beams about each simulated one, and a sine and
+// cosine per look were a sixth of a real detection's time.
+class BeamDirections {
+ public:
+  explicit BeamDirections(const BeamGeometry& g)
+      : g_(g), directions_(g.beam_count), known_(g.beam_count, false) {}
+  const Eigen::Vector2d& operator()(int beam) {
+    if (!known_[beam]) {
+      const double a = g_.BeamAngle(beam);
+      directions_[beam] = {std::cos(a), std::sin(a)};
+      known_[beam] = true;
+    }
+    return directions_[beam];
+  }
+
+ private:
+  const BeamGeometry& g_;
+  std::vector<Eigen::Vector2d> directions_;
+  std::vector<bool> known_;
+};
 
 }  // namespace
 
@@ -95,13 +112,16 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     }
   }
 
+  BeamDirections direction(g);
+  auto BeamPoint = [&direction](const BeamGeometry&, int beam, double range) -> Eigen::Vector2d {
+    return range * direction(beam);
+  };
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   int coupled = 0;
   for (int i = 0; i < g.beam_count; ++i) {
     const double rel = AngleDifference(g.BeamAngle(i), centre_bearing);
     if (rel < lo - g.angle_increment || rel > hi + g.angle_increment) continue;
-    const double a = g.BeamAngle(i);
-    const Ray2d ray{Eigen::Vector2d::Zero(), {std::cos(a), std::sin(a)}};
+    const Ray2d ray{Eigen::Vector2d::Zero(), direction(i)};
     std::optional<double> hit;
     int hit_block = -1;
     int hit_segment = -1;

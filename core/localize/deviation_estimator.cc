@@ -10,6 +10,11 @@
 namespace palletdock {
 namespace {
 
+// std::hypot guards against overflow at a cost this innermost loop cannot
+// afford (it was an eighth of a real detection's time); distances here are
+// metres.
+inline double Norm(double a, double b) { return std::sqrt(a * a + b * b); }
+
 // Distance from q to the faces of `b` shifted by `dx` that a sensor at `s`
 // (both in the pallet frame) can see; `front_residual` is set to the signed
 // x-distance to the front face when that face is the nearest one.
@@ -21,11 +26,11 @@ double VisibleBlockDistance(const PalletBlock& b, double dx, const Eigen::Vector
   *front_residual = std::numeric_limits<double>::quiet_NaN();
   auto along_y = [&](double face_x) {  // face x = face_x, spanning y0..y1
     const double cy = std::clamp(q.y(), y0, y1);
-    return std::hypot(q.x() - face_x, q.y() - cy);
+    return Norm(q.x() - face_x, q.y() - cy);
   };
   auto along_x = [&](double face_y) {
     const double cx = std::clamp(q.x(), x0, x1);
-    return std::hypot(q.x() - cx, q.y() - face_y);
+    return Norm(q.x() - cx, q.y() - face_y);
   };
   if (s.x() < x0) {
     best = along_y(x0);

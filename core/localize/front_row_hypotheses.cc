@@ -69,8 +69,14 @@ int FrontFaceScore(const PalletModel& model, const BlockRow& front, const Pose2d
                    const std::vector<ScanPoint>& points, double tolerance) {
   int score = 0;
   const double face_depth = 0.5 * tolerance;
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  // Only points within the face's half-diagonal can count (a cheap test
+  // before the rotation: this runs for every proposal on every point).
+  const double reach = std::hypot(0.2, std::max(-model.min_y(), model.max_y()) + tolerance);
   for (const ScanPoint& p : points) {
-    const Eigen::Vector2d q = pose.InverseTransform(p.position);
+    const double dx = p.position.x() - pose.x, dy = p.position.y() - pose.y;
+    if (dx * dx + dy * dy > reach * reach) continue;
+    const Eigen::Vector2d q(c * dx + s * dy, -s * dx + c * dy);
     if (q.x() < -0.2 || q.x() > 0.2 || q.y() < model.min_y() - tolerance ||
         q.y() > model.max_y() + tolerance)
       continue;
