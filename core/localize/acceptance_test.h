@@ -31,6 +31,9 @@ struct AcceptanceResult {
   // Beams the model lets through its openings whose real return lies in an
   // opening; counted as unmatched simulated points.
   int in_openings = 0;
+  // Unmatched simulated points at a face's end whose beam passed the block:
+  // left out (see AcceptanceOptions::edge_shrink).
+  int edge_points = 0;
   // Mean offset from the simulated points to their coupled real points: the
   // paper's shift (docs/method.md) that moves a rejected pose towards the data.
   Eigen::Vector2d centroid_offset = Eigen::Vector2d::Zero();

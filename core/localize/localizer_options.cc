@@ -77,6 +77,8 @@ bool AcceptanceOptions::IsValid(std::string* error) const {
     return OptionError(error, "acceptance.max_variance_factor: must be >= 1");
   if (!(max_see_through_ratio >= 0.0 && max_see_through_ratio <= 1.0))
     return OptionError(error, "acceptance.max_see_through_ratio: must be in [0, 1]");
+  if (!(edge_shrink >= 0.0 && edge_shrink <= 0.5))
+    return OptionError(error, "acceptance.edge_shrink: must be in [0, 0.5]");
   return true;
 }
 
