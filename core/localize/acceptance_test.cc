@@ -200,6 +200,7 @@ void Caster::CastFilteredBeam(int i, bool hits, double hit, int block) {
 // A beam there passing the block is no evidence that the block is not where
 // the pose has it.
 bool Caster::AtAFaceEnd(const Eigen::Vector2d& simulated, int segment, double hit) const {
+  if (!options.excuse_face_ends) return false;
   const Segment2d& face = faces.segments[segment];
   const double allowance =
       0.5 * options.edge_shrink * face.Length() + hit * scan.geometry.angle_increment;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -176,6 +177,426 @@ void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
   best->reason = reason.empty() ? acceptance.reason : reason;
 }
 
+
+Status Cancellation(long evaluations) {
+  return Status::Cancelled("localization cancelled after " + std::to_string(evaluations) +
+                           " energy evaluations");
+}
+
+// One localization: the state its search rounds share (docs/method.md,
+// sections 3-7). A round is one genetic search with the front-row proposals
+// and the test of every candidate; rounds go on after rejections (the
+// paper's restarts), after a prior's window failed (one widened neighbour
+// pass) and after an accepted pallet (detection looks for more).
+class LocalizeRun {
+ public:
+  LocalizeRun(const LocalizerOptions& options, const LocalizeRequest& request,
+              const PalletModel& model, const AveragedScan& scan,
+              const ModelDistanceField& field, const CancelCheck& cancelled,
+              std::vector<ScanPoint> points, LocalizeResult* result)
+      : options_(options),
+        request_(request),
+        model_(model),
+        scan_(scan),
+        field_(field),
+        cancelled_(cancelled),
+        result_(*result),
+        diag_(result->diagnostics),
+        detection_(!request.prior.has_value()),
+        sigma_(options.EffectiveEnergySigma()),
+        search_(options.genetic, options.nelder_mead),
+        rng_(options.seed),
+        remaining_(std::move(points)) {
+    if (detection_) {
+      region_ = {Pose2d{}, options_.max_detection_range, kPi};
+    } else {
+      region_ = {*request.prior, request.search.radius, request.search.angle};
+      region_.center.theta = NormalizeAngle(region_.center.theta);
+    }
+    // The paper's case A with the neighbour just outside the window: its
+    // points pull the search to the window's edge, where poses straddle both
+    // pallets, and the target (often half hidden by the nearer neighbour) is
+    // missed. After a failed search with a prior, one search over the window
+    // widened by the pallet's reach finds such neighbours; they are not
+    // answers, but their points are explained away before the window is
+    // searched again.
+    widened_ = {region_.center, region_.radius + model.BoundingRadius(), kPi};
+    neighbour_pass_done_ = detection_;  // detection has no window to look beside
+    for (const ScanPoint& p : remaining_) region_positions_.push_back(p.position);
+    // Fine energy over the whole region: compares accepted poses of one pallet.
+    region_energy_ =
+        std::make_unique<EnergyFunction>(field, region_positions_, sigma_, options.energy_k);
+  }
+
+  // Runs the rounds and puts the answer in the result.
+  Status Run();
+
+ private:
+  // What a round's candidate test came to.
+  struct RoundState {
+    std::vector<LocalizedPallet> neighbours;  // accepted in the widened window only
+    bool found = false;
+    double found_distance = std::numeric_limits<double>::infinity();
+  };
+  // The energies of one round over the points not yet explained (they
+  // refer to the point lists, which live as long as they do).
+  struct RoundEnergies {
+    std::vector<Eigen::Vector2d> positions;
+    std::vector<Eigen::Vector2d> thinned;
+    std::unique_ptr<EnergyFunction> coarse;
+    std::unique_ptr<EnergyFunction> fine;
+  };
+
+  bool AttemptsLeft() const {
+    // Detection that has found a pallet looks for more until one search
+    // finds none: each further round costs a genetic search.
+    const int allowed = detection_ && !result_.pallets.empty() ? 1 : options_.max_attempts;
+    return failures_ < allowed;
+  }
+  long Evaluations(const RoundEnergies& e) const {
+    return diag_.energy_evaluations + e.coarse->evaluations() + e.fine->evaluations();
+  }
+  bool Stopped(const RoundEnergies& e) const { return cancelled_ && cancelled_(Evaluations(e)); }
+
+  std::unique_ptr<RoundEnergies> MakeEnergies() const;
+  Status Round();
+  Status Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima, int* from_search);
+  Status TestCandidate(const RoundEnergies& e, const Pose2d& optimum, RoundState* round);
+  void TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation, PalletModel* seen_model,
+                       AcceptanceResult* acceptance) const;
+  void Admit(const LocalizedPallet& pallet, RoundState* round);
+  // After a round: the neighbour pass's bookkeeping, failures, explaining
+  // away. False when the rounds are over.
+  bool AfterRound(RoundState& round);
+  void Answer();
+
+  const LocalizerOptions& options_;
+  const LocalizeRequest& request_;
+  const PalletModel& model_;
+  const AveragedScan& scan_;
+  const ModelDistanceField& field_;
+  const CancelCheck& cancelled_;
+  LocalizeResult& result_;
+  LocalizeDiagnostics& diag_;
+  const bool detection_;
+  const double sigma_;
+  const GeneticSearch search_;
+  Rng rng_;
+  SearchRegion region_;
+  SearchRegion widened_;
+  std::vector<Eigen::Vector2d> region_positions_;
+  std::unique_ptr<EnergyFunction> region_energy_;
+  std::vector<ScanPoint> remaining_;     // points not explained by an accepted pallet
+  std::vector<LocalizedPallet> doubtful_;  // accepted, but with systematic misfits
+  std::vector<Pose2d> restarts_;         // the paper's shifted poses of rejected candidates
+  std::vector<Pose2d> window_restarts_;  // kept for the window's search after the widened one
+  std::vector<Pose2d> proposed_;         // front-row hypotheses tested so far
+  std::string last_reason_ = "no candidate pose found";
+  bool neighbour_pass_done_ = false;
+  bool neighbour_pass_ = false;
+  bool more_rounds_ = true;
+  int failures_ = 0;
+};
+
+std::unique_ptr<LocalizeRun::RoundEnergies> LocalizeRun::MakeEnergies() const {
+  auto e = std::make_unique<RoundEnergies>();
+  std::vector<Eigen::Vector2d>& positions = e->positions;
+  positions.reserve(remaining_.size());
+  for (const ScanPoint& p : remaining_) positions.push_back(p.position);
+  // The coarse energy cannot tell points closer than half its sigma apart,
+  // so the genetic search runs on points thinned to that spacing (in beam
+  // order); Nelder-Mead and the fit use them all.
+  const double coarse_sigma = sigma_ * options_.coarse_sigma_factor;
+  std::vector<Eigen::Vector2d>& thinned = e->thinned;
+  for (const Eigen::Vector2d& p : positions) {
+    if (thinned.empty() || (p - thinned.back()).norm() >= 0.5 * coarse_sigma) thinned.push_back(p);
+  }
+  e->coarse = std::make_unique<EnergyFunction>(field_, thinned, coarse_sigma, options_.energy_k);
+  e->fine = std::make_unique<EnergyFunction>(field_, positions, sigma_, options_.energy_k);
+  return e;
+}
+
+Status LocalizeRun::Run() {
+  while (AttemptsLeft() && static_cast<int>(result_.pallets.size()) < kMaxPallets) {
+    if (static_cast<int>(remaining_.size()) < options_.acceptance.min_visible_points) break;
+    if (cancelled_ && cancelled_(diag_.energy_evaluations))
+      return Cancellation(diag_.energy_evaluations);
+    if (Status s = Round(); !s.ok()) return s;
+    if (!more_rounds_) break;
+  }
+  Answer();
+  return Status::Ok();
+}
+
+// The genetic search's distinct optima, best first, then the poses the
+// model's front-row pattern proposes in the scan; the genetic search alone is
+// drawn to walls and racks when a real pallet's rear rows are off its
+// drawing. Proposals are brought into the fine energy's basin on the coarse
+// energy first.
+Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima,
+                               int* from_search) {
+  const SearchRegion& attempt_region = neighbour_pass_ ? widened_ : region_;
+  std::vector<Pose2d> initial = InitialPopulation(attempt_region, detection_, e.positions,
+                                                  restarts_, options_.genetic, rng_);
+  restarts_.clear();
+  std::function<bool()> search_stop;
+  if (cancelled_) search_stop = [&] { return Stopped(e); };
+  GeneticSearchSummary summary =
+      search_.Run(*e.coarse, attempt_region, std::move(initial), rng_, search_stop);
+  if (summary.stopped) return Cancellation(Evaluations(e));
+  ++diag_.attempts;
+  diag_.generations += summary.generations;
+
+  for (const Individual& ind : summary.population) {
+    if (static_cast<int>(optima->size()) >= options_.max_candidates) break;
+    bool seen = false;
+    for (const Pose2d& o : *optima) seen = seen || SamePose(model_, ind.pose, o);
+    if (!seen) optima->push_back(ind.pose);
+  }
+  *from_search = static_cast<int>(optima->size());
+  // The clusters' centres sit behind the faces by a share of a block, so
+  // the pattern is matched loosely: the candidates are tested anyway.
+  for (const Pose2d& h : FrontRowHypotheses(model_, remaining_, scan_.geometry.angle_increment,
+                                            2.0 * options_.acceptance.match_distance,
+                                            options_.max_hypotheses)) {
+    if (!detection_ && !attempt_region.Contains(h)) continue;
+    // A later round sees the same pattern again where nothing was accepted.
+    if (std::any_of(proposed_.begin(), proposed_.end(),
+                    [&](const Pose2d& p) { return SamePose(model_, p, h); }))
+      continue;
+    if (Stopped(e)) return Cancellation(Evaluations(e));
+    proposed_.push_back(h);
+    optima->push_back(NelderMeadMinimize(*e.coarse, h, options_.nelder_mead).pose);
+  }
+  return Status::Ok();
+}
+
+// Real blocks are often smaller than drawn (worn, chamfered, a smaller
+// section): a near miss is tested again with the blocks shrunk, within the
+// bound, the nearest size that passes kept.
+void LocalizeRun::TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation,
+                                  PalletModel* seen_model, AcceptanceResult* acceptance) const {
+  const double near_miss = kMinRatioToFit * options_.acceptance.min_match_ratio;
+  for (double shrink = kBlockShrinkStep;
+       !acceptance->accepted && acceptance->match_ratio >= near_miss &&
+       options_.deviation.enabled && shrink <= options_.deviation.max_block_shrink + 1e-9;
+       shrink += kBlockShrinkStep) {
+    ModelDeviation smaller = *deviation;
+    smaller.block_scale = -shrink;
+    StatusOr<PalletModel> shrunk = WithDeviation(model_, smaller);
+    if (!shrunk.ok()) break;
+    AcceptanceResult retest = TestAcceptance(*shrunk, pose, scan_, options_.acceptance);
+    if (!retest.accepted) continue;
+    *deviation = smaller;
+    *seen_model = *shrunk;
+    *acceptance = retest;
+  }
+}
+
+Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
+                                  RoundState* round) {
+  ++diag_.candidates_tested;
+  const NelderMeadResult polished = NelderMeadMinimize(*e.fine, optimum, options_.nelder_mead, 0.5);
+  const Pose2d start = model_.CanonicalPose(polished.pose);
+  // The real pallet's rows where this pose's points put them, within their
+  // bounds; the test and the fit then hold the real pallet to the model it
+  // actually is.
+  ModelDeviation deviation = EstimateDeviation(model_, start, remaining_,
+                                               options_.acceptance.match_distance,
+                                               options_.deviation);
+  const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
+  PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
+  // The fit moves a right pose by millimetres only, so a pose far from
+  // acceptance before it is not worth fitting.
+  const AcceptanceResult before = TestAcceptance(seen_model, start, scan_, options_.acceptance);
+  if (!before.accepted &&
+      before.match_ratio < kMinRatioToFit * options_.acceptance.min_match_ratio) {
+    last_reason_ = before.reason;
+    NoteRejected(start, before, deviation, &result_);
+    restarts_.push_back({start.x + before.centroid_offset.x(),
+                         start.y + before.centroid_offset.y(), start.theta});
+    return Status::Ok();
+  }
+  // The fit holds the pallet to its rows: single blocks off their row are a
+  // nuisance of the test only, where noise-level offsets cost nothing; in the
+  // fit they would move the pose by the noise they were estimated from.
+  ModelDeviation rows_only = deviation;
+  rows_only.block_dx.clear();
+  rows_only.block_dy.clear();
+  const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
+  const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
+                                  scan_.geometry);
+  const PoseFit fit = refinement.Fit(remaining_, start);
+  const Pose2d pose = fit.points_fitted > 0 ? fit.pose : start;
+  AcceptanceResult acceptance = TestAcceptance(seen_model, pose, scan_, options_.acceptance);
+  TryShrunkBlocks(pose, &deviation, &seen_model, &acceptance);
+  const bool in_region =
+      detection_ || region_.Contains(pose) || region_.Contains(model_.EquivalentPose(pose));
+  const bool in_attempt_region = in_region || (neighbour_pass_ && widened_.Contains(pose));
+  if (!acceptance.accepted || !fit.covariance_ok || !in_attempt_region) {
+    last_reason_ = !acceptance.accepted ? acceptance.reason
+                   : !in_region         ? "best fit lies outside the search window"
+                                        : "the fit does not determine the pose (degenerate view)";
+    NoteRejected(pose, acceptance, deviation, &result_, last_reason_);
+    if (!neighbour_pass_)
+      restarts_.push_back({pose.x + acceptance.centroid_offset.x(),
+                           pose.y + acceptance.centroid_offset.y(), pose.theta});
+    return Status::Ok();
+  }
+  LocalizedPallet pallet;
+  pallet.pose = pose;
+  pallet.covariance = fit.covariance;
+  pallet.match_ratio = acceptance.match_ratio;
+  pallet.energy = region_energy_->Evaluate(pose);
+  pallet.points_fitted = fit.points_fitted;
+  pallet.variance_factor = fit.variance_factor;
+  pallet.deviation = deviation;
+  pallet.blocks_matched = acceptance.BlocksMatched();
+  if (!in_region) {
+    // A neighbour beside the window (only the widened pass gets here).
+    if (fit.variance_factor <= options_.acceptance.max_variance_factor &&
+        std::none_of(round->neighbours.begin(), round->neighbours.end(),
+                     [&](const LocalizedPallet& n) { return Overlaps(model_, n.pose, pose); }))
+      round->neighbours.push_back(pallet);
+    return Status::Ok();
+  }
+  if (options_.uncertainty.monte_carlo) {
+    Rng mc_rng(Rng::Derive(options_.seed, 1000 + result_.pallets.size()));
+    std::function<bool()> stop = [&] { return Stopped(e); };
+    pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
+        remaining_, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
+    if (!pallet.monte_carlo_covariance) return Cancellation(Evaluations(e));
+  }
+  // Residuals much larger than the sensor model allows mean a pose that
+  // passes the acceptance distance with systematic misfits, typically one
+  // straddling two neighbouring pallets. It is kept in reserve while the
+  // search goes on, and answered only if nothing fits cleanly: a real pallet
+  // that is worn or off its model then still gets an answer.
+  if (fit.variance_factor > options_.acceptance.max_variance_factor) {
+    last_reason_ = "only poses with systematic misfits found";
+    doubtful_.push_back(pallet);
+    restarts_.push_back({pose.x + acceptance.centroid_offset.x(),
+                         pose.y + acceptance.centroid_offset.y(), pose.theta});
+    return Status::Ok();
+  }
+  Admit(pallet, round);
+  return Status::Ok();
+}
+
+// Two accepted poses of one pallet (one may straddle it and its neighbour,
+// matching blocks of both within the acceptance distance): the one that
+// explains the region's points better stays.
+void LocalizeRun::Admit(const LocalizedPallet& pallet, RoundState* round) {
+  auto overlapping =
+      std::find_if(result_.pallets.begin(), result_.pallets.end(),
+                   [&](const LocalizedPallet& p) { return Overlaps(model_, p.pose, pallet.pose); });
+  if (overlapping != result_.pallets.end()) {
+    if (pallet.energy >= overlapping->energy) return;
+    *overlapping = pallet;
+  } else {
+    result_.pallets.push_back(pallet);
+  }
+  round->found = true;
+  if (!detection_)
+    round->found_distance =
+        std::min(round->found_distance, DistanceToPrior(model_, *request_.prior, pallet.pose));
+}
+
+Status LocalizeRun::Round() {
+  const std::unique_ptr<RoundEnergies> energies = MakeEnergies();
+  const RoundEnergies& e = *energies;
+  std::vector<Pose2d> optima;
+  int from_search = 0;
+  if (Status s = Candidates(e, &optima, &from_search); !s.ok()) return s;
+  RoundState round;
+  for (size_t k = 0; k < optima.size(); ++k) {
+    const Pose2d& optimum = optima[k];
+    if (static_cast<int>(k) >= from_search &&
+        std::any_of(optima.begin(), optima.begin() + k,
+                    [&](const Pose2d& o) { return SamePose(model_, optimum, o); }))
+      continue;
+    // With a prior only the accepted pallet nearest to it is the answer:
+    // candidates no nearer than one already accepted need no test.
+    if (!detection_ && !neighbour_pass_ &&
+        DistanceToPrior(model_, *request_.prior, optimum) >= round.found_distance)
+      continue;
+    if (Stopped(e)) return Cancellation(Evaluations(e));
+    if (Status s = TestCandidate(e, optimum, &round); !s.ok()) return s;
+  }
+  diag_.energy_evaluations += e.coarse->evaluations() + e.fine->evaluations();
+  more_rounds_ = AfterRound(round);
+  return Status::Ok();
+}
+
+bool LocalizeRun::AfterRound(RoundState& round) {
+  if (neighbour_pass_) {
+    neighbour_pass_ = false;
+    std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, round.neighbours, field_);
+    remaining_.swap(unexplained);
+    restarts_.swap(window_restarts_);
+    if (!round.found) return true;  // the widened pass is no failure of the window's search
+  } else if (!round.found && !neighbour_pass_done_ && failures_ + 1 < options_.max_attempts) {
+    ++failures_;
+    neighbour_pass_ = neighbour_pass_done_ = true;
+    window_restarts_.swap(restarts_);
+    return true;
+  }
+  if (!round.found) {
+    ++failures_;
+    return true;
+  }
+  // Explain away the accepted pallets' points and look again, but only where
+  // another pallet could still be: in detection anywhere, with a prior only
+  // nearer to the prior than the nearest pallet found so far.
+  std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, result_.pallets, field_);
+  remaining_.swap(unexplained);
+  if (!detection_) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const LocalizedPallet& p : result_.pallets)
+      nearest = std::min(nearest, DistanceToPrior(model_, *request_.prior, p.pose));
+    const std::vector<ScanPoint> closer =
+        CropToCircle(remaining_, request_.prior->Translation(), nearest);
+    if (static_cast<int>(closer.size()) < options_.acceptance.min_visible_points) return false;
+  }
+  // A search that found a pallet is no failure; the next one looks for more.
+  return true;
+}
+
+// The reserve, best explained first, where nothing clean stands; then the
+// pallets in the order of the answer.
+void LocalizeRun::Answer() {
+  std::stable_sort(
+      doubtful_.begin(), doubtful_.end(),
+      [](const LocalizedPallet& a, const LocalizedPallet& b) { return a.energy < b.energy; });
+  std::vector<LocalizedPallet>& pallets = result_.pallets;
+  for (const LocalizedPallet& d : doubtful_) {
+    if (!detection_ && !pallets.empty()) break;
+    const bool overlaps =
+        std::any_of(pallets.begin(), pallets.end(),
+                    [&](const LocalizedPallet& p) { return Overlaps(model_, p.pose, d.pose); });
+    if (!overlaps) pallets.push_back(d);
+  }
+  if (detection_) {
+    std::stable_sort(pallets.begin(), pallets.end(),
+                     [](const LocalizedPallet& a, const LocalizedPallet& b) {
+                       return a.match_ratio > b.match_ratio;
+                     });
+  } else {
+    std::stable_sort(pallets.begin(), pallets.end(),
+                     [&](const LocalizedPallet& a, const LocalizedPallet& b) {
+                       return DistanceToPrior(model_, *request_.prior, a.pose) <
+                              DistanceToPrior(model_, *request_.prior, b.pose);
+                     });
+  }
+  if (pallets.empty()) {
+    result_.reason = "no pallet accepted: " +
+                     (result_.best_rejected ? "the best candidate: " + result_.best_rejected->reason
+                                            : last_reason_);
+  } else {
+    result_.best_rejected.reset();
+  }
+}
+
 }  // namespace
 
 size_t DistanceFieldBytes(const PalletModel& model) {
@@ -216,11 +637,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                              const CancelCheck& cancelled) const {
   const auto started = std::chrono::steady_clock::now();
   if (Status s = ValidateLocalizeRequest(request); !s.ok()) return s;
-  auto cancellation = [](long evaluations) {
-    return Status::Cancelled("localization cancelled after " + std::to_string(evaluations) +
-                             " energy evaluations");
-  };
-  if (cancelled && cancelled(0)) return cancellation(0);
+  if (cancelled && cancelled(0)) return Cancellation(0);
   // The gate against mixed-pixel flicker must not cut into the scanner's own
   // noise, or a noisier scanner's averages would lose their tails.
   ScanAveragingOptions averaging = options_.averaging;
@@ -243,19 +660,10 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   diag.points = static_cast<int>(all_points.size());
   diag.points_removed_by_filter = removed;
   if (request.point_filter) diag.filter_use = FilterUse::kApplied;
-
-  const bool detection = !request.prior.has_value();
-  SearchRegion region;
-  std::vector<ScanPoint> points;
-  if (detection) {
-    region = {Pose2d{}, options_.max_detection_range, kPi};
-    points = CropToRange(all_points, options_.max_detection_range);
-  } else {
-    region = {*request.prior, request.search.radius, request.search.angle};
-    region.center.theta = NormalizeAngle(region.center.theta);
-    points = CropToCircle(all_points, request.prior->Translation(),
-                          request.search.radius + model.BoundingRadius());
-  }
+  std::vector<ScanPoint> points =
+      request.prior ? CropToCircle(all_points, request.prior->Translation(),
+                                   request.search.radius + model.BoundingRadius())
+                    : CropToRange(all_points, options_.max_detection_range);
   diag.points_in_region = static_cast<int>(points.size());
 
   auto finish = [&]() {
@@ -270,293 +678,12 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                     " scan points in the search region: nothing there to fit";
     return finish();
   }
-
   const std::shared_ptr<const ModelDistanceField> field =
       FieldFor(model, cancelled ? std::function<bool()>([&cancelled] { return cancelled(0); })
                                 : std::function<bool()>());
-  if (!field) return cancellation(0);
-  const double sigma = options_.EffectiveEnergySigma();
-  const GeneticSearch search(options_.genetic, options_.nelder_mead);
-  Rng rng(options_.seed);
-
-  std::vector<Eigen::Vector2d> region_positions;
-  for (const ScanPoint& p : points) region_positions.push_back(p.position);
-  // Fine energy over the whole region: compares accepted poses of one pallet.
-  const EnergyFunction region_energy(*field, region_positions, sigma, options_.energy_k);
-  std::vector<ScanPoint> remaining = points;  // points not explained by an accepted pallet
-  std::vector<LocalizedPallet> doubtful;      // accepted, but with systematic misfits
-  std::vector<Pose2d> restarts;               // the paper's shifted poses of rejected candidates
-  std::string last_reason = "no candidate pose found";
-  // The paper's case A with the neighbour just outside the window: its points
-  // pull the search to the window's edge, where poses straddle both pallets,
-  // and the target (often half hidden by the nearer neighbour) is missed.
-  // After a failed search with a prior, one search over the window widened
-  // by the pallet's reach finds such neighbours; they are not answers, but
-  // their points are explained away before the window is searched again.
-  const SearchRegion widened{region.center, region.radius + model.BoundingRadius(), kPi};
-  bool neighbour_pass_done = detection;  // detection has no window to look beside
-  bool neighbour_pass = false;
-  std::vector<Pose2d> window_restarts;  // kept for the window's search after the widened one
-  std::vector<Pose2d> proposed;         // front-row hypotheses tested so far
-  int failures = 0;
-  // Detection that has found a pallet looks for more until one search finds
-  // none: each further round costs a genetic search.
-  auto attempts_left = [&] {
-    const int allowed = detection && !result.pallets.empty() ? 1 : options_.max_attempts;
-    return failures < allowed;
-  };
-  while (attempts_left() && static_cast<int>(result.pallets.size()) < kMaxPallets) {
-    const SearchRegion& attempt_region = neighbour_pass ? widened : region;
-    std::vector<LocalizedPallet> neighbours;  // accepted in the widened window only
-    if (static_cast<int>(remaining.size()) < options_.acceptance.min_visible_points) break;
-    if (cancelled && cancelled(diag.energy_evaluations))
-      return cancellation(diag.energy_evaluations);
-    std::vector<Eigen::Vector2d> positions;
-    positions.reserve(remaining.size());
-    for (const ScanPoint& p : remaining) positions.push_back(p.position);
-    // The coarse energy cannot tell points closer than half its sigma apart,
-    // so the genetic search runs on points thinned to that spacing (in beam
-    // order); Nelder-Mead and the fit use them all.
-    const double coarse_sigma = sigma * options_.coarse_sigma_factor;
-    std::vector<Eigen::Vector2d> thinned;
-    for (const Eigen::Vector2d& p : positions) {
-      if (thinned.empty() || (p - thinned.back()).norm() >= 0.5 * coarse_sigma)
-        thinned.push_back(p);
-    }
-    EnergyFunction coarse(*field, thinned, coarse_sigma, options_.energy_k);
-    EnergyFunction energy(*field, positions, sigma, options_.energy_k);
-
-    std::vector<Pose2d> initial =
-        InitialPopulation(attempt_region, detection, positions, restarts, options_.genetic, rng);
-    restarts.clear();
-    auto evaluations = [&] {
-      return diag.energy_evaluations + coarse.evaluations() + energy.evaluations();
-    };
-    auto stop = [&] { return cancelled && cancelled(evaluations()); };
-    std::function<bool()> search_stop;
-    if (cancelled) search_stop = stop;
-    GeneticSearchSummary summary =
-        search.Run(coarse, attempt_region, std::move(initial), rng, search_stop);
-    if (summary.stopped) return cancellation(evaluations());
-    ++diag.attempts;
-    diag.generations += summary.generations;
-
-    // Distinct optima of the final population, best first.
-    std::vector<Pose2d> optima;
-    for (const Individual& ind : summary.population) {
-      if (static_cast<int>(optima.size()) >= options_.max_candidates) break;
-      bool seen = false;
-      for (const Pose2d& o : optima) seen = seen || SamePose(model, ind.pose, o);
-      if (!seen) optima.push_back(ind.pose);
-    }
-
-    // Poses proposed by the model's front-row pattern in the scan join the
-    // search's optima; the genetic search alone is drawn to walls and racks
-    // when a real pallet's rear rows are off its drawing. They are
-    // brought into the fine energy's basin on the coarse energy first.
-    const int from_search = static_cast<int>(optima.size());
-    // The clusters' centres sit behind the faces by a share of a block, so
-    // the pattern is matched loosely: the candidates are tested anyway.
-    for (const Pose2d& h : FrontRowHypotheses(model, remaining, scan.geometry.angle_increment,
-                                              2.0 * options_.acceptance.match_distance,
-                                              options_.max_hypotheses)) {
-      if (!detection && !attempt_region.Contains(h)) continue;
-      // A later round sees the same pattern again where nothing was accepted.
-      if (std::any_of(proposed.begin(), proposed.end(),
-                      [&](const Pose2d& p) { return SamePose(model, p, h); }))
-        continue;
-      if (stop()) return cancellation(evaluations());
-      proposed.push_back(h);
-      optima.push_back(NelderMeadMinimize(coarse, h, options_.nelder_mead).pose);
-    }
-
-    bool found = false;
-    double found_distance = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < optima.size(); ++k) {
-      const Pose2d& optimum = optima[k];
-      if (static_cast<int>(k) >= from_search &&
-          std::any_of(optima.begin(), optima.begin() + k,
-                      [&](const Pose2d& o) { return SamePose(model, optimum, o); }))
-        continue;
-      // With a prior only the accepted pallet nearest to it is the answer:
-      // candidates no nearer than one already accepted need no test.
-      if (!detection && !neighbour_pass &&
-          DistanceToPrior(model, *request.prior, optimum) >= found_distance)
-        continue;
-      if (stop()) return cancellation(evaluations());
-      ++diag.candidates_tested;
-      const NelderMeadResult polished =
-          NelderMeadMinimize(energy, optimum, options_.nelder_mead, 0.5);
-      const Pose2d start = model.CanonicalPose(polished.pose);
-      // The real pallet's rows where this pose's points put them, within
-      // their bounds; the test and the fit then hold the real pallet to the
-      // model it actually is.
-      ModelDeviation deviation = EstimateDeviation(
-          model, start, remaining, options_.acceptance.match_distance, options_.deviation);
-      const StatusOr<PalletModel> offset_model = WithDeviation(model, deviation);
-      PalletModel seen_model = offset_model.ok() ? *offset_model : model;
-      // The fit moves a right pose by millimetres only, so a pose far from
-      // acceptance before it is not worth fitting.
-      const AcceptanceResult before =
-          TestAcceptance(seen_model, start, scan, options_.acceptance);
-      if (!before.accepted &&
-          before.match_ratio < kMinRatioToFit * options_.acceptance.min_match_ratio) {
-        last_reason = before.reason;
-        NoteRejected(start, before, deviation, &result);
-        restarts.push_back({start.x + before.centroid_offset.x(),
-                            start.y + before.centroid_offset.y(), start.theta});
-        continue;
-      }
-      const PoseRefinement refinement(seen_model, options_.refinement, scan.geometry);
-      const PoseFit fit = refinement.Fit(remaining, start);
-      const Pose2d pose = fit.points_fitted > 0 ? fit.pose : start;
-      AcceptanceResult acceptance = TestAcceptance(seen_model, pose, scan, options_.acceptance);
-      // Real blocks are often smaller than drawn (worn, chamfered, a smaller
-      // section): a near miss is tested again with the blocks shrunk, within
-      // the bound, the nearest size that passes kept.
-      const double near_miss = kMinRatioToFit * options_.acceptance.min_match_ratio;
-      for (double shrink = kBlockShrinkStep;
-           !acceptance.accepted && acceptance.match_ratio >= near_miss && options_.deviation.enabled &&
-           shrink <= options_.deviation.max_block_shrink + 1e-9;
-           shrink += kBlockShrinkStep) {
-        ModelDeviation smaller = deviation;
-        smaller.block_scale = -shrink;
-        StatusOr<PalletModel> shrunk = WithDeviation(model, smaller);
-        if (!shrunk.ok()) break;
-        AcceptanceResult retest = TestAcceptance(*shrunk, pose, scan, options_.acceptance);
-        if (!retest.accepted) continue;
-        deviation = smaller;
-        seen_model = *shrunk;
-        acceptance = retest;
-      }
-      const bool in_region =
-          detection || region.Contains(pose) || region.Contains(model.EquivalentPose(pose));
-      const bool in_attempt_region = in_region || (neighbour_pass && widened.Contains(pose));
-      if (!acceptance.accepted || !fit.covariance_ok || !in_attempt_region) {
-        last_reason = !acceptance.accepted ? acceptance.reason
-                      : !in_region         ? "best fit lies outside the search window"
-                                   : "the fit does not determine the pose (degenerate view)";
-        NoteRejected(pose, acceptance, deviation, &result, last_reason);
-        if (!neighbour_pass)
-          restarts.push_back({pose.x + acceptance.centroid_offset.x(),
-                              pose.y + acceptance.centroid_offset.y(), pose.theta});
-        continue;
-      }
-      LocalizedPallet pallet;
-      pallet.pose = pose;
-      pallet.covariance = fit.covariance;
-      pallet.match_ratio = acceptance.match_ratio;
-      pallet.energy = region_energy.Evaluate(pose);
-      pallet.points_fitted = fit.points_fitted;
-      pallet.variance_factor = fit.variance_factor;
-      pallet.deviation = deviation;
-      pallet.blocks_matched = acceptance.BlocksMatched();
-      if (!in_region) {
-        // A neighbour beside the window (only the widened pass gets here).
-        if (fit.variance_factor <= options_.acceptance.max_variance_factor &&
-            std::none_of(neighbours.begin(), neighbours.end(),
-                         [&](const LocalizedPallet& n) { return Overlaps(model, n.pose, pose); }))
-          neighbours.push_back(pallet);
-        continue;
-      }
-      if (options_.uncertainty.monte_carlo) {
-        Rng mc_rng(Rng::Derive(options_.seed, 1000 + result.pallets.size()));
-        pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
-            remaining, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
-        if (!pallet.monte_carlo_covariance) return cancellation(evaluations());
-      }
-      // Residuals much larger than the sensor model allows mean a pose that
-      // passes the acceptance distance with systematic misfits, typically one
-      // straddling two neighbouring pallets. It is kept in reserve while the
-      // search goes on, and answered only if nothing fits cleanly: a real
-      // pallet that is worn or off its model then still gets an answer.
-      if (fit.variance_factor > options_.acceptance.max_variance_factor) {
-        last_reason = "only poses with systematic misfits found";
-        doubtful.push_back(pallet);
-        restarts.push_back({pose.x + acceptance.centroid_offset.x(),
-                            pose.y + acceptance.centroid_offset.y(), pose.theta});
-        continue;
-      }
-      // Two accepted poses of one pallet (one may straddle it and its
-      // neighbour, matching blocks of both within the acceptance distance):
-      // the one that explains the region's points better stays.
-      auto overlapping =
-          std::find_if(result.pallets.begin(), result.pallets.end(),
-                       [&](const LocalizedPallet& p) { return Overlaps(model, p.pose, pose); });
-      if (overlapping != result.pallets.end()) {
-        if (pallet.energy >= overlapping->energy) continue;
-        *overlapping = pallet;
-      } else {
-        result.pallets.push_back(pallet);
-      }
-      found = true;
-      if (!detection)
-        found_distance = std::min(found_distance, DistanceToPrior(model, *request.prior, pose));
-    }
-    diag.energy_evaluations += coarse.evaluations() + energy.evaluations();
-
-    if (neighbour_pass) {
-      neighbour_pass = false;
-      std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining, neighbours, *field);
-      remaining.swap(unexplained);
-      restarts.swap(window_restarts);
-      if (!found) continue;  // the widened pass is no failure of the window's search
-    } else if (!found && !neighbour_pass_done && failures + 1 < options_.max_attempts) {
-      ++failures;
-      neighbour_pass = neighbour_pass_done = true;
-      window_restarts.swap(restarts);
-      continue;
-    }
-    if (!found) {
-      ++failures;
-      continue;
-    }
-    // Explain away the accepted pallets' points and look again, but only where
-    // another pallet could still be: in detection anywhere, with a prior only
-    // nearer to the prior than the nearest pallet found so far.
-    std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining, result.pallets, *field);
-    remaining.swap(unexplained);
-    if (!detection) {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (const LocalizedPallet& p : result.pallets)
-        nearest = std::min(nearest, DistanceToPrior(model, *request.prior, p.pose));
-      const std::vector<ScanPoint> closer =
-          CropToCircle(remaining, request.prior->Translation(), nearest);
-      if (static_cast<int>(closer.size()) < options_.acceptance.min_visible_points) break;
-    }
-    // A search that found a pallet is no failure; the next one looks for more.
-  }
-
-  // The reserve, best explained first, where nothing clean stands.
-  std::stable_sort(
-      doubtful.begin(), doubtful.end(),
-      [](const LocalizedPallet& a, const LocalizedPallet& b) { return a.energy < b.energy; });
-  for (const LocalizedPallet& d : doubtful) {
-    if (!detection && !result.pallets.empty()) break;
-    const bool overlaps =
-        std::any_of(result.pallets.begin(), result.pallets.end(),
-                    [&](const LocalizedPallet& p) { return Overlaps(model, p.pose, d.pose); });
-    if (!overlaps) result.pallets.push_back(d);
-  }
-  if (detection) {
-    std::stable_sort(result.pallets.begin(), result.pallets.end(),
-                     [](const LocalizedPallet& a, const LocalizedPallet& b) {
-                       return a.match_ratio > b.match_ratio;
-                     });
-  } else {
-    std::stable_sort(result.pallets.begin(), result.pallets.end(),
-                     [&](const LocalizedPallet& a, const LocalizedPallet& b) {
-                       return DistanceToPrior(model, *request.prior, a.pose) <
-                              DistanceToPrior(model, *request.prior, b.pose);
-                     });
-  }
-  if (result.pallets.empty()) {
-    result.reason = "no pallet accepted: " +
-                    (result.best_rejected ? "the best candidate: " + result.best_rejected->reason
-                                          : last_reason);
-  } else {
-    result.best_rejected.reset();
-  }
+  if (!field) return Cancellation(0);
+  LocalizeRun run(options_, request, model, scan, *field, cancelled, std::move(points), &result);
+  if (Status s = run.Run(); !s.ok()) return s;
   return finish();
 }
 

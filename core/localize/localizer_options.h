@@ -73,13 +73,15 @@ struct AcceptanceOptions {
   // Beams along which the model says a block is but the real beam passes
   // through it (farther than match_distance): at most this fraction.
   double max_see_through_ratio = 0.10;
-  // A simulated point within one beam gap of a face's end, whose beam passes
-  // the block, is left out: the edge lies somewhere between two beams. With
-  // edge_shrink > 0 the allowance also takes this share of the face's length
-  // (half at each end), for sites whose blocks are chamfered or worn (on the
-  // real PDT development scans 0.3 found 159 of 170 pallets against 148, but
-  // accepted 14 of 112 "no pallet" scans against 4, several of which do show
-  // a pallet: docs/accuracy.md). Off by default.
+  // With excuse_face_ends, an unmatched simulated point within one beam gap
+  // of a face's end, whose beam passes the block, is left out: the edge lies
+  // somewhere between two beams. edge_shrink widens that allowance by this
+  // share of the face's length (half at each end), for sites whose blocks are
+  // chamfered or worn. Off by default: on the real PDT development scans the
+  // beam gap alone found 148 of 170 pallets against 141 and 0.3 found 159, but
+  // both let more clutter through in simulation (GMA 48x40 among clutter: 4
+  // false positives in 150 against 3, over its 2 % bar); docs/accuracy.md.
+  bool excuse_face_ends = false;
   double edge_shrink = 0.0;
   // A fit whose weighted residuals exceed the sensor model by this factor
   // (in variance) is held back while the search looks for a cleaner one.
