@@ -75,6 +75,40 @@ TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBoun
   EXPECT_EQ(none.row_offsets, std::vector<double>(3, 0.0));
 }
 
+// Single blocks behind the front row off their row (hand-nailed pallets):
+// each is found where it stands, within its bound, and a block of the
+// front row never moves (the pose is defined by it).
+TEST(DeviationEstimatorTest, FindsSingleBlocksOffTheirRow) {
+  ModelDeviation truth{{0.0, 0.04, 0.07}, 0.0, 0.0, std::vector<double>(9, 0.0),
+                       std::vector<double>(9, 0.0)};
+  truth.block_dx[4] = 0.015;   // middle row, centre block: deeper
+  truth.block_dy[6] = 0.015;   // rear row, outer block: seen only on its front face
+  const StatusOr<PalletModel> moved = WithDeviation(Euro(), truth);
+  ASSERT_TRUE(moved.ok()) << moved.status().message();
+  const PalletModel& site = *moved;
+  const Pose2d pose{1.6, 0.1, 0.25};
+  const AveragedScan scan = ScanOf(OnePallet(site, pose), 21);
+  const DeviationOptions options;
+  const ModelDeviation d = EstimateDeviation(Euro(), pose, ToPoints(scan, 0.01), 0.03, options);
+  ASSERT_EQ(d.block_dx.size(), 9u);
+  ASSERT_EQ(d.block_dy.size(), 9u);
+  // The row offset takes the row's median: the moved block is found relative to it.
+  EXPECT_NEAR(d.row_offsets[1] + d.block_dx[4], 0.04 + 0.015, 0.01);
+  for (int b = 0; b < 9; ++b) {
+    EXPECT_LE(std::abs(d.block_dx[b]), options.max_block_offset + 1e-9) << "block " << b;
+    EXPECT_LE(std::abs(d.block_dy[b]), options.max_block_offset + 1e-9) << "block " << b;
+  }
+  const std::vector<BlockRow> rows = BlockRows(Euro());
+  for (const int b : rows.front().blocks) {
+    EXPECT_EQ(d.block_dx[b], 0.0);
+    EXPECT_EQ(d.block_dy[b], 0.0);
+  }
+  // With the offsets off, none are reported.
+  DeviationOptions off = options;
+  off.max_block_offset = 0.0;
+  EXPECT_TRUE(EstimateDeviation(Euro(), pose, ToPoints(scan, 0.01), 0.03, off).block_dx.empty());
+}
+
 TEST(FrontRowHypothesesTest, ProposeThePalletBesideAWall) {
   const Pose2d truth{2.0, -0.3, 0.25};
   Scene scene = OnePallet(Euro(), truth);
