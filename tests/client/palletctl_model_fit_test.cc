@@ -32,7 +32,7 @@ LaserScan CastScan(const std::vector<Segment2d>& segments) {
 // and 8 cm deeper and whose blocks across the face stand 4 % wider apart
 // than the EPAL drawing, as on real scans.
 PalletModel SitePallet() {
-  return *WithDeviation(*BuiltinModel("euro"), ModelDeviation{{0.0, 0.04, 0.08}, 0.04});
+  return *WithDeviation(*BuiltinModel("euro"), ModelDeviation{{0.0, 0.04, 0.08}, 0.04, 0.0, {}, {}});
 }
 
 class PalletctlModelFitTest : public PalletctlTest {
