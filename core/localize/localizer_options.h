@@ -73,6 +73,16 @@ struct AcceptanceOptions {
   // Beams along which the model says a block is but the real beam passes
   // through it (farther than match_distance): at most this fraction.
   double max_see_through_ratio = 0.10;
+  // With excuse_face_ends, an unmatched simulated point within one beam gap
+  // of a face's end, whose beam passes the block, is left out: the edge lies
+  // somewhere between two beams. edge_shrink widens that allowance by this
+  // share of the face's length (half at each end), for sites whose blocks are
+  // chamfered or worn. Off by default: on the real PDT development scans the
+  // beam gap alone found 148 of 170 pallets against 141 and 0.3 found 159, but
+  // both let more clutter through in simulation (GMA 48x40 among clutter: 4
+  // false positives in 150 against 3, over its 2 % bar); docs/accuracy.md.
+  bool excuse_face_ends = false;
+  double edge_shrink = 0.0;
   // A fit whose weighted residuals exceed the sensor model by this factor
   // (in variance) is held back while the search looks for a cleaner one.
   double max_variance_factor = 6.0;
@@ -98,6 +108,9 @@ struct DeviationOptions {
   double max_width_scale = 0.08;
   // Blocks may be this share smaller than drawn (both width and depth).
   double max_block_shrink = 0.3;
+  // Each block behind the front row may stand this far (along x and across)
+  // from where its row puts it; 0 turns the per-block offsets off.
+  double max_block_offset = 0.02;
   // Grid step of the searches (metres, and for the scale a plain share).
   double step = 0.005;
   // A part seen by fewer points than this keeps the model's figure.
