@@ -169,157 +169,134 @@ bool ServerCounters(const std::string& metrics, double* cpu_seconds, double* cal
   return true;
 }
 
-int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
-                  double seconds, int scenes, bool baseline, int rounds,
-                  const std::optional<std::string>& metrics) {
-  const std::vector<LocalizeRequest> requests = Scenes(scenes);
-  const PalletModel euro = *BuiltinModel("euro");
-  std::vector<v1::LocalizeCall> calls;
-  for (const LocalizeRequest& r : requests) {
-    v1::LocalizeCall call;
-    *call.mutable_request() = RequestToProto(r, "euro");
-    calls.push_back(std::move(call));
+// The server's CPU counters at the last look, to charge each server phase
+// with the difference (with --metrics only).
+struct ServerCpuMarks {
+  std::optional<std::string> metrics;
+  double cpu_seconds = 0.0;
+  double calls = 0.0;
+  std::string error;  // of the last scrape that failed
+};
+
+// The same requests localized in this process on `threads` threads, one
+// Localizer each, for `slice` seconds.
+void LocalizeInProcess(const std::vector<LocalizeRequest>& requests, const PalletModel& model,
+                       int threads, double slice, const std::string& label, Phase* phase) {
+  std::vector<std::vector<double>> latencies(threads);
+  std::vector<double> cpu(threads, 0.0);
+  std::atomic<long> done{0};
+  phase->seconds += RunFor(label, threads, slice, done, [&](int w, const std::atomic<bool>& stop) {
+    const Localizer localizer{LocalizerOptions{}};
+    const double cpu_start = ThreadCpuSeconds();
+    for (size_t i = w; !stop; i += threads) {
+      const auto t0 = std::chrono::steady_clock::now();
+      (void)localizer.Localize(requests[i % requests.size()], model);
+      latencies[w].push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      ++done;
+    }
+    cpu[w] = ThreadCpuSeconds() - cpu_start;
+  });
+  phase->done += done;
+  phase->cpu_calls += done;
+  for (int w = 0; w < threads; ++w) {
+    phase->cpu_seconds += cpu[w];
+    phase->stats.latencies.insert(phase->stats.latencies.end(), latencies[w].begin(),
+                                  latencies[w].end());
   }
-  // Each caller on its own connection, as separate trucks and WMS hosts are.
-  std::vector<std::unique_ptr<client::PalletdockClient>> clients;
+}
+
+// Keeps one Localize call in flight per client on `queue` until `stop`,
+// recording each caller's latencies and errors.
+void DriveLocalizeCalls(const std::vector<std::unique_ptr<client::PalletdockClient>>& clients,
+                        const std::vector<v1::LocalizeCall>& calls, const std::atomic<bool>& stop,
+                        std::vector<Stats>* stats, std::atomic<long>* done) {
+  struct InFlight {
+    std::unique_ptr<grpc::ClientContext> context;
+    v1::LocalizeReply reply;
+    grpc::Status status;
+    std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader;
+    std::chrono::steady_clock::time_point sent;
+    size_t next = 0;  // request index
+  };
+  const int concurrency = static_cast<int>(clients.size());
+  grpc::CompletionQueue queue;
+  std::vector<InFlight> calls_in_flight(static_cast<size_t>(concurrency));
+  auto send = [&](int w) {
+    InFlight& c = calls_in_flight[static_cast<size_t>(w)];
+    c.context = std::make_unique<grpc::ClientContext>();
+    c.context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    c.reply.Clear();
+    c.sent = std::chrono::steady_clock::now();
+    c.reader = clients[static_cast<size_t>(w)]->StartLocalize(
+        c.context.get(), calls[c.next % calls.size()], &c.reply, &c.status, &queue,
+        reinterpret_cast<void*>(static_cast<intptr_t>(w)));
+    c.next += static_cast<size_t>(concurrency);
+  };
   for (int w = 0; w < concurrency; ++w) {
-    clients.push_back(
-        std::make_unique<client::PalletdockClient>(target, tls, client::Connection::kOwn));
-    if (!clients.back()->WaitForConnected(5.0)) {
-      std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
-      return kExitFailure;
-    }
+    calls_in_flight[static_cast<size_t>(w)].next = static_cast<size_t>(w);
+    send(w);
   }
-  std::string error;
-  double cpu_mark = 0.0, calls_mark = 0.0;
-  if (metrics && !ServerCounters(*metrics, &cpu_mark, &calls_mark, &error)) {
-    std::fprintf(stderr, "palletctl bench: --%s\n", error.c_str());
-    return kExitFailure;
+  int running = concurrency;
+  void* tag = nullptr;
+  bool ok = false;
+  while (running > 0 && queue.Next(&tag, &ok)) {
+    const int w = static_cast<int>(reinterpret_cast<intptr_t>(tag));
+    InFlight& c = calls_in_flight[static_cast<size_t>(w)];
+    const double latency =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - c.sent).count();
+    if (c.status.ok()) {
+      (*stats)[w].latencies.push_back(latency);
+      ++*done;
+    } else {
+      ++(*stats)[w].errors[client::DescribeStatus(grpc::Status(c.status.error_code(), ""))];
+    }
+    if (stop)
+      --running;
+    else
+      send(w);
   }
-
-  // The same requests localized in this process on `threads` threads, one
-  // Localizer each.
-  auto in_process = [&](int threads, double slice, const std::string& label, Phase* phase) {
-    std::vector<std::vector<double>> latencies(threads);
-    std::vector<double> cpu(threads, 0.0);
-    std::atomic<long> done{0};
-    phase->seconds +=
-        RunFor(label, threads, slice, done, [&](int w, const std::atomic<bool>& stop) {
-          const Localizer localizer{LocalizerOptions{}};
-          const double cpu_start = ThreadCpuSeconds();
-          for (size_t i = w; !stop; i += threads) {
-            const auto t0 = std::chrono::steady_clock::now();
-            (void)localizer.Localize(requests[i % requests.size()], euro);
-            latencies[w].push_back(
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-            ++done;
-          }
-          cpu[w] = ThreadCpuSeconds() - cpu_start;
-        });
-    phase->done += done;
-    phase->cpu_calls += done;
-    for (int w = 0; w < threads; ++w) {
-      phase->cpu_seconds += cpu[w];
-      phase->stats.latencies.insert(phase->stats.latencies.end(), latencies[w].begin(),
-                                    latencies[w].end());
-    }
-  };
-  // All callers' calls from one thread on one completion queue. One thread
-  // because every thread of a process that waits on a gRPC queue is one of
-  // its pollers, and pollers take turns reading every connection: with a
-  // thread per caller, one often read another's answer and woke it (measured
-  // on this 2-core VM: 2 futex calls per call, and the load generator's CPU
-  // taken from the server it loads).
-  auto through_server = [&](double slice, const std::string& label, Phase* phase) {
-    std::vector<Stats> stats(concurrency);
-    std::atomic<long> done{0};
-    const double own_cpu_start = ProcessCpuSeconds();
-    phase->seconds += RunFor(label, 1, slice, done, [&](int, const std::atomic<bool>& stop) {
-      struct InFlight {
-        std::unique_ptr<grpc::ClientContext> context;
-        v1::LocalizeReply reply;
-        grpc::Status status;
-        std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader;
-        std::chrono::steady_clock::time_point sent;
-        size_t next = 0;  // request index
-      };
-      grpc::CompletionQueue queue;
-      std::vector<InFlight> calls_in_flight(static_cast<size_t>(concurrency));
-      auto send = [&](int w) {
-        InFlight& c = calls_in_flight[static_cast<size_t>(w)];
-        c.context = std::make_unique<grpc::ClientContext>();
-        c.context->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-        c.reply.Clear();
-        c.sent = std::chrono::steady_clock::now();
-        c.reader = clients[static_cast<size_t>(w)]->StartLocalize(
-            c.context.get(), calls[c.next % calls.size()], &c.reply, &c.status, &queue,
-            reinterpret_cast<void*>(static_cast<intptr_t>(w)));
-        c.next += static_cast<size_t>(concurrency);
-      };
-      for (int w = 0; w < concurrency; ++w) {
-        calls_in_flight[static_cast<size_t>(w)].next = static_cast<size_t>(w);
-        send(w);
-      }
-      int running = concurrency;
-      void* tag = nullptr;
-      bool ok = false;
-      while (running > 0 && queue.Next(&tag, &ok)) {
-        const int w = static_cast<int>(reinterpret_cast<intptr_t>(tag));
-        InFlight& c = calls_in_flight[static_cast<size_t>(w)];
-        const double latency =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - c.sent).count();
-        if (c.status.ok()) {
-          stats[w].latencies.push_back(latency);
-          ++done;
-        } else {
-          ++stats[w].errors[client::DescribeStatus(grpc::Status(c.status.error_code(), ""))];
-        }
-        if (stop)
-          --running;
-        else
-          send(w);
-      }
-      queue.Shutdown();
-      while (queue.Next(&tag, &ok)) {
-      }
-    });
-    phase->own_cpu_seconds += ProcessCpuSeconds() - own_cpu_start;
-    phase->done += done;
-    for (Stats& st : stats) {
-      phase->stats.latencies.insert(phase->stats.latencies.end(), st.latencies.begin(),
-                                    st.latencies.end());
-      for (const auto& [code, n] : st.errors) phase->stats.errors[code] += n;
-    }
-    double cpu = 0.0, finished = 0.0;
-    if (metrics && ServerCounters(*metrics, &cpu, &finished, &error)) {
-      phase->cpu_seconds += cpu - cpu_mark;
-      phase->cpu_calls += std::lround(finished - calls_mark);
-      cpu_mark = cpu;
-      calls_mark = finished;
-    }
-  };
-
-  // The phases take turns, `rounds` times, so that the slow drifts of a
-  // shared machine's speed (seen here: one thread's figure moving 30 %
-  // between runs a minute apart) fall on all of them alike.
-  const int core_count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  Phase one, cores, server;
-  for (int round = 1; round <= rounds; ++round) {
-    const std::string of =
-        rounds > 1 ? " (round " + std::to_string(round) + "/" + std::to_string(rounds) + ")" : "";
-    if (baseline) {
-      in_process(1, seconds / rounds, "in-process, 1 thread" + of, &one);
-      // What the machine itself gives with every core busy: against it the
-      // server's figure is the RPC path's cost alone (with the server on this
-      // machine, as palletdockd's default of one worker per core).
-      if (core_count > 1)
-        in_process(core_count, seconds / rounds,
-                   "in-process, " + std::to_string(core_count) + " threads" + of, &cores);
-    }
-    through_server(seconds / rounds, "server, " + std::to_string(concurrency) + " callers" + of,
-                   &server);
+  queue.Shutdown();
+  while (queue.Next(&tag, &ok)) {
   }
+}
 
+// All callers' calls from one thread on one completion queue, for `slice`
+// seconds. One thread because every thread of a process that waits on a
+// gRPC queue is one of its pollers, and pollers take turns reading every
+// connection: with a thread per caller, one often read another's answer and
+// woke it (measured on this 2-core VM: 2 futex calls per call, and the load
+// generator's CPU taken from the server it loads).
+void LocalizeThroughServer(const std::vector<std::unique_ptr<client::PalletdockClient>>& clients,
+                           const std::vector<v1::LocalizeCall>& calls, double slice,
+                           const std::string& label, ServerCpuMarks* marks, Phase* phase) {
+  std::vector<Stats> stats(clients.size());
+  std::atomic<long> done{0};
+  const double own_cpu_start = ProcessCpuSeconds();
+  phase->seconds += RunFor(label, 1, slice, done, [&](int, const std::atomic<bool>& stop) {
+    DriveLocalizeCalls(clients, calls, stop, &stats, &done);
+  });
+  phase->own_cpu_seconds += ProcessCpuSeconds() - own_cpu_start;
+  phase->done += done;
+  for (Stats& st : stats) {
+    phase->stats.latencies.insert(phase->stats.latencies.end(), st.latencies.begin(),
+                                  st.latencies.end());
+    for (const auto& [code, n] : st.errors) phase->stats.errors[code] += n;
+  }
+  double cpu = 0.0, finished = 0.0;
+  if (marks->metrics && ServerCounters(*marks->metrics, &cpu, &finished, &marks->error)) {
+    phase->cpu_seconds += cpu - marks->cpu_seconds;
+    phase->cpu_calls += std::lround(finished - marks->calls);
+    marks->cpu_seconds = cpu;
+    marks->calls = finished;
+  }
+}
+
+// The localize bench's figures: the in-process baselines (`one` thread,
+// all `core_count` cores), the server's throughput against them, its
+// latency percentiles and, with --metrics, its CPU per call.
+void PrintLocalizeBench(Phase& one, const Phase& cores, Phase& server, int core_count,
+                        int concurrency, bool baseline, const ServerCpuMarks& marks) {
   const double baseline_median = Percentile(one.stats.latencies, 0.5);
   if (baseline) {
     std::printf(
@@ -345,7 +322,7 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
   if (baseline && baseline_median > 0.0)
     std::printf(" (p99 = %.2fx in-process p50)", Percentile(latencies, 0.99) / baseline_median);
   std::printf("\n");
-  if (metrics && server.cpu_calls > 0) {
+  if (marks.metrics && server.cpu_calls > 0) {
     // The server's own cost beside the localization, without the load
     // generator's share of a machine both run on.
     std::printf("server CPU: %.2f ms per call", 1e3 * server.cpu_per_call());
@@ -357,10 +334,62 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
     if (server.done > 0)
       std::printf("load generator CPU: %.2f ms per call\n",
                   1e3 * server.own_cpu_seconds / server.done);
-  } else if (metrics) {
-    std::fprintf(stderr, "palletctl bench: --%s\n", error.c_str());
+  } else if (marks.metrics) {
+    std::fprintf(stderr, "palletctl bench: --%s\n", marks.error.c_str());
   }
   for (const auto& [code, n] : server.stats.errors) std::printf("errors %s: %d\n", code.c_str(), n);
+}
+
+int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
+                  double seconds, int scenes, bool baseline, int rounds,
+                  const std::optional<std::string>& metrics) {
+  const std::vector<LocalizeRequest> requests = Scenes(scenes);
+  const PalletModel euro = *BuiltinModel("euro");
+  std::vector<v1::LocalizeCall> calls;
+  for (const LocalizeRequest& r : requests) {
+    v1::LocalizeCall call;
+    *call.mutable_request() = RequestToProto(r, "euro");
+    calls.push_back(std::move(call));
+  }
+  // Each caller on its own connection, as separate trucks and WMS hosts are.
+  std::vector<std::unique_ptr<client::PalletdockClient>> clients;
+  for (int w = 0; w < concurrency; ++w) {
+    clients.push_back(
+        std::make_unique<client::PalletdockClient>(target, tls, client::Connection::kOwn));
+    if (!clients.back()->WaitForConnected(5.0)) {
+      std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
+      return kExitFailure;
+    }
+  }
+  ServerCpuMarks marks;
+  marks.metrics = metrics;
+  if (metrics && !ServerCounters(*metrics, &marks.cpu_seconds, &marks.calls, &marks.error)) {
+    std::fprintf(stderr, "palletctl bench: --%s\n", marks.error.c_str());
+    return kExitFailure;
+  }
+
+  // The phases take turns, `rounds` times, so that the slow drifts of a
+  // shared machine's speed (seen here: one thread's figure moving 30 %
+  // between runs a minute apart) fall on all of them alike.
+  const int core_count = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  Phase one, cores, server;
+  for (int round = 1; round <= rounds; ++round) {
+    const std::string of =
+        rounds > 1 ? " (round " + std::to_string(round) + "/" + std::to_string(rounds) + ")" : "";
+    if (baseline) {
+      LocalizeInProcess(requests, euro, 1, seconds / rounds, "in-process, 1 thread" + of, &one);
+      // What the machine itself gives with every core busy: against it the
+      // server's figure is the RPC path's cost alone (with the server on this
+      // machine, as palletdockd's default of one worker per core).
+      if (core_count > 1)
+        LocalizeInProcess(requests, euro, core_count, seconds / rounds,
+                          "in-process, " + std::to_string(core_count) + " threads" + of, &cores);
+    }
+    LocalizeThroughServer(clients, calls, seconds / rounds,
+                          "server, " + std::to_string(concurrency) + " callers" + of, &marks,
+                          &server);
+  }
+  PrintLocalizeBench(one, cores, server, core_count, concurrency, baseline, marks);
   return server.stats.errors.empty() ? kExitOk : kExitFailure;
 }
 

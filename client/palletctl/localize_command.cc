@@ -287,12 +287,9 @@ StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
   return std::shared_ptr<const ColourPointFilter>(*filter);
 }
 
-}  // namespace
-
-int RunLocalize(const std::vector<std::string>& args) {
-  CommandLine flags;
-  const CommandSpec spec = LocalizeSpec();
-  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
+// The flag combinations `palletctl localize` refuses (an exit status, the
+// message printed), and --plot-dir created; nullopt when they are fine.
+std::optional<int> CheckLocalizeFlags(const CommandSpec& spec, const CommandLine& flags) {
   if (flags.Has("server") == flags.Has("local")) {
     std::fprintf(stderr,
                  "palletctl localize: give --local (the localizer in this process) or --server "
@@ -322,118 +319,132 @@ int RunLocalize(const std::vector<std::string>& args) {
       return kExitBadInput;
     }
   }
-  const bool vision = flags.Has("image") || flags.Has("image-dir");
-  std::optional<CameraCalibration> calibration;
-  if (vision || flags.Has("calib")) {
-    const char* problem = flags.Has("image") && flags.Has("image-dir")
-                              ? "give --image or --image-dir, not both"
-                          : !vision             ? "--calib needs --image or --image-dir"
-                          : !flags.Has("calib") ? "--image and --image-dir need --calib FILE"
-                                                : nullptr;
-    if (problem) {
-      std::fprintf(stderr, "palletctl localize: %s\n", problem);
-      return kExitBadInput;
-    }
-    StatusOr<CameraCalibration> read = ReadCalibrationFile(*flags.Value("calib"));
-    if (!read.ok()) {
-      std::fprintf(stderr, "palletctl localize: %s\n", read.status().message().c_str());
-      return read.status().code() == StatusCode::kInternal ? kExitFailure : kExitBadInput;
-    }
-    calibration = std::move(read).value();
-  }
-  if (flags.Has("colour-model") && !calibration) {
-    std::fprintf(stderr, "palletctl localize: --colour-model needs --image or --image-dir\n");
-    return kExitBadInput;
-  }
-  const StatusOr<ColourModel> colour = ColourModelFromFlags(flags);
-  if (!colour.ok()) {
-    std::fprintf(stderr, "palletctl localize: %s\n", colour.status().message().c_str());
-    return kExitBadInput;
-  }
-  const StatusOr<LocalizerOptions> options = OptionsFromFlags(flags);
-  if (!options.ok()) {
-    std::fprintf(stderr, "palletctl localize: %s\n", options.status().message().c_str());
-    return kExitBadInput;
-  }
+  return std::nullopt;
+}
 
-  // Built once and reused for every file, as a server holds one localizer for
-  // all its requests: the same options and seed answer each file alike.
-  const Localizer localizer(*options);
-  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
-  if (!tls.ok()) {
-    std::fprintf(stderr, "palletctl localize: %s\n", tls.status().message().c_str());
-    return kExitBadInput;
+// The camera calibration of --calib when images are given (none without
+// them); INVALID_ARGUMENT for a flag combination that does not fit.
+StatusOr<std::optional<CameraCalibration>> CalibrationFromFlags(const CommandLine& flags) {
+  const bool vision = flags.Has("image") || flags.Has("image-dir");
+  if (!vision && !flags.Has("calib")) return std::optional<CameraCalibration>();
+  const char* problem = flags.Has("image") && flags.Has("image-dir")
+                            ? "give --image or --image-dir, not both"
+                        : !vision             ? "--calib needs --image or --image-dir"
+                        : !flags.Has("calib") ? "--image and --image-dir need --calib FILE"
+                                              : nullptr;
+  if (problem) return Status::InvalidArgument(problem);
+  StatusOr<CameraCalibration> read = ReadCalibrationFile(*flags.Value("calib"));
+  if (!read.ok()) return read.status();
+  return std::optional<CameraCalibration>(std::move(read).value());
+}
+
+// What every request file of one run is localized with.
+struct LocalizeSetup {
+  const CommandLine& flags;
+  std::optional<CameraCalibration> calibration;
+  ColourModel colour;
+  LocalizerOptions options;
+  // Built once and reused for every file, as a server holds one localizer
+  // for all its requests: the same options and seed answer each file alike.
+  std::optional<Localizer> localizer;
+  mutable std::optional<client::PalletdockClient> server;  // a call is not const
+};
+
+// Localizes the request file `path` (here or on the server), draws its plot
+// when asked and prints its JSON line, or adds its row to `rows`.
+Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vector<Row>* rows) {
+  const CommandLine& flags = setup.flags;
+  StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
+  if (!file.ok()) return file.status();
+  for (const std::string& warning : file->warnings)
+    std::fprintf(stderr, "palletctl localize: warning: %s: %s\n", path.c_str(), warning.c_str());
+  const std::optional<CameraCalibration>& calibration = setup.calibration;
+  std::string image_path;
+  std::shared_ptr<const ColourPointFilter> vision_filter;
+  if (calibration && setup.server) {
+    const StatusOr<std::string> image = ImagePathFor(flags, path);
+    if (!image.ok()) return image.status();
+    image_path = *image;
+  } else if (calibration) {
+    StatusOr<std::shared_ptr<const ColourPointFilter>> filter =
+        VisionFilterFor(flags, *calibration, setup.colour, path, *file);
+    if (!filter.ok()) return filter.status();
+    vision_filter = std::move(filter).value();
   }
-  std::optional<client::PalletdockClient> server;
-  if (flags.Has("server")) server.emplace(*flags.Value("server"), *tls);
-  const bool json = flags.Has("json");
+  const StatusOr<LocalizeResult> result =
+      setup.server
+          ? LocalizeOnServer(*setup.server, *file, setup.options,
+                             calibration ? &*calibration : nullptr, image_path,
+                             flags.Has("colour-model") ? &setup.colour : nullptr)
+          : LocalizeWithVision(*setup.localizer, file->request, file->model, vision_filter);
+  if (!result.ok()) return result.status().WithContext(path);
+  if (flags.Has("plot") || flags.Has("plot-dir")) {
+    const std::string png = flags.Has("plot")
+                                ? *flags.Value("plot")
+                                : (std::filesystem::path(*flags.Value("plot-dir")) /
+                                   (std::filesystem::path(path).stem().string() + ".png"))
+                                      .string();
+    if (const Status drawn =
+            WriteLocalizePlot(png, path, file->request, file->model, *result, setup.options);
+        !drawn.ok())
+      return drawn.WithContext(flags.Has("plot") ? "--plot" : "--plot-dir");
+  }
+  if (flags.Has("json")) {
+    std::printf("%s\n", LocalizeResultToJsonLine(path, *result).c_str());
+    std::fflush(stdout);
+  } else {
+    rows->push_back(MakeRow(path, *result));
+    if (calibration) {
+      Row& row = rows->back();
+      const std::string vision = VisionNote(*result);
+      row.reason = row.reason.empty() ? vision : row.reason + "; " + vision;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunLocalize(const std::vector<std::string>& args) {
+  CommandLine flags;
+  const CommandSpec spec = LocalizeSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
+  if (const std::optional<int> refused = CheckLocalizeFlags(spec, flags)) return *refused;
+  auto fail = [](const Status& status, int exit_status) {
+    std::fprintf(stderr, "palletctl localize: %s\n", status.message().c_str());
+    return exit_status;
+  };
+  LocalizeSetup setup{flags};
+  StatusOr<std::optional<CameraCalibration>> calibration = CalibrationFromFlags(flags);
+  if (!calibration.ok())
+    return fail(calibration.status(), calibration.status().code() == StatusCode::kInternal
+                                          ? kExitFailure
+                                          : kExitBadInput);
+  setup.calibration = std::move(calibration).value();
+  if (flags.Has("colour-model") && !setup.calibration)
+    return fail(Status::InvalidArgument("--colour-model needs --image or --image-dir"),
+                kExitBadInput);
+  StatusOr<ColourModel> colour = ColourModelFromFlags(flags);
+  if (!colour.ok()) return fail(colour.status(), kExitBadInput);
+  setup.colour = std::move(colour).value();
+  const StatusOr<LocalizerOptions> options = OptionsFromFlags(flags);
+  if (!options.ok()) return fail(options.status(), kExitBadInput);
+  setup.options = *options;
+  setup.localizer.emplace(*options);
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) return fail(tls.status(), kExitBadInput);
+  if (flags.Has("server")) setup.server.emplace(*flags.Value("server"), *tls);
+
   bool bad_input = false;
   bool failure = false;
-  auto report = [&](const Status& status) {
-    std::fprintf(stderr, "palletctl localize: %s\n", status.message().c_str());
-    (IsBadInput(status) ? bad_input : failure) = true;
-  };
   std::vector<Row> rows;
   for (const std::string& path : flags.positional()) {
-    StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
-    if (!file.ok()) {
-      report(file.status());
-      continue;
-    }
-    for (const std::string& warning : file->warnings)
-      std::fprintf(stderr, "palletctl localize: warning: %s: %s\n", path.c_str(), warning.c_str());
-    std::string image_path;
-    std::shared_ptr<const ColourPointFilter> vision_filter;
-    if (calibration && server) {
-      const StatusOr<std::string> image = ImagePathFor(flags, path);
-      if (!image.ok()) {
-        report(image.status());
-        continue;
-      }
-      image_path = *image;
-    } else if (calibration) {
-      StatusOr<std::shared_ptr<const ColourPointFilter>> filter =
-          VisionFilterFor(flags, *calibration, *colour, path, *file);
-      if (!filter.ok()) {
-        report(filter.status());
-        continue;
-      }
-      vision_filter = std::move(filter).value();
-    }
-    const StatusOr<LocalizeResult> result =
-        server ? LocalizeOnServer(*server, *file, *options, calibration ? &*calibration : nullptr,
-                                  image_path, flags.Has("colour-model") ? &*colour : nullptr)
-               : LocalizeWithVision(localizer, file->request, file->model, vision_filter);
-    if (!result.ok()) {
-      report(result.status().WithContext(path));
-      continue;
-    }
-    if (flags.Has("plot") || flags.Has("plot-dir")) {
-      const std::string png =
-          flags.Has("plot") ? *flags.Value("plot")
-                            : (std::filesystem::path(*flags.Value("plot-dir")) /
-                               (std::filesystem::path(path).stem().string() + ".png"))
-                                  .string();
-      if (const Status drawn = WriteLocalizePlot(png, path, file->request, file->model, *result,
-                                                 *options);
-          !drawn.ok()) {
-        report(drawn.WithContext(flags.Has("plot") ? "--plot" : "--plot-dir"));
-        continue;
-      }
-    }
-    if (json) {
-      std::printf("%s\n", LocalizeResultToJsonLine(path, *result).c_str());
-      std::fflush(stdout);
-    } else {
-      rows.push_back(MakeRow(path, *result));
-      if (calibration) {
-        Row& row = rows.back();
-        const std::string vision = VisionNote(*result);
-        row.reason = row.reason.empty() ? vision : row.reason + "; " + vision;
-      }
+    if (const Status status = LocalizeOne(setup, path, &rows); !status.ok()) {
+      std::fprintf(stderr, "palletctl localize: %s\n", status.message().c_str());
+      (IsBadInput(status) ? bad_input : failure) = true;
     }
   }
-  if (!json && !rows.empty()) PrintTable(rows);
+  if (!flags.Has("json") && !rows.empty()) PrintTable(rows);
   if (failure) return kExitFailure;
   return bad_input ? kExitBadInput : kExitOk;
 }

@@ -107,82 +107,74 @@ void Legend(cv::Mat& image, int line, const cv::Scalar& colour, const std::strin
   cv::putText(image, text, {32, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, kText, 1, cv::LINE_AA);
 }
 
-}  // namespace
-
-Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
-                         const LocalizeRequest& request, const PalletModel& model,
-                         const LocalizeResult& result, const LocalizerOptions& options) {
-  StatusOr<AveragedScan> scan = AverageScans(request.scans, options.averaging);
-  if (!scan.ok()) return scan.status();
-  const std::vector<ScanPoint> points = ToPoints(*scan, options.range_sigma);
-
-  const bool accepted = result.accepted && !result.pallets.empty();
+// The pose drawn (the accepted pallet's, else the best rejected
+// candidate's) with its deviation and matched blocks.
+struct DrawnFit {
   std::optional<Pose2d> pose;
   ModelDeviation deviation;
   std::vector<int> matched_blocks;
-  if (accepted) {
-    pose = result.pallets.front().pose;
-    deviation = result.pallets.front().deviation;
-    matched_blocks = result.pallets.front().blocks_matched;
-  } else if (result.best_rejected) {
-    pose = result.best_rejected->pose;
-    deviation = result.best_rejected->deviation;
-    matched_blocks = result.best_rejected->blocks_matched;
-  }
-  const PalletModel* drawn = &model;
-  StatusOr<PalletModel> offset_model = model;
-  if (pose) {
-    offset_model = WithDeviation(model, deviation);
-    if (offset_model.ok()) drawn = &*offset_model;
-  }
+  bool accepted = false;
+};
 
-  // What the view must hold: the pallet and its surroundings, the prior's
-  // window, and the sensor when it is near; else the scan out to 5 m.
+DrawnFit FitToDraw(const LocalizeResult& result) {
+  DrawnFit fit;
+  fit.accepted = result.accepted && !result.pallets.empty();
+  if (fit.accepted) {
+    fit.pose = result.pallets.front().pose;
+    fit.deviation = result.pallets.front().deviation;
+    fit.matched_blocks = result.pallets.front().blocks_matched;
+  } else if (result.best_rejected) {
+    fit.pose = result.best_rejected->pose;
+    fit.deviation = result.best_rejected->deviation;
+    fit.matched_blocks = result.best_rejected->blocks_matched;
+  }
+  return fit;
+}
+
+// What the view must hold: the pallet and its surroundings, the prior's
+// window, and the sensor when it is near; else the scan out to the
+// detection range.
+View ViewFor(const LocalizeRequest& request, const PalletModel& model, const PalletModel& drawn,
+             const DrawnFit& fit, const std::vector<ScanPoint>& points,
+             const LocalizerOptions& options) {
   std::vector<Eigen::Vector2d> must_show;
   const double reach = model.BoundingRadius() + 0.6;
   auto around = [&](const Eigen::Vector2d& c, double r) {
     for (const auto& d : {Eigen::Vector2d(r, r), Eigen::Vector2d(-r, -r)}) must_show.push_back(c + d);
   };
-  if (pose) around(pose->Transform({0.5 * drawn->max_x(), 0.0}), reach);
+  if (fit.pose) around(fit.pose->Transform({0.5 * drawn.max_x(), 0.0}), reach);
   if (request.prior) around(request.prior->Translation(), request.search.radius + 0.2);
   if (must_show.empty()) {
     for (const ScanPoint& p : points)
       if (p.range < options.max_detection_range) must_show.push_back(p.position);
   }
   must_show.push_back(Eigen::Vector2d::Zero());
-  const View view = FitView(must_show);
+  return FitView(must_show);
+}
 
-  cv::Mat image(kSize + kLegendHeight, kSize, CV_8UC3, kWhite);
-  // The scene is drawn into the plot area only (OpenCV clips to it); the
-  // legend below stays clear of far points.
-  cv::Mat plot = image(cv::Rect(0, 0, kSize, kSize));
-  DrawGrid(plot, view);
-  cv::drawMarker(plot, view(Eigen::Vector2d::Zero()), kText, cv::MARKER_TRIANGLE_UP, 14, 2);
-  if (request.prior) {
-    const cv::Point c = view(request.prior->Translation());
-    cv::circle(plot, c, static_cast<int>(request.search.radius * view.scale), kPrior, 1,
-               cv::LINE_AA);
-    const Pose2d& p = *request.prior;
-    cv::arrowedLine(plot, c, view(p.Transform({0.3, 0.0})), kPrior, 1, cv::LINE_AA, 0, 0.3);
+// The fit: the acceptance test's simulated points (matched or not), the
+// model with its matched blocks, the covariance, and further pallets found.
+void DrawFit(cv::Mat& plot, const View& view, const PalletModel& model, const PalletModel& drawn,
+             const DrawnFit& fit, const AveragedScan& scan, const LocalizeResult& result,
+             const LocalizerOptions& options) {
+  const AcceptanceResult test = TestAcceptance(drawn, *fit.pose, scan, options.acceptance);
+  for (size_t i = 0; i < test.simulated.size(); ++i) {
+    const cv::Point q = view(test.simulated[i]);
+    if (test.simulated_matched[i])
+      cv::circle(plot, q, 3, kMatched, 1, cv::LINE_AA);
+    else
+      cv::drawMarker(plot, q, kUnmatched, cv::MARKER_TILTED_CROSS, 7, 1);
   }
-  for (const ScanPoint& p : points) cv::circle(plot, view(p.position), 2, kPoints, cv::FILLED);
+  DrawModel(plot, view, drawn, *fit.pose, fit.matched_blocks, fit.accepted ? kAccepted : kRejected);
+  if (fit.accepted) DrawEllipse(plot, view, *fit.pose, result.pallets.front().covariance);
+  for (size_t k = 1; fit.accepted && k < result.pallets.size(); ++k)
+    DrawModel(plot, view, model, result.pallets[k].pose, result.pallets[k].blocks_matched,
+              kAccepted);
+}
 
-  if (pose) {
-    const AcceptanceResult test = TestAcceptance(*drawn, *pose, *scan, options.acceptance);
-    for (size_t i = 0; i < test.simulated.size(); ++i) {
-      const cv::Point q = view(test.simulated[i]);
-      if (test.simulated_matched[i])
-        cv::circle(plot, q, 3, kMatched, 1, cv::LINE_AA);
-      else
-        cv::drawMarker(plot, q, kUnmatched, cv::MARKER_TILTED_CROSS, 7, 1);
-    }
-    DrawModel(plot, view, *drawn, *pose, matched_blocks, accepted ? kAccepted : kRejected);
-    if (accepted) DrawEllipse(plot, view, *pose, result.pallets.front().covariance);
-    for (size_t k = 1; accepted && k < result.pallets.size(); ++k)
-      DrawModel(plot, view, model, result.pallets[k].pose, result.pallets[k].blocks_matched,
-                kAccepted);
-  }
-
+// The title, the verdict line and the legend.
+void DrawCaptions(cv::Mat& image, const std::string& title, const LocalizeResult& result,
+                  bool accepted) {
   cv::putText(image, title, {60, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, kText, 1, cv::LINE_AA);
   char verdict[512];
   if (accepted) {
@@ -207,6 +199,9 @@ Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
   Legend(image, 3, kUnmatched, "simulated points unmatched");
   Legend(image, 4, kEllipse, "position covariance, 3 sigma, drawn 10x larger");
   Legend(image, 5, kPrior, "prior and search window; triangle: the sensor");
+}
+
+Status WritePng(const std::string& png_path, const cv::Mat& image) {
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", image, png)) return Status::Internal(png_path + ": PNG encoding failed");
   FILE* out = std::fopen(png_path.c_str(), "wb");
@@ -214,6 +209,42 @@ Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
   const bool written = std::fwrite(png.data(), 1, png.size(), out) == png.size();
   if (std::fclose(out) != 0 || !written) return Status::Internal(png_path + ": write failed");
   return Status::Ok();
+}
+
+}  // namespace
+
+Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
+                         const LocalizeRequest& request, const PalletModel& model,
+                         const LocalizeResult& result, const LocalizerOptions& options) {
+  StatusOr<AveragedScan> scan = AverageScans(request.scans, options.averaging);
+  if (!scan.ok()) return scan.status();
+  const std::vector<ScanPoint> points = ToPoints(*scan, options.range_sigma);
+  const DrawnFit fit = FitToDraw(result);
+  const PalletModel* drawn = &model;
+  StatusOr<PalletModel> offset_model = model;
+  if (fit.pose) {
+    offset_model = WithDeviation(model, fit.deviation);
+    if (offset_model.ok()) drawn = &*offset_model;
+  }
+  const View view = ViewFor(request, model, *drawn, fit, points, options);
+
+  cv::Mat image(kSize + kLegendHeight, kSize, CV_8UC3, kWhite);
+  // The scene is drawn into the plot area only (OpenCV clips to it); the
+  // legend below stays clear of far points.
+  cv::Mat plot = image(cv::Rect(0, 0, kSize, kSize));
+  DrawGrid(plot, view);
+  cv::drawMarker(plot, view(Eigen::Vector2d::Zero()), kText, cv::MARKER_TRIANGLE_UP, 14, 2);
+  if (request.prior) {
+    const cv::Point c = view(request.prior->Translation());
+    cv::circle(plot, c, static_cast<int>(request.search.radius * view.scale), kPrior, 1,
+               cv::LINE_AA);
+    const Pose2d& p = *request.prior;
+    cv::arrowedLine(plot, c, view(p.Transform({0.3, 0.0})), kPrior, 1, cv::LINE_AA, 0, 0.3);
+  }
+  for (const ScanPoint& p : points) cv::circle(plot, view(p.position), 2, kPoints, cv::FILLED);
+  if (fit.pose) DrawFit(plot, view, model, *drawn, fit, *scan, result, options);
+  DrawCaptions(image, title, result, fit.accepted);
+  return WritePng(png_path, image);
 }
 
 }  // namespace palletdock::palletctl

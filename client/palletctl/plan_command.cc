@@ -94,6 +94,144 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
   return call;
 }
 
+// Bad input: the message on stderr, exit status 2.
+int BadInput(const Status& s) {
+  std::fprintf(stderr, "palletctl plan: %s\n", s.message().c_str());
+  return kExitBadInput;
+}
+
+// What the flags ask for besides the goal.
+struct PlanRequest {
+  Posture start;
+  PathSolverOptions options;
+  DockingGoalOptions docking;
+  double sample_step = kDefaultSampleStep;
+};
+
+StatusOr<PlanRequest> PlanRequestFromFlags(const CommandLine& flags) {
+  PlanRequest request;
+  if (flags.Has("start")) {
+    const StatusOr<Posture> s = PostureFlag(flags, "start");
+    if (!s.ok()) return s.status();
+    request.start = *s;
+  }
+  for (auto [flag, target] :
+       {std::pair{"max-curvature", &request.options.limits.max_curvature},
+        std::pair{"max-curvature-rate", &request.options.limits.max_curvature_rate},
+        std::pair{"standoff", &request.docking.standoff},
+        std::pair{"approach-length", &request.docking.final_approach_length},
+        std::pair{"sample-step", &request.sample_step}}) {
+    const StatusOr<double> v = flags.Double(flag, *target);
+    if (!v.ok()) return v.status();
+    *target = *v;
+  }
+  std::string error;
+  if (!request.options.IsValid(&error)) return Status::InvalidArgument(error);
+  if (!(request.sample_step > 0.0))
+    return Status::InvalidArgument("--sample-step: must be positive");
+  return request;
+}
+
+// A planned path with its goal and how it was solved.
+struct Planned {
+  StatusOr<Path> path = Status::Internal("not planned");
+  Posture goal;
+  PathSolveSummary summary;
+  std::optional<double> duration;  // the server's, s
+};
+
+// Asks the server. An exit status when the command is done (an error, or
+// the --json path printed), nullopt with `planned` filled otherwise.
+std::optional<int> PlanOnServer(const CommandLine& flags, const PlanRequest& request,
+                                Planned* planned) {
+  if (flags.Has("goal") && !PostureFlag(flags, "goal").ok())
+    return BadInput(PostureFlag(flags, "goal").status());
+  if (flags.Has("pallet") && !flags.Doubles("pallet", 3, {2}).ok())
+    return BadInput(flags.Doubles("pallet", 3, {2}).status());
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) return BadInput(tls.status());
+  client::PalletdockClient client(*flags.Value("server"), *tls);
+  v1::PlanPathReply reply;
+  const grpc::Status status = client.PlanPath(
+      PlanCall(request.start, flags, request.options, request.docking, request.sample_step),
+      &reply);
+  if (!status.ok()) {
+    std::fprintf(stderr, "palletctl plan: server: %s\n",
+                 client::DescribeCallError(status, *flags.Value("server")).c_str());
+    return status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput : kExitFailure;
+  }
+  if (!reply.feasible()) {
+    std::fprintf(stderr, "palletctl plan: %s\n", reply.reason().c_str());
+    return kExitFailure;
+  }
+  if (flags.Has("json")) {
+    std::printf("%s\n", PathToJson(reply.path()).c_str());
+    return kExitOk;
+  }
+  planned->path = PathFromProto(reply.path());
+  if (!planned->path.ok()) return BadInput(planned->path.status());
+  planned->goal = *PostureFromProto(reply.path().goal());
+  planned->summary.method = reply.method();
+  planned->summary.newton_iterations = reply.newton_iterations();
+  planned->duration = reply.path().duration();
+  return std::nullopt;
+}
+
+// Plans in this process, to --goal or to --pallet's docking posture. An
+// exit status for bad flags, nullopt with `planned` filled otherwise (its
+// path an error when planning failed).
+std::optional<int> PlanLocally(const CommandLine& flags, const PlanRequest& request,
+                               Planned* planned) {
+  const PathSolver solver(request.options);
+  if (flags.Has("goal")) {
+    const StatusOr<Posture> g = PostureFlag(flags, "goal");
+    if (!g.ok()) return BadInput(g.status());
+    planned->goal = *g;
+    planned->path = solver.Solve(request.start, planned->goal, &planned->summary);
+    return std::nullopt;
+  }
+  const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
+  if (!p.ok()) return BadInput(p.status());
+  const StatusOr<DockingGoal> docking_goal =
+      ComputeDockingGoal({(*p)[0], (*p)[1], (*p)[2]}, request.docking);
+  if (!docking_goal.ok()) return BadInput(docking_goal.status());
+  planned->goal = docking_goal->entry;
+  planned->path = PlanDockingPath(solver, request.start, *docking_goal);
+  return std::nullopt;
+}
+
+// The table for people: start, goal and end postures, the end error, the
+// length and duration, and the segments' coefficients.
+void PrintPlan(const Posture& start, const Planned& planned, double duration) {
+  const Path& path = *planned.path;
+  const Posture& goal = planned.goal;
+  const Posture end = path.End();
+  std::printf("posture  %10s %10s %10s %8s %10s\n", "x [m]", "y [m]", "theta [rad]", "[deg]",
+              "kappa [1/m]");
+  for (const auto& [name, p] :
+       {std::pair{"start", start}, std::pair{"goal", goal}, std::pair{"end", end}}) {
+    std::printf("%-8s %10.4f %10.4f %11.4f %8.2f %11.4f\n", name, p.x, p.y, p.theta,
+                RadToDeg(p.theta), p.kappa);
+  }
+  std::printf("end error %.2g m, %.2g rad, %.2g 1/m\n", std::hypot(end.x - goal.x, end.y - goal.y),
+              std::abs(AngleDifference(end.theta, goal.theta)), std::abs(end.kappa - goal.kappa));
+  std::printf("length   %.4f m in %zu segment(s), %.1f s at the planned speeds\n", path.Length(),
+              path.segments().size(), duration);
+  if (!planned.summary.method.empty()) {
+    std::printf("solved   from the %s seed, %d Newton iterations\n", planned.summary.method.c_str(),
+                planned.summary.newton_iterations);
+  }
+  std::printf(
+      "\nsegments: curvature kappa(s) = a + b s + c s^2 + d s^3 for s in [0, length], "
+      "s the arc length from the segment's start\n");
+  std::printf("  # %12s %12s %12s %12s %11s\n", "a [1/m]", "b [1/m^2]", "c [1/m^3]", "d [1/m^4]",
+              "length [m]");
+  for (size_t i = 0; i < path.segments().size(); ++i) {
+    const CurvatureSegment& s = path.segments()[i];
+    std::printf("%3zu %12.6g %12.6g %12.6g %12.6g %11.4f\n", i, s.a, s.b, s.c, s.d, s.length);
+  }
+}
+
 }  // namespace
 
 int RunPlan(const std::vector<std::string>& args) {
@@ -111,121 +249,29 @@ int RunPlan(const std::vector<std::string>& args) {
                  flags.positional().front().c_str());
     return kExitBadInput;
   }
-  auto bad = [](const Status& s) {
-    std::fprintf(stderr, "palletctl plan: %s\n", s.message().c_str());
-    return kExitBadInput;
-  };
   if (flags.Has("goal") == flags.Has("pallet"))
-    return bad(Status::InvalidArgument("give exactly one of --goal and --pallet"));
+    return BadInput(Status::InvalidArgument("give exactly one of --goal and --pallet"));
+  const StatusOr<PlanRequest> request = PlanRequestFromFlags(flags);
+  if (!request.ok()) return BadInput(request.status());
 
-  Posture start;
-  if (flags.Has("start")) {
-    const StatusOr<Posture> s = PostureFlag(flags, "start");
-    if (!s.ok()) return bad(s.status());
-    start = *s;
+  Planned planned;
+  if (const std::optional<int> done = flags.Has("server") ? PlanOnServer(flags, *request, &planned)
+                                                          : PlanLocally(flags, *request, &planned))
+    return *done;
+  if (!planned.path.ok()) {
+    std::fprintf(stderr, "palletctl plan: %s\n", planned.path.status().message().c_str());
+    return planned.path.status().code() == StatusCode::kInvalidArgument ? kExitBadInput
+                                                                        : kExitFailure;
   }
-  PathSolverOptions options;
-  DockingGoalOptions docking;
-  double sample_step = kDefaultSampleStep;
-  for (auto [flag, target] : {std::pair{"max-curvature", &options.limits.max_curvature},
-                              std::pair{"max-curvature-rate", &options.limits.max_curvature_rate},
-                              std::pair{"standoff", &docking.standoff},
-                              std::pair{"approach-length", &docking.final_approach_length},
-                              std::pair{"sample-step", &sample_step}}) {
-    const StatusOr<double> v = flags.Double(flag, *target);
-    if (!v.ok()) return bad(v.status());
-    *target = *v;
-  }
-  std::string error;
-  if (!options.IsValid(&error)) return bad(Status::InvalidArgument(error));
-  if (!(sample_step > 0.0)) return bad(Status::InvalidArgument("--sample-step: must be positive"));
-
-  const PathSolver solver(options);
-  PathSolveSummary summary;
-  Posture goal;
-  StatusOr<Path> path = Status::Internal("not planned");
-  std::optional<v1::PlanPathReply> reply;
-  if (flags.Has("server")) {
-    if (flags.Has("goal") && !PostureFlag(flags, "goal").ok())
-      return bad(PostureFlag(flags, "goal").status());
-    if (flags.Has("pallet") && !flags.Doubles("pallet", 3, {2}).ok())
-      return bad(flags.Doubles("pallet", 3, {2}).status());
-    const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
-    if (!tls.ok()) return bad(tls.status());
-    client::PalletdockClient client(*flags.Value("server"), *tls);
-    reply.emplace();
-    const grpc::Status status =
-        client.PlanPath(PlanCall(start, flags, options, docking, sample_step), &*reply);
-    if (!status.ok()) {
-      std::fprintf(stderr, "palletctl plan: server: %s\n",
-                   client::DescribeCallError(status, *flags.Value("server")).c_str());
-      return status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput
-                                                                       : kExitFailure;
-    }
-    if (!reply->feasible()) {
-      std::fprintf(stderr, "palletctl plan: %s\n", reply->reason().c_str());
-      return kExitFailure;
-    }
-    if (flags.Has("json")) {
-      std::printf("%s\n", PathToJson(reply->path()).c_str());
-      return kExitOk;
-    }
-    path = PathFromProto(reply->path());
-    if (!path.ok()) return bad(path.status());
-    goal = *PostureFromProto(reply->path().goal());
-    summary.method = reply->method();
-    summary.newton_iterations = reply->newton_iterations();
-  } else if (flags.Has("goal")) {
-    const StatusOr<Posture> g = PostureFlag(flags, "goal");
-    if (!g.ok()) return bad(g.status());
-    goal = *g;
-    path = solver.Solve(start, goal, &summary);
-  } else {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
-    if (!p.ok()) return bad(p.status());
-    const StatusOr<DockingGoal> docking_goal =
-        ComputeDockingGoal({(*p)[0], (*p)[1], (*p)[2]}, docking);
-    if (!docking_goal.ok()) return bad(docking_goal.status());
-    goal = docking_goal->entry;
-    path = PlanDockingPath(solver, start, *docking_goal);
-  }
-  if (!path.ok()) {
-    std::fprintf(stderr, "palletctl plan: %s\n", path.status().message().c_str());
-    return path.status().code() == StatusCode::kInvalidArgument ? kExitBadInput : kExitFailure;
-  }
-  const StatusOr<VelocityProfile> profile = VelocityProfile::Compute(*path, {});
-  if (!profile.ok()) return bad(profile.status());
-  const double duration = reply ? reply->path().duration() : profile->Duration();
-
+  const StatusOr<VelocityProfile> profile = VelocityProfile::Compute(*planned.path, {});
+  if (!profile.ok()) return BadInput(profile.status());
   if (flags.Has("json")) {
-    std::printf("%s\n", PathToJson(PathToProto(*path, goal, sample_step, &*profile)).c_str());
+    std::printf("%s\n", PathToJson(PathToProto(*planned.path, planned.goal, request->sample_step,
+                                               &*profile))
+                            .c_str());
     return kExitOk;
   }
-  const Posture end = path->End();
-  std::printf("posture  %10s %10s %10s %8s %10s\n", "x [m]", "y [m]", "theta [rad]", "[deg]",
-              "kappa [1/m]");
-  for (const auto& [name, p] :
-       {std::pair{"start", start}, std::pair{"goal", goal}, std::pair{"end", end}}) {
-    std::printf("%-8s %10.4f %10.4f %11.4f %8.2f %11.4f\n", name, p.x, p.y, p.theta,
-                RadToDeg(p.theta), p.kappa);
-  }
-  std::printf("end error %.2g m, %.2g rad, %.2g 1/m\n", std::hypot(end.x - goal.x, end.y - goal.y),
-              std::abs(AngleDifference(end.theta, goal.theta)), std::abs(end.kappa - goal.kappa));
-  std::printf("length   %.4f m in %zu segment(s), %.1f s at the planned speeds\n", path->Length(),
-              path->segments().size(), duration);
-  if (!summary.method.empty()) {
-    std::printf("solved   from the %s seed, %d Newton iterations\n", summary.method.c_str(),
-                summary.newton_iterations);
-  }
-  std::printf(
-      "\nsegments: curvature kappa(s) = a + b s + c s^2 + d s^3 for s in [0, length], "
-      "s the arc length from the segment's start\n");
-  std::printf("  # %12s %12s %12s %12s %11s\n", "a [1/m]", "b [1/m^2]", "c [1/m^3]", "d [1/m^4]",
-              "length [m]");
-  for (size_t i = 0; i < path->segments().size(); ++i) {
-    const CurvatureSegment& s = path->segments()[i];
-    std::printf("%3zu %12.6g %12.6g %12.6g %12.6g %11.4f\n", i, s.a, s.b, s.c, s.d, s.length);
-  }
+  PrintPlan(request->start, planned, planned.duration.value_or(profile->Duration()));
   return kExitOk;
 }
 

@@ -100,37 +100,41 @@ CommandSpec SimulateScanSpec() {
           "could not be written.\n"};
 }
 
-StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
-  Settings s;
+// --kind, --seed, --out, --count and --scans into `s`.
+Status ReadSceneFlags(const CommandLine& flags, Settings* s) {
   const auto kind = flags.Value("kind");
   if (!kind) return Status::InvalidArgument("--kind is required (see --help)");
   const StatusOr<SceneKind> parsed_kind = ParseSceneKind(*kind);
   if (!parsed_kind.ok()) return parsed_kind.status().WithContext("--kind");
-  s.kind = *parsed_kind;
+  s->kind = *parsed_kind;
 
   if (!flags.Has("seed")) return Status::InvalidArgument("--seed is required (see --help)");
   const StatusOr<long long> seed = flags.Integer("seed", 0);
   if (!seed.ok()) return seed.status();
   if (*seed < 0) return Status::InvalidArgument("--seed: must be >= 0");
-  s.seed = static_cast<std::uint64_t>(*seed);
+  s->seed = static_cast<std::uint64_t>(*seed);
 
   const auto out = flags.Value("out");
   if (!out || out->empty()) return Status::InvalidArgument("--out is required (see --help)");
-  s.out = *out;
+  s->out = *out;
 
-  const StatusOr<long long> count = flags.Integer("count", s.count);
+  const StatusOr<long long> count = flags.Integer("count", s->count);
   if (!count.ok()) return count.status();
   if (*count < 1 || *count > kMaxScenes)
     return Status::InvalidArgument("--count: must be in [1, " + std::to_string(kMaxScenes) + "]");
-  s.count = *count;
+  s->count = *count;
 
-  const StatusOr<long long> scans = flags.Integer("scans", s.scans);
+  const StatusOr<long long> scans = flags.Integer("scans", s->scans);
   if (!scans.ok()) return scans.status();
   if (*scans < 1 || *scans > kMaxScansPerRequest)
     return Status::InvalidArgument("--scans: must be in [1, " +
                                    std::to_string(kMaxScansPerRequest) + "]");
-  s.scans = static_cast<int>(*scans);
+  s->scans = static_cast<int>(*scans);
+  return Status::Ok();
+}
 
+// --scanner, --range-noise, --model and --no-prior into `s`.
+Status ReadScannerAndModelFlags(const CommandLine& flags, Settings* s) {
   StatusOr<ScannerSpec> scanner = ScannerByName(flags.Value("scanner").value_or("s3000"));
   if (!scanner.ok()) return scanner.status().WithContext("--scanner");
   const StatusOr<double> noise = flags.Double("range-noise", scanner->range_sigma);
@@ -138,45 +142,59 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   if (*noise < 0.0 || *noise >= 1.0)
     return Status::InvalidArgument("--range-noise: must be in [0, 1) metres");
   scanner->range_sigma = *noise;
-  s.generator.scanner = *scanner;
+  s->generator.scanner = *scanner;
 
-  s.model_name = flags.Value("model").value_or(kDefaultModelName);
-  StatusOr<PalletModel> model = BuiltinModel(s.model_name);
+  s->model_name = flags.Value("model").value_or(kDefaultModelName);
+  StatusOr<PalletModel> model = BuiltinModel(s->model_name);
   if (!model.ok()) {
     std::string known;
     for (const std::string& n : BuiltinModelNames()) known += (known.empty() ? "" : ", ") + n;
-    return Status::InvalidArgument("--model: '" + s.model_name + "' is not a built-in model (" +
+    return Status::InvalidArgument("--model: '" + s->model_name + "' is not a built-in model (" +
                                    known + ")");
   }
-  s.generator.model = std::move(model).value();
-  s.generator.give_prior = !flags.Has("no-prior");
-  s.image = flags.Has("image");
+  s->generator.model = std::move(model).value();
+  s->generator.give_prior = !flags.Has("no-prior");
+  return Status::Ok();
+}
+
+// --image and what only it takes: --pallet-look, --brightness,
+// --colour-temperature and --wood-boxes, into `s`.
+Status ReadImageFlags(const CommandLine& flags, Settings* s) {
+  s->image = flags.Has("image");
   for (const char* flag : {"pallet-look", "brightness", "colour-temperature", "wood-boxes"}) {
-    if (flags.Has(flag) && !s.image)
+    if (flags.Has(flag) && !s->image)
       return Status::InvalidArgument(std::string("--") + flag + ": needs --image");
   }
   if (const auto look = flags.Value("pallet-look")) {
     StatusOr<PalletLook> parsed = ParsePalletLook(*look);
     if (!parsed.ok()) return parsed.status().WithContext("--pallet-look");
-    s.appearance.pallet_look = *parsed;
+    s->appearance.pallet_look = *parsed;
   }
-  const StatusOr<double> brightness = flags.Double("brightness", s.lighting.brightness);
+  const StatusOr<double> brightness = flags.Double("brightness", s->lighting.brightness);
   if (!brightness.ok()) return brightness.status();
-  s.lighting.brightness = *brightness;
+  s->lighting.brightness = *brightness;
   const StatusOr<double> temperature =
-      flags.Double("colour-temperature", s.lighting.colour_temperature);
+      flags.Double("colour-temperature", s->lighting.colour_temperature);
   if (!temperature.ok()) return temperature.status();
-  s.lighting.colour_temperature = *temperature;
-  if (std::string error; !s.lighting.IsValid(&error))
+  s->lighting.colour_temperature = *temperature;
+  if (std::string error; !s->lighting.IsValid(&error))
     return Status::InvalidArgument(
         "--" +
         std::string(error.rfind("brightness", 0) == 0 ? "brightness" : "colour-temperature") +
         ": " + error);
-  const StatusOr<double> wood = flags.Double("wood-boxes", s.appearance.wood_like_probability);
+  const StatusOr<double> wood = flags.Double("wood-boxes", s->appearance.wood_like_probability);
   if (!wood.ok()) return wood.status();
-  s.appearance.wood_like_probability = *wood;
-  if (std::string error; !s.appearance.IsValid(&error))
+  s->appearance.wood_like_probability = *wood;
+  if (std::string error; !s->appearance.IsValid(&error))
     return Status::InvalidArgument("--wood-boxes: " + error);
+  return Status::Ok();
+}
+
+StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
+  Settings s;
+  if (Status status = ReadSceneFlags(flags, &s); !status.ok()) return status;
+  if (Status status = ReadScannerAndModelFlags(flags, &s); !status.ok()) return status;
+  if (Status status = ReadImageFlags(flags, &s); !status.ok()) return status;
   if (std::string error; !s.generator.IsValid(&error))
     return Status::InvalidArgument("scene options: " + error);
   return s;
