@@ -160,86 +160,138 @@ StatusOr<std::vector<bool>> ColourPointFilter::KeepBeams(const AveragedScan& sca
   return std::move(report->keep);
 }
 
+struct ColourPointFilter::FuseState {
+  FusionReport report;
+  // The laser points taking part (inside the search region), in the LIDAR
+  // frame with z = 0, and their index in report.points.
+  std::vector<Eigen::Vector3d> world;
+  std::vector<int> beams;
+  // Their pixels, whether they are in the image, and the pixels' Jacobians
+  // with respect to the extrinsics (with an extrinsic covariance only).
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<bool> visible;
+  std::vector<Eigen::Matrix<double, 2, 6>> jacobians;
+  cv::Rect roi;
+  // The ROI in balanced Lab, its colour regions and their statistics.
+  cv::Mat lab, labels, stats;
+  int region_count = 0;
+  // The points (indices into world) falling on each region.
+  std::map<int, std::vector<size_t>> region_points;
+  std::vector<int> selected;
+  // The selected regions' pixels left after Chauvenet's criterion.
+  cv::Mat kept;
+
+  FusedPoint& point(size_t k) { return report.points[beams[k]]; }
+};
+
 StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
   const int n = scan.geometry.beam_count;
   if (n <= 0 || static_cast<int>(scan.ranges.size()) != n ||
       static_cast<int>(scan.return_count.size()) != n)
     return Status::InvalidArgument("scan: ranges and return counts must match the beam count");
-  FusionReport report;
-  report.keep.assign(n, true);
-  const int width = calibration_.image_width, height = calibration_.image_height;
+  FuseState state;
+  state.report.keep.assign(n, true);
+  CollectPoints(scan, &state);
+  if (!ProjectPoints(&state)) {
+    state.report.abstained = true;
+    return std::move(state.report);
+  }
+  SegmentColours(&state);
+  AssignRegions(&state);
+  if (!SelectRegions(&state)) {
+    state.report.abstained = true;
+    return std::move(state.report);
+  }
+  KeepPalletPixels(&state);
+  KeepPointsNearPixels(&state);
+  RemoveOffPalletPoints(&state);
+  return std::move(state.report);
+}
 
-  // Laser points taking part, with their ends of the vertical ROI strip.
-  std::vector<Eigen::Vector3d> world;
-  std::vector<int> beams;
-  for (int i = 0; i < n; ++i) {
+// Laser points taking part: every return gets a FusedPoint; those inside
+// the search region (with a prior) are projected.
+void ColourPointFilter::CollectPoints(const AveragedScan& scan, FuseState* state) const {
+  for (int i = 0; i < scan.geometry.beam_count; ++i) {
     if (!scan.IsReturn(i)) continue;
     const double a = scan.geometry.BeamAngle(i);
     const Eigen::Vector2d p = scan.ranges[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
     FusedPoint fp;
     fp.beam = i;
-    report.points.push_back(fp);
+    state->report.points.push_back(fp);
     if (prior_ && (p - prior_->Translation()).norm() > region_radius_) continue;
-    beams.push_back(static_cast<int>(report.points.size()) - 1);
-    world.emplace_back(p.x(), p.y(), 0.0);
+    state->beams.push_back(static_cast<int>(state->report.points.size()) - 1);
+    state->world.emplace_back(p.x(), p.y(), 0.0);
   }
-  const size_t m = world.size();
-  report.points_in_region = static_cast<int>(m);
+  state->report.points_in_region = static_cast<int>(state->world.size());
+}
+
+// The points' pixels, and the ROI: the box around the visible points'
+// vertical strips (roi_below .. roi_above), padded. False when no point is
+// in view.
+bool ColourPointFilter::ProjectPoints(FuseState* state) const {
+  const int width = calibration_.image_width, height = calibration_.image_height;
+  const size_t m = state->world.size();
   std::vector<Eigen::Vector3d> strip_ends;
-  for (const Eigen::Vector3d& p : world) {
+  for (const Eigen::Vector3d& p : state->world) {
     strip_ends.emplace_back(p.x(), p.y(), -options_.roi_below);
     strip_ends.emplace_back(p.x(), p.y(), options_.roi_above);
   }
-  std::vector<Eigen::Vector2d> pixels, end_pixels;
+  std::vector<Eigen::Vector2d> end_pixels;
   std::vector<bool> in_front, end_in_front;
-  std::vector<Eigen::Matrix<double, 2, 6>> jacobians;
   const bool with_covariance = calibration_.extrinsic_covariance.has_value();
-  ProjectLidarPoints(calibration_, world, &pixels, &in_front,
-                     with_covariance ? &jacobians : nullptr);
+  ProjectLidarPoints(calibration_, state->world, &state->pixels, &in_front,
+                     with_covariance ? &state->jacobians : nullptr);
   ProjectLidarPoints(calibration_, strip_ends, &end_pixels, &end_in_front);
 
   int x0 = width, y0 = height, x1 = -1, y1 = -1;
-  std::vector<bool> visible(m, false);
+  state->visible.assign(m, false);
   for (size_t k = 0; k < m; ++k) {
-    FusedPoint& fp = report.points[beams[k]];
-    fp.pixel = pixels[k];
-    visible[k] = in_front[k] && InImage(pixels[k], width, height);
-    fp.in_image = visible[k];
-    if (!visible[k]) continue;
-    for (const Eigen::Vector2d& q : {pixels[k], end_pixels[2 * k], end_pixels[2 * k + 1]}) {
+    FusedPoint& fp = state->point(k);
+    fp.pixel = state->pixels[k];
+    state->visible[k] = in_front[k] && InImage(state->pixels[k], width, height);
+    fp.in_image = state->visible[k];
+    if (!state->visible[k]) continue;
+    for (const Eigen::Vector2d& q : {state->pixels[k], end_pixels[2 * k], end_pixels[2 * k + 1]}) {
       x0 = std::min(x0, static_cast<int>(std::floor(q.x())));
       y0 = std::min(y0, static_cast<int>(std::floor(q.y())));
       x1 = std::max(x1, static_cast<int>(std::ceil(q.x())));
       y1 = std::max(y1, static_cast<int>(std::ceil(q.y())));
     }
   }
-  if (x1 < 0) {
-    report.abstained = true;
-    return report;
-  }
+  if (x1 < 0) return false;
   const int pad = options_.roi_padding;
-  const cv::Rect roi =
-      cv::Rect(cv::Point(x0 - pad, y0 - pad), cv::Point(x1 + pad + 1, y1 + pad + 1)) &
-      cv::Rect(0, 0, width, height);
-  report.roi = roi;
+  state->roi = cv::Rect(cv::Point(x0 - pad, y0 - pad), cv::Point(x1 + pad + 1, y1 + pad + 1)) &
+               cv::Rect(0, 0, width, height);
+  state->report.roi = state->roi;
+  return true;
+}
 
-  // Colour mask, morphology, connected regions.
-  const cv::Mat lab = BalancedLab(image_(roi), gains_);
+// Colour mask, morphology, connected regions.
+void ColourPointFilter::SegmentColours(FuseState* state) const {
+  state->lab = BalancedLab(image_(state->roi), gains_);
   cv::Mat mask;
-  ClassifyPixels(lab, colour_, &mask);
+  ClassifyPixels(state->lab, colour_, &mask);
   if (options_.opening_radius > 0)
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, Ellipse(options_.opening_radius));
   if (options_.closing_radius > 0)
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, Ellipse(options_.closing_radius));
-  cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  cv::Mat centroids;
+  state->region_count =
+      cv::connectedComponentsWithStats(mask, state->labels, state->stats, centroids, 8, CV_32S);
+  for (int label = 1; label < state->region_count; ++label) {
+    if (state->stats.at<int>(label, cv::CC_STAT_AREA) >= options_.min_region_pixels)
+      ++state->report.regions;
+  }
+}
 
-  // Each visible point's colour and region.
-  std::map<int, std::vector<size_t>> region_points;
+// Each visible point's colour (the mean over its window) and region (the
+// large-enough region most of its window's pixels belong to).
+void ColourPointFilter::AssignRegions(FuseState* state) const {
   const int w = options_.colour_window;
-  for (size_t k = 0; k < m; ++k) {
-    if (!visible[k]) continue;
-    FusedPoint& fp = report.points[beams[k]];
+  const cv::Rect& roi = state->roi;
+  for (size_t k = 0; k < state->world.size(); ++k) {
+    if (!state->visible[k]) continue;
+    FusedPoint& fp = state->point(k);
     const int u = static_cast<int>(fp.pixel.x()) - roi.x,
               v = static_cast<int>(fp.pixel.y()) - roi.y;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -249,11 +301,12 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
       for (int du = -w; du <= w; ++du) {
         const int uu = u + du, vv = v + dv;
         if (uu < 0 || vv < 0 || uu >= roi.width || vv >= roi.height) continue;
-        const cv::Vec3b& p = lab.at<cv::Vec3b>(vv, uu);
+        const cv::Vec3b& p = state->lab.at<cv::Vec3b>(vv, uu);
         sum += Eigen::Vector3d(p[0], p[1], p[2]);
         ++samples;
-        const int label = labels.at<int>(vv, uu);
-        if (label > 0 && stats.at<int>(label, cv::CC_STAT_AREA) >= options_.min_region_pixels)
+        const int label = state->labels.at<int>(vv, uu);
+        if (label > 0 &&
+            state->stats.at<int>(label, cv::CC_STAT_AREA) >= options_.min_region_pixels)
           ++votes[label];
       }
     }
@@ -269,18 +322,18 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
       }
     }
     fp.region = best;
-    if (best > 0) region_points[best].push_back(k);
+    if (best > 0) state->region_points[best].push_back(k);
   }
-  for (int label = 1; label < count; ++label) {
-    if (stats.at<int>(label, cv::CC_STAT_AREA) >= options_.min_region_pixels) ++report.regions;
-  }
+}
 
-  // The pallet's region: with a prior, the one whose laser points come
-  // nearest to the prior's position (the front-face centre, which the
-  // scanner sees); detecting, every region that laser points fall on.
-  std::vector<int> selected;
+// The pallet's region: with a prior, the one whose laser points come
+// nearest to the prior's position (the front-face centre, which the
+// scanner sees); detecting, every region that laser points fall on. False
+// when there is none.
+bool ColourPointFilter::SelectRegions(FuseState* state) const {
+  std::vector<int>& selected = state->selected;
   double best_distance = std::numeric_limits<double>::infinity();
-  for (const auto& [label, members] : region_points) {
+  for (const auto& [label, members] : state->region_points) {
     if (static_cast<int>(members.size()) < options_.min_region_points) continue;
     if (!prior_) {
       selected.push_back(label);
@@ -288,16 +341,13 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
     }
     double distance = std::numeric_limits<double>::infinity();
     for (size_t k : members)
-      distance = std::min(distance, (world[k].head<2>() - prior_->Translation()).norm());
+      distance = std::min(distance, (state->world[k].head<2>() - prior_->Translation()).norm());
     if (distance < best_distance) {
       best_distance = distance;
       selected.assign(1, label);
     }
   }
-  if (selected.empty()) {
-    report.abstained = true;
-    return report;
-  }
+  if (selected.empty()) return false;
   // Something nearer the camera (a pipe, a box) can cut the pallet's image
   // in two. A region joins the selection when the beams between it and a
   // selected region all return nearer than both, i.e. the gap between them
@@ -305,12 +355,12 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
   if (prior_) {
     for (bool grown = true; grown;) {
       grown = false;
-      for (const auto& [label, members] : region_points) {
+      for (const auto& [label, members] : state->region_points) {
         if (static_cast<int>(members.size()) < options_.min_region_points ||
             std::find(selected.begin(), selected.end(), label) != selected.end())
           continue;
         for (int chosen : std::vector<int>(selected)) {
-          if (OccludedGap(region_points[chosen], members, world)) {
+          if (OccludedGap(state->region_points[chosen], members, state->world)) {
             selected.push_back(label);
             grown = true;
             break;
@@ -319,60 +369,79 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
       }
     }
   }
-  report.selected_regions = selected;
+  state->report.selected_regions = selected;
+  return true;
+}
 
-  // Chauvenet within each selected region, then the remaining pixels.
-  cv::Mat kept(roi.size(), CV_8UC1, cv::Scalar(0));
+// Chauvenet within each selected region, then the remaining pixels.
+void ColourPointFilter::KeepPalletPixels(FuseState* state) const {
+  const cv::Rect& roi = state->roi;
+  const std::vector<int>& selected = state->selected;
+  state->kept = cv::Mat(roi.size(), CV_8UC1, cv::Scalar(0));
   std::map<int, std::vector<cv::Point>> region_pixels;
   for (int v = 0; v < roi.height; ++v) {
-    const int* row = labels.ptr<int>(v);
+    const int* row = state->labels.ptr<int>(v);
     for (int u = 0; u < roi.width; ++u) {
       if (row[u] > 0 && std::find(selected.begin(), selected.end(), row[u]) != selected.end()) {
         region_pixels[row[u]].emplace_back(u, v);
-        kept.at<std::uint8_t>(v, u) = 255;
+        state->kept.at<std::uint8_t>(v, u) = 255;
       }
     }
   }
   for (const auto& [label, members] : region_pixels) {
-    report.pixels_selected += static_cast<int>(members.size());
-    report.pixels_removed_by_chauvenet +=
-        ApplyChauvenet(members, options_.chauvenet_criterion, &kept);
+    state->report.pixels_selected += static_cast<int>(members.size());
+    state->report.pixels_removed_by_chauvenet +=
+        ApplyChauvenet(members, options_.chauvenet_criterion, &state->kept);
   }
+}
 
-  // Distance of every ROI pixel to the nearest remaining pallet pixel.
-  cv::Mat background = kept == 0;
+// A visible point is kept when the nearest remaining pallet pixel is within
+// its margin: the fixed one plus margin_sigmas of its pixel's uncertainty
+// from the extrinsic covariance.
+void ColourPointFilter::KeepPointsNearPixels(FuseState* state) const {
+  cv::Mat background = state->kept == 0;
   cv::Mat distance;
   cv::distanceTransform(background, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const bool with_covariance = calibration_.extrinsic_covariance.has_value();
   const Eigen::Matrix<double, 6, 6> covariance =
       with_covariance ? *calibration_.extrinsic_covariance : Eigen::Matrix<double, 6, 6>::Zero();
-  for (size_t k = 0; k < m; ++k) {
-    if (!visible[k]) continue;
-    FusedPoint& fp = report.points[beams[k]];
+  for (size_t k = 0; k < state->world.size(); ++k) {
+    if (!state->visible[k]) continue;
+    FusedPoint& fp = state->point(k);
     double sigma = 0.0;
     if (with_covariance) {
-      const Eigen::Matrix2d pixel_cov = jacobians[k] * covariance * jacobians[k].transpose();
+      const Eigen::Matrix2d pixel_cov =
+          state->jacobians[k] * covariance * state->jacobians[k].transpose();
       sigma = std::sqrt(std::max(
           0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(pixel_cov).eigenvalues().maxCoeff()));
     }
     fp.margin_pixels = options_.margin_pixels + options_.margin_sigmas * sigma;
-    const int u = static_cast<int>(fp.pixel.x()) - roi.x,
-              v = static_cast<int>(fp.pixel.y()) - roi.y;
+    const int u = static_cast<int>(fp.pixel.x()) - state->roi.x,
+              v = static_cast<int>(fp.pixel.y()) - state->roi.y;
     fp.kept = distance.at<float>(v, u) <= fp.margin_pixels;
   }
+}
+
+// The visible points not kept are removed, except (keep_occluders) those in
+// front of the pallet: their beam, beyond the return, passes through the
+// disc of the pallet's half diagonal around the kept points' centre.
+void ColourPointFilter::RemoveOffPalletPoints(FuseState* state) const {
+  const size_t m = state->world.size();
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   int pallet_points = 0;
   for (size_t k = 0; k < m; ++k) {
-    if (!visible[k] || !report.points[beams[k]].kept) continue;
-    centre += world[k].head<2>();
+    if (!state->visible[k] || !state->point(k).kept) continue;
+    centre += state->world[k].head<2>();
     ++pallet_points;
   }
   if (pallet_points > 0) centre /= pallet_points;
+  FusionReport& report = state->report;
   for (size_t k = 0; k < m; ++k) {
-    FusedPoint& fp = report.points[beams[k]];
-    if (!visible[k] || fp.kept) continue;
+    FusedPoint& fp = state->point(k);
+    if (!state->visible[k] || fp.kept) continue;
     if (options_.keep_occluders && pallet_points > 0) {
       // Does the beam, beyond this return, pass through the disc?
-      const Eigen::Vector2d p = world[k].head<2>();
+      const Eigen::Vector2d p = state->world[k].head<2>();
       const Eigen::Vector2d dir = p.normalized();
       const double along = (centre - p).dot(dir);
       const double across2 = (centre - p).squaredNorm() - along * along;
@@ -386,7 +455,6 @@ StatusOr<FusionReport> ColourPointFilter::Fuse(const AveragedScan& scan) const {
     report.keep[fp.beam] = false;
     ++report.points_removed;
   }
-  return report;
 }
 
 }  // namespace palletdock

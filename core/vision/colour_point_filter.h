@@ -125,7 +125,21 @@ class ColourPointFilter : public PointFilter {
   double PalletColouredShare(const PalletModel& model, const Pose2d& pose) const;
 
  private:
+  // What one Fuse call has worked out so far (colour_point_filter.cc).
+  struct FuseState;
+
   ColourPointFilter() = default;
+
+  // Fuse's steps, in its order. The first two return false when the filter
+  // abstains (no laser point in view, no region to select).
+  void CollectPoints(const AveragedScan& scan, FuseState* state) const;
+  bool ProjectPoints(FuseState* state) const;
+  void SegmentColours(FuseState* state) const;
+  void AssignRegions(FuseState* state) const;
+  bool SelectRegions(FuseState* state) const;
+  void KeepPalletPixels(FuseState* state) const;
+  void KeepPointsNearPixels(FuseState* state) const;
+  void RemoveOffPalletPoints(FuseState* state) const;
 
   CameraCalibration calibration_;
   cv::Mat image_;

@@ -210,13 +210,14 @@ bool ExtrinsicCalibrationOptions::IsValid(std::string* error) const {
   return true;
 }
 
-StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
-    const std::vector<BoardObservation>& observations, const ExtrinsicCalibrationOptions& options,
-    const CameraCalibration* intrinsics) {
-  if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
+namespace {
+
+// Every observation's plane and laser points are usable; `rows` counts the
+// laser points of all.
+Status CheckObservations(const std::vector<BoardObservation>& observations, int* rows) {
   if (observations.size() < 3)
     return Status::InvalidArgument("observations: need at least 3 board poses");
-  int rows = 0;
+  *rows = 0;
   for (size_t i = 0; i < observations.size(); ++i) {
     const BoardObservation& o = observations[i];
     const std::string name = "observations[" + std::to_string(i) + "]";
@@ -228,9 +229,16 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
     for (const Eigen::Vector2d& p : o.laser_points) {
       if (!p.allFinite()) return Status::InvalidArgument(name + ".laser_points: must be finite");
     }
-    rows += static_cast<int>(o.laser_points.size());
+    *rows += static_cast<int>(o.laser_points.size());
   }
-  // Closed form: n^T H (x, y, 1)^T = d, linear in the 9 entries of H.
+  return Status::Ok();
+}
+
+// The closed-form estimate (Zhang & Pless): n^T H (x, y, 1)^T = d is linear
+// in the 9 entries of H, whose first two columns are the rotation's and the
+// third the translation; the rotation is the nearest one to them.
+Status ClosedFormExtrinsics(const std::vector<BoardObservation>& observations, int rows,
+                            Eigen::Matrix3d* rotation, Eigen::Vector3d* translation) {
   Eigen::MatrixXd a(rows, 9);
   Eigen::VectorXd b(rows);
   int row = 0;
@@ -255,15 +263,123 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
   approx.col(1) = h.segment<3>(3);
   approx.col(2) = approx.col(0).cross(approx.col(1));
   const Eigen::JacobiSVD<Eigen::Matrix3d> polar(approx, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d rotation = polar.matrixU() * polar.matrixV().transpose();
-  if (rotation.determinant() < 0.0) {
+  *rotation = polar.matrixU() * polar.matrixV().transpose();
+  if (rotation->determinant() < 0.0) {
     Eigen::Matrix3d u = polar.matrixU();
     u.col(2) = -u.col(2);
-    rotation = u * polar.matrixV().transpose();
+    *rotation = u * polar.matrixV().transpose();
   }
+  *translation = h.segment<3>(6);
+  return Status::Ok();
+}
+
+// The refinement's residuals: laser points to their board planes (the
+// planes fixed), or, `joint`, to the boards whose poses are refined with
+// their corners' reprojection errors (`boards` holds those poses).
+void AddResiduals(const std::vector<BoardObservation>& observations,
+                  const ExtrinsicCalibrationOptions& options, const CameraCalibration* intrinsics,
+                  bool joint, double* rvec, double* tvec,
+                  std::vector<std::array<double, 6>>* boards, ceres::Problem* problem) {
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const BoardObservation& o = observations[i];
+    if (!joint) {
+      for (const Eigen::Vector2d& p : o.laser_points) {
+        problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PointToPlane, 1, 3, 3>(
+                                      new PointToPlane(o.normal, o.distance, p)),
+                                  nullptr, rvec, tvec);
+      }
+      continue;
+    }
+    double* board = (*boards)[i].data();
+    for (int k = 0; k < 3; ++k) {
+      board[k] = o.board_rotation[k];
+      board[3 + k] = o.board_translation[k];
+    }
+    for (const Eigen::Vector2d& p : o.laser_points) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PointToBoard, 1, 3, 3, 3, 3>(
+                                    new PointToBoard(p, options.laser_sigma)),
+                                nullptr, rvec, tvec, board, board + 3);
+    }
+    for (size_t c = 0; c < o.corners.size(); ++c) {
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<CornerReprojection, 2, 3, 3>(new CornerReprojection(
+              o.object_points[c], o.corners[c], *intrinsics, options.corner_sigma)),
+          nullptr, board, board + 3);
+    }
+  }
+}
+
+// RMS of the laser points' distances to their boards (the refined boards
+// when `joint`), in metres.
+double LaserRms(const std::vector<BoardObservation>& observations, bool joint,
+                const std::vector<std::array<double, 6>>& boards, const Eigen::Matrix3d& rotation,
+                const Eigen::Vector3d& translation, int rows) {
+  double ssr = 0.0;
+  for (size_t i = 0; i < observations.size(); ++i) {
+    const BoardObservation& o = observations[i];
+    Eigen::Vector3d n = o.normal;
+    double d = o.distance;
+    if (joint) {
+      const double e3[3] = {0.0, 0.0, 1.0};
+      double nn[3];
+      ceres::AngleAxisRotatePoint(boards[i].data(), e3, nn);
+      n = Eigen::Vector3d(nn[0], nn[1], nn[2]);
+      d = n.dot(Eigen::Vector3d(boards[i][3], boards[i][4], boards[i][5]));
+    }
+    for (const Eigen::Vector2d& p : o.laser_points) {
+      const double r = n.dot(rotation * Eigen::Vector3d(p.x(), p.y(), 0.0) + translation) - d;
+      ssr += r * r;
+    }
+  }
+  return std::sqrt(ssr / rows);
+}
+
+// The 6x6 covariance of (rotation vector, translation) at the solution.
+Status ExtrinsicCovariance(ceres::Problem* problem, const ceres::Solver::Summary& summary,
+                           const double* rvec, const double* tvec,
+                           Eigen::Matrix<double, 6, 6>* out) {
+  ceres::Covariance::Options cov_options;
+  ceres::Covariance covariance(cov_options);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {rvec, rvec}, {rvec, tvec}, {tvec, tvec}};
+  if (!covariance.Compute(blocks, problem))
+    return Status::InvalidArgument(
+        "observations: the extrinsics' covariance is singular (board poses too alike)");
+  double rr[9], rt[9], tt[9];
+  covariance.GetCovarianceBlock(rvec, rvec, rr);
+  covariance.GetCovarianceBlock(rvec, tvec, rt);
+  covariance.GetCovarianceBlock(tvec, tvec, tt);
+  // Ceres takes residuals as unit-variance; scale by the residuals' variance
+  // (the reduced chi-square when they are already weighted by their sigmas).
+  const int residuals = summary.num_residuals_reduced;
+  const int parameters = summary.num_effective_parameters_reduced;
+  const double variance =
+      residuals > parameters ? 2.0 * summary.final_cost / (residuals - parameters) : 0.0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      (*out)(i, j) = variance * rr[3 * i + j];
+      (*out)(i, 3 + j) = variance * rt[3 * i + j];
+      (*out)(3 + j, i) = variance * rt[3 * i + j];
+      (*out)(3 + i, 3 + j) = variance * tt[3 * i + j];
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
+    const std::vector<BoardObservation>& observations, const ExtrinsicCalibrationOptions& options,
+    const CameraCalibration* intrinsics) {
+  if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
+  int rows = 0;
+  if (Status s = CheckObservations(observations, &rows); !s.ok()) return s;
   ExtrinsicCalibrationResult result;
+  Eigen::Matrix3d rotation;
+  if (Status s = ClosedFormExtrinsics(observations, rows, &rotation, &result.initial_translation);
+      !s.ok())
+    return s;
   result.initial_rotation = rotation;
-  result.initial_translation = h.segment<3>(6);
   result.poses = static_cast<int>(observations.size());
   result.points = rows;
 
@@ -280,33 +396,7 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
   // Per pose: the board's pose, refined jointly (copied, as Ceres edits it).
   std::vector<std::array<double, 6>> boards(observations.size());
   ceres::Problem problem;
-  for (size_t i = 0; i < observations.size(); ++i) {
-    const BoardObservation& o = observations[i];
-    if (!joint) {
-      for (const Eigen::Vector2d& p : o.laser_points) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PointToPlane, 1, 3, 3>(
-                                     new PointToPlane(o.normal, o.distance, p)),
-                                 nullptr, rvec, tvec);
-      }
-      continue;
-    }
-    double* board = boards[i].data();
-    for (int k = 0; k < 3; ++k) {
-      board[k] = o.board_rotation[k];
-      board[3 + k] = o.board_translation[k];
-    }
-    for (const Eigen::Vector2d& p : o.laser_points) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PointToBoard, 1, 3, 3, 3, 3>(
-                                   new PointToBoard(p, options.laser_sigma)),
-                               nullptr, rvec, tvec, board, board + 3);
-    }
-    for (size_t c = 0; c < o.corners.size(); ++c) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<CornerReprojection, 2, 3, 3>(new CornerReprojection(
-              o.object_points[c], o.corners[c], *intrinsics, options.corner_sigma)),
-          nullptr, board, board + 3);
-    }
-  }
+  AddResiduals(observations, options, intrinsics, joint, rvec, tvec, &boards, &problem);
   ceres::Solver::Options solver;
   solver.linear_solver_type = joint ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
   solver.max_num_iterations = options.max_iterations;
@@ -320,52 +410,9 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
   ceres::AngleAxisToRotationMatrix(rvec, ceres::RowMajorAdapter3x3(refined.data()));
   result.rotation = refined;
   result.translation = Eigen::Vector3d(tvec[0], tvec[1], tvec[2]);
-  // The laser points' distances to their boards, in metres.
-  double ssr = 0.0;
-  for (size_t i = 0; i < observations.size(); ++i) {
-    const BoardObservation& o = observations[i];
-    Eigen::Vector3d n = o.normal;
-    double d = o.distance;
-    if (joint) {
-      const double e3[3] = {0.0, 0.0, 1.0};
-      double nn[3];
-      ceres::AngleAxisRotatePoint(boards[i].data(), e3, nn);
-      n = Eigen::Vector3d(nn[0], nn[1], nn[2]);
-      d = n.dot(Eigen::Vector3d(boards[i][3], boards[i][4], boards[i][5]));
-    }
-    for (const Eigen::Vector2d& p : o.laser_points) {
-      const double r =
-          n.dot(result.rotation * Eigen::Vector3d(p.x(), p.y(), 0.0) + result.translation) - d;
-      ssr += r * r;
-    }
-  }
-  result.rms = std::sqrt(ssr / rows);
-
-  ceres::Covariance::Options cov_options;
-  ceres::Covariance covariance(cov_options);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {rvec, rvec}, {rvec, tvec}, {tvec, tvec}};
-  if (!covariance.Compute(blocks, &problem))
-    return Status::InvalidArgument(
-        "observations: the extrinsics' covariance is singular (board poses too alike)");
-  double rr[9], rt[9], tt[9];
-  covariance.GetCovarianceBlock(rvec, rvec, rr);
-  covariance.GetCovarianceBlock(rvec, tvec, rt);
-  covariance.GetCovarianceBlock(tvec, tvec, tt);
-  // Ceres takes residuals as unit-variance; scale by the residuals' variance
-  // (the reduced chi-square when they are already weighted by their sigmas).
-  const int residuals = summary.num_residuals_reduced;
-  const int parameters = summary.num_effective_parameters_reduced;
-  const double variance =
-      residuals > parameters ? 2.0 * summary.final_cost / (residuals - parameters) : 0.0;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      result.covariance(i, j) = variance * rr[3 * i + j];
-      result.covariance(i, 3 + j) = variance * rt[3 * i + j];
-      result.covariance(3 + j, i) = variance * rt[3 * i + j];
-      result.covariance(3 + i, 3 + j) = variance * tt[3 * i + j];
-    }
-  }
+  result.rms = LaserRms(observations, joint, boards, result.rotation, result.translation, rows);
+  if (Status s = ExtrinsicCovariance(&problem, summary, rvec, tvec, &result.covariance); !s.ok())
+    return s;
   return result;
 }
 

@@ -61,6 +61,50 @@ bool VisionFallbackOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// Why LIDAR alone's answer `alone` replaces the one found with the filter's
+// help (`with`); empty when the latter stands. Both answers are judged by
+// the image: a pallet found with the filter's help must have the model's
+// colour, or the filter chose its points on colours that are not this
+// pallet's.
+std::string FallbackReason(const LocalizeResult& with, const LocalizeResult& alone,
+                           const ColourPointFilter& filter, const PalletModel& model,
+                           const LocalizeRequest& request, const VisionFallbackOptions& options) {
+  const bool with_vision = with.accepted && !with.pallets.empty();
+  if (!with_vision)
+    return "with vision (" + std::to_string(with.diagnostics.points_removed_by_filter) +
+           " returns removed): " + (with.reason.empty() ? "no pallet accepted" : with.reason);
+  const bool without_vision = alone.accepted && !alone.pallets.empty();
+  const Pose2d& v = with.pallets.front().pose;
+  const double share_v = filter.PalletColouredShare(model, v);
+  const bool coloured_v = share_v < 0.0 || share_v >= options.min_pallet_coloured_share;
+  auto percent = [](double share) {
+    return std::to_string(static_cast<int>(std::lround(100.0 * share))) + " %";
+  };
+  const std::string uncoloured = "the pallet found with vision has the model's colour on only " +
+                                 percent(share_v) + " of its blocks";
+  if (!without_vision) return coloured_v ? "" : uncoloured;
+  const Pose2d& l = alone.pallets.front().pose;
+  const Pose2d lc = model.CanonicalPose(l), vc = model.CanonicalPose(v);
+  const bool same = std::hypot(lc.x - vc.x, lc.y - vc.y) <= kSamePosition &&
+                    std::abs(AngleDifference(lc.theta, vc.theta)) <= kSameHeading;
+  const double share_l = filter.PalletColouredShare(model, l);
+  const bool coloured_l = share_l < 0.0 || share_l >= options.min_pallet_coloured_share;
+  // Two different pallet-coloured answers: the localizer's own rule for
+  // several pallets, the one nearer the prior (LIDAR alone's when
+  // detecting).
+  const bool vision_nearer =
+      request.prior && (v.Translation() - request.prior->Translation()).norm() <
+                           (l.Translation() - request.prior->Translation()).norm();
+  if (same || (coloured_v && (!coloured_l || vision_nearer))) return "";
+  return !coloured_v ? uncoloured
+                     : "LIDAR alone found another pallet-coloured pallet (" + percent(share_l) +
+                           "), nearer the prior";
+}
+
+}  // namespace
+
 StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
                                             const LocalizeRequest& request,
                                             const PalletModel& model,
@@ -93,50 +137,10 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
   StatusOr<LocalizeResult> alone = localizer.Localize(plain, model, cancelled);
   if (!alone.ok()) return alone;
   const double elapsed = result->diagnostics.elapsed_seconds + alone->diagnostics.elapsed_seconds;
-  const bool without_vision = alone->accepted && !alone->pallets.empty();
-  std::string why;
-  if (!with_vision) {
-    why = "with vision (" + std::to_string(result->diagnostics.points_removed_by_filter) +
-          " returns removed): " + (result->reason.empty() ? "no pallet accepted" : result->reason);
-  } else {
-    // Both answers are judged by the image: a pallet found with the
-    // filter's help must have the model's colour, or the filter chose its
-    // points on colours that are not this pallet's.
-    const Pose2d& v = result->pallets.front().pose;
-    const double share_v = filter->PalletColouredShare(model, v);
-    const bool coloured_v = share_v < 0.0 || share_v >= options.min_pallet_coloured_share;
-    auto percent = [](double share) {
-      return std::to_string(static_cast<int>(std::lround(100.0 * share))) + " %";
-    };
-    if (!without_vision) {
-      if (coloured_v) {
-        result->diagnostics.elapsed_seconds = elapsed;
-        return result;
-      }
-      why = "the pallet found with vision has the model's colour on only " + percent(share_v) +
-            " of its blocks";
-    } else {
-      const Pose2d& l = alone->pallets.front().pose;
-      const Pose2d lc = model.CanonicalPose(l), vc = model.CanonicalPose(v);
-      const bool same = std::hypot(lc.x - vc.x, lc.y - vc.y) <= kSamePosition &&
-                        std::abs(AngleDifference(lc.theta, vc.theta)) <= kSameHeading;
-      const double share_l = filter->PalletColouredShare(model, l);
-      const bool coloured_l = share_l < 0.0 || share_l >= options.min_pallet_coloured_share;
-      // Two different pallet-coloured answers: the localizer's own rule
-      // for several pallets, the one nearer the prior (LIDAR alone's when
-      // detecting).
-      const bool vision_nearer =
-          request.prior && (v.Translation() - request.prior->Translation()).norm() <
-                               (l.Translation() - request.prior->Translation()).norm();
-      if (same || (coloured_v && (!coloured_l || vision_nearer))) {
-        result->diagnostics.elapsed_seconds = elapsed;
-        return result;
-      }
-      why = !coloured_v ? "the pallet found with vision has the model's colour on only " +
-                              percent(share_v) + " of its blocks"
-                        : "LIDAR alone found another pallet-coloured pallet (" + percent(share_l) +
-                              "), nearer the prior";
-    }
+  const std::string why = FallbackReason(*result, *alone, *filter, model, request, options);
+  if (why.empty()) {
+    result->diagnostics.elapsed_seconds = elapsed;
+    return result;
   }
   alone->diagnostics.filter_use = FilterUse::kFallback;
   alone->diagnostics.filter_fallback_reason = why;
