@@ -107,17 +107,7 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
     start_time_ = time;
     last_time_ = time;
   }
-  // The drive since the last update: the last command through its lag.
-  const double elapsed = time - last_time_;
-  last_time_ = time;
-  if (elapsed > 0.0) {
-    modelled_speed_ =
-        options_.stopping_lead_time > 0.0
-            ? last_speed_command_ + (modelled_speed_ - last_speed_command_) *
-                                        std::exp(-elapsed / options_.stopping_lead_time)
-            : last_speed_command_;
-    cycle_period_ = cycle_period_ == 0.0 ? elapsed : 0.9 * cycle_period_ + 0.1 * elapsed;
-  }
+  ModelDrive(time);
   const PathProjection projection =
       projector_.Project(estimate, last_s_, options_.projection_window);
   last_s_ = projection.s;
@@ -127,21 +117,8 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   command.remaining = reference().Length() - projection.s;
   command.curvature = estimate.kappa;
 
-  if (time - start_time_ > options_.timeout)
-    return Finish(DockingState::kAborted,
-                  Format("timeout: not docked after %.1f s (controller.timeout %.1f s)",
-                         time - start_time_, options_.timeout),
-                  command);
-  if (std::abs(projection.lateral_error) > options_.max_lateral_error)
-    return Finish(DockingState::kAborted,
-                  Format("tracking error: lateral %.3f m exceeds max_lateral_error %.3f m",
-                         projection.lateral_error, options_.max_lateral_error),
-                  command);
-  if (std::abs(projection.heading_error) > options_.max_heading_error)
-    return Finish(DockingState::kAborted,
-                  Format("tracking error: heading %.3f rad exceeds max_heading_error %.3f rad",
-                         projection.heading_error, options_.max_heading_error),
-                  command);
+  if (std::string failure = TrackingFailure(projection, time); !failure.empty())
+    return Finish(DockingState::kAborted, std::move(failure), command);
   const double roll = modelled_speed_ * options_.stopping_lead_time;
   if (command.remaining <=
       std::max(options_.dock_tolerance, roll + 0.5 * modelled_speed_ * cycle_period_))
@@ -151,7 +128,37 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   command.state = state_;
   command.speed = std::max(options_.min_speed, profile_.SpeedAt(projection.s));
   last_speed_command_ = command.speed;
+  return Replan(estimate, projection, command);
+}
 
+void PcSlidingController::ModelDrive(double time) {
+  const double elapsed = time - last_time_;
+  last_time_ = time;
+  if (elapsed <= 0.0) return;
+  modelled_speed_ = options_.stopping_lead_time > 0.0
+                        ? last_speed_command_ + (modelled_speed_ - last_speed_command_) *
+                                                    std::exp(-elapsed / options_.stopping_lead_time)
+                        : last_speed_command_;
+  cycle_period_ = cycle_period_ == 0.0 ? elapsed : 0.9 * cycle_period_ + 0.1 * elapsed;
+}
+
+std::string PcSlidingController::TrackingFailure(const PathProjection& projection,
+                                                 double time) const {
+  if (time - start_time_ > options_.timeout)
+    return Format("timeout: not docked after %.1f s (controller.timeout %.1f s)",
+                  time - start_time_, options_.timeout);
+  if (std::abs(projection.lateral_error) > options_.max_lateral_error)
+    return Format("tracking error: lateral %.3f m exceeds max_lateral_error %.3f m",
+                  projection.lateral_error, options_.max_lateral_error);
+  if (std::abs(projection.heading_error) > options_.max_heading_error)
+    return Format("tracking error: heading %.3f rad exceeds max_heading_error %.3f rad",
+                  projection.heading_error, options_.max_heading_error);
+  return "";
+}
+
+ControlCommand PcSlidingController::Replan(const Posture& estimate,
+                                           const PathProjection& projection,
+                                           ControlCommand command) {
   // Re-plan from the estimate to the reference posture a lookahead ahead
   // (past the end, on the path's extension: the target keeps sliding while
   // the vehicle closes in). The estimate's curvature is clamped to the

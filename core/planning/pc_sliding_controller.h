@@ -121,6 +121,14 @@ class PcSlidingController {
   PcSlidingController(const Path& reference, const PcSlidingOptions& options,
                       VelocityProfile profile);
   ControlCommand Finish(DockingState state, std::string reason, ControlCommand command);
+  // Update's steps: the drive's modelled speed since the last update (the
+  // last command through its lag); the abort reason when the tracking
+  // limits or the timeout are exceeded (empty otherwise); and the command's
+  // curvature from a re-plan to the posture a lookahead ahead.
+  void ModelDrive(double time);
+  std::string TrackingFailure(const PathProjection& projection, double time) const;
+  ControlCommand Replan(const Posture& estimate, const PathProjection& projection,
+                        ControlCommand command);
 
   PcSlidingOptions options_;
   PathProjector projector_;

@@ -259,6 +259,64 @@ StatusOr<CameraRenderer> CameraRenderer::Create(const CameraCalibration& calibra
   return r;
 }
 
+namespace {
+
+using Primitive = CameraRenderer::Primitive;
+
+// An upright box centred on `c` turned by `yaw`, from z0 to z1.
+Primitive Upright(const Eigen::Vector2d& c, double yaw, double hx, double hy, double z0, double z1,
+                  const Eigen::Vector3d& colour, PixelLabel label, bool wood, double phase) {
+  Primitive p;
+  p.center = c;
+  p.cos_yaw = std::cos(yaw);
+  p.sin_yaw = std::sin(yaw);
+  p.half_x = hx;
+  p.half_y = hy;
+  p.z0 = z0;
+  p.z1 = z1;
+  p.colour = colour;
+  p.label = label;
+  p.wood = wood;
+  p.grain_phase = phase;
+  return p;
+}
+
+// The `k`th pallet as EPAL boards and blocks of its model's layout: its
+// blocks, the bottom boards under each row, the stringer boards over each
+// column and the deck boards, in `wood` colour.
+void AddPallet(const ScenePallet& pallet, const Eigen::Vector3d& wood, size_t k, double floor_z,
+               std::vector<Primitive>* prims) {
+  const PalletModel& m = pallet.model;
+  const Pose2d& pose = pallet.pose;
+  double phase = 1.3 * static_cast<double>(k);
+  auto piece = [&](double x0, double x1, double y0, double y1, double z0, double z1) {
+    const Eigen::Vector2d c = pose.Transform({0.5 * (x0 + x1), 0.5 * (y0 + y1)});
+    prims->push_back(Upright(c, pose.theta, 0.5 * (x1 - x0), 0.5 * (y1 - y0), floor_z + z0,
+                             floor_z + z1, wood, PixelLabel::kPallet, true, phase));
+    phase += 0.7;
+  };
+  // Rows and columns of blocks give the bottom and stringer boards.
+  std::map<double, double> rows, columns;  // centre -> widest block
+  for (const PalletBlock& b : m.blocks()) {
+    piece(b.x - 0.5 * b.depth, b.x + 0.5 * b.depth, b.y - 0.5 * b.width, b.y + 0.5 * b.width,
+          kBottomTop, kBlockTop);
+    rows[b.y] = std::max(rows[b.y], b.width);
+    columns[b.x] = std::max(columns[b.x], b.depth);
+  }
+  for (const auto& [y, w] : rows)
+    piece(m.min_x(), m.max_x(), y - 0.5 * w, y + 0.5 * w, 0.0, kBottomTop);
+  for (const auto& [x, d] : columns)
+    piece(x - 0.5 * d, x + 0.5 * d, m.min_y(), m.max_y(), kBlockTop, kStringerTop);
+  for (int i = 0; i < kDeckBoards; ++i) {
+    const double y =
+        m.min_y() + 0.5 * kDeckBoardWidth + i * (m.Width() - kDeckBoardWidth) / (kDeckBoards - 1);
+    piece(m.min_x(), m.max_x(), y - 0.5 * kDeckBoardWidth, y + 0.5 * kDeckBoardWidth, kStringerTop,
+          kDeckTop);
+  }
+}
+
+}  // namespace
+
 StatusOr<RenderedImage> CameraRenderer::Render(const Scene& scene,
                                                const SceneAppearance& appearance,
                                                const Lighting& lighting,
@@ -273,59 +331,14 @@ StatusOr<RenderedImage> CameraRenderer::Render(const Scene& scene,
     return Status::InvalidArgument("appearance: must have one look per scene object");
   const double floor_z = -options_.lidar_height;
   std::vector<Primitive> prims;
-  auto upright = [&](const Eigen::Vector2d& c, double yaw, double hx, double hy, double z0,
-                     double z1, const Eigen::Vector3d& colour, PixelLabel label, bool wood,
-                     double phase) {
-    Primitive p;
-    p.center = c;
-    p.cos_yaw = std::cos(yaw);
-    p.sin_yaw = std::sin(yaw);
-    p.half_x = hx;
-    p.half_y = hy;
-    p.z0 = z0;
-    p.z1 = z1;
-    p.colour = colour;
-    p.label = label;
-    p.wood = wood;
-    p.grain_phase = phase;
-    prims.push_back(p);
-  };
-  for (size_t k = 0; k < scene.pallets.size(); ++k) {
-    const ScenePallet& pallet = scene.pallets[k];
-    const PalletModel& m = pallet.model;
-    const Pose2d& pose = pallet.pose;
-    const Eigen::Vector3d& wood = appearance.pallets[k].colour;
-    double phase = 1.3 * static_cast<double>(k);
-    auto piece = [&](double x0, double x1, double y0, double y1, double z0, double z1) {
-      const Eigen::Vector2d c = pose.Transform({0.5 * (x0 + x1), 0.5 * (y0 + y1)});
-      upright(c, pose.theta, 0.5 * (x1 - x0), 0.5 * (y1 - y0), floor_z + z0, floor_z + z1, wood,
-              PixelLabel::kPallet, true, phase);
-      phase += 0.7;
-    };
-    // Rows and columns of blocks give the bottom and stringer boards.
-    std::map<double, double> rows, columns;  // centre -> widest block
-    for (const PalletBlock& b : m.blocks()) {
-      piece(b.x - 0.5 * b.depth, b.x + 0.5 * b.depth, b.y - 0.5 * b.width, b.y + 0.5 * b.width,
-            kBottomTop, kBlockTop);
-      rows[b.y] = std::max(rows[b.y], b.width);
-      columns[b.x] = std::max(columns[b.x], b.depth);
-    }
-    for (const auto& [y, w] : rows)
-      piece(m.min_x(), m.max_x(), y - 0.5 * w, y + 0.5 * w, 0.0, kBottomTop);
-    for (const auto& [x, d] : columns)
-      piece(x - 0.5 * d, x + 0.5 * d, m.min_y(), m.max_y(), kBlockTop, kStringerTop);
-    for (int i = 0; i < kDeckBoards; ++i) {
-      const double y =
-          m.min_y() + 0.5 * kDeckBoardWidth + i * (m.Width() - kDeckBoardWidth) / (kDeckBoards - 1);
-      piece(m.min_x(), m.max_x(), y - 0.5 * kDeckBoardWidth, y + 0.5 * kDeckBoardWidth,
-            kStringerTop, kDeckTop);
-    }
-  }
+  for (size_t k = 0; k < scene.pallets.size(); ++k)
+    AddPallet(scene.pallets[k], appearance.pallets[k].colour, k, floor_z, &prims);
   for (size_t k = 0; k < scene.boxes.size(); ++k) {
     const SceneBox& b = scene.boxes[k];
     const ObjectLook& look = appearance.boxes[k];
-    upright(b.pose.Translation(), b.pose.theta, 0.5 * b.size_x, 0.5 * b.size_y, floor_z,
-            floor_z + look.height, look.colour, PixelLabel::kBox, look.wood_like, 0.3 * k);
+    prims.push_back(Upright(b.pose.Translation(), b.pose.theta, 0.5 * b.size_x, 0.5 * b.size_y,
+                            floor_z, floor_z + look.height, look.colour, PixelLabel::kBox,
+                            look.wood_like, 0.3 * k));
   }
   for (size_t k = 0; k < scene.pipes.size(); ++k) {
     Primitive p;
@@ -341,9 +354,9 @@ StatusOr<RenderedImage> CameraRenderer::Render(const Scene& scene,
   for (size_t k = 0; k < scene.walls.size(); ++k) {
     const SceneWall& w = scene.walls[k];
     const Eigen::Vector2d along = w.b - w.a;
-    upright(0.5 * (w.a + w.b), std::atan2(along.y(), along.x()), 0.5 * along.norm(),
-            0.5 * kWallThickness, floor_z, floor_z + appearance.walls[k].height,
-            appearance.walls[k].colour, PixelLabel::kWall, false, 0.0);
+    prims.push_back(Upright(0.5 * (w.a + w.b), std::atan2(along.y(), along.x()), 0.5 * along.norm(),
+                            0.5 * kWallThickness, floor_z, floor_z + appearance.walls[k].height,
+                            appearance.walls[k].colour, PixelLabel::kWall, false, 0.0));
   }
   return Rasterize(prims, appearance, lighting, noise_seed);
 }
@@ -365,10 +378,8 @@ StatusOr<RenderedImage> CameraRenderer::RenderChessboard(const ChessboardSpec& b
   return Rasterize({p}, SceneAppearance(), lighting, noise_seed);
 }
 
-RenderedImage CameraRenderer::Rasterize(const std::vector<Primitive>& primitives,
-                                        const SceneAppearance& look, const Lighting& lighting,
-                                        std::uint64_t noise_seed) const {
-  // Which primitives each tile must test.
+std::vector<std::vector<int>> CameraRenderer::PrimitivesPerTile(
+    const std::vector<Primitive>& primitives) const {
   std::vector<std::vector<int>> tile_prims(tile_bounds_.size());
   for (size_t k = 0; k < primitives.size(); ++k) {
     Eigen::Vector4d box(kInfinity, kInfinity, -kInfinity, -kInfinity);
@@ -390,6 +401,14 @@ RenderedImage CameraRenderer::Rasterize(const std::vector<Primitive>& primitives
         tile_prims[t].push_back(static_cast<int>(k));
     }
   }
+  return tile_prims;
+}
+
+RenderedImage CameraRenderer::Rasterize(const std::vector<Primitive>& primitives,
+                                        const SceneAppearance& look, const Lighting& lighting,
+                                        std::uint64_t noise_seed) const {
+  // Which primitives each tile must test.
+  const std::vector<std::vector<int>> tile_prims = PrimitivesPerTile(primitives);
   const Eigen::Vector3d light = lighting.light_direction.normalized();
   const Eigen::Vector3d gains =
       lighting.brightness * Eigen::Vector3d(1.0 + 0.2 * lighting.colour_temperature, 1.0,

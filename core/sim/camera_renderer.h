@@ -105,6 +105,9 @@ class CameraRenderer {
 
   RenderedImage Rasterize(const std::vector<Primitive>& primitives, const SceneAppearance& look,
                           const Lighting& lighting, std::uint64_t noise_seed) const;
+  // For each tile, the primitives whose projected bounding box reaches it
+  // (every one that reaches behind the camera).
+  std::vector<std::vector<int>> PrimitivesPerTile(const std::vector<Primitive>& primitives) const;
 
   CameraCalibration calibration_;
   CameraRenderOptions options_;

@@ -82,6 +82,64 @@ StatusOr<DockingSimulationResult> SimulateDocking(const Posture& start, const Po
   return SimulatePathFollowing(*plan, options);
 }
 
+namespace {
+
+// The controller's options, its stopping lead time the vehicle's drive lag
+// when the options say so.
+PcSlidingOptions ControllerOptions(const DockingSimulationOptions& options) {
+  PcSlidingOptions controller = options.controller;
+  if (options.stopping_lag_from_vehicle)
+    controller.stopping_lead_time = options.vehicle == VehicleKind::kForklift
+                                        ? options.forklift.drive_lag
+                                        : options.differential_drive.wheel_lag;
+  return controller;
+}
+
+// The session's filter (core/docking) with the simulation's gains.
+OdometryFusion MakeFusion(const DockingSimulationOptions& options) {
+  OdometryFusionOptions fusion_options;
+  fusion_options.position_gain = options.localization_gain;
+  fusion_options.heading_gain = options.localization_heading_gain;
+  fusion_options.drift_gain = options.localization_drift_gain;
+  return OdometryFusion(fusion_options);
+}
+
+// One control cycle's trace entry: the truth against the plan (`p`), the
+// estimate and the command; and the largest true tracking error so far.
+void RecordCycle(double time, const Posture& truth, const Posture& estimate,
+                 const ControlCommand& c, const PathProjection& p,
+                 DockingSimulationResult* result) {
+  DockingTrace trace;
+  trace.time = time;
+  trace.truth = truth;
+  trace.estimate = estimate;
+  trace.state = c.state;
+  trace.s = p.s;
+  trace.true_lateral_error = p.lateral_error;
+  trace.true_heading_error = p.heading_error;
+  trace.estimated_lateral_error = c.lateral_error;
+  trace.speed_command = c.speed;
+  trace.curvature_command = c.curvature;
+  result->trace.push_back(trace);
+  if (std::abs(p.lateral_error) > result->max_tracking_error) {
+    result->max_tracking_error = std::abs(p.lateral_error);
+    result->max_tracking_error_s = p.s;
+  }
+}
+
+// A simulated re-localization of the `truth`: noise along and across the
+// goal's heading (`goal_theta`), and in heading.
+Pose2d NoisyFix(const Posture& truth, double goal_theta, const DockingSimulationOptions& options,
+                Rng* rng) {
+  const double along = rng->Normal(0.0, options.localization_longitudinal_sigma);
+  const double across = rng->Normal(0.0, options.localization_lateral_sigma);
+  const double c = std::cos(goal_theta), s = std::sin(goal_theta);
+  return {truth.x + c * along - s * across, truth.y + s * along + c * across,
+          truth.theta + rng->Normal(0.0, options.localization_heading_sigma)};
+}
+
+}  // namespace
+
 StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
                                                         const DockingSimulationOptions& options) {
   std::string error;
@@ -92,13 +150,8 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
   result.goal = plan.End();
   Posture start = plan.start();
   start.kappa = plan.CurvatureAt(0.0);
-  PcSlidingOptions controller_options = options.controller;
-  if (options.stopping_lag_from_vehicle)
-    controller_options.stopping_lead_time = options.vehicle == VehicleKind::kForklift
-                                                ? options.forklift.drive_lag
-                                                : options.differential_drive.wheel_lag;
   StatusOr<PcSlidingController> controller =
-      PcSlidingController::Create(result.plan, controller_options);
+      PcSlidingController::Create(result.plan, ControllerOptions(options));
   if (!controller.ok()) return controller.status();
   StatusOr<std::unique_ptr<VehicleModel>> vehicle = MakeVehicle(start, options);
   if (!vehicle.ok()) return vehicle.status();
@@ -106,12 +159,8 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
 
   Rng rng(Rng::Derive(options.seed, 2));
   const PathProjector truth_projector(result.plan);
-  // The session's filter (core/docking), fed every physics step's odometry.
-  OdometryFusionOptions fusion_options;
-  fusion_options.position_gain = options.localization_gain;
-  fusion_options.heading_gain = options.localization_heading_gain;
-  fusion_options.drift_gain = options.localization_drift_gain;
-  OdometryFusion fusion(fusion_options);
+  // Fed every physics step's odometry.
+  OdometryFusion fusion = MakeFusion(options);
   fusion.AddOdometry(0.0, model.odometry().pose());
   Posture estimate = start;
   VehicleCommand command{0.0, start.kappa};
@@ -127,22 +176,7 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
       const Posture truth = model.truth();
       const PathProjection p = truth_projector.Project(truth, truth_s, 0.5);
       truth_s = p.s;
-      DockingTrace trace;
-      trace.time = time;
-      trace.truth = truth;
-      trace.estimate = estimate;
-      trace.state = c.state;
-      trace.s = p.s;
-      trace.true_lateral_error = p.lateral_error;
-      trace.true_heading_error = p.heading_error;
-      trace.estimated_lateral_error = c.lateral_error;
-      trace.speed_command = c.speed;
-      trace.curvature_command = c.curvature;
-      result.trace.push_back(trace);
-      if (std::abs(p.lateral_error) > result.max_tracking_error) {
-        result.max_tracking_error = std::abs(p.lateral_error);
-        result.max_tracking_error_s = p.s;
-      }
+      RecordCycle(time, truth, estimate, c, p, &result);
       if (c.state == DockingState::kDocked || c.state == DockingState::kAborted) {
         finished = true;
         result.final_state = c.state;
@@ -158,13 +192,7 @@ StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
     fusion.AddOdometry(time, odometry.pose());
     if (options.localization_period > 0.0 && time >= next_fix) {
       next_fix += options.localization_period;
-      const Posture truth = model.truth();
-      const double along = rng.Normal(0.0, options.localization_longitudinal_sigma);
-      const double across = rng.Normal(0.0, options.localization_lateral_sigma);
-      const double c = std::cos(result.goal.theta), s = std::sin(result.goal.theta);
-      const Pose2d fix{truth.x + c * along - s * across, truth.y + s * along + c * across,
-                       truth.theta + rng.Normal(0.0, options.localization_heading_sigma)};
-      fusion.ApplyFix(time, fix);
+      fusion.ApplyFix(time, NoisyFix(model.truth(), result.goal.theta, options, &rng));
     }
     const Pose2d fused = fusion.Estimate();
     estimate = {fused.x, fused.y, fused.theta, odometry.kappa};
