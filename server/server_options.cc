@@ -644,4 +644,11 @@ std::vector<std::string> ServerConfigKeys() {
   return keys;
 }
 
+std::string ServerConfigDefault(const std::string& key) {
+  for (const Setting& s : kSettings) {
+    if (key == s.key) return DefaultText(s);
+  }
+  return "";
+}
+
 }  // namespace palletdock::server

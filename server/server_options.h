@@ -134,6 +134,10 @@ std::string ServerUsage();
 // order: the table ServerUsage and ParseServerCommandLine are generated from.
 std::vector<std::string> ServerConfigKeys();
 
+// The default of config key `key` as --help shows it ("100", "4 per
+// worker"); "" for none or an unknown key.
+std::string ServerConfigDefault(const std::string& key);
+
 }  // namespace palletdock::server
 
 #endif  // PALLETDOCK_SERVER_SERVER_OPTIONS_H_

@@ -126,8 +126,29 @@ TEST(ServerOptionsTableTest, OperationsDocListsEveryKey) {
   ASSERT_TRUE(file) << "docs/operations.md";
   std::stringstream text;
   text << file.rdbuf();
-  for (const std::string& key : ServerConfigKeys())
-    EXPECT_NE(text.str().find("| `" + key + "` |"), std::string::npos) << key;
+  for (const std::string& key : ServerConfigKeys()) {
+    const std::string start = "| `" + key + "` |";
+    const size_t row = text.str().find(start);
+    ASSERT_NE(row, std::string::npos) << key;
+    // | key | flag | default | meaning |: a number the table shows as the
+    // default is the one palletdockd uses.
+    const std::string line = text.str().substr(row, text.str().find('\n', row) - row);
+    std::vector<std::string> cells;
+    std::stringstream split(line);
+    for (std::string cell; std::getline(split, cell, '|');) cells.push_back(cell);
+    ASSERT_GE(cells.size(), 4u) << line;
+    // The leading number ("16777216 (16 MiB)", "0 = one per core").
+    auto leading_number = [](const std::string& text) {
+      const size_t start = text.find_first_not_of(" `");
+      if (start == std::string::npos) return std::string();
+      const size_t end = text.find_first_not_of("0123456789.", start);
+      return text.substr(start, end == std::string::npos ? end : end - start);
+    };
+    const std::string actual = leading_number(ServerConfigDefault(key));
+    if (!actual.empty()) {
+      EXPECT_EQ(leading_number(cells[3]), actual) << key << ": " << line;
+    }
+  }
 }
 
 }  // namespace
