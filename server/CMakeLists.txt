@@ -3,7 +3,6 @@
 add_library(palletdock_server STATIC
   allocator_tuning.cc
   dock_handler.cc
-  docking_session.cc
   grpc_status.cc
   health_service.cc
   http_endpoint.cc

@@ -16,6 +16,7 @@
 #include "proto/convert/calibration_adapter.h"
 #include "proto/convert/call_model.h"
 #include "proto/convert/colour_model_adapter.h"
+#include "proto/convert/docking_adapter.h"
 #include "proto/convert/encoded_image_size.h"
 #include "proto/convert/image_decoding.h"
 #include "proto/convert/path_adapter.h"
@@ -176,44 +177,45 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   DockStartParams params;
   params.truck_id = start.truck_id();
   if (Status s = ValidateTruckId(params.truck_id, "start.truck_id"); !s.ok()) return s;
-  params.limits = options.planner.limits;
-  params.velocity = options.docking.controller.velocity;
-  if (Status s = ApplyVehicleParameters(start.vehicle(), "start.vehicle", &params.limits,
-                                        &params.velocity);
+  params.session.limits = options.planner.limits;
+  params.session.velocity = options.docking.controller.velocity;
+  if (Status s = ApplyVehicleParameters(start.vehicle(), "start.vehicle", &params.session.limits,
+                                        &params.session.velocity);
       !s.ok())
     return s;
-  if (std::string error; !params.velocity.IsValid(&error))
+  if (std::string error; !params.session.velocity.IsValid(&error))
     return Status::InvalidArgument("start.vehicle: " + error);
   if (start.vehicle().has_stopping_lag()) {
     const double lag = start.vehicle().stopping_lag();
     if (!(std::isfinite(lag) && lag >= 0.0 && lag <= 2.0))
       return Status::InvalidArgument("start.vehicle.stopping_lag: must be in [0, 2] seconds");
-    params.stopping_lag = lag;
+    params.session.stopping_lag = lag;
   }
   if (start.has_sensor_mounting()) {
     StatusOr<Pose2d> mounting = PoseFromProto(start.sensor_mounting());
     if (!mounting.ok()) return Prefixed("start.sensor_mounting.", mounting.status());
     if (!mounting->IsFinite()) return Status::InvalidArgument("start.sensor_mounting: not finite");
-    params.sensor_mounting = *mounting;
+    params.session.sensor_mounting = *mounting;
   }
   if (!start.has_pallet_prior()) return Status::InvalidArgument("start.pallet_prior: missing");
   StatusOr<Pose2d> prior = PoseFromProto(start.pallet_prior());
   if (!prior.ok()) return Prefixed("start.pallet_prior.", prior.status());
-  params.pallet_prior = *prior;
-  if (start.search().has_radius()) params.search.radius = start.search().radius();
-  if (start.search().has_angle()) params.search.angle = start.search().angle();
+  params.session.pallet_prior = *prior;
+  if (start.search().has_radius()) params.session.search.radius = start.search().radius();
+  if (start.search().has_angle()) params.session.search.angle = start.search().angle();
   // ValidateLocalizeRequest needs the scans, which come later: the prior and
   // the window are checked here, before any work, by the same rules (every
   // fix would otherwise fail on them and the stream sit in LOCALIZING).
-  if (Status s = ValidatePriorAndSearch(params.pallet_prior, params.search); !s.ok()) {
+  if (Status s = ValidatePriorAndSearch(params.session.pallet_prior, params.session.search);
+      !s.ok()) {
     const std::string message = s.message();
     return Status::InvalidArgument(
         "start." + (message.rfind("prior", 0) == 0 ? "pallet_" + message : message));
   }
-  StatusOr<CallModel> model = ModelOfCall(
-      start.has_model() ? std::optional<std::string>(start.model()) : std::nullopt,
-      start.has_model_definition() ? &start.model_definition() : nullptr,
-      ClientModelLimitsOf(options.limits), "start.model", "start.model_definition");
+  StatusOr<CallModel> model =
+      ModelOfCall(start.has_model() ? std::optional<std::string>(start.model()) : std::nullopt,
+                  start.has_model_definition() ? &start.model_definition() : nullptr,
+                  ClientModelLimitsOf(options.limits), "start.model", "start.model_definition");
   if (!model.ok()) return model.status();
   params.model = std::move(model->model);
   params.model_name = std::move(model->name);
@@ -327,7 +329,9 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
     info->set_token((*slot)->token);
     info->set_resume_grace_seconds(sessions_->resume_grace_seconds());
     info->set_resumed(true);
-    (*slot)->session->Resumed(out);
+    std::vector<DockingEvent> resumed;
+    (*slot)->session->Resumed(&resumed);
+    for (const DockingEvent& event : resumed) out->push_back(DockingEventToProto(event));
     return grpc::Status::OK;
   }
   if (!request.has_start())
@@ -347,7 +351,7 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->model = params->model;
   created->calibration = params->calibration;
   created->colour_model = params->colour_model;
-  created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
+  created->session = std::make_unique<DockingSession>(options_->docking, params->session);
   switch (sessions_->Register(created, context, request.start().replaces_token(),
                               options_->tls.mutual())) {
     case SessionRegistry::Outcome::kRegistered:
@@ -379,68 +383,182 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   return grpc::Status::OK;
 }
 
-grpc::Status DockHandler::Handle(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
-  v1::DockRequest request;
-  sessions_->Opening(context);
-  const bool opened = stream->Read(&request);
-  sessions_->Opened(context);
-  if (!opened)
-    return grpc::Status(grpc::StatusCode::CANCELLED,
-                        context->IsCancelled()
-                            ? "stream ended before its start message (or idle timeout before it)"
-                            : "stream ended before its start message");
-  metrics_->Increment("palletdock_stream_messages_received_total",
-                      {{"kind", KindName(request.kind_case())}});
-  std::shared_ptr<DockSessionSlot> slot;
-  std::vector<v1::DockResponse> out;
-  if (grpc::Status attached = Attach(context, request, &slot, &out, log); !attached.ok())
-    return attached;
-  metrics_->AddToGauge("palletdock_dock_streams_active", {}, 1.0);
+// One Dock stream attached to its session, from the first answers to the
+// end: the stream's thread reads the truck's messages and hands each to the
+// method of its kind; a kind's method returns a status other than OK to end
+// the stream with it.
+class DockHandler::Stream {
+ public:
+  Stream(const DockHandler* handler, grpc::ServerContext* context,
+         grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream,
+         std::shared_ptr<DockSessionSlot> slot, std::vector<v1::DockResponse> first)
+      : handler_(*handler),
+        context_(context),
+        stream_(stream),
+        slot_(std::move(slot)),
+        session_(*slot_->session),
+        truck_(slot_->truck_id),
+        out_(std::move(first)) {}
 
-  const std::string truck = slot->truck_id;
-  DockingSession& session = *slot->session;
-  const LocalizerOptions localizer_options = options_->localizer;
-  bool writable = true;
-  bool dropped_logged = false;  // one log line per stream, the counter counts each
+  // Reads and answers until the session ends, the truck stops or the stream
+  // breaks; then leaves the session as it should be (see Finish).
+  grpc::Status Run(LogFields* log) {
+    Send();
+    grpc::Status status = grpc::Status::OK;
+    v1::DockRequest request;
+    while (status.ok() && !session_.finished() && writable_ && stream_->Read(&request)) {
+      slot_->Touch();
+      received_ = std::chrono::steady_clock::now();
+      handler_.metrics_->Increment("palletdock_stream_messages_received_total",
+                                   {{"kind", KindName(request.kind_case())}});
+      status = Admit();
+      if (!status.ok()) break;
+      DrainMailbox();
+      status = Dispatch(request);
+    }
+    return Finish(status, log);
+  }
 
-  auto send = [&] {
-    for (v1::DockResponse& response : out) {
-      if (writable && !stream->Write(response)) writable = false;
-      if (writable) {
-        slot->Touch();
-        metrics_->Increment("palletdock_stream_messages_sent_total",
-                            {{"kind", KindName(response.kind_case())}});
+  // Whether the stream broke and the session is to be parked for a resume.
+  bool broken() const { return broken_; }
+
+ private:
+  // The truck's stream_messages rate limit.
+  grpc::Status Admit() const {
+    TruckLimits& limits = *handler_.truck_limits_;
+    if (limits.stream_messages.Admit(truck_)) return grpc::Status::OK;
+    handler_.metrics_->Increment("palletdock_rate_limited_total",
+                                 {{"rpc", "Dock"}, {"limit", "stream_messages"}});
+    return grpc::Status(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        RateLimitMessage(truck_, "rate_limits.stream_messages", limits.stream_messages.limit()));
+  }
+
+  grpc::Status Dispatch(const v1::DockRequest& request) {
+    switch (request.kind_case()) {
+      case v1::DockRequest::kOdometry:
+        return OnOdometry(request.odometry());
+      case v1::DockRequest::kScan:
+        return OnScan(request.scan());
+      case v1::DockRequest::kImage:
+        return OnImage(request.image());
+      case v1::DockRequest::kCancel:
+        return OnCancel(request.cancel());
+      case v1::DockRequest::kStart:
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                            "start: sent twice (a stream serves one docking)");
+      case v1::DockRequest::kResume:
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                            "resume: only the first message of a stream may be resume");
+      case v1::DockRequest::KIND_NOT_SET:
+        break;
+    }
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "kind: empty request");
+  }
+
+  // Every odometry update is answered at once with one command.
+  grpc::Status OnOdometry(const v1::Odometry& odometry) {
+    StatusOr<Posture> posture = PrepareOdometry(odometry);
+    if (!posture.ok()) return ToGrpcStatus(posture.status());
+    session_.OnOdometry(*posture, odometry.stamp(), odometry.sequence(),
+                        odometry.has_command_delay()
+                            ? std::optional<double>(odometry.command_delay())
+                            : std::nullopt,
+                        &events_);
+    Send();
+    handler_.metrics_->Observe(
+        "palletdock_control_cycle_seconds", {},
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - received_).count());
+    return grpc::Status::OK;
+  }
+
+  // A scan starts a localization on the pool when the session wants one.
+  grpc::Status OnScan(const v1::LaserScan& message) {
+    StatusOr<LaserScan> scan = PrepareDockScan(message, handler_.options_->limits);
+    if (!scan.ok()) return ToGrpcStatus(scan.status());
+    const std::optional<double> stamp =
+        message.has_stamp() ? std::optional<double>(message.stamp()) : std::nullopt;
+    std::optional<SessionLocalization> job = session_.OnScan(std::move(scan).value(), stamp);
+    if (job && !Submit(std::move(*job))) session_.OnLocalizationRefused();
+    Send();
+    return grpc::Status::OK;
+  }
+
+  // A camera image is kept (the latest few) for the localizations' vision
+  // filter, or dropped when the server's image memory is full.
+  grpc::Status OnImage(const v1::DockImage& message) {
+    const RequestLimits& limits = handler_.options_->limits;
+    // The oldest kept image goes first, so that its bytes count for the new one.
+    if (slot_->calibration && slot_->images.size() >= ImagesKept(*slot_->calibration, limits))
+      slot_->images.pop_front();
+    StatusOr<StampedImage> image =
+        PrepareDockImage(message, slot_->calibration, limits, &handler_.image_budget_);
+    if (!image.ok()) return ToGrpcStatus(image.status());
+    if (image->bgr) {
+      slot_->images.push_back(std::move(image).value());
+      return grpc::Status::OK;
+    }
+    handler_.metrics_->Increment("palletdock_images_dropped_total", {{"reason", "memory"}});
+    if (!dropped_logged_) {  // one log line per stream, the counter counts each
+      LogEvent("dock_image_dropped",
+               {{"truck", truck_},
+                {"reason", "limits.max_image_memory_bytes reached"},
+                {"used_bytes", std::to_string(handler_.image_budget_.used())}});
+      dropped_logged_ = true;
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status OnCancel(const v1::DockCancel& cancel) {
+    session_.Cancel(cancel.reason().empty() ? "by the truck" : cancel.reason(), &events_);
+    Send();
+    return grpc::Status::OK;
+  }
+
+  // Writes the session's events and the answers waiting, in order.
+  void Send() {
+    for (const DockingEvent& event : events_) out_.push_back(DockingEventToProto(event));
+    events_.clear();
+    for (v1::DockResponse& response : out_) {
+      if (writable_ && !stream_->Write(response)) writable_ = false;
+      if (writable_) {
+        slot_->Touch();
+        handler_.metrics_->Increment("palletdock_stream_messages_sent_total",
+                                     {{"kind", KindName(response.kind_case())}});
       }
       if (response.has_state())
-        LogEvent("dock_state", {{"truck", truck},
+        LogEvent("dock_state", {{"truck", truck_},
                                 {"state", StateName(response.state().state())},
                                 {"reason", response.state().reason()}});
     }
-    out.clear();
-  };
-  auto drain_mailbox = [&] {
+    out_.clear();
+  }
+
+  // Hands the session the localizations the pool finished.
+  void DrainMailbox() {
     std::deque<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> done;
     {
-      std::lock_guard<std::mutex> lock(slot->mailbox->mutex);
-      done.swap(slot->mailbox->done);
+      std::lock_guard<std::mutex> lock(slot_->mailbox->mutex);
+      done.swap(slot_->mailbox->done);
     }
     for (auto& [job, result] : done) {
-      ReportLocalization(metrics_, ModelLabel(slot->model_name, slot->client_model), result);
-      session.OnLocalized(job, result, &out);
+      ReportLocalization(handler_.metrics_, ModelLabel(slot_->model_name, slot_->client_model),
+                         result);
+      session_.OnLocalized(job, result, &events_);
     }
-  };
+  }
+
   // Runs a localization of the session on the pool, with the vision filter
   // of the image nearest in time to its scans when the truck sends images.
-  auto submit = [&](SessionLocalization job) {
+  bool Submit(SessionLocalization job) {
     std::shared_ptr<const cv::Mat> image;
-    if (const StampedImage* nearest = NearestImage(slot->images, job.scan_stamp))
+    if (const StampedImage* nearest = NearestImage(slot_->images, job.scan_stamp))
       image = nearest->bgr;
     auto shared_job = std::make_shared<SessionLocalization>(std::move(job));
-    return pool_->TrySubmit([shared_job, image, calibration = slot->calibration,
-                             colour = slot->colour_model, mailbox = slot->mailbox,
-                             ended = slot->ended, model = slot->model, localizer_options] {
+    return handler_.pool_->TrySubmit([shared_job, image, calibration = slot_->calibration,
+                                      colour = slot_->colour_model, mailbox = slot_->mailbox,
+                                      ended = slot_->ended, model = slot_->model,
+                                      localizer_options = handler_.options_->localizer] {
       StatusOr<LocalizeResult> result = Status::Internal("not run");
       Status filter_status;
       std::shared_ptr<const ColourPointFilter> vision;
@@ -465,121 +583,85 @@ grpc::Status DockHandler::Handle(
       std::lock_guard<std::mutex> lock(mailbox->mutex);
       mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
     });
-  };
-
-  send();
-  grpc::Status status = grpc::Status::OK;
-  while (!session.finished() && writable && stream->Read(&request)) {
-    slot->Touch();
-    const auto received = std::chrono::steady_clock::now();
-    metrics_->Increment("palletdock_stream_messages_received_total",
-                        {{"kind", KindName(request.kind_case())}});
-    if (!truck_limits_->stream_messages.Admit(truck)) {
-      metrics_->Increment("palletdock_rate_limited_total",
-                          {{"rpc", "Dock"}, {"limit", "stream_messages"}});
-      status = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                            RateLimitMessage(truck, "rate_limits.stream_messages",
-                                             truck_limits_->stream_messages.limit()));
-      break;
-    }
-    drain_mailbox();
-    if (request.has_odometry()) {
-      StatusOr<Posture> posture = PrepareOdometry(request.odometry());
-      if (!posture.ok()) {
-        status = ToGrpcStatus(posture.status());
-        break;
-      }
-      session.OnOdometry(*posture, request.odometry().stamp(), request.odometry().sequence(),
-                         request.odometry().has_command_delay()
-                             ? std::optional<double>(request.odometry().command_delay())
-                             : std::nullopt,
-                         &out);
-      send();
-      metrics_->Observe(
-          "palletdock_control_cycle_seconds", {},
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - received).count());
-    } else if (request.has_scan()) {
-      StatusOr<LaserScan> scan = PrepareDockScan(request.scan(), options_->limits);
-      if (!scan.ok()) {
-        status = ToGrpcStatus(scan.status());
-        break;
-      }
-      const std::optional<double> stamp =
-          request.scan().has_stamp() ? std::optional<double>(request.scan().stamp()) : std::nullopt;
-      std::optional<SessionLocalization> job = session.OnScan(std::move(scan).value(), stamp);
-      if (job && !submit(std::move(*job))) session.OnLocalizationRefused();
-      send();
-    } else if (request.has_image()) {
-      // The oldest kept image goes first, so that its bytes count for the new one.
-      if (slot->calibration &&
-          slot->images.size() >= ImagesKept(*slot->calibration, options_->limits))
-        slot->images.pop_front();
-      StatusOr<StampedImage> image =
-          PrepareDockImage(request.image(), slot->calibration, options_->limits, &image_budget_);
-      if (!image.ok()) {
-        status = ToGrpcStatus(image.status());
-        break;
-      }
-      if (image->bgr) {
-        slot->images.push_back(std::move(image).value());
-      } else {
-        metrics_->Increment("palletdock_images_dropped_total", {{"reason", "memory"}});
-        if (!dropped_logged) {
-          LogEvent("dock_image_dropped", {{"truck", truck},
-                                          {"reason", "limits.max_image_memory_bytes reached"},
-                                          {"used_bytes", std::to_string(image_budget_.used())}});
-          dropped_logged = true;
-        }
-      }
-    } else if (request.has_cancel()) {
-      session.Cancel(request.cancel().reason().empty() ? "by the truck" : request.cancel().reason(),
-                     &out);
-      send();
-    } else if (request.has_start() || request.has_resume()) {
-      status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                            request.has_start()
-                                ? "start: sent twice (a stream serves one docking)"
-                                : "resume: only the first message of a stream may be resume");
-      break;
-    } else {
-      status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "kind: empty request");
-      break;
-    }
   }
+
   // A stream that broke (the network, or the call cancelled) leaves the
   // session parked for a resume, even a finished one whose end the truck
   // may not have heard. Bad input, an idle stream and the truck closing its
   // side end the docking.
-  const bool idle = slot->idle_expired.load();
-  const bool broken = !idle && status.ok() && (context->IsCancelled() || !writable);
-  if (!session.finished() && !broken) {
-    if (idle) {
-      status = grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                            "idle timeout: nothing read from or written to the truck for " +
-                                std::to_string(sessions_->idle_timeout_seconds()) + " s");
+  grpc::Status Finish(grpc::Status status, LogFields* log) {
+    const bool idle = slot_->idle_expired.load();
+    broken_ = !idle && status.ok() && (context_->IsCancelled() || !writable_);
+    const bool broken = broken_;
+    if (!session_.finished() && !broken) {
+      if (idle) {
+        status =
+            grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                         "idle timeout: nothing read from or written to the truck for " +
+                             std::to_string(handler_.sessions_->idle_timeout_seconds()) + " s");
+      }
+      session_.Cancel(idle ? status.error_message()
+                      : status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
+                          ? "rate limited: " + status.error_message()
+                      : !status.ok() ? "bad input: " + status.error_message()
+                                     : std::string("stream ended by the truck"),
+                      &events_);
+      Send();
     }
-    session.Cancel(idle ? status.error_message()
-                   : status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
-                       ? "rate limited: " + status.error_message()
-                   : !status.ok() ? "bad input: " + status.error_message()
-                                  : std::string("stream ended by the truck"),
-                   &out);
-    send();
+    const std::string state = StateName(DockStateToProto(session_.state()));
+    if (!broken) {
+      handler_.metrics_->Increment(
+          "palletdock_dockings_total",
+          {{"state", state},
+           {"cause", idle                                                 ? "idle"
+                     : session_.final_reason().rfind("cancelled", 0) == 0 ? "cancelled"
+                     : session_.state() == DockingSessionState::kDocked   ? "docked"
+                                                                          : "failure"}});
+    }
+    // A parked session keeps no decoded images: they are stale by the resume.
+    if (broken) slot_->images.clear();
+    log->emplace_back("state", broken ? "parked" : state);
+    log->emplace_back("reason", broken ? "stream broke" : session_.final_reason());
+    return status;
   }
-  if (!broken) {
-    metrics_->Increment("palletdock_dockings_total",
-                        {{"state", StateName(session.state())},
-                         {"cause", idle                                                ? "idle"
-                                   : session.final_reason().rfind("cancelled", 0) == 0 ? "cancelled"
-                                   : session.state() == v1::DOCK_STATE_DOCKED          ? "docked"
-                                                                              : "failure"}});
-  }
-  // A parked session keeps no decoded images: they are stale by the resume.
-  if (broken) slot->images.clear();
-  log->emplace_back("state", broken ? "parked" : StateName(session.state()));
-  log->emplace_back("reason", broken ? "stream broke" : session.final_reason());
+
+  const DockHandler& handler_;
+  grpc::ServerContext* context_;
+  grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream_;
+  std::shared_ptr<DockSessionSlot> slot_;
+  DockingSession& session_;
+  const std::string truck_;
+  std::vector<v1::DockResponse> out_;               // answers to write, in order
+  std::vector<DockingEvent> events_;                // the session's, written after out_
+  std::chrono::steady_clock::time_point received_;  // of the message being handled
+  bool writable_ = true;
+  bool dropped_logged_ = false;
+  bool broken_ = false;
+};
+
+grpc::Status DockHandler::Handle(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::DockResponse, v1::DockRequest>* stream, LogFields* log) const {
+  v1::DockRequest request;
+  sessions_->Opening(context);
+  const bool opened = stream->Read(&request);
+  sessions_->Opened(context);
+  if (!opened)
+    return grpc::Status(grpc::StatusCode::CANCELLED,
+                        context->IsCancelled()
+                            ? "stream ended before its start message (or idle timeout before it)"
+                            : "stream ended before its start message");
+  metrics_->Increment("palletdock_stream_messages_received_total",
+                      {{"kind", KindName(request.kind_case())}});
+  std::shared_ptr<DockSessionSlot> slot;
+  std::vector<v1::DockResponse> first;
+  if (grpc::Status attached = Attach(context, request, &slot, &first, log); !attached.ok())
+    return attached;
+  metrics_->AddToGauge("palletdock_dock_streams_active", {}, 1.0);
+  Stream attached(this, context, stream, slot, std::move(first));
+  const grpc::Status status = attached.Run(log);
   metrics_->AddToGauge("palletdock_dock_streams_active", {}, -1.0);
-  sessions_->Detach(*slot, broken);
+  sessions_->Detach(*slot, attached.broken());
   return status;
 }
 

@@ -4,19 +4,36 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/support/sync_stream.h>
 
-#include "core/common/metrics_sink.h"
 #include "core/common/status.h"
+#include "core/docking/docking_session.h"
+#include "core/model/pallet_model.h"
+#include "core/vision/camera_calibration.h"
+#include "core/vision/colour_model.h"
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
 #include "server/dock_session_slot.h"
-#include "server/docking_session.h"
 #include "server/image_memory_budget.h"
 #include "server/log.h"
+#include "server/metrics_sink.h"
 #include "server/rate_limiter.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 #include "server/work_pool.h"
 
 namespace palletdock::server {
+
+// What a Dock stream's start message says, validated: what the session
+// needs, and what the server keeps beside it for the localizations.
+struct DockStartParams {
+  std::string truck_id;
+  DockingSessionParams session;
+  std::shared_ptr<const PalletModel> model;
+  std::string model_name;
+  bool client_model = false;  // from model_definition
+  // The camera's, when the truck streams images.
+  std::optional<CameraCalibration> calibration;
+  // start.colour_model, else the server's configured model.
+  std::shared_ptr<const ColourModel> colour_model;
+};
 
 // The start message checked and translated; errors name the field from the
 // request's root ("start.pallet_prior.theta: missing").
@@ -72,6 +89,9 @@ class DockHandler {
   grpc::Status Attach(grpc::ServerContext* context, const v1::DockRequest& request,
                       std::shared_ptr<DockSessionSlot>* slot, std::vector<v1::DockResponse>* out,
                       LogFields* log) const;
+
+  // One attached stream: its messages, one method per kind.
+  class Stream;
 
   const ServerOptions* options_;
   WorkPool* pool_;

@@ -12,11 +12,11 @@
 #include <utility>
 
 #include "core/common/status.h"
+#include "core/docking/docking_session.h"
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
 #include "core/vision/camera_calibration.h"
 #include "core/vision/colour_model.h"
-#include "server/docking_session.h"
 
 namespace palletdock::server {
 

@@ -17,8 +17,6 @@ bool Fail(std::string* error, const std::string& message) {
   return false;
 }
 
-bool Positive(double v) { return std::isfinite(v) && v > 0.0; }
-
 constexpr char kUsage[] =
     "usage: palletdockd [--listen HOST:PORT] [--metrics HOST:PORT] [--config FILE]\n"
     "                   [--workers N] [--queue-capacity N] [--drain-seconds S]\n"
@@ -231,40 +229,6 @@ StatusOr<double> ParseDouble(const std::string& flag, const std::string& text) {
 }
 
 }  // namespace
-
-bool DockingSessionOptions::IsValid(std::string* error) const {
-  if (initial_scans < 1 || initial_scans > 100)
-    return Fail(error, "docking.initial_scans: must be in [1, 100]");
-  if (max_localize_attempts < 1) return Fail(error, "docking.max_localize_attempts: must be >= 1");
-  if (!(std::isfinite(relocalize_period) && relocalize_period >= 0.0))
-    return Fail(error, "docking.relocalize_period: must be >= 0 seconds");
-  if (!(std::isfinite(near_relocalize_period) && near_relocalize_period >= 0.0))
-    return Fail(error, "docking.near_relocalize_period: must be >= 0 seconds");
-  if (!(std::isfinite(near_distance) && near_distance >= 0.0))
-    return Fail(error, "docking.near_distance: must be >= 0 m");
-  if (!(std::isfinite(controller.stopping_lead_time) && controller.stopping_lead_time >= 0.0 &&
-        controller.stopping_lead_time <= 2.0))
-    return Fail(error, "docking.stopping_lag: must be in [0, 2] seconds");
-  if (!(fix_gain > 0.0 && fix_gain <= 1.0))
-    return Fail(error, "docking.fix_gain: must be in (0, 1]");
-  if (!(heading_fix_gain > 0.0 && heading_fix_gain <= 1.0))
-    return Fail(error, "docking.heading_fix_gain: must be in (0, 1]");
-  if (!(drift_gain >= 0.0 && drift_gain < heading_fix_gain))
-    return Fail(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
-  if (!Positive(max_fix_position_jump))
-    return Fail(error, "docking.max_fix_position_jump: must be positive");
-  if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
-    return Fail(error, "docking.resume_grace: must be in [0, 3600] seconds");
-  if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
-    return Fail(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
-  if (!Positive(max_fix_heading_jump))
-    return Fail(error, "docking.max_fix_heading_jump: must be positive");
-  std::string sub;
-  if (!goal.IsValid(&sub)) return Fail(error, "docking.goal: " + sub);
-  if (!planner.IsValid(&sub)) return Fail(error, "planner: " + sub);
-  if (!controller.IsValid(&sub)) return Fail(error, "docking." + sub);
-  return true;
-}
 
 bool RequestLimits::IsValid(std::string* error) const {
   if (max_message_bytes < 1024) return Fail(error, "limits.max_message_bytes: must be >= 1024");

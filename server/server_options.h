@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/docking/docking_session_options.h"
 #include "core/localize/localizer_options.h"
 #include "core/planning/path_solver.h"
 #include "core/vision/colour_model.h"
-#include "server/docking_session_options.h"
 #include "server/rate_limiter.h"
 
 namespace palletdock::server {

@@ -6,6 +6,7 @@ target_sources(palletdock_proto PRIVATE
   call_model.cc
   colour_model_adapter.cc
   diagnostics_adapter.cc
+  docking_adapter.cc
   encoded_image_size.cc
   image_decoding.cc
   json_io.cc

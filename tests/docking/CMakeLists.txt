@@ -1,1 +1,2 @@
 palletdock_add_test(odometry_fusion_test odometry_fusion_test.cc)
+palletdock_add_test(docking_session_test docking_session_test.cc)

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_DOCKING_SESSION_H_
-#define PALLETDOCK_SERVER_DOCKING_SESSION_H_
+#ifndef PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_H_
+#define PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_H_
 
 #include <cstdint>
 #include <memory>
@@ -8,39 +8,28 @@
 #include <utility>
 #include <vector>
 
+#include "core/docking/docking_events.h"
+#include "core/docking/docking_session_options.h"
 #include "core/docking/odometry_fusion.h"
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer.h"
-#include "core/model/pallet_model.h"
 #include "core/planning/path_solver.h"
 #include "core/planning/pc_sliding_controller.h"
 #include "core/planning/posture.h"
 #include "core/planning/velocity_profile.h"
 #include "core/scan/laser_scan.h"
-#include "core/vision/camera_calibration.h"
-#include "core/vision/colour_model.h"
-#include "palletdock/v1/palletdock_service.pb.h"
-#include "server/docking_session_options.h"
 
-namespace palletdock::server {
+namespace palletdock {
 
-// What a Dock stream's start message says, validated.
-struct DockStartParams {
-  std::string truck_id;
+// What a docking starts from (a Dock stream's start message, validated).
+struct DockingSessionParams {
   VehicleLimits limits;
   VelocityProfileOptions velocity;
   Pose2d sensor_mounting;  // LIDAR in the vehicle frame
   Pose2d pallet_prior;     // pallet in the LIDAR frame at the start
   SearchWindow search;
-  std::shared_ptr<const PalletModel> model;
-  std::string model_name;
-  bool client_model = false;  // from model_definition
-  // The camera's, when the truck streams images.
-  std::optional<CameraCalibration> calibration;
-  // The drive's lag (start.vehicle.stopping_lag); the server's when unset.
+  // The drive's lag (start.vehicle.stopping_lag); the options' when unset.
   std::optional<double> stopping_lag;
-  // start.colour_model, else the server's configured model.
-  std::shared_ptr<const ColourModel> colour_model;
 };
 
 // A localization the session wants run (on the work pool) and what it needs
@@ -62,18 +51,19 @@ struct SessionLocalization {
 // by periodic re-localizations of the pallet (core/docking's OdometryFusion,
 // the filter core/sim/docking_simulation uses: each fix is compared with the
 // estimate at its scan's stamp and carried forward by the odometry since),
-// until docked, aborted or cancelled. Each call appends the responses to
-// send to `out`.
+// until docked, aborted or cancelled. Each call appends what the truck is to
+// be told to `out`, in order (the server writes each event as one
+// DockResponse); the session knows no protobuf.
 class DockingSession {
  public:
-  DockingSession(const DockingSessionOptions& options, DockStartParams params);
+  DockingSession(const DockingSessionOptions& options, DockingSessionParams params);
 
   // Every odometry update gets exactly one command (zero speed while
   // localizing and after the end), plus any state change it causes.
   // `command_delay` is the truck's odometry.command_delay, if it sent one:
   // the controller then steers the estimate predicted that far ahead.
   void OnOdometry(const Posture& odometry, double stamp, std::uint64_t sequence,
-                  std::optional<double> command_delay, std::vector<v1::DockResponse>* out);
+                  std::optional<double> command_delay, std::vector<DockingEvent>* out);
 
   // A scan (already validated), with its stamp on the odometry clock if it
   // has one. Returns the localization to start now, if one is due and none
@@ -82,48 +72,48 @@ class DockingSession {
 
   // The answer to a localization OnScan returned.
   void OnLocalized(const SessionLocalization& job, const StatusOr<LocalizeResult>& result,
-                   std::vector<v1::DockResponse>* out);
+                   std::vector<DockingEvent>* out);
 
   // A localization OnScan returned could not be queued (the pool was full);
   // the next due scan tries again.
   void OnLocalizationRefused();
 
   // The truck cancelled or went away.
-  void Cancel(const std::string& reason, std::vector<v1::DockResponse>* out);
+  void Cancel(const std::string& reason, std::vector<DockingEvent>* out);
 
   // A new stream took the session over: what the truck needs to go on where
   // it was (the current state, and the current path with its id).
-  void Resumed(std::vector<v1::DockResponse>* out) const;
+  void Resumed(std::vector<DockingEvent>* out) const;
 
   // The id of the current path, 0 while there is none. Commands carry it.
-  std::uint64_t path_id() const { return path_id_; }
+  std::uint64_t path_id() const { return path_ ? path_->id : 0; }
 
   // Docked or aborted: nothing more will be sent.
   bool finished() const {
-    return state_ == v1::DOCK_STATE_DOCKED || state_ == v1::DOCK_STATE_ABORTED;
+    return state_ == DockingSessionState::kDocked || state_ == DockingSessionState::kAborted;
   }
-  v1::DockState state() const { return state_; }
+  DockingSessionState state() const { return state_; }
   const std::string& final_reason() const { return final_reason_; }
-  const DockStartParams& params() const { return params_; }
+  const DockingSessionParams& params() const { return params_; }
 
  private:
-  void SetState(v1::DockState state, const std::string& reason, double stamp,
-                std::vector<v1::DockResponse>* out);
+  void SetState(DockingSessionState state, const std::string& reason, double stamp,
+                std::vector<DockingEvent>* out);
   // Plans from the current estimate to the pallet and starts the controller.
-  void StartFollowing(double stamp, std::vector<v1::DockResponse>* out);
+  void StartFollowing(double stamp, std::vector<DockingEvent>* out);
   Posture Estimate() const;
   // Applies a localization answer; false when it must wait for the
   // odometry of its scan's stamp (the scan came before that update).
   bool ApplyLocalized(const SessionLocalization& job, const StatusOr<LocalizeResult>& result,
-                      std::vector<v1::DockResponse>* out);
+                      std::vector<DockingEvent>* out);
   // The odometry of the job's scan: at its stamp, or when it came.
   std::optional<Pose2d> OdometryAtScan(const SessionLocalization& job, bool* wait) const;
 
   const DockingSessionOptions options_;
-  const DockStartParams params_;
+  const DockingSessionParams params_;
   PathSolver solver_;
 
-  v1::DockState state_ = v1::DOCK_STATE_LOCALIZING;
+  DockingSessionState state_ = DockingSessionState::kLocalizing;
   std::string final_reason_;
   bool localization_running_ = false;
   int failed_initial_attempts_ = 0;
@@ -144,9 +134,8 @@ class DockingSession {
   // last commanded speed, which the truck drives during that delay.
   double command_delay_ = 0.0;
   double last_speed_ = 0.0;
-  double remaining_ = 1e9;  // path left at the last command
-  std::uint64_t path_id_ = 0;
-  v1::Path path_proto_;  // the current path as sent
+  double remaining_ = 1e9;                   // path left at the last command
+  std::shared_ptr<const DockingPath> path_;  // the current path, as announced
 };
 
 // Ids for planned paths: a random 64-bit start drawn once per process, then
@@ -154,6 +143,6 @@ class DockingSession {
 // restarted server's paths almost surely do not reuse an old one.
 std::uint64_t NextPathId();
 
-}  // namespace palletdock::server
+}  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_DOCKING_SESSION_H_
+#endif  // PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_H_

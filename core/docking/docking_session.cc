@@ -1,4 +1,4 @@
-#include "server/docking_session.h"
+#include "core/docking/docking_session.h"
 
 #include <atomic>
 #include <cmath>
@@ -7,12 +7,8 @@
 
 #include "core/docking/posture_prediction.h"
 #include "core/planning/docking_goal.h"
-#include "proto/convert/diagnostics_adapter.h"
-#include "proto/convert/localize_adapter.h"
-#include "proto/convert/path_adapter.h"
-#include "proto/convert/pose_adapter.h"
 
-namespace palletdock::server {
+namespace palletdock {
 namespace {
 
 // Re-localizations search this close around the predicted pallet: odometry
@@ -20,7 +16,6 @@ namespace {
 // search short and away from other pallets nearby.
 constexpr double kRelocalizeRadius = 0.25;  // m
 constexpr double kRelocalizeAngle = 0.25;   // rad
-constexpr double kPathSampleStep = 0.05;    // m
 // A scan stamped further than this from the odometry of its arrival is taken
 // to be on another clock: its fix is applied at the odometry of its arrival
 // instead (what an unstamped scan gets).
@@ -40,18 +35,19 @@ Pose2d PoseOf(const Posture& p) { return {p.x, p.y, p.theta}; }
 
 Posture WithPose(const Pose2d& pose, double kappa) { return {pose.x, pose.y, pose.theta, kappa}; }
 
-v1::DockState ToProto(DockingState state) {
+// The session's state of a controller state.
+DockingSessionState SessionStateOf(DockingState state) {
   switch (state) {
     case DockingState::kFollowing:
-      return v1::DOCK_STATE_FOLLOWING;
+      return DockingSessionState::kFollowing;
     case DockingState::kFinalApproach:
-      return v1::DOCK_STATE_FINAL_APPROACH;
+      return DockingSessionState::kFinalApproach;
     case DockingState::kDocked:
-      return v1::DOCK_STATE_DOCKED;
+      return DockingSessionState::kDocked;
     case DockingState::kAborted:
-      return v1::DOCK_STATE_ABORTED;
+      return DockingSessionState::kAborted;
   }
-  return v1::DOCK_STATE_ABORTED;
+  return DockingSessionState::kAborted;
 }
 
 }  // namespace
@@ -66,7 +62,7 @@ std::uint64_t NextPathId() {
   return id == 0 ? next++ : id;  // 0 means "no path"
 }
 
-DockingSession::DockingSession(const DockingSessionOptions& options, DockStartParams params)
+DockingSession::DockingSession(const DockingSessionOptions& options, DockingSessionParams params)
     : options_(options),
       params_(std::move(params)),
       solver_([&] {
@@ -78,30 +74,27 @@ DockingSession::DockingSession(const DockingSessionOptions& options, DockStartPa
 
 Posture DockingSession::Estimate() const { return WithPose(fusion_.Estimate(), odometry_.kappa); }
 
-void DockingSession::SetState(v1::DockState state, const std::string& reason, double stamp,
-                              std::vector<v1::DockResponse>* out) {
+void DockingSession::SetState(DockingSessionState state, const std::string& reason, double stamp,
+                              std::vector<DockingEvent>* out) {
   if (state == state_ && reason.empty()) return;
   state_ = state;
   if (finished()) final_reason_ = reason;
-  v1::DockStateChange* change = out->emplace_back().mutable_state();
-  change->set_state(state);
-  change->set_reason(reason);
-  change->set_stamp(stamp);
+  out->push_back(DockingStateChange{state, reason, stamp});
 }
 
 void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint64_t sequence,
                                 std::optional<double> command_delay,
-                                std::vector<v1::DockResponse>* out) {
+                                std::vector<DockingEvent>* out) {
   odometry_ = odometry;
   odometry_stamp_ = stamp;
   has_odometry_ = true;
   fusion_.AddOdometry(stamp, PoseOf(odometry));
   if (waiting_ && ApplyLocalized(waiting_->first, waiting_->second, out)) waiting_.reset();
-  v1::DockCommand command;
-  command.set_sequence(sequence);
-  command.set_stamp(stamp);
+  DockingCommand command;
+  command.sequence = sequence;
+  command.stamp = stamp;
   const Posture estimate = Estimate();
-  *command.mutable_estimate() = PostureToProto(estimate);
+  command.estimate = estimate;
   if (command_delay)  // smoothed: each delay has its network's jitter
     command_delay_ =
         command_delay_ == 0.0 ? *command_delay : 0.8 * command_delay_ + 0.2 * *command_delay;
@@ -113,17 +106,17 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
     const ControlCommand c = controller_->Update(predicted, stamp + command_delay_);
     last_speed_ = c.speed;
     remaining_ = c.remaining;
-    command.set_curvature(c.curvature);
-    command.set_speed(c.speed);
-    command.set_lateral_error(c.lateral_error);
-    command.set_heading_error(c.heading_error);
-    command.set_remaining(c.remaining);
-    const v1::DockState next = ToProto(c.state);
+    command.curvature = c.curvature;
+    command.speed = c.speed;
+    command.lateral_error = c.lateral_error;
+    command.heading_error = c.heading_error;
+    command.remaining = c.remaining;
+    const DockingSessionState next = SessionStateOf(c.state);
     if (next != state_) SetState(next, c.reason, stamp, out);
   }
-  command.set_state(state_);
-  if (controller_) command.set_path_id(path_id_);
-  *out->emplace_back().mutable_command() = std::move(command);
+  command.state = state_;
+  command.path_id = path_id();
+  out->push_back(std::move(command));
 }
 
 std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
@@ -136,7 +129,7 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
   job.scan_stamp = stamp;
   job.scan_stamped = scan_stamp.has_value() && has_odometry_ &&
                      std::abs(stamp - odometry_stamp_) <= kMaxScanClockSkew;
-  if (state_ == v1::DOCK_STATE_LOCALIZING) {
+  if (state_ == DockingSessionState::kLocalizing) {
     // The truck stands until the first fit: its scans are averaged.
     initial_scans_.push_back(std::move(scan));
     if (static_cast<int>(initial_scans_.size()) < options_.initial_scans) return std::nullopt;
@@ -165,7 +158,7 @@ void DockingSession::OnLocalizationRefused() { localization_running_ = false; }
 
 void DockingSession::OnLocalized(const SessionLocalization& job,
                                  const StatusOr<LocalizeResult>& result,
-                                 std::vector<v1::DockResponse>* out) {
+                                 std::vector<DockingEvent>* out) {
   localization_running_ = false;
   if (finished()) return;
   if (!ApplyLocalized(job, result, out)) waiting_.emplace(job, result);
@@ -184,31 +177,26 @@ std::optional<Pose2d> DockingSession::OdometryAtScan(const SessionLocalization& 
 
 bool DockingSession::ApplyLocalized(const SessionLocalization& job,
                                     const StatusOr<LocalizeResult>& result,
-                                    std::vector<v1::DockResponse>* out) {
+                                    std::vector<DockingEvent>* out) {
   bool wait = false;
   std::optional<Pose2d> odometry_vehicle = OdometryAtScan(job, &wait);
   if (wait) return false;
   const double fix_stamp = job.scan_stamped ? job.scan_stamp : job.odometry_stamp_at_scan;
-  v1::DockLocalization* report = out->emplace_back().mutable_localization();
-  report->set_initial(job.initial);
-  report->set_scan_stamp(job.scan_stamp);
-  if (!result.ok()) {
-    report->mutable_result()->set_accepted(false);
-    report->mutable_result()->set_reason(result.status().message());
-  } else {
-    *report->mutable_result() = ResultToProto("", *result);
-    report->mutable_result()->clear_file();
-    *report->mutable_diagnostics() = DiagnosticsToProto(result->diagnostics);
-  }
+  DockingLocalization report;
+  report.initial = job.initial;
+  report.scan_stamp = job.scan_stamp;
+  report.result = result;
   const bool accepted = result.ok() && result->accepted && !result->pallets.empty();
 
   if (job.initial) {
     if (!accepted) {
       ++failed_initial_attempts_;
+      const std::string reason = result.ok() ? result->reason : result.status().message();
+      out->push_back(std::move(report));
       if (failed_initial_attempts_ >= options_.max_localize_attempts) {
-        SetState(v1::DOCK_STATE_ABORTED,
+        SetState(DockingSessionState::kAborted,
                  "pallet not found after " + std::to_string(failed_initial_attempts_) +
-                     " localizations: " + report->result().reason(),
+                     " localizations: " + reason,
                  odometry_stamp_, out);
       }
       return true;
@@ -217,32 +205,35 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
     // uncorrected (the truck stood while its scans were taken).
     const Pose2d vehicle = odometry_vehicle.value_or(PoseOf(job.odometry_at_scan));
     pallet_ = Compose(Compose(vehicle, params_.sensor_mounting), result->pallets.front().pose);
-    report->set_applied(true);
-    *report->mutable_pallet_in_odometry() = PoseToProto(*pallet_);
+    report.applied = true;
+    report.pallet_in_odometry = *pallet_;
+    out->push_back(std::move(report));
     StartFollowing(odometry_stamp_, out);
     return true;
   }
-  *report->mutable_pallet_in_odometry() = PoseToProto(*pallet_);
-  if (!accepted || !odometry_vehicle) return true;  // not found, or older than the history
-  // A re-localization fixes the vehicle relative to the pallet, which stays
-  // where the first fit put it; the fix is the vehicle's pose at the scan.
-  const Pose2d fix = Compose(Compose(*pallet_, result->pallets.front().pose.Inverse()),
-                             params_.sensor_mounting.Inverse());
-  report->set_applied(fusion_.ApplyFix(fix_stamp, fix).applied());
+  report.pallet_in_odometry = *pallet_;
+  if (accepted && odometry_vehicle) {  // else not found, or older than the history
+    // A re-localization fixes the vehicle relative to the pallet, which stays
+    // where the first fit put it; the fix is the vehicle's pose at the scan.
+    const Pose2d fix = Compose(Compose(*pallet_, result->pallets.front().pose.Inverse()),
+                               params_.sensor_mounting.Inverse());
+    report.applied = fusion_.ApplyFix(fix_stamp, fix).applied();
+  }
+  out->push_back(std::move(report));
   return true;
 }
 
-void DockingSession::StartFollowing(double stamp, std::vector<v1::DockResponse>* out) {
+void DockingSession::StartFollowing(double stamp, std::vector<DockingEvent>* out) {
   StatusOr<DockingGoal> goal = ComputeDockingGoal(*pallet_, options_.goal);
   if (!goal.ok()) {
-    SetState(v1::DOCK_STATE_ABORTED, "docking goal: " + goal.status().message(), stamp, out);
+    SetState(DockingSessionState::kAborted, "docking goal: " + goal.status().message(), stamp, out);
     return;
   }
   const Posture start = Estimate();
   StatusOr<Path> path = PlanDockingPath(solver_, start, *goal);
   if (!path.ok()) {
-    SetState(v1::DOCK_STATE_ABORTED, "no path to the pallet: " + path.status().message(), stamp,
-             out);
+    SetState(DockingSessionState::kAborted, "no path to the pallet: " + path.status().message(),
+             stamp, out);
     return;
   }
   PcSlidingOptions controller = options_.controller;
@@ -251,33 +242,30 @@ void DockingSession::StartFollowing(double stamp, std::vector<v1::DockResponse>*
   if (params_.stopping_lag) controller.stopping_lead_time = *params_.stopping_lag;
   StatusOr<PcSlidingController> created = PcSlidingController::Create(*path, controller);
   if (!created.ok()) {
-    SetState(v1::DOCK_STATE_ABORTED, "controller: " + created.status().message(), stamp, out);
+    SetState(DockingSessionState::kAborted, "controller: " + created.status().message(), stamp,
+             out);
     return;
   }
   controller_.emplace(std::move(created).value());
-  path_id_ = NextPathId();
-  path_proto_ = PathToProto(*path, goal->entry, kPathSampleStep, &controller_->velocity_profile());
-  v1::DockResponse& announced = out->emplace_back();
-  *announced.mutable_path() = path_proto_;
-  announced.set_path_id(path_id_);
-  SetState(v1::DOCK_STATE_FOLLOWING, "", stamp, out);
+  auto planned = std::make_shared<DockingPath>();
+  planned->id = NextPathId();
+  planned->path = std::move(path).value();
+  planned->goal = goal->entry;
+  planned->profile = controller_->velocity_profile();
+  path_ = std::move(planned);
+  out->push_back(DockingPathAnnouncement{path_});
+  SetState(DockingSessionState::kFollowing, "", stamp, out);
 }
 
-void DockingSession::Resumed(std::vector<v1::DockResponse>* out) const {
-  v1::DockStateChange* change = out->emplace_back().mutable_state();
-  change->set_state(state_);
-  change->set_reason(finished() ? final_reason_ : "resumed");
-  change->set_stamp(odometry_stamp_);
-  if (controller_) {
-    v1::DockResponse& announced = out->emplace_back();
-    *announced.mutable_path() = path_proto_;
-    announced.set_path_id(path_id_);
-  }
+void DockingSession::Resumed(std::vector<DockingEvent>* out) const {
+  out->push_back(
+      DockingStateChange{state_, finished() ? final_reason_ : "resumed", odometry_stamp_});
+  if (path_) out->push_back(DockingPathAnnouncement{path_});
 }
 
-void DockingSession::Cancel(const std::string& reason, std::vector<v1::DockResponse>* out) {
+void DockingSession::Cancel(const std::string& reason, std::vector<DockingEvent>* out) {
   if (finished()) return;
-  SetState(v1::DOCK_STATE_ABORTED, "cancelled: " + reason, odometry_stamp_, out);
+  SetState(DockingSessionState::kAborted, "cancelled: " + reason, odometry_stamp_, out);
 }
 
-}  // namespace palletdock::server
+}  // namespace palletdock

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_SERVER_DOCKING_SESSION_OPTIONS_H_
-#define PALLETDOCK_SERVER_DOCKING_SESSION_OPTIONS_H_
+#ifndef PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_OPTIONS_H_
+#define PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_OPTIONS_H_
 
 #include <string>
 
@@ -7,7 +7,7 @@
 #include "core/planning/path_solver.h"
 #include "core/planning/pc_sliding_controller.h"
 
-namespace palletdock::server {
+namespace palletdock {
 
 // How one truck's Dock stream localizes, plans and controls.
 struct DockingSessionOptions {
@@ -55,6 +55,6 @@ struct DockingSessionOptions {
   bool IsValid(std::string* error) const;
 };
 
-}  // namespace palletdock::server
+}  // namespace palletdock
 
-#endif  // PALLETDOCK_SERVER_DOCKING_SESSION_OPTIONS_H_
+#endif  // PALLETDOCK_CORE_DOCKING_DOCKING_SESSION_OPTIONS_H_
