@@ -3,9 +3,9 @@
 
 #include <string>
 
-#include "core/common/metrics_sink.h"
 #include "core/common/status.h"
 #include "core/localize/localizer.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

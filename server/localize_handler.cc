@@ -81,11 +81,11 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   if (std::string error; !job.options.IsValid(&error))
     return Status::InvalidArgument("localizer options: " + error);
 
-  StatusOr<CallModel> model = ModelOfCall(
-      call.request().has_model() ? std::optional<std::string>(call.request().model())
-                                 : std::nullopt,
-      call.has_model_definition() ? &call.model_definition() : nullptr,
-      ClientModelLimitsOf(options.limits), "request.model", "model_definition");
+  StatusOr<CallModel> model =
+      ModelOfCall(call.request().has_model() ? std::optional<std::string>(call.request().model())
+                                             : std::nullopt,
+                  call.has_model_definition() ? &call.model_definition() : nullptr,
+                  ClientModelLimitsOf(options.limits), "request.model", "model_definition");
   if (!model.ok()) return model.status();
   job.model = std::move(model->model);
   job.model_name = std::move(model->name);

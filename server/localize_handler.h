@@ -9,13 +9,13 @@
 #include <memory>
 #include <string>
 
-#include "core/common/metrics_sink.h"
 #include "core/common/status.h"
 #include "core/localize/localizer.h"
 #include "core/model/pallet_model.h"
 #include "core/vision/colour_point_filter.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
+#include "server/metrics_sink.h"
 #include "server/server_options.h"
 #include "server/unary_done.h"
 #include "server/work_pool.h"

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "core/common/metrics_sink.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

@@ -1,5 +1,5 @@
-#ifndef PALLETDOCK_CORE_COMMON_METRICS_SINK_H_
-#define PALLETDOCK_CORE_COMMON_METRICS_SINK_H_
+#ifndef PALLETDOCK_SERVER_METRICS_SINK_H_
+#define PALLETDOCK_SERVER_METRICS_SINK_H_
 
 #include <map>
 #include <string>
@@ -10,11 +10,13 @@ namespace palletdock {
 // model), never a request or truck id: each distinct set is a time series.
 using MetricLabels = std::map<std::string, std::string>;
 
-// Where algorithms and session logic report what they did, without knowing
-// the metrics system (the server implements it with Prometheus; core never
-// includes it). Names follow Prometheus conventions (palletdock_ prefix, base
-// units, _total counters, _seconds histograms); an implementation may ignore
-// names it does not know. Implementations must be thread-safe.
+// Where the handlers, the work pool and the session registry report what
+// they did, without knowing the metrics system (prometheus_metrics.h
+// implements it; tests record into their own). Core reports nothing: it
+// returns diagnostics, which the server turns into metrics. Names follow
+// Prometheus conventions (palletdock_ prefix, base units, _total counters,
+// _seconds histograms); an implementation may ignore names it does not know.
+// Implementations must be thread-safe.
 class MetricsSink {
  public:
   virtual ~MetricsSink() = default;
@@ -41,4 +43,4 @@ class NullMetricsSink : public MetricsSink {
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_CORE_COMMON_METRICS_SINK_H_
+#endif  // PALLETDOCK_SERVER_METRICS_SINK_H_

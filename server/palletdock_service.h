@@ -11,11 +11,11 @@
 #include <mutex>
 #include <string>
 
-#include "core/common/metrics_sink.h"
 #include "palletdock/v1/palletdock_service.grpc.pb.h"
 #include "server/async_unary_call.h"
 #include "server/dock_handler.h"
 #include "server/localize_handler.h"
+#include "server/metrics_sink.h"
 #include "server/plan_path_handler.h"
 #include "server/rate_limiter.h"
 #include "server/server_options.h"

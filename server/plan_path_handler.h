@@ -9,7 +9,6 @@
 #include <optional>
 #include <string>
 
-#include "core/common/metrics_sink.h"
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
 #include "core/planning/docking_goal.h"
@@ -19,6 +18,7 @@
 #include "core/planning/velocity_profile.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 #include "server/log.h"
+#include "server/metrics_sink.h"
 #include "server/server_options.h"
 #include "server/unary_done.h"
 #include "server/work_pool.h"

@@ -12,7 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/common/metrics_sink.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

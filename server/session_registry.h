@@ -11,8 +11,8 @@
 #include <string>
 #include <thread>
 
-#include "core/common/metrics_sink.h"
 #include "server/dock_session_slot.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

@@ -6,10 +6,10 @@
 
 #include <string>
 
-#include "core/common/metrics_sink.h"
 #include "server/http_endpoint.h"
 #include "server/image_memory_budget.h"
 #include "server/log.h"
+#include "server/metrics_sink.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/common/metrics_sink.h"
 #include "server/completion_event.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 namespace {
