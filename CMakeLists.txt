@@ -11,6 +11,14 @@ endif()
 
 option(PALLETDOCK_BUILD_TESTS "Build the unit/integration tests" ON)
 option(PALLETDOCK_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+# CI builds with -Werror (.ci/run); a developer's build only warns.
+option(PALLETDOCK_WERROR "Treat compiler warnings as errors" OFF)
+# AddressSanitizer and UndefinedBehaviorSanitizer (the "asan" preset) over
+# core, the conversion library and the unit tests only: the server, the
+# clients and their loopback tests are left out, since instrumenting them
+# would double CI's time and their inputs have the fuzz targets
+# (tests/fuzz, which run instrumented with clang).
+option(PALLETDOCK_SANITIZE "ASan + UBSan build of core and the unit tests" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -22,6 +30,14 @@ find_package(civetweb CONFIG REQUIRED)  # the /metrics listener (server/http_end
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(PALLETDOCK_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(PALLETDOCK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # palletdock_include_root(TARGET DIR...): TARGET's public include root holds
 # only the DIRs of the source tree (symbolic links under the build tree), so
@@ -42,9 +58,11 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(proto)
-add_subdirectory(server)
-add_subdirectory(client)
-add_subdirectory(deploy)
+if(NOT PALLETDOCK_SANITIZE)
+  add_subdirectory(server)
+  add_subdirectory(client)
+  add_subdirectory(deploy)
+endif()
 
 if(PALLETDOCK_BUILD_TESTS)
   enable_testing()

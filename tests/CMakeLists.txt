@@ -13,11 +13,17 @@ function(palletdock_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(dir geometry model scan localize sim planning vision docking convert client server
-        deploy soak)
+# The unit tests: core and the conversion library in process.
+foreach(dir geometry model scan localize sim planning vision docking convert)
   add_subdirectory(${dir})
 endforeach()
-add_subdirectory(fuzz)
+if(PALLETDOCK_SANITIZE)
+  return()
+endif()
+# palletctl, palletdockd and the deployment, as their users run them.
+foreach(dir client server deploy soak fuzz)
+  add_subdirectory(${dir})
+endforeach()
 
 if(PALLETDOCK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

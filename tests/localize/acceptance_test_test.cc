@@ -24,7 +24,9 @@ TEST(AcceptanceTest, TruePoseAcceptedShiftedPoseRejected) {
     const Pose2d shifted = Compose(*scene.target, Pose2d{0.0, 0.10, 0.0});
     const AcceptanceResult r = TestAcceptance(euro, shifted, scan, AcceptanceOptions{});
     accepted_shifted += r.accepted;
-    if (!r.accepted) EXPECT_FALSE(r.reason.empty());
+    if (!r.accepted) {
+      EXPECT_FALSE(r.reason.empty());
+    }
   }
   EXPECT_GE(accepted_true, 29);
   EXPECT_EQ(accepted_shifted, 0);

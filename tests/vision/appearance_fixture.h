@@ -154,7 +154,10 @@ inline ColourCalibrationSummary CalibrateOnCleanScenes(PalletLook look, int coun
       CalibrateColour(Localizer(LocalizerOptions{}), CalibratedCamera(), *BuiltinModel("euro"),
                       samples, ColourCalibrationOptions());
   EXPECT_TRUE(summary.ok()) << summary.status().ToString();
-  return summary.ok() ? *summary : ColourCalibrationSummary{DefaultPalletColourModel()};
+  if (summary.ok()) return *summary;
+  ColourCalibrationSummary fallback;
+  fallback.model = DefaultPalletColourModel();
+  return fallback;
 }
 
 }  // namespace palletdock

@@ -40,8 +40,9 @@ TEST_P(AppearanceFusionTest, CalibratedModelMeetsTheBars) {
         AppearanceScenes(kind == SceneKind::kAdjacent || kind == SceneKind::kBoxes ? 12 : 6);
     const LookStats s = RunLook(GetParam(), kind, scenes, FirstSeed(kind), summary.model);
     EXPECT_GE(s.vision_correct, s.lidar_correct) << SceneKindName(kind);
-    if (kind == SceneKind::kAdjacent || kind == SceneKind::kBoxes)
+    if (kind == SceneKind::kAdjacent || kind == SceneKind::kBoxes) {
       EXPECT_GE(s.VisionRate(), 0.99) << SceneKindName(kind);
+    }
   }
 }
 
