@@ -42,8 +42,7 @@ struct CallModel {
 // not a built-in model (...)").
 StatusOr<CallModel> ModelOfCall(const std::optional<std::string>& name,
                                 const v1::PalletModel* definition, const ClientModelLimits& limits,
-                                const std::string& name_field,
-                                const std::string& definition_field);
+                                const std::string& name_field, const std::string& definition_field);
 
 }  // namespace palletdock
 

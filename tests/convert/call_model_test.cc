@@ -46,9 +46,8 @@ TEST(ModelOfCallTest, EveryBuiltinNameGivesThatModel) {
 }
 
 TEST(ModelOfCallTest, AnUnknownNameIsRefusedNamingTheFieldAndTheBuiltinModels) {
-  const StatusOr<CallModel> model =
-      ModelOfCall(std::string("eur0"), nullptr, Generous(), "start.model",
-                  "start.model_definition");
+  const StatusOr<CallModel> model = ModelOfCall(std::string("eur0"), nullptr, Generous(),
+                                                "start.model", "start.model_definition");
   ASSERT_FALSE(model.ok());
   EXPECT_EQ(model.status().code(), StatusCode::kInvalidArgument);
   const std::string& message = model.status().message();
@@ -84,7 +83,8 @@ TEST(ClientModelTest, LimitsAreCheckedAndNamed) {
   StatusOr<std::shared_ptr<const PalletModel>> model =
       ClientModel(euro, few_blocks, "model_definition");
   ASSERT_FALSE(model.ok());
-  EXPECT_TRUE(Contains(model.status().message(), "model_definition.blocks: ")) << model.status().message();
+  EXPECT_TRUE(Contains(model.status().message(), "model_definition.blocks: "))
+      << model.status().message();
   EXPECT_TRUE(Contains(model.status().message(), "limits.max_model_blocks"));
 
   ClientModelLimits small = Generous();

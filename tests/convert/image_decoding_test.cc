@@ -64,12 +64,14 @@ TEST(DecodeImageTest, BadInputIsRefusedNamingTheField) {
   EXPECT_EQ(DecodeImage(v1::Image(), Limits()).status().message(), "image.data: empty");
   EXPECT_EQ(DecodeImage(Raw("rgb8", 2, 2, "abc"), Limits()).status().message(),
             "image.data: 3 bytes, expected width x height x 3");
-  EXPECT_EQ(DecodeImage(Raw("yuv422", 1, 1, "ab"), Limits()).status().message().rfind(
-                "image.encoding: 'yuv422'", 0),
+  EXPECT_EQ(DecodeImage(Raw("yuv422", 1, 1, "ab"), Limits())
+                .status()
+                .message()
+                .rfind("image.encoding: 'yuv422'", 0),
             0u);
-  EXPECT_EQ(DecodeImage(Raw("mono8", 0, 1, "a"), Limits()).status().message().rfind(
-                "image.width:", 0),
-            0u);
+  EXPECT_EQ(
+      DecodeImage(Raw("mono8", 0, 1, "a"), Limits()).status().message().rfind("image.width:", 0),
+      0u);
   v1::Image garbage;
   garbage.set_data("not an image at all");
   EXPECT_EQ(DecodeImage(garbage, Limits()).status().message().rfind("image.data: ", 0), 0u);
