@@ -30,7 +30,7 @@ add_executable(palletctl
 )
 target_link_libraries(palletctl PRIVATE
   palletdock_simulated_truck palletdock_proto_sim palletdock_proto palletdock_sim palletdock_core
-  palletdock_client)
+  palletdock_client palletdock_cli)
 target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(python)

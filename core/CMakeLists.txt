@@ -17,3 +17,6 @@ add_library(palletdock_sim STATIC)
 palletdock_include_root(palletdock_sim core/sim)
 target_link_libraries(palletdock_sim PUBLIC palletdock_core)
 add_subdirectory(sim)
+
+# The command-line flags of the three programs: its own target (cli/CMakeLists.txt).
+add_subdirectory(cli)

@@ -27,7 +27,7 @@ add_library(palletdock_server STATIC
 palletdock_include_root(palletdock_server server)
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(palletdock_server PUBLIC
-  palletdock_core palletdock_proto palletdock_grpc
+  palletdock_core palletdock_cli palletdock_proto palletdock_grpc
   gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
 
 add_executable(palletdockd main.cc)

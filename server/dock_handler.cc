@@ -33,10 +33,6 @@ namespace {
 
 constexpr size_t kMaxTruckIdLength = 128;
 
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
 const char* KindName(v1::DockRequest::KindCase kind) {
   switch (kind) {
     case v1::DockRequest::kStart:
@@ -144,7 +140,7 @@ StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
   // The size the message states, before anything is decoded.
   if (image.image().encoding().empty() && !data.empty()) {
     StatusOr<ImageSize> stated = EncodedImageSize(data);
-    if (!stated.ok()) return Prefixed("image.image.data: ", stated.status());
+    if (!stated.ok()) return stated.status().WithPrefix("image.image.data: ");
     if (stated->width != calibration->image_width || stated->height != calibration->image_height)
       return wrong_size(stated->width, stated->height);
   } else if (!image.image().encoding().empty() &&
@@ -158,7 +154,7 @@ StatusOr<StampedImage> PrepareDockImage(const v1::DockImage& image,
     if (!reservation) return StampedImage{image.stamp(), nullptr};
   }
   StatusOr<cv::Mat> bgr = DecodeImage(image.image(), ImageLimitsOf(limits));
-  if (!bgr.ok()) return Prefixed("image.", bgr.status());
+  if (!bgr.ok()) return bgr.status().WithPrefix("image.");
   if (bgr->cols != calibration->image_width || bgr->rows != calibration->image_height)
     return wrong_size(bgr->cols, bgr->rows);
   StampedImage stamped;
@@ -193,13 +189,13 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   }
   if (start.has_sensor_mounting()) {
     StatusOr<Pose2d> mounting = PoseFromProto(start.sensor_mounting());
-    if (!mounting.ok()) return Prefixed("start.sensor_mounting.", mounting.status());
+    if (!mounting.ok()) return mounting.status().WithPrefix("start.sensor_mounting.");
     if (!mounting->IsFinite()) return Status::InvalidArgument("start.sensor_mounting: not finite");
     params.session.sensor_mounting = *mounting;
   }
   if (!start.has_pallet_prior()) return Status::InvalidArgument("start.pallet_prior: missing");
   StatusOr<Pose2d> prior = PoseFromProto(start.pallet_prior());
-  if (!prior.ok()) return Prefixed("start.pallet_prior.", prior.status());
+  if (!prior.ok()) return prior.status().WithPrefix("start.pallet_prior.");
   params.session.pallet_prior = *prior;
   if (start.search().has_radius()) params.session.search.radius = start.search().radius();
   if (start.search().has_angle()) params.session.search.angle = start.search().angle();
@@ -222,7 +218,7 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   params.client_model = model->client_model;
   if (start.has_calibration()) {
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(start.calibration());
-    if (!calibration.ok()) return Prefixed("start.calibration.", calibration.status());
+    if (!calibration.ok()) return calibration.status().WithPrefix("start.calibration.");
     // The images of the stream will be this size: refused now if one
     // decoded image could not be kept.
     const int64_t pixels =
@@ -242,7 +238,7 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
     if (!start.has_calibration())
       return Status::InvalidArgument("start.colour_model: given without start.calibration");
     StatusOr<ColourModel> colour = ColourModelFromProto(start.colour_model());
-    if (!colour.ok()) return Prefixed("start.colour_model.", colour.status());
+    if (!colour.ok()) return colour.status().WithPrefix("start.colour_model.");
     params.colour_model = std::make_shared<const ColourModel>(std::move(colour).value());
   } else {
     params.colour_model = std::make_shared<const ColourModel>(options.colour_model);
@@ -254,7 +250,7 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
   if (!odometry.has_stamp() || !std::isfinite(odometry.stamp()))
     return Status::InvalidArgument("odometry.stamp: missing");
   StatusOr<Posture> posture = PostureFromProto(odometry.posture());
-  if (!posture.ok()) return Prefixed("odometry.posture.", posture.status());
+  if (!posture.ok()) return posture.status().WithPrefix("odometry.posture.");
   if (!posture->IsFinite()) return Status::InvalidArgument("odometry.posture.x: not finite");
   if (odometry.has_command_delay() &&
       !(std::isfinite(odometry.command_delay()) && odometry.command_delay() >= 0.0 &&
@@ -266,7 +262,7 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
 StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits) {
   if (Status s = CheckBeamLimits(scan, limits, "scan"); !s.ok()) return s;
   StatusOr<LaserScan> translated = ScanFromProto(scan);
-  if (!translated.ok()) return Prefixed("scan.", translated.status());
+  if (!translated.ok()) return translated.status().WithPrefix("scan.");
   if (Status s = ValidateScan(*translated); !s.ok()) return s.WithContext("scan");
   return translated;
 }

@@ -28,10 +28,6 @@
 namespace palletdock::server {
 namespace {
 
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
 // The status of a localization that ran (`result` empty when its call was
 // cancelled before it started), with `reply` and the log filled on success.
 grpc::Status LocalizeAnswer(const std::optional<StatusOr<LocalizeResult>>& result, bool cancelled,
@@ -92,8 +88,8 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
   job.client_model = model->client_model;
 
   StatusOr<LocalizeRequest> request = RequestFromProto(call.request());
-  if (!request.ok()) return Prefixed("request.", request.status());
-  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return Prefixed("request.", s);
+  if (!request.ok()) return request.status().WithPrefix("request.");
+  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return s.WithPrefix("request.");
   job.request = std::move(request).value();
 
   if (call.has_image() != call.has_calibration())
@@ -105,11 +101,11 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
     ColourModel colour = options.colour_model;
     if (call.has_colour_model()) {
       StatusOr<ColourModel> sent = ColourModelFromProto(call.colour_model());
-      if (!sent.ok()) return Prefixed("colour_model.", sent.status());
+      if (!sent.ok()) return sent.status().WithPrefix("colour_model.");
       colour = std::move(sent).value();
     }
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
-    if (!calibration.ok()) return Prefixed("calibration.", calibration.status());
+    if (!calibration.ok()) return calibration.status().WithPrefix("calibration.");
     StatusOr<cv::Mat> image = DecodeImage(call.image(), ImageLimitsOf(options.limits));
     if (!image.ok()) return image.status();
     StatusOr<std::shared_ptr<ColourPointFilter>> filter =

@@ -14,7 +14,7 @@ function(palletdock_add_test name)
 endfunction()
 
 # The unit tests: core and the conversion library in process.
-foreach(dir geometry model scan localize sim planning vision docking convert)
+foreach(dir geometry model scan localize sim planning vision docking convert cli)
   add_subdirectory(${dir})
 endforeach()
 if(PALLETDOCK_SANITIZE)

@@ -9,14 +9,6 @@
 #include "proto/convert/model_adapter.h"
 
 namespace palletdock {
-namespace {
-
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
-}  // namespace
-
 StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& model,
                                                          const ClientModelLimits& limits,
                                                          const std::string& field) {
@@ -30,7 +22,7 @@ StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& 
                                    std::to_string(limits.max_blocks) +
                                    " (limits.max_model_blocks)");
   StatusOr<PalletModel> built = ModelFromProto(model);
-  if (!built.ok()) return Prefixed(field + ".", built.status());
+  if (!built.ok()) return built.status().WithPrefix(field + ".");
   char extent[96];
   std::snprintf(extent, sizeof(extent), "%.3f x %.3f m", built->Depth(), built->Width());
   char limit[32];

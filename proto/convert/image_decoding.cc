@@ -7,14 +7,6 @@
 #include "proto/convert/encoded_image_size.h"
 
 namespace palletdock {
-namespace {
-
-Status Prefixed(const std::string& prefix, const Status& status) {
-  return Status(status.code(), prefix + status.message());
-}
-
-}  // namespace
-
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const ImageLimits& limits) {
   const std::string& data = image.data();
   if (data.empty()) return Status::InvalidArgument("image.data: empty");
@@ -29,7 +21,7 @@ StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const ImageLimits& limits)
     // size the header states is checked first: a 62 KB PNG of zeros claiming
     // 8000 x 8000 took 250 MB and 2 s before the check on the result.
     StatusOr<ImageSize> size = EncodedImageSize(data);
-    if (!size.ok()) return Prefixed("image.data: ", size.status());
+    if (!size.ok()) return size.status().WithPrefix("image.data: ");
     // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
     if (size->width > limits.max_pixels / size->height)
       return Status::InvalidArgument(

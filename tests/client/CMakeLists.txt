@@ -30,4 +30,4 @@ palletdock_add_test(network_emulation_test network_emulation_test.cc)
 palletdock_add_test(simulate_scan_command_test simulate_scan_command_test.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulate_scan_command.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/command_line.cc
-  LIBS palletdock_proto)
+  LIBS palletdock_proto palletdock_cli)
