@@ -309,7 +309,9 @@ TEST_F(PalletctlVisionTest, CalibrateColourThenLocalizeWithTheLearnedModel) {
     ASSERT_TRUE(JsonToMessage(lines[i], &r).ok()) << lines[i];
     ExpectNear(r, Truth(boxes / ("scene-000" + std::to_string(i + 1) + ".truth.json")));
     EXPECT_TRUE(r.vision() == "applied" || r.vision() == "fallback") << lines[i];
-    if (r.vision() == "fallback") EXPECT_FALSE(r.vision_fallback_reason().empty());
+    if (r.vision() == "fallback") {
+      EXPECT_FALSE(r.vision_fallback_reason().empty());
+    }
   }
   // Without an image vision is off; the table says how vision took part.
   const Outcome plain = Palletctl("localize --local --json" + box_requests);

@@ -156,7 +156,9 @@ TEST(VisionLocalizationTest, WithoutAFilterItIsTheLocalizer) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->diagnostics.filter_use, FilterUse::kOff);
   ASSERT_EQ(a->accepted, b->accepted);
-  if (a->accepted) EXPECT_EQ(a->pallets[0].pose.x, b->pallets[0].pose.x);
+  if (a->accepted) {
+    EXPECT_EQ(a->pallets[0].pose.x, b->pallets[0].pose.x);
+  }
 }
 
 // A model of the wrong pallets (the shipped default on new pine, grey and
