@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!params.ok()) return fuzz::ExpectRejection(params.status()), 0;
     fuzz::Require(!params->truck_id.empty() && params->model != nullptr,
                   "an accepted start names its truck and model");
-    fuzz::Require(params->pallet_prior.IsFinite(), "an accepted prior is finite");
+    fuzz::Require(params->session.pallet_prior.IsFinite(), "an accepted prior is finite");
   } else if (request.has_scan()) {
     StatusOr<LaserScan> scan = server::PrepareDockScan(request.scan(), options.limits);
     if (!scan.ok()) return fuzz::ExpectRejection(scan.status()), 0;
