@@ -10,9 +10,6 @@ foreach(module ${palletdock_core_modules})
   add_subdirectory(${module})
 endforeach()
 
-# Not part of palletdock_core: see cli/CMakeLists.txt.
-add_subdirectory(cli)
-
 # The simulator (scenes, LIDAR and camera rendering, vehicle models, the
 # closed-loop docking simulation): for the tests, the benchmarks and
 # palletctl's simulate commands. palletdockd does not link it.
@@ -20,3 +17,6 @@ add_library(palletdock_sim STATIC)
 palletdock_include_root(palletdock_sim core/sim)
 target_link_libraries(palletdock_sim PUBLIC palletdock_core)
 add_subdirectory(sim)
+
+# The command-line flags of the three programs: its own target (cli/CMakeLists.txt).
+add_subdirectory(cli)

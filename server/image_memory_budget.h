@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "core/common/metrics_sink.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

@@ -55,7 +55,9 @@ set(archives
   ${prebuilt}/server/libpalletdock_server.a
   ${prebuilt}/proto/libpalletdock_grpc.a
   ${prebuilt}/proto/libpalletdock_proto.a
-  ${prebuilt}/core/libpalletdock_core.a)
+  ${prebuilt}/core/libpalletdock_core.a
+  ${prebuilt}/core/cli/libpalletdock_cli.a
+  ${prebuilt}/core/common/libpalletdock_common.a)
 foreach(archive ${archives})
   if(NOT EXISTS ${archive})
     message(FATAL_ERROR "PALLETDOCK_FUZZ: ${archive} is missing: build the normal tree first "

@@ -17,9 +17,9 @@
 #include <thread>
 #include <vector>
 
-#include "core/common/metrics_sink.h"
 #include "server/completion_event.h"
 #include "server/health_service.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 namespace {
