@@ -6,6 +6,8 @@ add_library(palletdock_server STATIC
   allocator_tuning.cc
   dock_handler.cc
   docking_session.cc
+  fleet_page.cc
+  fleet_snapshot.cc
   grpc_status.cc
   health_service.cc
   http_endpoint.cc
@@ -21,11 +23,24 @@ add_library(palletdock_server STATIC
   rate_limiter.cc
   server_options.cc
   session_registry.cc
+  session_trace.cc
   tls_credentials.cc
   tls_identity.cc
   work_pool.cc
 )
 target_compile_definitions(palletdock_server PRIVATE PROJECT_VERSION="${PROJECT_VERSION}")
+
+# The fleet page's HTML, script and style, built into the binary.
+set(fleet_page_files fleet_page/index.html fleet_page/fleet.js fleet_page/fleet.css)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fleet_page_assets.h
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/fleet_page
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/fleet_page_assets.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/fleet_page/embed.cmake
+  DEPENDS ${fleet_page_files} fleet_page/embed.cmake
+  COMMENT "Embedding the fleet page")
+target_sources(palletdock_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fleet_page_assets.h)
+target_include_directories(palletdock_server PRIVATE ${CMAKE_BINARY_DIR})
 target_link_libraries(palletdock_server PUBLIC
   palletdock_core palletdock_adapters palletdock_grpc
   gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)

@@ -336,6 +336,7 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
     info->set_resume_grace_seconds(sessions_->resume_grace_seconds());
     info->set_resumed(true);
     (*slot)->session->Resumed(out);
+    if ((*slot)->trace) (*slot)->trace->Resumed();
     return grpc::Status::OK;
   }
   if (!request.has_start())
@@ -355,6 +356,9 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->model = params->model;
   created->calibration = params->calibration;
   created->colour_model = params->colour_model;
+  if (options_->fleet_page)
+    created->trace = std::make_shared<SessionTrace>(truck, created->model_name,
+                                                    created->calibration.has_value(), created->model);
   created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
   switch (sessions_->Register(created, context, request.start().replaces_token(),
                               options_->tls.mutual())) {
@@ -414,6 +418,7 @@ grpc::Status DockHandler::Handle(
   bool dropped_logged = false;  // one log line per stream, the counter counts each
 
   auto send = [&] {
+    if (slot->trace) slot->trace->Record(out);
     for (v1::DockResponse& response : out) {
       if (writable && !stream->Write(response)) writable = false;
       if (writable) {
@@ -436,6 +441,7 @@ grpc::Status DockHandler::Handle(
     }
     for (auto& [job, result] : done) {
       ReportLocalization(metrics_, ModelLabel(slot->model_name, slot->client_model), result);
+      if (slot->trace) slot->trace->Localized(job.initial, job.request, result);
       session.OnLocalized(job, result, &out);
     }
   };

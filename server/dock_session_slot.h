@@ -17,6 +17,7 @@
 #include "core/vision/camera_calibration.h"
 #include "core/vision/colour_model.h"
 #include "server/docking_session.h"
+#include "server/session_trace.h"
 
 namespace palletdock::server {
 
@@ -47,6 +48,8 @@ struct DockSessionSlot {
   std::shared_ptr<const ColourModel> colour_model;
   std::deque<StampedImage> images;  // the latest few, oldest first
   std::unique_ptr<DockingSession> session;
+  // What the fleet page shows of it (its own lock; see SessionTrace).
+  std::shared_ptr<SessionTrace> trace;
   std::shared_ptr<LocalizationMailbox> mailbox = std::make_shared<LocalizationMailbox>();
   // Set once the session is over for good: its running localization stops.
   std::shared_ptr<std::atomic<bool>> ended = std::make_shared<std::atomic<bool>>(false);

@@ -71,6 +71,11 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
     server->http_->AddPage("/metrics",
                            MetricsPage({server->metrics_.registry(), server->process_metrics_}));
     server->metrics_port_ = server->http_->port();
+    if (options.fleet_page) {
+      server->fleet_page_ = std::make_unique<FleetPage>(&server->sessions_, &server->pool_,
+                                                        server->metrics_.registry(), PROJECT_VERSION);
+      server->fleet_page_->AddTo(server->http_.get());
+    }
   }
   DistanceFieldCache::Shared().SetCapacity(
       static_cast<size_t>(options.limits.distance_field_cache_bytes));
@@ -122,6 +127,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
             {"metrics", options.metrics.empty() ? std::string("off")
                                                 : HostOf(options.metrics) + ":" +
                                                       std::to_string(server->metrics_port_)},
+            {"fleet_page", options.fleet_page && !options.metrics.empty() ? "on" : "off"},
             {"workers", std::to_string(server->pool_.threads())},
             {"queue_capacity", std::to_string(server->pool_.capacity())},
             {"tls", !options.tls.enabled() ? "off"

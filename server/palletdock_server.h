@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/status.h"
+#include "server/fleet_page.h"
 #include "server/health_service.h"
 #include "server/http_endpoint.h"
 #include "server/malformed_request.h"
@@ -54,6 +55,8 @@ class PalletdockServer {
   HealthService health_;
   std::shared_ptr<ProcessMetrics> process_metrics_ = std::make_shared<ProcessMetrics>();
   MalformedRequestInterceptorFactory* malformed_ = nullptr;  // owned by the builder's server
+  // Declared before http_, so that it outlives the listener's threads.
+  std::unique_ptr<FleetPage> fleet_page_;
   std::unique_ptr<HttpEndpoint> http_;
   std::unique_ptr<grpc::Server> server_;
   std::string address_;

@@ -33,6 +33,8 @@ constexpr char kUsage[] =
     "                         free port; the address is printed as 'listening on ...')\n"
     "  --metrics HOST:PORT    Prometheus text format on http://HOST:PORT/metrics\n"
     "                         (default 127.0.0.1:9464; '' disables)\n"
+    "  --fleet-page BOOL      the live fleet page on the metrics listener: http://HOST:PORT/\n"
+    "                         and its JSON, /fleet.json (default true; false turns both off)\n"
     "  --config FILE          JSON config file, keys below; flags override it\n"
     "  --workers N            threads doing localizations and plans (default: one per core)\n"
     "  --queue-capacity N     requests that may wait for a worker; beyond that new\n"
@@ -79,6 +81,7 @@ constexpr char kUsage[] =
     "Config file keys (palletdock.v1.ServerConfig in protobuf's JSON mapping; every\n"
     "key optional, unknown keys are an error):\n"
     "  listen, metrics, workers, queue_capacity, drain_seconds   as the flags\n"
+    "  fleet_page                      as --fleet-page (true)\n"
     "  tls.cert_file, tls.key_file, tls.client_ca_file           as --tls-cert, --tls-key,\n"
     "                                                            --tls-client-ca\n"
     "  allow_insecure_plaintext        as the flag (false)\n"
@@ -143,6 +146,7 @@ constexpr char kUsage[] =
 void ApplyConfig(const v1::ServerConfig& c, ServerOptions* o) {
   if (c.has_listen()) o->listen = c.listen();
   if (c.has_metrics()) o->metrics = c.metrics();
+  if (c.has_fleet_page()) o->fleet_page = c.fleet_page();
   if (c.has_workers()) o->workers = c.workers();
   if (c.has_queue_capacity()) o->queue_capacity = c.queue_capacity();
   if (c.has_drain_seconds()) o->drain_seconds = c.drain_seconds();
@@ -429,6 +433,7 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
     }
     static const char* const kFlags[] = {"listen",
                                          "metrics",
+                                         "fleet-page",
                                          "config",
                                          "workers",
                                          "queue-capacity",
@@ -468,6 +473,11 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
   for (const auto& [name, value] : flags) {
     if (name == "listen") options.listen = value;
     if (name == "metrics") options.metrics = value;
+    if (name == "fleet-page") {
+      if (value != "true" && value != "false")
+        return Status::InvalidArgument("--fleet-page: '" + value + "' is not true or false");
+      options.fleet_page = value == "true";
+    }
     if (name == "workers") {
       StatusOr<int> v = ParseInt(name, value);
       if (!v.ok()) return v.status();

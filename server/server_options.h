@@ -82,6 +82,8 @@ struct ConnectionOptions {
 struct ServerOptions {
   std::string listen = "127.0.0.1:50051";
   std::string metrics = "127.0.0.1:9464";  // "" = no /metrics
+  // The fleet page (/, /fleet.json) beside /metrics (docs/operations.md).
+  bool fleet_page = true;
   int workers = 0;                         // 0 = one per core
   int queue_capacity = -1;                 // -1 = 4 per worker
   double drain_seconds = 10.0;

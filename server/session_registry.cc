@@ -103,6 +103,7 @@ void SessionRegistry::Detach(const DockSessionSlot& slot, bool park) {
     if (park) {
       it->second.context = nullptr;
       it->second.parked_at = std::chrono::steady_clock::now();
+      if (it->second.slot->trace) it->second.slot->trace->Parked();
       LogEvent("dock_parked",
                {{"truck", slot.truck_id}, {"grace_s", std::to_string(resume_grace_.count())}});
     } else {
@@ -115,6 +116,11 @@ void SessionRegistry::Detach(const DockSessionSlot& slot, bool park) {
 void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, const char* why) {
   *it->second.slot->ended = true;
   if (why[0] != '\0') LogEvent("dock_dropped", {{"truck", it->first}, {"reason", why}});
+  if (const std::shared_ptr<SessionTrace>& trace = it->second.slot->trace) {
+    trace->Ended(why);
+    ended_.push_front(trace);
+    if (ended_.size() > kEndedKept) ended_.pop_back();
+  }
   entries_.erase(it);
   metrics_->AddToGauge("palletdock_trucks_active", {}, -1.0);
 }
@@ -137,6 +143,20 @@ void SessionRegistry::Opened(grpc::ServerContext* context) {
 int SessionRegistry::size() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return static_cast<int>(entries_.size());
+}
+
+std::vector<std::shared_ptr<const SessionTrace>> SessionRegistry::Traces() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::shared_ptr<const SessionTrace>> traces;
+  for (const auto& [truck, entry] : entries_)
+    if (entry.slot->trace) traces.push_back(entry.slot->trace);
+  for (const std::shared_ptr<const SessionTrace>& trace : ended_) {
+    const bool shown = std::any_of(traces.begin(), traces.end(), [&](const auto& t) {
+      return t->truck_id() == trace->truck_id();
+    });
+    if (!shown) traces.push_back(trace);
+  }
+  return traces;
 }
 
 void SessionRegistry::Watch() {

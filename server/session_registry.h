@@ -5,11 +5,13 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/common/metrics_sink.h"
 #include "server/dock_session_slot.h"
@@ -73,6 +75,12 @@ class SessionRegistry {
   void Opened(grpc::ServerContext* context);
 
   int size() const;
+
+  // The fleet page's view: the traces of the attached and parked sessions,
+  // then of the last kEndedKept sessions that ended (newest first), each
+  // truck once.
+  static constexpr size_t kEndedKept = 16;
+  std::vector<std::shared_ptr<const SessionTrace>> Traces() const;
   double resume_grace_seconds() const { return resume_grace_.count(); }
   double idle_timeout_seconds() const { return idle_timeout_.count(); }
 
@@ -95,6 +103,7 @@ class SessionRegistry {
   std::condition_variable changed_;
   std::map<std::string, Entry> entries_;
   std::map<grpc::ServerContext*, std::chrono::steady_clock::time_point> openings_;
+  std::deque<std::shared_ptr<const SessionTrace>> ended_;  // newest first
   bool stopping_ = false;
   std::thread watchdog_;
 };

@@ -1,6 +1,5 @@
 #include "client/palletctl/localize_plot.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +10,7 @@
 #include "core/geometry/angle.h"
 #include "core/localize/acceptance_test.h"
 #include "core/model/model_deviation.h"
+#include "core/model/model_outline.h"
 #include "core/scan/scan_averaging.h"
 #include "core/scan/scan_points.h"
 
@@ -72,11 +72,10 @@ void DrawGrid(cv::Mat& image, const View& view) {
 
 void DrawModel(cv::Mat& image, const View& view, const PalletModel& model, const Pose2d& pose,
                const std::vector<int>& matched, const cv::Scalar& colour) {
-  for (size_t b = 0; b < model.blocks().size(); ++b) {
-    const PalletBlock& k = model.blocks()[b];
+  const std::vector<BlockOutline> outline = ModelOutline(model, pose);
+  for (size_t b = 0; b < outline.size(); ++b) {
     std::vector<cv::Point> corners;
-    for (const auto& [dx, dy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
-      corners.push_back(view(pose.Transform({k.x + 0.5 * dx * k.depth, k.y + 0.5 * dy * k.width})));
+    for (const Eigen::Vector2d& corner : outline[b]) corners.push_back(view(corner));
     const bool seen = std::find(matched.begin(), matched.end(), static_cast<int>(b)) != matched.end();
     cv::polylines(image, corners, true, colour, seen ? 2 : 1, cv::LINE_AA);
   }
@@ -87,15 +86,12 @@ void DrawModel(cv::Mat& image, const View& view, const PalletModel& model, const
 
 void DrawEllipse(cv::Mat& image, const View& view, const Pose2d& pose,
                  const Eigen::Matrix3d& covariance) {
-  const Eigen::Matrix2d c = covariance.topLeftCorner<2, 2>();
-  if (!c.allFinite() || c.isZero()) return;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(c);
-  const Eigen::Vector2d values = eig.eigenvalues().cwiseMax(0.0);
-  const Eigen::Vector2d axis = eig.eigenvectors().col(1);
   // 3 standard deviations (99 % in each direction), magnified.
-  const double a = 3.0 * std::sqrt(values(1)) * kEllipseMagnification * view.scale;
-  const double b = 3.0 * std::sqrt(values(0)) * kEllipseMagnification * view.scale;
-  const double angle = -RadToDeg(std::atan2(axis.y(), axis.x()));
+  const CovarianceEllipse e = PositionEllipse(covariance.topLeftCorner<2, 2>(), 3.0);
+  if (e.major <= 0.0) return;
+  const double a = e.major * kEllipseMagnification * view.scale;
+  const double b = e.minor * kEllipseMagnification * view.scale;
+  const double angle = -RadToDeg(e.angle);
   cv::ellipse(image, view(pose.Translation()),
               cv::Size(std::max(1, static_cast<int>(a)), std::max(1, static_cast<int>(b))), angle,
               0, 360, kEllipse, 1, cv::LINE_AA);

@@ -1,1 +1,2 @@
-target_sources(palletdock_core PRIVATE pallet_model.cc builtin_models.cc model_deviation.cc)
+target_sources(palletdock_core PRIVATE pallet_model.cc builtin_models.cc model_deviation.cc
+  model_outline.cc)

@@ -1,0 +1,179 @@
+#include "server/session_trace.h"
+
+#include <cctype>
+#include <chrono>
+#include <utility>
+
+#include "core/localize/point_filter.h"
+#include "core/model/model_deviation.h"
+
+namespace palletdock::server {
+namespace {
+
+// Estimates closer than this to the last kept one are not kept: a standing
+// truck adds nothing to the drawing.
+constexpr double kMinTrajectoryStep = 0.01;  // m
+// docs/api.md: "the 3-sigma position ellipse" (localize --plot draws the same).
+constexpr double kEllipseSigmas = 3.0;
+
+// Every `stride`-th element of `points`, so that at most `cap` remain
+// (the last one always kept).
+std::vector<Eigen::Vector2d> Thinned(const std::vector<Eigen::Vector2d>& points, size_t cap) {
+  if (points.size() <= cap) return points;
+  const size_t stride = (points.size() + cap - 2) / (cap - 1);
+  std::vector<Eigen::Vector2d> kept;
+  for (size_t i = 0; i < points.size(); i += stride) kept.push_back(points[i]);
+  if (kept.size() < cap) kept.push_back(points.back());
+  return kept;
+}
+
+std::vector<Eigen::Vector2d> ScanReturns(const LaserScan& scan) {
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < static_cast<int>(scan.ranges.size()); ++i) {
+    if (!scan.IsReturn(i)) continue;
+    const double a = scan.BeamAngle(i), r = scan.ranges[i];
+    points.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  return points;
+}
+
+}  // namespace
+
+std::string DockStateName(v1::DockState state) {
+  std::string name = v1::DockState_Name(state);
+  const std::string prefix = "DOCK_STATE_";
+  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
+  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return name;
+}
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+SessionTrace::SessionTrace(std::string truck_id, std::string model, bool camera,
+                           std::shared_ptr<const PalletModel> pallet_model)
+    : truck_id_(std::move(truck_id)), model_(std::move(pallet_model)) {
+  view_.truck_id = truck_id_;
+  view_.model = std::move(model);
+  view_.camera = camera;
+  view_.state = DockStateName(v1::DOCK_STATE_LOCALIZING);
+  view_.started = view_.updated = WallSeconds();
+  AddEvent("started", "");
+}
+
+void SessionTrace::AddEvent(const std::string& kind, const std::string& detail) {
+  view_.updated = WallSeconds();
+  if (view_.events.size() >= kMaxEvents) view_.events.pop_front();
+  view_.events.push_back({view_.updated, truck_id_, kind, view_.state, detail});
+}
+
+void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const v1::DockResponse& response : responses) {
+    if (response.has_state()) {
+      const std::string state = DockStateName(response.state().state());
+      const std::string& reason = response.state().reason();
+      if (state == view_.state && (reason.empty() || reason == "resumed")) continue;
+      view_.state = state;
+      view_.reason = reason;
+      AddEvent("state", reason);
+    } else if (response.has_path()) {
+      std::vector<Eigen::Vector2d> path;
+      for (const v1::PathSample& s : response.path().samples()) path.emplace_back(s.x(), s.y());
+      view_.path = Thinned(path, kMaxPathPoints);
+    } else if (response.has_command()) {
+      const v1::DockCommand& c = response.command();
+      const Pose2d estimate{c.estimate().x(), c.estimate().y(), c.estimate().theta()};
+      view_.estimate = estimate;
+      view_.speed = c.speed();
+      view_.remaining = c.remaining();
+      view_.lateral_error = c.lateral_error();
+      if (commands_++ % trajectory_stride_ != 0) continue;
+      std::vector<Eigen::Vector2d>& t = view_.trajectory;
+      if (!t.empty() && (t.back() - estimate.Translation()).norm() < kMinTrajectoryStep) continue;
+      if (t.size() >= kMaxTrajectoryPoints) {  // keep the whole drive, at half the density
+        t = Thinned(t, kMaxTrajectoryPoints / 2);
+        trajectory_stride_ *= 2;
+      }
+      t.push_back(estimate.Translation());
+    } else if (response.has_localization()) {
+      const v1::Pose2D& p = response.localization().pallet_in_odometry();
+      if (!response.localization().has_pallet_in_odometry()) continue;
+      view_.pallet = Pose2d{p.x(), p.y(), p.theta()};
+      view_.pallet_outline = ModelOutline(*model_, *view_.pallet);
+    }
+  }
+}
+
+void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
+                             const StatusOr<LocalizeResult>& result) {
+  // Built outside the lock: the page's copy waits only for the swap.
+  LocalizationView l;
+  l.time = WallSeconds();
+  l.initial = initial;
+  l.prior = request.prior;
+  l.window = request.search;
+  if (!request.scans.empty()) l.points = Thinned(ScanReturns(request.scans.back()), kMaxScanPoints);
+  if (!result.ok()) {
+    l.reason = result.status().message();
+  } else {
+    const LocalizeResult& r = *result;
+    l.accepted = r.accepted && !r.pallets.empty();
+    l.reason = r.reason;
+    l.vision = FilterUseName(r.diagnostics.filter_use);
+    l.vision_fallback_reason = r.diagnostics.filter_fallback_reason;
+    l.seconds = r.diagnostics.elapsed_seconds;
+    l.points_in_region = r.diagnostics.points_in_region;
+    const ModelDeviation* deviation = nullptr;
+    if (l.accepted) {
+      l.pose = r.pallets.front().pose;
+      l.match_ratio = r.pallets.front().match_ratio;
+      deviation = &r.pallets.front().deviation;
+      l.ellipse = PositionEllipse(r.pallets.front().covariance.topLeftCorner<2, 2>(), kEllipseSigmas);
+    } else if (r.best_rejected) {
+      l.pose = r.best_rejected->pose;
+      l.match_ratio = r.best_rejected->match_ratio;
+      deviation = &r.best_rejected->deviation;
+      if (l.reason.empty()) l.reason = r.best_rejected->reason;
+    }
+    if (l.pose) {  // drawn as localize --plot draws it: the model with the fit's deviation
+      StatusOr<PalletModel> drawn = WithDeviation(*model_, *deviation);
+      l.outline = ModelOutline(drawn.ok() ? *drawn : *model_, *l.pose);
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++view_.localizations;
+  if (l.accepted) ++view_.localizations_accepted;
+  view_.updated = l.time;
+  view_.last_localization = std::move(l);
+}
+
+void SessionTrace::Parked() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  view_.parked = true;
+  AddEvent("parked", "stream broke");
+}
+
+void SessionTrace::Resumed() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  view_.parked = false;
+  AddEvent("resumed", "");
+}
+
+void SessionTrace::Ended(const std::string& why) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (view_.ended) return;
+  view_.ended = true;
+  view_.parked = false;
+  // A docking that ended by itself has its state event already.
+  if (!why.empty()) AddEvent("ended", why);
+}
+
+TruckView SessionTrace::View() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return view_;
+}
+
+}  // namespace palletdock::server
