@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml yamllint
   python3-grpcio python3-protobuf  # the Python client (client/python) and its test
+  chromium chromium-driver  # the fleet page's browser test (tests/client/fleet_page_browser_test.py)
   clang-14 libclang-rt-14-dev
 )
 

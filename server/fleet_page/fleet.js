@@ -88,7 +88,7 @@ function drawLocalization(l) {
     const [x, y] = view(p);
     if (x < -2 || y < -2 || x > SIZE + 2 || y > SIZE + 2) continue;
     svg.append(el('svg:circle', {cx: x.toFixed(1), cy: y.toFixed(1), r: 1.3,
-                                 fill: colour('--points')}));
+                                 fill: colour('--points'), class: 'point'}));
   }
   if (l.pose) {
     const fit = l.accepted ? colour('--accepted') : colour('--rejected');
@@ -157,7 +157,7 @@ function truckCard(t, now) {
     ['model', t.model], ['updated', ago(now, t.updated)],
   ];
   const dl = el('dl', {class: 'facts'});
-  for (const [k, v] of facts) dl.append(el('dt', {}, k), el('dd', {}, v));
+  for (const [k, v] of facts) dl.append(el('div', {}, el('dt', {}, k), el('dd', {}, v)));
   card.append(dl);
   const why = t.reason || (l && !l.accepted ? l.reason : '');
   if (why && t.state !== 'following' && t.state !== 'final_approach')

@@ -26,3 +26,21 @@ if(TARGET palletdock_python)
 endif()
 # The emulated network of the simulated truck (delays, order, loss).
 palletdock_add_test(network_emulation_test network_emulation_test.cc)
+
+# The fleet page in headless Chromium (Debian's chromium and chromium-driver,
+# deploy/install-deps.sh) against a real palletdockd docking a simulated
+# truck; screenshots stay in the build tree as the test's artefacts.
+find_program(PALLETDOCK_CHROMIUM chromium)
+find_program(PALLETDOCK_CHROMEDRIVER chromedriver)
+find_program(PALLETDOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(fleet_page_artefacts ${CMAKE_CURRENT_BINARY_DIR}/fleet-page)
+file(MAKE_DIRECTORY ${fleet_page_artefacts})
+if(PALLETDOCK_CHROMIUM AND PALLETDOCK_CHROMEDRIVER AND PALLETDOCK_PYTHON3)
+  add_test(NAME client.fleet_page_browser
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fleet_page_browser_test.py
+                   $<TARGET_FILE:palletdockd> $<TARGET_FILE:palletctl> ${fleet_page_artefacts})
+else()
+  add_test(NAME client.fleet_page_browser
+           COMMAND sh -c "echo 'chromium or chromedriver not found: run deploy/install-deps.sh' >&2; exit 1")
+endif()
+set_tests_properties(client.fleet_page_browser PROPERTIES TIMEOUT 300)
