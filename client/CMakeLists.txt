@@ -8,6 +8,7 @@ add_executable(palletctl
   palletctl/main.cc
   palletctl/command_line.cc
   palletctl/localize_command.cc
+  palletctl/docking_plot.cc
   palletctl/localize_plot.cc
   palletctl/model_command.cc
   palletctl/vision_flags.cc

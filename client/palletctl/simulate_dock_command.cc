@@ -5,16 +5,16 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "client/palletctl/command_line.h"
 #include "client/palletctl/commands.h"
+#include "client/palletctl/docking_plot.h"
 #include "core/geometry/angle.h"
 #include "core/model/builtin_models.h"
+#include "core/model/model_outline.h"
 #include "core/sim/docking_simulation.h"
 #include "server/adapters/json_io.h"
 #include "server/adapters/path_adapter.h"
@@ -47,7 +47,8 @@ constexpr char kUsage[] =
     "                           (default 0.1; 0: odometry only)\n"
     "  --seed N                 seed of the disturbances (default 1)\n"
     "  --json                   print the run as one line of JSON\n"
-    "  --plot FILE.png          planned and driven paths, pallet, following error\n"
+    "  --plot FILE.png          planned and driven paths (m), pallet, docking goal, and\n"
+    "                           the true lateral following error (mm) over the path\n"
     "  --trajectory FILE.csv    one row per control cycle\n"
     "  --help                   this text\n"
     "\n"
@@ -79,99 +80,143 @@ bool WriteTrajectory(const std::string& file, const DockingSimulationResult& r) 
   return static_cast<bool>(out);
 }
 
-// Fig. 11 (map: planned path, driven path, pallet) above Fig. 12 (true
-// lateral following error over the planned path's arc length).
-bool WritePlot(const std::string& file, const DockingSimulationResult& r,
-               const std::vector<std::vector<Eigen::Vector2d>>& pallet_blocks,
-               const std::string& title) {
-  constexpr int kWidth = 1000, kMapHeight = 620, kErrorHeight = 300, kMargin = 50;
-  cv::Mat image(kMapHeight + kErrorHeight, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
-  const std::vector<PathSample> planned = r.plan.Sample(0.01);
-  double lo_x = HUGE_VAL, hi_x = -HUGE_VAL, lo_y = HUGE_VAL, hi_y = -HUGE_VAL;
-  auto grow = [&](double x, double y) {
-    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y),
-    hi_y = std::max(hi_y, y);
-  };
-  for (const PathSample& p : planned) grow(p.posture.x, p.posture.y);
-  for (const DockingTrace& t : r.trace) grow(t.truth.x, t.truth.y);
-  for (const auto& block : pallet_blocks)
-    for (const Eigen::Vector2d& c : block) grow(c.x(), c.y());
-  const double scale = std::min((kWidth - 2 * kMargin) / std::max(hi_x - lo_x, 0.5),
-                                (kMapHeight - 2 * kMargin) / std::max(hi_y - lo_y, 0.5));
-  const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
-  auto to_pixel = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround(kWidth / 2 + (x - cx) * scale)),
-                     static_cast<int>(std::lround(kMapHeight / 2 - (y - cy) * scale)));
-  };
-  // Drawing into the map's own view keeps its lines out of the error panel.
-  cv::Mat map = image(cv::Rect(0, 0, kWidth, kMapHeight));
-  // Half-metre grid.
-  for (double gx = std::floor(lo_x - 1); gx <= hi_x + 1; gx += 0.5)
-    cv::line(map, to_pixel(gx, lo_y - 1), to_pixel(gx, hi_y + 1), cv::Scalar(235, 235, 235));
-  for (double gy = std::floor(lo_y - 1); gy <= hi_y + 1; gy += 0.5)
-    cv::line(map, to_pixel(lo_x - 1, gy), to_pixel(hi_x + 1, gy), cv::Scalar(235, 235, 235));
-  for (const auto& block : pallet_blocks) {
-    std::vector<cv::Point> poly;
-    for (const Eigen::Vector2d& c : block) poly.push_back(to_pixel(c.x(), c.y()));
-    cv::fillConvexPoly(map, poly, cv::Scalar(60, 110, 170));
+// What --plot draws: Fig. 11 (map) above Fig. 12 (true lateral following
+// error over the planned path's arc length).
+DockingPlot PlotOf(const DockingSimulationResult& r, const std::optional<Pose2d>& pallet,
+                   const std::string& title) {
+  DockingPlot plot;
+  plot.title = title;
+  plot.frame = "world frame";
+  for (const PathSample& p : r.plan.Sample(0.01)) plot.planned.emplace_back(p.posture.x, p.posture.y);
+  for (const DockingTrace& t : r.trace) {
+    plot.driven.emplace_back(t.truth.x, t.truth.y);
+    plot.following_error.emplace_back(t.s, t.true_lateral_error);
   }
-  for (size_t i = 1; i < planned.size(); ++i)
-    cv::line(map, to_pixel(planned[i - 1].posture.x, planned[i - 1].posture.y),
-             to_pixel(planned[i].posture.x, planned[i].posture.y), cv::Scalar(200, 90, 20), 3,
-             cv::LINE_AA);
-  for (size_t i = 1; i < r.trace.size(); ++i)
-    cv::line(map, to_pixel(r.trace[i - 1].truth.x, r.trace[i - 1].truth.y),
-             to_pixel(r.trace[i].truth.x, r.trace[i].truth.y), cv::Scalar(30, 30, 220), 1,
-             cv::LINE_AA);
-  const Posture& goal = r.goal;
-  cv::circle(map, to_pixel(r.plan.start().x, r.plan.start().y), 5, cv::Scalar(0, 0, 0), 2);
-  cv::arrowedLine(
-      map, to_pixel(goal.x, goal.y),
-      to_pixel(goal.x + 0.3 * std::cos(goal.theta), goal.y + 0.3 * std::sin(goal.theta)),
-      cv::Scalar(0, 140, 0), 2, cv::LINE_AA, 0, 0.3);
-  const cv::Scalar ink(30, 30, 30);
-  cv::putText(map, title, cv::Point(15, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, ink, 1, cv::LINE_AA);
-  cv::line(map, cv::Point(15, 45), cv::Point(45, 45), cv::Scalar(200, 90, 20), 3);
-  cv::putText(map, "planned", cv::Point(52, 50), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
-              cv::LINE_AA);
-  cv::line(map, cv::Point(135, 45), cv::Point(165, 45), cv::Scalar(30, 30, 220), 1);
-  cv::putText(map, "driven (true)", cv::Point(172, 50), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
-              cv::LINE_AA);
-  cv::putText(map, "grid 0.5 m", cv::Point(300, 50), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
-              cv::LINE_AA);
+  if (pallet) {
+    if (const StatusOr<PalletModel> model = BuiltinModel(kDefaultModelName); model.ok())
+      plot.pallet = ModelOutline(*model, *pallet);
+  }
+  plot.start = Eigen::Vector2d(r.plan.start().x, r.plan.start().y);
+  plot.goal = r.goal.pose();
+  plot.following_error_label = "true lateral following error";
+  plot.path_length = r.plan.Length();
+  return plot;
+}
 
-  // Following error panel.
-  const int top = kMapHeight + 30, bottom = kMapHeight + kErrorHeight - 40;
-  const int left = 80, right = kWidth - 30;
-  double max_error_mm = 1.0;
-  for (const DockingTrace& t : r.trace)
-    max_error_mm = std::max(max_error_mm, 1000.0 * std::abs(t.true_lateral_error));
-  max_error_mm = std::ceil(max_error_mm);
-  const double length = std::max(r.plan.Length(), 0.1);
-  auto err_pixel = [&](double s, double e_mm) {
-    return cv::Point(
-        static_cast<int>(left + (right - left) * std::clamp(s / length, 0.0, 1.05)),
-        static_cast<int>((top + bottom) / 2 - (bottom - top) / 2 * e_mm / max_error_mm));
-  };
-  cv::line(image, cv::Point(0, kMapHeight), cv::Point(kWidth, kMapHeight), ink, 1);
-  cv::rectangle(image, cv::Point(left, top), cv::Point(right, bottom), cv::Scalar(200, 200, 200));
-  cv::line(image, err_pixel(0, 0), err_pixel(length, 0), cv::Scalar(160, 160, 160));
-  for (size_t i = 1; i < r.trace.size(); ++i)
-    cv::line(image, err_pixel(r.trace[i - 1].s, 1000.0 * r.trace[i - 1].true_lateral_error),
-             err_pixel(r.trace[i].s, 1000.0 * r.trace[i].true_lateral_error),
-             cv::Scalar(30, 30, 220), 1, cv::LINE_AA);
-  char text[160];
-  std::snprintf(text, sizeof(text), "+%.0f mm", max_error_mm);
-  cv::putText(image, text, cv::Point(10, top + 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
-              cv::LINE_AA);
-  std::snprintf(text, sizeof(text), "-%.0f mm", max_error_mm);
-  cv::putText(image, text, cv::Point(10, bottom), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
-              cv::LINE_AA);
-  std::snprintf(text, sizeof(text), "lateral following error over path length s (0 - %.2f m)",
-                length);
-  cv::putText(image, text, cv::Point(left, bottom + 28), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink, 1,
-              cv::LINE_AA);
-  return cv::imwrite(file, image);
+// What the flags ask for.
+struct SimulateDockRun {
+  DockingSimulationOptions options;
+  std::string vehicle;
+  Posture start;
+  std::optional<Pose2d> pallet;  // else goal
+  Posture goal;
+};
+
+Status ParseVehicleAndDisturbances(const CommandLine& flags, SimulateDockRun* run) {
+  DockingSimulationOptions& options = run->options;
+  run->vehicle = flags.Value("vehicle").value_or("forklift");
+  if (run->vehicle == "forklift") {
+    options.vehicle = VehicleKind::kForklift;
+  } else if (run->vehicle == "diff") {
+    options.vehicle = VehicleKind::kDifferentialDrive;
+  } else {
+    return Status::InvalidArgument("--vehicle: '" + run->vehicle + "' is not forklift or diff");
+  }
+  for (auto [flag, target] : {std::pair{"slip", &options.disturbance.slip},
+                              std::pair{"odometry-noise", &options.disturbance.odometry_noise},
+                              std::pair{"localization-period", &options.localization_period}}) {
+    const StatusOr<double> v = flags.Double(flag, *target);
+    if (!v.ok()) return v.status();
+    *target = *v;
+  }
+  const StatusOr<long long> seed = flags.Integer("seed", 1);
+  if (!seed.ok()) return seed.status();
+  if (*seed < 0) return Status::InvalidArgument("--seed: must be >= 0");
+  options.seed = static_cast<std::uint64_t>(*seed);
+  std::string error;
+  if (!options.IsValid(&error)) {
+    // Name the flag the option came from.
+    if (error.rfind("slip", 0) == 0) error = "--slip: " + error.substr(6);
+    if (error.rfind("odometry_noise", 0) == 0) error = "--odometry-noise: " + error.substr(16);
+    if (error.rfind("localization_period", 0) == 0)
+      error = "--localization-period: " + error.substr(21);
+    return Status::InvalidArgument(error);
+  }
+  return Status::Ok();
+}
+
+StatusOr<SimulateDockRun> ParseRun(const CommandLine& flags) {
+  if (!flags.positional().empty())
+    return Status::InvalidArgument("unexpected argument '" + flags.positional().front() +
+                                   "' (see --help)");
+  if (flags.Has("goal") == flags.Has("pallet"))
+    return Status::InvalidArgument("give exactly one of --pallet and --goal");
+  SimulateDockRun run;
+  if (Status s = ParseVehicleAndDisturbances(flags, &run); !s.ok()) return s;
+  if (flags.Has("start")) {
+    const StatusOr<Posture> s = PostureFlag(flags, "start");
+    if (!s.ok()) return s.status();
+    run.start = *s;
+  }
+  if (flags.Has("pallet")) {
+    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
+    if (!p.ok()) return p.status();
+    run.pallet = Pose2d{(*p)[0], (*p)[1], (*p)[2]};
+  } else {
+    const StatusOr<Posture> goal = PostureFlag(flags, "goal");
+    if (!goal.ok()) return goal.status();
+    run.goal = *goal;
+  }
+  if (const auto plot = flags.Value("plot"); plot && !HasPngSuffix(*plot))
+    return Status::InvalidArgument("--plot: '" + *plot + "' does not end in .png");
+  return run;
+}
+
+StatusOr<DockingSimulationResult> Simulate(const SimulateDockRun& run) {
+  if (run.pallet) return SimulateDocking(run.start, *run.pallet, run.options);
+  const StatusOr<Path> plan = PathSolver(run.options.planner).Solve(run.start, run.goal);
+  if (!plan.ok()) return plan.status();
+  return SimulatePathFollowing(*plan, run.options);
+}
+
+void PrintSummary(const SimulateDockRun& run, const DockingSimulationResult& r) {
+  std::printf("vehicle            %s (seed %llu, slip %.3g, odometry noise %.3g)\n",
+              run.vehicle.c_str(), static_cast<unsigned long long>(run.options.seed),
+              run.options.disturbance.slip, run.options.disturbance.odometry_noise);
+  std::printf("state              %s%s%s\n", DockingStateName(r.final_state),
+              r.reason.empty() ? "" : ": ", r.reason.c_str());
+  std::printf("planned path       %.3f m in %zu segment(s); %.1f s driven\n", r.plan.Length(),
+              r.plan.segments().size(), r.duration);
+  std::printf("final longitudinal %+.1f mm\n", 1000.0 * r.final_longitudinal_error);
+  std::printf("final lateral      %+.1f mm\n", 1000.0 * r.final_lateral_error);
+  std::printf("final heading      %+.3f deg\n", RadToDeg(r.final_heading_error));
+  std::printf("largest following  %.1f mm at s = %.2f m\n", 1000.0 * r.max_tracking_error,
+              r.max_tracking_error_s);
+}
+
+// Writes --trajectory and --plot; false when one could not be written (said on stderr).
+bool WriteFiles(const CommandLine& flags, const SimulateDockRun& run,
+                const DockingSimulationResult& r) {
+  bool ok = true;
+  if (const auto file = flags.Value("trajectory"); file && !WriteTrajectory(*file, r)) {
+    std::fprintf(stderr, "palletctl simulate-dock: %s: cannot write the trajectory\n",
+                 file->c_str());
+    ok = false;
+  }
+  if (const auto file = flags.Value("plot")) {
+    char title[256];
+    std::snprintf(title, sizeof(title),
+                  "%s, seed %llu: %s; final lateral %.1f mm, heading %.2f deg; max following "
+                  "error %.1f mm",
+                  run.vehicle.c_str(), static_cast<unsigned long long>(run.options.seed),
+                  DockingStateName(r.final_state), 1000.0 * r.final_lateral_error,
+                  RadToDeg(r.final_heading_error), 1000.0 * r.max_tracking_error);
+    if (Status s = WriteDockingPlot(*file, PlotOf(r, run.pallet, title)); !s.ok()) {
+      std::fprintf(stderr, "palletctl simulate-dock: %s: cannot write the plot\n", file->c_str());
+      ok = false;
+    }
+  }
+  return ok;
 }
 
 }  // namespace
@@ -199,120 +244,25 @@ int RunSimulateDock(const std::vector<std::string>& args) {
                  kUsage);
     return kExitBadInput;
   }
-  auto bad = [](const Status& s) {
-    std::fprintf(stderr, "palletctl simulate-dock: %s\n", s.message().c_str());
+  const StatusOr<SimulateDockRun> run = ParseRun(flags);
+  if (!run.ok()) {
+    std::fprintf(stderr, "palletctl simulate-dock: %s\n", run.status().message().c_str());
     return kExitBadInput;
-  };
-  if (!flags.positional().empty())
-    return bad(Status::InvalidArgument("unexpected argument '" + flags.positional().front() +
-                                       "' (see --help)"));
-  if (flags.Has("goal") == flags.Has("pallet"))
-    return bad(Status::InvalidArgument("give exactly one of --pallet and --goal"));
-
-  DockingSimulationOptions options;
-  const std::string vehicle = flags.Value("vehicle").value_or("forklift");
-  if (vehicle == "forklift") {
-    options.vehicle = VehicleKind::kForklift;
-  } else if (vehicle == "diff") {
-    options.vehicle = VehicleKind::kDifferentialDrive;
-  } else {
-    return bad(Status::InvalidArgument("--vehicle: '" + vehicle + "' is not forklift or diff"));
   }
-  for (auto [flag, target] : {std::pair{"slip", &options.disturbance.slip},
-                              std::pair{"odometry-noise", &options.disturbance.odometry_noise},
-                              std::pair{"localization-period", &options.localization_period}}) {
-    const StatusOr<double> v = flags.Double(flag, *target);
-    if (!v.ok()) return bad(v.status());
-    *target = *v;
-  }
-  const StatusOr<long long> seed = flags.Integer("seed", 1);
-  if (!seed.ok()) return bad(seed.status());
-  if (*seed < 0) return bad(Status::InvalidArgument("--seed: must be >= 0"));
-  options.seed = static_cast<std::uint64_t>(*seed);
-  std::string error;
-  if (!options.IsValid(&error)) {
-    // Name the flag the option came from.
-    if (error.rfind("slip", 0) == 0) error = "--slip: " + error.substr(6);
-    if (error.rfind("odometry_noise", 0) == 0) error = "--odometry-noise: " + error.substr(16);
-    if (error.rfind("localization_period", 0) == 0)
-      error = "--localization-period: " + error.substr(21);
-    return bad(Status::InvalidArgument(error));
-  }
-  Posture start;
-  if (flags.Has("start")) {
-    const StatusOr<Posture> s = PostureFlag(flags, "start");
-    if (!s.ok()) return bad(s.status());
-    start = *s;
-  }
-
-  StatusOr<DockingSimulationResult> result = Status::Internal("not simulated");
-  std::vector<std::vector<Eigen::Vector2d>> blocks;
-  if (flags.Has("pallet")) {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
-    if (!p.ok()) return bad(p.status());
-    const Pose2d pallet{(*p)[0], (*p)[1], (*p)[2]};
-    result = SimulateDocking(start, pallet, options);
-    const StatusOr<PalletModel> model = BuiltinModel(kDefaultModelName);
-    if (model.ok()) {
-      for (const PalletBlock& b : model->blocks()) {
-        std::vector<Eigen::Vector2d> corners;
-        for (auto [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
-          corners.push_back(pallet.Transform({b.x + 0.5 * u * b.depth, b.y + 0.5 * v * b.width}));
-        blocks.push_back(corners);
-      }
-    }
-  } else {
-    const StatusOr<Posture> goal = PostureFlag(flags, "goal");
-    if (!goal.ok()) return bad(goal.status());
-    const StatusOr<Path> plan = PathSolver(options.planner).Solve(start, *goal);
-    if (!plan.ok()) {
-      std::fprintf(stderr, "palletctl simulate-dock: %s\n", plan.status().message().c_str());
-      return plan.status().code() == StatusCode::kInvalidArgument ? kExitBadInput : kExitFailure;
-    }
-    result = SimulatePathFollowing(*plan, options);
-  }
+  const StatusOr<DockingSimulationResult> result = Simulate(*run);
   if (!result.ok()) {
     std::fprintf(stderr, "palletctl simulate-dock: %s\n", result.status().message().c_str());
     return result.status().code() == StatusCode::kInvalidArgument ? kExitBadInput : kExitFailure;
   }
-  const DockingSimulationResult& r = *result;
-
-  int status = r.final_state == DockingState::kDocked ? kExitOk : kExitFailure;
-  if (const auto file = flags.Value("trajectory"); file && !WriteTrajectory(*file, r)) {
-    std::fprintf(stderr, "palletctl simulate-dock: %s: cannot write the trajectory\n",
-                 file->c_str());
-    status = kExitFailure;
-  }
-  if (const auto file = flags.Value("plot")) {
-    char title[256];
-    std::snprintf(title, sizeof(title),
-                  "%s, seed %llu: %s; final lateral %.1f mm, heading %.2f deg; max following "
-                  "error %.1f mm",
-                  vehicle.c_str(), static_cast<unsigned long long>(options.seed),
-                  DockingStateName(r.final_state), 1000.0 * r.final_lateral_error,
-                  RadToDeg(r.final_heading_error), 1000.0 * r.max_tracking_error);
-    if (!WritePlot(*file, r, blocks, title)) {
-      std::fprintf(stderr, "palletctl simulate-dock: %s: cannot write the plot\n", file->c_str());
-      status = kExitFailure;
-    }
-  }
+  int status = result->final_state == DockingState::kDocked ? kExitOk : kExitFailure;
+  if (!WriteFiles(flags, *run, *result)) status = kExitFailure;
   if (flags.Has("json")) {
-    std::printf("%s\n",
-                MessageToJson(DockingSummaryToProto(r, vehicle, options.seed, 0.05)).c_str());
+    std::printf("%s\n", MessageToJson(DockingSummaryToProto(*result, run->vehicle,
+                                                            run->options.seed, 0.05))
+                            .c_str());
     return status;
   }
-  std::printf("vehicle            %s (seed %llu, slip %.3g, odometry noise %.3g)\n",
-              vehicle.c_str(), static_cast<unsigned long long>(options.seed),
-              options.disturbance.slip, options.disturbance.odometry_noise);
-  std::printf("state              %s%s%s\n", DockingStateName(r.final_state),
-              r.reason.empty() ? "" : ": ", r.reason.c_str());
-  std::printf("planned path       %.3f m in %zu segment(s); %.1f s driven\n", r.plan.Length(),
-              r.plan.segments().size(), r.duration);
-  std::printf("final longitudinal %+.1f mm\n", 1000.0 * r.final_longitudinal_error);
-  std::printf("final lateral      %+.1f mm\n", 1000.0 * r.final_lateral_error);
-  std::printf("final heading      %+.3f deg\n", RadToDeg(r.final_heading_error));
-  std::printf("largest following  %.1f mm at s = %.2f m\n", 1000.0 * r.max_tracking_error,
-              r.max_tracking_error_s);
+  PrintSummary(*run, *result);
   return status;
 }
 
