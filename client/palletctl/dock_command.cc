@@ -10,9 +10,12 @@
 #include "client/lib/palletdock_client.h"
 #include "client/palletctl/command_line.h"
 #include "client/palletctl/commands.h"
+#include "client/palletctl/docking_plot.h"
 #include "client/palletctl/simulated_truck.h"
 #include "client/palletctl/tls_flags.h"
 #include "core/geometry/angle.h"
+#include "core/model/builtin_models.h"
+#include "core/model/model_outline.h"
 #include "server/adapters/json_io.h"
 
 namespace palletdock::palletctl {
@@ -23,7 +26,7 @@ constexpr char kUsage[] =
     "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
     "                      [--truck ID] [--realtime] [--max-rate N] [--record LOG]\n"
     "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
-    "                      [--latency S] [--jitter S] [--loss P]\n"
+    "                      [--latency S] [--jitter S] [--loss P] [--plot FILE.png]\n"
     "       palletctl dock --server HOST:PORT --replay LOG\n"
     "\n"
     "Docks a truck through a live Dock stream. --simulate drives a simulated truck\n"
@@ -58,6 +61,10 @@ constexpr char kUsage[] =
     "  --box x,y,theta,sx,sy  a box of sx by sy metres standing in the scene (pose m, m,\n"
     "                       rad)\n"
     "  --record LOG         write every request sent to LOG, for --replay\n"
+    "  --plot FILE.png      draw the docking: the path the server planned, the true path\n"
+    "                       driven and the server's estimate (m, the truck's start frame),\n"
+    "                       the true pallet, the docking goal, and the lateral following\n"
+    "                       error the server estimated (mm) over the path length (m)\n"
     "  --replay LOG         replay a recorded log\n"
     "  --help               this text\n"
     "\n"
@@ -97,109 +104,131 @@ bool ServerReachable(client::PalletdockClient& client) {
   return false;
 }
 
-int Simulate(const CommandLine& flags) {
-  SimulatedTruckOptions options;
-  if (flags.Has("truck")) options.truck_id = *flags.Value("truck");
-  if (flags.Has("vehicle")) {
-    const std::string kind = *flags.Value("vehicle");
-    if (kind != "forklift" && kind != "diff") {
-      std::fprintf(stderr, "palletctl dock: --vehicle: forklift or diff, not '%s'\n", kind.c_str());
-      return kExitBadInput;
-    }
-    options.vehicle = kind == "forklift" ? VehicleKind::kForklift : VehicleKind::kDifferentialDrive;
-  }
-  if (flags.Has("pallet")) {
-    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
-    if (!p.ok()) {
-      std::fprintf(stderr, "palletctl dock: %s\n", p.status().message().c_str());
-      return kExitBadInput;
-    }
-    options.pallet = {(*p)[0], (*p)[1], (*p)[2]};
-  }
-  if (flags.Has("prior-error")) {
-    const StatusOr<std::vector<double>> e = flags.Doubles("prior-error", 2, {1});
-    if (!e.ok()) {
-      std::fprintf(stderr, "palletctl dock: %s\n", e.status().message().c_str());
-      return kExitBadInput;
-    }
-    options.prior_position_error = (*e)[0];
-    options.prior_heading_error = (*e)[1];
-  }
-  const StatusOr<long long> seed = flags.Integer("seed", 1);
-  if (!seed.ok() || *seed < 0) {
-    std::fprintf(stderr, "palletctl dock: --seed: must be an integer >= 0\n");
-    return kExitBadInput;
-  }
-  options.seed = static_cast<std::uint64_t>(*seed);
-  options.realtime = flags.Has("realtime");
-  options.max_message_rate = 500.0;
-  struct NumberFlag {
-    const char* name;
-    double* value;
-  };
-  for (const NumberFlag& f :
-       {NumberFlag{"max-rate", &options.max_message_rate},
-        NumberFlag{"latency", &options.network.latency},
-        NumberFlag{"jitter", &options.network.jitter}, NumberFlag{"loss", &options.network.loss}}) {
-    if (!flags.Has(f.name)) continue;
-    const StatusOr<std::vector<double>> v = flags.Doubles(f.name, 1);
-    if (!v.ok()) {
-      std::fprintf(stderr, "palletctl dock: %s\n", v.status().message().c_str());
-      return kExitBadInput;
-    }
-    *f.value = (*v)[0];
-  }
-  if (flags.Has("camera-rate")) {
-    const StatusOr<std::vector<double>> rate = flags.Doubles("camera-rate", 1);
-    if (!rate.ok()) {
-      std::fprintf(stderr, "palletctl dock: %s\n", rate.status().message().c_str());
-      return kExitBadInput;
-    }
-    options.image_rate = (*rate)[0];
+StatusOr<double> OneNumber(const CommandLine& flags, const char* name) {
+  const StatusOr<std::vector<double>> v = flags.Doubles(name, 1);
+  if (!v.ok()) return v.status();
+  return (*v)[0];
+}
+
+// The flags that shape the run besides the truck and the pallet.
+Status ParsePacingAndScene(const CommandLine& flags, SimulatedTruckOptions* options) {
+  options->realtime = flags.Has("realtime");
+  options->max_message_rate = 500.0;
+  for (auto [name, value] : {std::pair{"max-rate", &options->max_message_rate},
+                             std::pair{"latency", &options->network.latency},
+                             std::pair{"jitter", &options->network.jitter},
+                             std::pair{"loss", &options->network.loss},
+                             std::pair{"camera-rate", &options->image_rate}}) {
+    if (!flags.Has(name)) continue;
+    const StatusOr<double> v = OneNumber(flags, name);
+    if (!v.ok()) return v.status();
+    *value = *v;
   }
   if (flags.Has("box")) {
     const StatusOr<std::vector<double>> b = flags.Doubles("box", 5, {2});
-    if (!b.ok() || !((*b)[3] > 0.0 && (*b)[4] > 0.0)) {
-      std::fprintf(stderr, "palletctl dock: --box: x,y,theta,size_x,size_y with positive sizes\n");
-      return kExitBadInput;
-    }
+    if (!b.ok() || !((*b)[3] > 0.0 && (*b)[4] > 0.0))
+      return Status::InvalidArgument("--box: x,y,theta,size_x,size_y with positive sizes");
     SceneBox box;
     box.pose = {(*b)[0], (*b)[1], (*b)[2]};
     box.size_x = (*b)[3];
     box.size_y = (*b)[4];
-    options.boxes.push_back(box);
+    options->boxes.push_back(box);
   }
-  if (std::string error; !options.IsValid(&error)) {
-    std::fprintf(stderr, "palletctl dock: %s\n", error.c_str());
-    return kExitBadInput;
+  return Status::Ok();
+}
+
+StatusOr<SimulatedTruckOptions> ParseTruckOptions(const CommandLine& flags) {
+  SimulatedTruckOptions options;
+  if (flags.Has("truck")) options.truck_id = *flags.Value("truck");
+  if (flags.Has("vehicle")) {
+    const std::string kind = *flags.Value("vehicle");
+    if (kind != "forklift" && kind != "diff")
+      return Status::InvalidArgument("--vehicle: forklift or diff, not '" + kind + "'");
+    options.vehicle = kind == "forklift" ? VehicleKind::kForklift : VehicleKind::kDifferentialDrive;
   }
-  std::FILE* record = nullptr;
-  if (flags.Has("record")) {
-    record = std::fopen(flags.Value("record")->c_str(), "w");
-    if (record == nullptr) {
-      std::fprintf(stderr, "palletctl dock: --record: cannot write %s\n",
-                   flags.Value("record")->c_str());
-      return kExitBadInput;
+  if (flags.Has("pallet")) {
+    const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
+    if (!p.ok()) return p.status();
+    options.pallet = {(*p)[0], (*p)[1], (*p)[2]};
+  }
+  if (flags.Has("prior-error")) {
+    const StatusOr<std::vector<double>> e = flags.Doubles("prior-error", 2, {1});
+    if (!e.ok()) return e.status();
+    options.prior_position_error = (*e)[0];
+    options.prior_heading_error = (*e)[1];
+  }
+  const StatusOr<long long> seed = flags.Integer("seed", 1);
+  if (!seed.ok() || *seed < 0) return Status::InvalidArgument("--seed: must be an integer >= 0");
+  options.seed = static_cast<std::uint64_t>(*seed);
+  if (Status s = ParsePacingAndScene(flags, &options); !s.ok()) return s;
+  if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
+  return options;
+}
+
+// What --plot draws, gathered from the server's answers as the truck reads
+// them: the path it announced, the estimate and following error of each
+// command on it.
+class DockPlotRecorder {
+ public:
+  void Observe(const v1::DockResponse& r) {
+    if (r.has_path()) {
+      if (r.path_id() != path_id_) plot_.following_error.clear();
+      path_id_ = r.path_id();
+      plot_.planned.clear();
+      for (const v1::PathSample& p : r.path().samples()) plot_.planned.emplace_back(p.x(), p.y());
+      if (r.path().samples_size() > 0)
+        plot_.path_length = r.path().samples(r.path().samples_size() - 1).s();
+      const v1::Posture& g = r.path().goal();
+      plot_.goal = Pose2d{g.x(), g.y(), g.theta()};
+    } else if (r.has_command()) {
+      const v1::DockCommand& c = r.command();
+      plot_.estimated.emplace_back(c.estimate().x(), c.estimate().y());
+      if (c.path_id() != 0 && c.path_id() == path_id_)
+        plot_.following_error.emplace_back(plot_.path_length - c.remaining(), c.lateral_error());
     }
-    options.record = record;
   }
-  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
-  if (!tls.ok()) {
-    std::fprintf(stderr, "palletctl dock: %s\n", tls.status().message().c_str());
-    return kExitBadInput;
+
+  DockingPlot Finish(const SimulatedTruckOptions& options, const SimulatedTruckResult& r) {
+    for (const Pose2d& p : r.trajectory) plot_.driven.push_back(p.Translation());
+    if (const StatusOr<PalletModel> model = BuiltinModel("euro"); model.ok())
+      plot_.pallet = ModelOutline(*model, options.pallet);
+    plot_.start = Eigen::Vector2d::Zero();
+    plot_.frame = "truck's start frame = odometry frame";
+    plot_.following_error_label = "lateral following error the server estimated";
+    char title[256];
+    std::snprintf(title, sizeof(title),
+                  "truck %s via the server: %s; final error %+.1f mm along, %+.1f mm across, "
+                  "%+.2f deg",
+                  options.truck_id.c_str(), r.final_state.empty() ? "no end" : r.final_state.c_str(),
+                  1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error));
+    plot_.title = title;
+    return plot_;
   }
-  client::PalletdockClient client(*flags.Value("server"), *tls);
-  if (!ServerReachable(client)) {
-    if (record != nullptr) std::fclose(record);
-    return kExitFailure;
+
+ private:
+  DockingPlot plot_;
+  std::uint64_t path_id_ = 0;
+};
+
+void PrintFitErrors(const SimulatedTruckResult& r) {
+  // The fits against the simulated truth (x along the pallet's axis).
+  double along = 0.0, across = 0.0, heading = 0.0;
+  int n = 0;
+  for (const SimulatedTruckResult::FitError& e : r.fit_errors) {
+    if (e.initial) continue;
+    along = std::max(along, std::abs(e.along));
+    across = std::max(across, std::abs(e.across));
+    heading = std::max(heading, std::abs(e.heading));
+    ++n;
   }
-  const SimulatedTruckResult r = RunSimulatedTruck(client, options);
-  if (record != nullptr) std::fclose(record);
-  if (!r.status.ok()) {
-    std::fprintf(stderr, "palletctl dock: %s\n", client::DescribeStatus(r.status).c_str());
-    return r.status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput
-                                                                       : kExitFailure;
-  }
+  if (n > 0)
+    std::printf(
+        "re-localization error against the truth (%d fits): up to %.1f mm along the pallet, "
+        "%.1f mm across, %.2f deg\n",
+        n, 1e3 * along, 1e3 * across, RadToDeg(heading));
+}
+
+void PrintReport(const SimulatedTruckOptions& options, const SimulatedTruckResult& r) {
   std::printf("truck %s: %s after %.2f s%s%s\n", options.truck_id.c_str(),
               r.final_state.empty() ? "no final state" : r.final_state.c_str(), r.duration,
               r.reason.empty() ? "" : ": ", r.reason.c_str());
@@ -210,23 +239,7 @@ int Simulate(const CommandLine& flags) {
       "applied)\n",
       r.scans_sent, r.odometry_sent, r.commands_received, r.localizations,
       r.relocalizations_applied);
-  {
-    // The fits against the simulated truth (x along the pallet's axis).
-    double along = 0.0, across = 0.0, heading = 0.0;
-    int n = 0;
-    for (const SimulatedTruckResult::FitError& e : r.fit_errors) {
-      if (e.initial) continue;
-      along = std::max(along, std::abs(e.along));
-      across = std::max(across, std::abs(e.across));
-      heading = std::max(heading, std::abs(e.heading));
-      ++n;
-    }
-    if (n > 0)
-      std::printf(
-          "re-localization error against the truth (%d fits): up to %.1f mm along the pallet, "
-          "%.1f mm across, %.2f deg\n",
-          n, 1e3 * along, 1e3 * across, RadToDeg(heading));
-  }
+  PrintFitErrors(r);
   if (r.images_sent > 0)
     std::printf("vision: %d images sent, up to %d laser points removed in one localization\n",
                 r.images_sent, r.max_points_removed_by_vision);
@@ -240,7 +253,71 @@ int Simulate(const CommandLine& flags) {
               1e3 * Percentile(r.command_latencies, 0.5),
               1e3 * Percentile(r.command_latencies, 0.99),
               1e3 * Percentile(r.command_latencies, 1.0));
-  return r.final_state == "docked" ? kExitOk : kExitFailure;
+}
+
+// A file the run will write, opened now so that a bad name fails before the
+// docking. Null (and said on stderr) when it cannot be written.
+std::FILE* OpenOutput(const char* flag, const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "w");
+  if (file == nullptr)
+    std::fprintf(stderr, "palletctl dock: --%s: cannot write %s\n", flag, path.c_str());
+  return file;
+}
+
+int Simulate(const CommandLine& flags) {
+  StatusOr<SimulatedTruckOptions> parsed = ParseTruckOptions(flags);
+  if (!parsed.ok()) {
+    std::fprintf(stderr, "palletctl dock: %s\n", parsed.status().message().c_str());
+    return kExitBadInput;
+  }
+  SimulatedTruckOptions& options = *parsed;
+  const std::optional<std::string> plot_file = flags.Value("plot");
+  if (plot_file && !HasPngSuffix(*plot_file)) {
+    std::fprintf(stderr, "palletctl dock: --plot: '%s' does not end in .png\n", plot_file->c_str());
+    return kExitBadInput;
+  }
+  const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
+  if (!tls.ok()) {
+    std::fprintf(stderr, "palletctl dock: %s\n", tls.status().message().c_str());
+    return kExitBadInput;
+  }
+  std::FILE* record = nullptr;
+  if (flags.Has("record") && (record = OpenOutput("record", *flags.Value("record"))) == nullptr)
+    return kExitBadInput;
+  if (plot_file) {
+    std::FILE* probe = OpenOutput("plot", *plot_file);
+    if (probe == nullptr) {
+      if (record != nullptr) std::fclose(record);
+      return kExitBadInput;
+    }
+    std::fclose(probe);
+  }
+  options.record = record;
+  DockPlotRecorder recorder;
+  if (plot_file) {
+    options.keep_trajectory = true;
+    options.observer = [&recorder](const v1::DockResponse& r) { recorder.Observe(r); };
+  }
+  client::PalletdockClient client(*flags.Value("server"), *tls);
+  const bool reachable = ServerReachable(client);
+  const SimulatedTruckResult r =
+      reachable ? RunSimulatedTruck(client, options) : SimulatedTruckResult{};
+  if (record != nullptr) std::fclose(record);
+  if (!reachable) return kExitFailure;
+  if (!r.status.ok()) {
+    std::fprintf(stderr, "palletctl dock: %s\n", client::DescribeStatus(r.status).c_str());
+    return r.status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput
+                                                                       : kExitFailure;
+  }
+  PrintReport(options, r);
+  int status = r.final_state == "docked" ? kExitOk : kExitFailure;
+  if (plot_file) {
+    if (Status s = WriteDockingPlot(*plot_file, recorder.Finish(options, r)); !s.ok()) {
+      std::fprintf(stderr, "palletctl dock: --plot: %s\n", s.message().c_str());
+      status = kExitFailure;
+    }
+  }
+  return status;
 }
 
 int Replay(const CommandLine& flags) {
@@ -328,12 +405,16 @@ int RunDock(const std::vector<std::string>& args) {
   if (const std::optional<int> done = ParseCommandLine(
           "dock", args,
           {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record", "replay",
-           "camera-rate", "box", "max-rate", "latency", "jitter", "loss"},
+           "camera-rate", "box", "max-rate", "latency", "jitter", "loss", "plot"},
           {"simulate", "realtime"}, kUsage, &flags))
     return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {
     std::fprintf(stderr, "palletctl dock: give --server and one of --simulate, --replay\n\n%s",
                  kUsage);
+    return kExitBadInput;
+  }
+  if (flags.Has("replay") && flags.Has("plot")) {
+    std::fprintf(stderr, "palletctl dock: --plot: only with --simulate (a replay has no truth)\n");
     return kExitBadInput;
   }
   return flags.Has("simulate") ? Simulate(flags) : Replay(flags);

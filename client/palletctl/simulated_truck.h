@@ -67,6 +67,8 @@ struct SimulatedTruckOptions {
   // When set, called with every response the truck reads (after the
   // client library's stale-path filter).
   std::function<void(const v1::DockResponse&)> observer;
+  // Keep the true pose of every odometry tick (SimulatedTruckResult::trajectory).
+  bool keep_trajectory = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -114,6 +116,9 @@ struct SimulatedTruckResult {
     std::set<std::uint64_t> driven_paths;
   };
   std::vector<StreamRecord> streams;
+  // The truck's true pose at every odometry tick and at rest, in its start
+  // frame (with options.keep_trajectory).
+  std::vector<Pose2d> trajectory;
 };
 
 // Runs one docking to its end (docked, aborted, stream failure or max_time).

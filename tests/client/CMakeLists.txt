@@ -10,6 +10,13 @@ target_compile_definitions(palletctl_cli_frictions_test PRIVATE
                            PALLETDOCK_VERSION="${PROJECT_VERSION}")
 add_dependencies(palletctl_cli_frictions_test palletdockd)
 
+# The docking pictures, dock --simulate --plot against the built palletdockd.
+palletdock_add_test(palletctl_plot_test palletctl_plot_test.cc
+  ${PROJECT_SOURCE_DIR}/tests/server/server_process.cc LIBS palletdock_client palletdock_adapters)
+target_compile_definitions(palletctl_plot_test PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
+                                                       PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(palletctl_plot_test palletctl palletdockd)
+
 palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
 palletdock_add_test(metrics_scrape_test metrics_scrape_test.cc LIBS palletdock_client)
 

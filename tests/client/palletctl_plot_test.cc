@@ -1,0 +1,92 @@
+// The docking pictures: simulate-dock --plot and dock --simulate --plot
+// (against a real palletdockd), their legend and the bad input to --plot.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "tests/client/palletctl_runner.h"
+#include "tests/server/server_process.h"
+
+namespace palletdock {
+namespace {
+
+// The docking goal's arrow colour (BGR) in client/palletctl/docking_plot.cc.
+const cv::Vec3b kGoalGreen(0, 140, 0);
+
+// Pixels of `colour` in rows [top, bottom) of `image`.
+int CountColour(const cv::Mat& image, const cv::Vec3b& colour, int top, int bottom) {
+  int n = 0;
+  for (int y = top; y < bottom; ++y)
+    for (int x = 0; x < image.cols; ++x) n += image.at<cv::Vec3b>(y, x) == colour;
+  return n;
+}
+
+// The legend is the band under the title (docking_plot.cc: kTop = 110 px),
+// the map below it: the green arrow must be in both.
+void ExpectGoalInLegendAndMap(const std::string& png) {
+  const cv::Mat image = cv::imread(png);
+  ASSERT_FALSE(image.empty()) << png;
+  EXPECT_EQ(image.cols, 1000);
+  EXPECT_GT(CountColour(image, kGoalGreen, 30, 100), 20) << "no goal arrow in the legend";
+  EXPECT_GT(CountColour(image, kGoalGreen, 110, 640), 20) << "no goal arrow on the map";
+}
+
+class PalletctlPlotTest : public PalletctlTest {};
+
+TEST_F(PalletctlPlotTest, SimulateDockPlotHasTheGoalInItsLegend) {
+  const std::string png = (dir_ / "dock.png").string();
+  const Outcome run = Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot " + png);
+  ASSERT_EQ(run.exit_status, 0) << run.err;
+  ExpectGoalInLegendAndMap(png);
+  EXPECT_NE(Palletctl("simulate-dock --help").out.find("(mm)"), std::string::npos);
+}
+
+TEST_F(PalletctlPlotTest, SimulateDockPlotBadInput) {
+  Outcome run = Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot " +
+                          (dir_ / "dock.jpg").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("--plot: '" + (dir_ / "dock.jpg").string() + "' does not end in .png"),
+            std::string::npos)
+      << run.err;
+  run = Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot");
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("--plot"), std::string::npos) << run.err;
+  // Exit 1 when a file cannot be written (simulate-dock --help).
+  run = Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot " +
+                  (dir_ / "missing" / "dock.png").string());
+  EXPECT_EQ(run.exit_status, 1);
+  EXPECT_NE(run.err.find("dock.png: cannot write the plot"), std::string::npos) << run.err;
+}
+
+TEST_F(PalletctlPlotTest, DockPlotBadInputFailsBeforeDocking) {
+  // No server behind this address: each refusal must come before any attempt to reach one.
+  const std::string server = "--server 127.0.0.1:9";
+  Outcome run = Palletctl("dock --simulate " + server + " --plot " + (dir_ / "d.gif").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("does not end in .png"), std::string::npos) << run.err;
+  run = Palletctl("dock --simulate " + server + " --plot " + (dir_ / "no" / "d.png").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("--plot: cannot write"), std::string::npos) << run.err;
+  const std::string log = Write("log.jsonl", "");
+  run = Palletctl("dock " + server + " --replay " + log + " --plot " + (dir_ / "d.png").string());
+  EXPECT_EQ(run.exit_status, 2);
+  EXPECT_NE(run.err.find("--plot: only with --simulate"), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find("attempt"), std::string::npos) << run.err;
+}
+
+TEST_F(PalletctlPlotTest, DockSimulatePlotThroughAServer) {
+  testing::ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  const std::string png = (dir_ / "dock.png").string();
+  const Outcome run =
+      Palletctl("dock --simulate --server " + server.address() + " --plot " + png);
+  ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
+  ExpectGoalInLegendAndMap(png);
+  server.Stop(SIGTERM, 30.0);
+}
+
+}  // namespace
+}  // namespace palletdock
