@@ -24,5 +24,6 @@ add_executable(palletctl
 )
 target_link_libraries(palletctl PRIVATE palletdock_core palletdock_adapters palletdock_client)
 target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
+install(TARGETS palletctl RUNTIME DESTINATION bin)
 
 add_subdirectory(python)

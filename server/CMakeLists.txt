@@ -48,3 +48,5 @@ target_link_libraries(palletdock_server PUBLIC
 add_executable(palletdockd main.cc)
 target_link_libraries(palletdockd PRIVATE palletdock_server)
 target_compile_definitions(palletdockd PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
+# cmake --install build [--prefix DIR]: DIR/bin/palletdockd (README "Install").
+install(TARGETS palletdockd RUNTIME DESTINATION bin)

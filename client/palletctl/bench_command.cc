@@ -40,6 +40,8 @@ constexpr char kUsage[] =
     "Loads a palletdockd server and prints throughput and latency percentiles, with a\n"
     "progress line on stderr while it runs.\n"
     "\n"
+    "  --duration S    seconds of load on the server; with the baselines of --rpc\n"
+    "                  localize the run takes about 3 S in all (said when it starts)\n"
     "  --rpc localize  (default) N callers, each on its own connection (all driven\n"
     "                  by one thread), send Localize back to back for S seconds,\n"
     "                  cycling over K seeded simulated scenes (10 scans of a SICK\n"
@@ -153,6 +155,18 @@ bool ServerCounters(const std::string& metrics, double* cpu_seconds, double* cal
 int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
                   double seconds, int scenes, bool baseline, int rounds,
                   const std::optional<std::string>& metrics) {
+  {
+    // --duration is each phase's time: say what the whole run takes.
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int phases = baseline ? (cores > 1 ? 3 : 2) : 1;
+    if (phases > 1)
+      std::fprintf(stderr,
+                   "palletctl bench: %g s against the server, and as long for each in-process "
+                   "baseline (1 thread%s), in %d rounds: about %g s in all (--no-baseline: "
+                   "%g s)\n",
+                   seconds, cores > 1 ? (", " + std::to_string(cores) + " threads").c_str() : "",
+                   rounds, phases * seconds, seconds);
+  }
   const std::vector<LocalizeRequest> requests = Scenes(scenes);
   const PalletModel euro = *BuiltinModel("euro");
   std::vector<v1::LocalizeCall> calls;

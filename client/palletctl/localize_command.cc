@@ -335,6 +335,17 @@ int RunLocalize(const std::vector<std::string>& args) {
       return read.status().code() == StatusCode::kInternal ? kExitFailure : kExitBadInput;
     }
     calibration = std::move(read).value();
+    // An intrinsics file (calibrate intrinsics) puts the camera at the LIDAR
+    // looking along its x axis' normal: no laser point projects in front of
+    // it, and the filter silently removes nothing.
+    if (calibration->rotation.isIdentity() && calibration->translation.isZero() &&
+        !calibration->extrinsic_rms)
+      std::fprintf(stderr,
+                   "palletctl localize: warning: --calib %s has no LIDAR-to-camera extrinsics "
+                   "(identity rotation, zero translation: an intrinsics-only file?); the colour "
+                   "filter will remove nothing. Run palletctl calibrate extrinsics --intrinsics "
+                   "%s ... for the file to use here\n",
+                   flags.Value("calib")->c_str(), flags.Value("calib")->c_str());
   }
   if (flags.Has("colour-model") && !calibration) {
     std::fprintf(stderr, "palletctl localize: --colour-model needs --image or --image-dir\n");

@@ -1,5 +1,7 @@
 // The docking pictures: simulate-dock --plot and dock --simulate --plot
-// (against a real palletdockd), their legend and the bad input to --plot.
+// (against a real palletdockd), their legend and the bad input to --plot;
+// and the last frictions of a new user: what bench's --duration takes, an
+// intrinsics-only --calib.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -86,6 +88,48 @@ TEST_F(PalletctlPlotTest, DockSimulatePlotThroughAServer) {
   ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
   ExpectGoalInLegendAndMap(png);
   server.Stop(SIGTERM, 30.0);
+}
+
+TEST_F(PalletctlPlotTest, BenchSaysHowLongItRuns) {
+  testing::ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({}, &error)) << error;
+  Outcome run = Palletctl("bench --server " + server.address() +
+                          " --concurrency 1 --duration 0.6 --rounds 1 --scenes 1");
+  EXPECT_EQ(run.exit_status, 0) << run.err;
+  EXPECT_NE(run.err.find("0.6 s against the server, and as long for each in-process baseline"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("(--no-baseline: 0.6 s)"), std::string::npos) << run.err;
+  run = Palletctl("bench --server " + server.address() +
+                  " --concurrency 1 --duration 0.3 --no-baseline --scenes 1");
+  EXPECT_EQ(run.exit_status, 0) << run.err;
+  EXPECT_EQ(run.err.find("baseline"), std::string::npos) << run.err;
+  server.Stop(SIGTERM, 30.0);
+}
+
+TEST_F(PalletctlPlotTest, IntrinsicsOnlyCalibrationWarns) {
+  const std::string out = (dir_ / "cam").string();
+  ASSERT_EQ(Palletctl("simulate-scan --kind adjacent --seed 3 --count 1 --image --out " + out)
+                .exit_status,
+            0);
+  const std::string scene = out + "/scene-0001.json", image = out + "/scene-0001.png";
+  // The simulated camera's calibration has its extrinsics: no warning.
+  Outcome run = Palletctl("localize --local --image " + image + " --calib " + out +
+                          "/calib.json " + scene);
+  EXPECT_EQ(run.exit_status, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  // What calibrate intrinsics writes: no rotation, no translation.
+  const std::string intrinsics = Write(
+      "intrinsics.json",
+      R"({"image_width":640,"image_height":480,"camera_matrix":[330,0,320,0,330,240,0,0,1],)"
+      R"("dist_coeffs":[-0.12,0.02,0,0,0],"rotation":[1,0,0,0,1,0,0,0,1],"translation":[0,0,0],)"
+      R"("reprojection_rms":0.2})");
+  run = Palletctl("localize --local --image " + image + " --calib " + intrinsics + " " + scene);
+  EXPECT_NE(run.err.find("warning: --calib " + intrinsics + " has no LIDAR-to-camera extrinsics"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("palletctl calibrate extrinsics"), std::string::npos) << run.err;
 }
 
 }  // namespace
