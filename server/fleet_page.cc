@@ -41,9 +41,19 @@ void FleetPage::AddTo(HttpEndpoint* http) {
   http->AddPage("/fleet.json", [this](const HttpRequest&) {
     HttpResponse response;
     response.content_type = "application/json";
-    response.body = FleetJson(Snapshot());
+    response.body = Json();
     return response;
   });
+}
+
+std::string FleetPage::Json() {
+  std::lock_guard<std::mutex> lock(json_mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  if (json_.empty() || now - json_time_ >= kJsonMaxAge) {
+    json_ = FleetJson(Snapshot());
+    json_time_ = now;
+  }
+  return json_;
 }
 
 FleetSnapshot FleetPage::Snapshot() {

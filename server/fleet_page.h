@@ -35,6 +35,11 @@ class FleetPage {
   // What /fleet.json reports now.
   FleetSnapshot Snapshot();
 
+  // /fleet.json's body: at most kJsonMaxAge old, so that any number of open
+  // pages cost at most a few snapshots a second.
+  std::string Json();
+  static constexpr std::chrono::milliseconds kJsonMaxAge{500};
+
  private:
   struct CounterSample {
     std::chrono::steady_clock::time_point time;
@@ -50,6 +55,9 @@ class FleetPage {
   std::mutex mutex_;
   // Counter totals, at most one per second, kept for the rates' window.
   std::deque<CounterSample> samples_;
+  std::mutex json_mutex_;  // held while a snapshot is made: callers wait for it
+  std::string json_;
+  std::chrono::steady_clock::time_point json_time_;
 };
 
 }  // namespace palletdock::server

@@ -1,6 +1,7 @@
 #include "server/fleet_snapshot.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -32,9 +33,10 @@ class Json {
       out_ += "null";
       return;
     }
-    char text[64];
-    std::snprintf(text, sizeof(text), "%.*f", decimals, v);
-    out_ += text;
+    char text[64];  // to_chars: a few times faster than printf, and locale-free
+    const std::to_chars_result end =
+        std::to_chars(text, text + sizeof(text), v, std::chars_format::fixed, decimals);
+    out_.append(text, end.ptr);
   }
   void Int(long long v) {
     Comma();
@@ -79,17 +81,19 @@ class Json {
   bool fresh_ = true;
 };
 
-void Point(Json& j, const Eigen::Vector2d& p) {
+void Point(Json& j, const Eigen::Vector2d& p, int decimals = 3) {
   j.Open('[');
-  j.Number(p.x(), 3);
-  j.Number(p.y(), 3);
+  j.Number(p.x(), decimals);
+  j.Number(p.y(), decimals);
   j.Close(']');
 }
 
+// Long lists to the centimetre: a drawing a few hundred pixels across shows
+// no finer, and the document stays small (docs/api.md).
 void Points(Json& j, const char* key, const std::vector<Eigen::Vector2d>& points) {
   j.Key(key);
   j.Open('[');
-  for (const Eigen::Vector2d& p : points) Point(j, p);
+  for (const Eigen::Vector2d& p : points) Point(j, p, 2);
   j.Close(']');
 }
 

@@ -5,7 +5,6 @@
 #include <utility>
 
 #include "core/localize/point_filter.h"
-#include "core/model/model_deviation.h"
 
 namespace palletdock::server {
 namespace {
@@ -27,12 +26,15 @@ std::vector<Eigen::Vector2d> Thinned(const std::vector<Eigen::Vector2d>& points,
   return kept;
 }
 
-std::vector<Eigen::Vector2d> ScanReturns(const LaserScan& scan) {
+// The returns of `scan` within `reach` of `centre`.
+std::vector<Eigen::Vector2d> ScanReturns(const LaserScan& scan, const Eigen::Vector2d& centre,
+                                         double reach) {
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i < static_cast<int>(scan.ranges.size()); ++i) {
     if (!scan.IsReturn(i)) continue;
     const double a = scan.BeamAngle(i), r = scan.ranges[i];
-    points.emplace_back(r * std::cos(a), r * std::sin(a));
+    const Eigen::Vector2d p(r * std::cos(a), r * std::sin(a));
+    if ((p - centre).norm() <= reach) points.push_back(p);
   }
   return points;
 }
@@ -109,13 +111,12 @@ void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
 
 void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
                              const StatusOr<LocalizeResult>& result) {
-  // Built outside the lock: the page's copy waits only for the swap.
   LocalizationView l;
   l.time = WallSeconds();
   l.initial = initial;
   l.prior = request.prior;
   l.window = request.search;
-  if (!request.scans.empty()) l.points = Thinned(ScanReturns(request.scans.back()), kMaxScanPoints);
+  ModelDeviation deviation;
   if (!result.ok()) {
     l.reason = result.status().message();
   } else {
@@ -126,21 +127,16 @@ void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
     l.vision_fallback_reason = r.diagnostics.filter_fallback_reason;
     l.seconds = r.diagnostics.elapsed_seconds;
     l.points_in_region = r.diagnostics.points_in_region;
-    const ModelDeviation* deviation = nullptr;
     if (l.accepted) {
       l.pose = r.pallets.front().pose;
       l.match_ratio = r.pallets.front().match_ratio;
-      deviation = &r.pallets.front().deviation;
+      deviation = r.pallets.front().deviation;
       l.ellipse = PositionEllipse(r.pallets.front().covariance.topLeftCorner<2, 2>(), kEllipseSigmas);
     } else if (r.best_rejected) {
       l.pose = r.best_rejected->pose;
       l.match_ratio = r.best_rejected->match_ratio;
-      deviation = &r.best_rejected->deviation;
+      deviation = r.best_rejected->deviation;
       if (l.reason.empty()) l.reason = r.best_rejected->reason;
-    }
-    if (l.pose) {  // drawn as localize --plot draws it: the model with the fit's deviation
-      StatusOr<PalletModel> drawn = WithDeviation(*model_, *deviation);
-      l.outline = ModelOutline(drawn.ok() ? *drawn : *model_, *l.pose);
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -148,6 +144,24 @@ void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
   if (l.accepted) ++view_.localizations_accepted;
   view_.updated = l.time;
   view_.last_localization = std::move(l);
+  last_scan_ = request.scans.empty() ? LaserScan() : request.scans.back();
+  last_deviation_ = deviation;
+}
+
+void SessionTrace::Draw(const LaserScan& scan, const ModelDeviation& deviation,
+                        TruckView* view) const {
+  if (!view->last_localization) return;
+  LocalizationView& l = *view->last_localization;
+  if (l.pose) {  // drawn as localize --plot draws it: the model with the fit's deviation
+    StatusOr<PalletModel> drawn = WithDeviation(*model_, deviation);
+    l.outline = ModelOutline(drawn.ok() ? *drawn : *model_, *l.pose);
+  }
+  // The pallet with its surroundings and the search window (as localize --plot).
+  const Eigen::Vector2d centre = l.pose    ? l.pose->Translation()
+                                 : l.prior ? l.prior->Translation()
+                                           : Eigen::Vector2d::Zero();
+  const double reach = model_->BoundingRadius() + l.window.radius + 0.6;
+  l.points = Thinned(ScanReturns(scan, centre, reach), kMaxScanPoints);
 }
 
 void SessionTrace::Parked() {
@@ -172,8 +186,17 @@ void SessionTrace::Ended(const std::string& why) {
 }
 
 TruckView SessionTrace::View() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return view_;
+  TruckView view;
+  LaserScan scan;
+  ModelDeviation deviation;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    view = view_;
+    scan = last_scan_;
+    deviation = last_deviation_;
+  }
+  Draw(scan, deviation, &view);
+  return view;
 }
 
 }  // namespace palletdock::server

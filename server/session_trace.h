@@ -13,7 +13,9 @@
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer.h"
 #include "core/model/model_outline.h"
+#include "core/model/model_deviation.h"
 #include "core/model/pallet_model.h"
+#include "core/scan/laser_scan.h"
 #include "palletdock/v1/palletdock_service.pb.h"
 
 namespace palletdock::server {
@@ -39,7 +41,9 @@ struct LocalizationView {
   std::string vision_fallback_reason;
   double seconds = 0.0;  // the localizer's time
   int points_in_region = 0;
-  std::vector<Eigen::Vector2d> points;  // the last scan's returns, at most kMaxScanPoints
+  // The last scan's returns around the pallet and its search window (what
+  // the drawing shows), at most kMaxScanPoints.
+  std::vector<Eigen::Vector2d> points;
   std::optional<Pose2d> pose;           // the fitted (or best rejected) pallet
   std::vector<BlockOutline> outline;    // its model's blocks at `pose`
   CovarianceEllipse ellipse;            // 3-sigma position ellipse (zero when rejected)
@@ -83,9 +87,11 @@ struct TruckView {
 // however long a docking runs.
 class SessionTrace {
  public:
-  static constexpr size_t kMaxScanPoints = 720;
-  static constexpr size_t kMaxPathPoints = 400;
-  static constexpr size_t kMaxTrajectoryPoints = 600;
+  // The page's drawings are a few hundred pixels wide: more points would
+  // only make /fleet.json longer.
+  static constexpr size_t kMaxScanPoints = 360;
+  static constexpr size_t kMaxPathPoints = 200;
+  static constexpr size_t kMaxTrajectoryPoints = 200;
   static constexpr size_t kMaxEvents = 16;
 
   SessionTrace(std::string truck_id, std::string model, bool camera,
@@ -109,11 +115,18 @@ class SessionTrace {
 
  private:
   void AddEvent(const std::string& kind, const std::string& detail);  // mutex_ held
+  // Fills the drawing of view->last_localization from the raw answer (the
+  // page's thread, outside the lock).
+  void Draw(const LaserScan& scan, const ModelDeviation& deviation, TruckView* view) const;
 
   const std::string truck_id_;
   const std::shared_ptr<const PalletModel> model_;
   mutable std::mutex mutex_;
   TruckView view_;
+  // The last localization's scan and the fit's deviation: drawn only when a
+  // page asks (View), so that the session's thread only copies them.
+  LaserScan last_scan_;
+  ModelDeviation last_deviation_;
   size_t trajectory_stride_ = 1;  // commands per kept trajectory point
   size_t commands_ = 0;
 };

@@ -16,3 +16,7 @@ endforeach()
 if(TARGET localizer_benchmark)
   target_link_libraries(localizer_benchmark PRIVATE palletdock_adapters)
 endif()
+
+# What the fleet page costs the server (docs/operations.md "Fleet page").
+palletdock_add_benchmark(fleet_page_benchmark fleet_page_benchmark.cc)
+target_link_libraries(fleet_page_benchmark PRIVATE palletdock_server)
