@@ -96,7 +96,9 @@ void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
       std::vector<Eigen::Vector2d>& t = view_.trajectory;
       if (!t.empty() && (t.back() - estimate.Translation()).norm() < kMinTrajectoryStep) continue;
       if (t.size() >= kMaxTrajectoryPoints) {  // keep the whole drive, at half the density
-        t = Thinned(t, kMaxTrajectoryPoints / 2);
+        std::vector<Eigen::Vector2d> half;
+        for (size_t i = 0; i < t.size(); i += 2) half.push_back(t[i]);
+        t.swap(half);
         trajectory_stride_ *= 2;
       }
       t.push_back(estimate.Translation());

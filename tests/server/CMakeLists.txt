@@ -29,6 +29,9 @@ add_dependencies(fault_resume_integration_test palletdockd)
 # The work pool's wake-ups, bound and drain on a portless gRPC server.
 palletdock_add_test(work_pool_test work_pool_test.cc LIBS palletdock_server)
 
+# The fleet page's per-session trace: bounded lists, its drawing, the registry's list.
+palletdock_add_test(session_trace_test session_trace_test.cc LIBS palletdock_server)
+
 # grpc.health.v1 Check and Watch over an in-process channel.
 palletdock_add_test(health_service_test health_service_test.cc LIBS palletdock_server)
 

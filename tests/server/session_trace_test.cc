@@ -1,0 +1,139 @@
+// The fleet page's per-session record: bounded however long a docking runs,
+// and what it draws computed right (known ellipse axes, block corners).
+#include "server/session_trace.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "core/common/metrics_sink.h"
+#include "core/model/builtin_models.h"
+#include "server/dock_session_slot.h"
+#include "server/fleet_snapshot.h"
+#include "server/session_registry.h"
+
+namespace palletdock::server {
+namespace {
+
+std::shared_ptr<const PalletModel> Euro() {
+  return std::make_shared<const PalletModel>(*BuiltinModel("euro"));
+}
+
+v1::DockResponse Command(double x) {
+  v1::DockResponse r;
+  r.mutable_command()->mutable_estimate()->set_x(x);
+  r.mutable_command()->set_speed(0.25);
+  r.mutable_command()->set_remaining(10.0 - x);
+  return r;
+}
+
+v1::DockResponse State(v1::DockState state, const std::string& reason) {
+  v1::DockResponse r;
+  r.mutable_state()->set_state(state);
+  r.mutable_state()->set_reason(reason);
+  return r;
+}
+
+TEST(SessionTraceTest, ListsStayBoundedOverALongDocking) {
+  SessionTrace trace("t1", "euro", false, Euro());
+  for (int i = 0; i <= 20000; ++i) trace.Record({Command(0.01 * i)});
+  for (int i = 0; i < 40; ++i)
+    trace.Record({State(i % 2 ? v1::DOCK_STATE_FOLLOWING : v1::DOCK_STATE_FINAL_APPROACH, "")});
+  v1::DockResponse path;
+  for (int i = 0; i < 5000; ++i) path.mutable_path()->add_samples()->set_x(0.001 * i);
+  trace.Record({path});
+  LocalizeRequest request;
+  LaserScan scan;
+  scan.angle_min = -0.5;
+  scan.angle_increment = 1.0 / 9999;
+  scan.range_max = 30.0;
+  scan.ranges.assign(10000, 3.0);  // all within reach of the prior below
+  request.scans = {scan};
+  request.prior = Pose2d{3.0, 0.0, 0.0};
+  trace.Localized(true, request, Status::Internal("no fit"));
+
+  const TruckView view = trace.View();
+  EXPECT_LE(view.trajectory.size(), SessionTrace::kMaxTrajectoryPoints);
+  EXPECT_GE(view.trajectory.size(), SessionTrace::kMaxTrajectoryPoints / 2);
+  // The whole drive, start to end, at a lower density.
+  EXPECT_NEAR(view.trajectory.front().x(), 0.0, 1e-9);
+  EXPECT_GT(view.trajectory.back().x(), 199.0);
+  EXPECT_NEAR(view.estimate->x, 200.0, 1e-9);
+  EXPECT_NEAR(view.remaining, -190.0, 1e-9);
+  EXPECT_EQ(view.events.size(), SessionTrace::kMaxEvents);
+  EXPECT_EQ(view.state, "following");  // the last of the 40
+  EXPECT_LE(view.path.size(), SessionTrace::kMaxPathPoints);
+  EXPECT_NEAR(view.path.back().x(), 4.999, 1e-9);
+  ASSERT_TRUE(view.last_localization);
+  EXPECT_LE(view.last_localization->points.size(), SessionTrace::kMaxScanPoints);
+  EXPECT_GT(view.last_localization->points.size(), 100u);
+  EXPECT_EQ(view.last_localization->reason, "no fit");
+  EXPECT_FALSE(view.last_localization->accepted);
+}
+
+TEST(SessionTraceTest, DrawsTheFitAsLocalizePlotDoes) {
+  SessionTrace trace("t1", "euro", false, Euro());
+  LocalizeResult result;
+  result.accepted = true;
+  LocalizedPallet pallet;
+  pallet.pose = {2.0, 0.5, 0.3};
+  // sigma 1 cm along x, 2 cm along y: the 3-sigma ellipse is 6 cm by 3 cm, its
+  // major axis along y.
+  pallet.covariance = Eigen::Vector3d(1e-4, 4e-4, 1e-6).asDiagonal();
+  pallet.match_ratio = 0.9;
+  result.pallets = {pallet};
+  LocalizeRequest request;
+  request.scans = {LaserScan{}};
+  trace.Localized(false, request, result);
+  const LocalizationView l = *trace.View().last_localization;
+  EXPECT_TRUE(l.accepted);
+  EXPECT_DOUBLE_EQ(l.match_ratio, 0.9);
+  EXPECT_NEAR(l.ellipse.major, 0.06, 1e-9);
+  EXPECT_NEAR(l.ellipse.minor, 0.03, 1e-9);
+  EXPECT_NEAR(std::abs(std::cos(l.ellipse.angle)), 0.0, 1e-9);
+  const PalletModel euro = *BuiltinModel("euro");
+  ASSERT_EQ(l.outline.size(), euro.blocks().size());
+  const PalletBlock& b = euro.blocks()[0];
+  const Eigen::Vector2d corner =
+      pallet.pose.Transform({b.x - 0.5 * b.depth, b.y - 0.5 * b.width});
+  EXPECT_NEAR((l.outline[0][0] - corner).norm(), 0.0, 1e-12);
+}
+
+TEST(SessionTraceTest, RegistryListsLiveThenEndedTrucksEachOnce) {
+  NullMetricsSink metrics;
+  SessionRegistry registry(100, 1e6, 1e6, &metrics);
+  std::vector<std::shared_ptr<DockSessionSlot>> slots;
+  for (int i = 0; i < 30; ++i) {
+    auto slot = std::make_shared<DockSessionSlot>();
+    slot->truck_id = "truck-" + std::to_string(i);
+    slot->trace = std::make_shared<SessionTrace>(slot->truck_id, "euro", false, Euro());
+    ASSERT_EQ(registry.Register(slot, nullptr), SessionRegistry::Outcome::kRegistered);
+    slots.push_back(slot);
+  }
+  // 25 end; the newest 16 of them stay listed, after the 5 live ones.
+  for (int i = 0; i < 25; ++i) {
+    registry.Detach(*slots[i], false);
+  }
+  const auto traces = registry.Traces();
+  ASSERT_EQ(traces.size(), 5u + SessionRegistry::kEndedKept);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(traces[i]->View().ended);
+  EXPECT_EQ(traces[5]->truck_id(), "truck-24");
+  EXPECT_TRUE(traces[5]->View().ended);
+  EXPECT_EQ(traces.back()->truck_id(), "truck-9");
+}
+
+TEST(SessionTraceTest, JsonHasNoNanAndEscapesStrings) {
+  FleetSnapshot snapshot;
+  TruckView truck;
+  truck.truck_id = "a\"b\\c\n";
+  truck.lateral_error = std::nan("");
+  snapshot.trucks = {truck};
+  const std::string json = FleetJson(snapshot);
+  EXPECT_NE(json.find(R"("truck_id":"a\"b\\c\u000a")"), std::string::npos) << json;
+  EXPECT_NE(json.find(R"("lateral_error":null)"), std::string::npos) << json;
+  EXPECT_EQ(json.find("nan"), std::string::npos) << json;
+}
+
+}  // namespace
+}  // namespace palletdock::server
