@@ -119,21 +119,23 @@ function drawMap(t) {
   const svg = el('svg:svg', {viewBox: `0 0 ${SIZE} ${SIZE}`, class: 'map', role: 'img',
                              'aria-label': 'path and trajectory'});
   svg.append(...outlineShapes(view, t.pallet_outline, colour('--pallet'), 1.5));
+  if (t.trajectory.length > 1)
+    svg.append(el('svg:polyline', {points: pts(view, t.trajectory), fill: 'none',
+                                   stroke: colour('--driven'), 'stroke-width': 3, 'stroke-opacity': 0.6,
+                                   class: 'trajectory'}));
   if (t.path.length > 1)
     svg.append(el('svg:polyline', {points: pts(view, t.path), fill: 'none',
                                    stroke: colour('--path'), 'stroke-width': 1.5,
                                    'stroke-dasharray': '5 3', class: 'path'}));
-  if (t.trajectory.length > 1)
-    svg.append(el('svg:polyline', {points: pts(view, t.trajectory), fill: 'none',
-                                   stroke: colour('--driven'), 'stroke-width': 2,
-                                   class: 'trajectory'}));
   if (t.estimate) svg.append(marker(view, t.estimate, 0.12, '#1d2733'));
   svg.append(scaleBar(view));
   return svg;
 }
 
 function fmt(v, digits, unit) {
-  return v === null || v === undefined ? '–' : `${v.toFixed(digits)}${unit ? ' ' + unit : ''}`;
+  if (v === null || v === undefined) return '–';
+  const text = (Math.abs(v) < 0.5 * 10 ** -digits ? 0 : v).toFixed(digits);  // no "-0.0"
+  return `${text}${unit ? ' ' + unit : ''}`;
 }
 
 function ago(now, time) {
@@ -161,7 +163,8 @@ function truckCard(t, now) {
   card.append(dl);
   const why = t.reason || (l && !l.accepted ? l.reason : '');
   if (why && t.state !== 'following' && t.state !== 'final_approach')
-    card.append(el('p', {class: 'reason'}, why));
+    card.append(el('p', {class: 'reason' + (t.state === 'aborted' || (l && !l.accepted) ? ' bad' : '')},
+                   why));
   const drawings = el('div', {class: 'drawings'});
   drawings.append(el('figure', {}, l ? drawLocalization(l) : el('svg:svg', {
     viewBox: `0 0 ${SIZE} ${SIZE}`, class: 'localization'}),
