@@ -149,8 +149,16 @@ TEST(HardeningTest, MetricsListenerAnswersEveryPathAndJunkAndStaysUp) {
   std::string error;
   ASSERT_TRUE(server.Start({}, &error)) << error;
   const int port = server.metrics_port();
-  // A browser's first two requests killed the server (SIGSEGV).
-  for (const char* path : {"/", "/favicon.ico", "/metrics/extra", "/%00", "/../../etc/passwd"}) {
+  // A browser's first two requests killed the server (SIGSEGV). "/" is now the
+  // fleet page (docs/operations.md), and so is "/%00" (civetweb decodes it to
+  // "/" and a NUL, which ends the path).
+  for (const char* path : {"/", "/%00"}) {
+    const std::string answer =
+        HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n");
+    EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << path << ": " << answer;
+    EXPECT_NE(answer.find("text/html"), std::string::npos) << path << ": " << answer;
+  }
+  for (const char* path : {"/favicon.ico", "/metrics/extra", "/../../etc/passwd"}) {
     const std::string answer =
         HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n");
     EXPECT_EQ(answer.rfind("HTTP/1.1 404", 0), 0u) << path << ": " << answer;
