@@ -357,8 +357,8 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->calibration = params->calibration;
   created->colour_model = params->colour_model;
   if (options_->fleet_page)
-    created->trace = std::make_shared<SessionTrace>(truck, created->model_name,
-                                                    created->calibration.has_value(), created->model);
+    created->trace = std::make_shared<SessionTrace>(
+        truck, created->model_name, created->calibration.has_value(), created->model);
   created->session = std::make_unique<DockingSession>(options_->docking, std::move(params).value());
   switch (sessions_->Register(created, context, request.start().replaces_token(),
                               options_->tls.mutual())) {

@@ -32,7 +32,10 @@ void Label(const prometheus::ClientMetric& m, const std::string& name, std::stri
 
 FleetPage::FleetPage(const SessionRegistry* sessions, const WorkPool* pool,
                      std::shared_ptr<prometheus::Registry> metrics, std::string version)
-    : sessions_(sessions), pool_(pool), metrics_(std::move(metrics)), version_(std::move(version)) {}
+    : sessions_(sessions),
+      pool_(pool),
+      metrics_(std::move(metrics)),
+      version_(std::move(version)) {}
 
 void FleetPage::AddTo(HttpEndpoint* http) {
   http->AddPage("/", Asset("text/html; charset=utf-8", kFleetIndexHtml));

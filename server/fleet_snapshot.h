@@ -14,15 +14,15 @@ struct WorkLoad {
   double queued = 0.0;  // tasks waiting for a worker
   double busy = 0.0;    // workers running a task
   int workers = 0;
-  int capacity = 0;     // tasks that may wait
+  int capacity = 0;  // tasks that may wait
 };
 
 // Per-second rates over the last `window` seconds, from the server's counters.
 struct RequestRates {
-  double window = 0.0;                      // s; 0 until two samples exist
-  std::map<std::string, double> requests;   // finished RPCs per s, by rpc
-  double stream_messages = 0.0;             // Dock stream messages received per s
-  double rejected = 0.0;                    // work refused (queue full) per s
+  double window = 0.0;                     // s; 0 until two samples exist
+  std::map<std::string, double> requests;  // finished RPCs per s, by rpc
+  double stream_messages = 0.0;            // Dock stream messages received per s
+  double rejected = 0.0;                   // work refused (queue full) per s
 };
 
 // Everything /fleet.json reports (docs/api.md "Fleet page JSON").

@@ -72,8 +72,8 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                            MetricsPage({server->metrics_.registry(), server->process_metrics_}));
     server->metrics_port_ = server->http_->port();
     if (options.fleet_page) {
-      server->fleet_page_ = std::make_unique<FleetPage>(&server->sessions_, &server->pool_,
-                                                        server->metrics_.registry(), PROJECT_VERSION);
+      server->fleet_page_ = std::make_unique<FleetPage>(
+          &server->sessions_, &server->pool_, server->metrics_.registry(), PROJECT_VERSION);
       server->fleet_page_->AddTo(server->http_.get());
     }
   }

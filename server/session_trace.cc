@@ -50,8 +50,7 @@ std::string DockStateName(v1::DockState state) {
 }
 
 double WallSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 SessionTrace::SessionTrace(std::string truck_id, std::string model, bool camera,
@@ -133,7 +132,8 @@ void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
       l.pose = r.pallets.front().pose;
       l.match_ratio = r.pallets.front().match_ratio;
       deviation = r.pallets.front().deviation;
-      l.ellipse = PositionEllipse(r.pallets.front().covariance.topLeftCorner<2, 2>(), kEllipseSigmas);
+      l.ellipse =
+          PositionEllipse(r.pallets.front().covariance.topLeftCorner<2, 2>(), kEllipseSigmas);
     } else if (r.best_rejected) {
       l.pose = r.best_rejected->pose;
       l.match_ratio = r.best_rejected->match_ratio;

@@ -12,8 +12,8 @@
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer.h"
-#include "core/model/model_outline.h"
 #include "core/model/model_deviation.h"
+#include "core/model/model_outline.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/laser_scan.h"
 #include "palletdock/v1/palletdock_service.pb.h"
@@ -35,7 +35,7 @@ struct LocalizationView {
   double time = 0.0;  // s since the Unix epoch, when its answer came
   bool initial = false;
   bool accepted = false;
-  std::string reason;  // why not accepted
+  std::string reason;        // why not accepted
   double match_ratio = 0.0;  // of the pallet drawn (the best rejected when not accepted)
   std::string vision;        // "off", "applied" or "fallback"
   std::string vision_fallback_reason;
@@ -44,10 +44,10 @@ struct LocalizationView {
   // The last scan's returns around the pallet and its search window (what
   // the drawing shows), at most kMaxScanPoints.
   std::vector<Eigen::Vector2d> points;
-  std::optional<Pose2d> pose;           // the fitted (or best rejected) pallet
-  std::vector<BlockOutline> outline;    // its model's blocks at `pose`
-  CovarianceEllipse ellipse;            // 3-sigma position ellipse (zero when rejected)
-  std::optional<Pose2d> prior;          // the search window's centre
+  std::optional<Pose2d> pose;         // the fitted (or best rejected) pallet
+  std::vector<BlockOutline> outline;  // its model's blocks at `pose`
+  CovarianceEllipse ellipse;          // 3-sigma position ellipse (zero when rejected)
+  std::optional<Pose2d> prior;        // the search window's centre
   SearchWindow window;
 };
 
@@ -55,22 +55,22 @@ struct LocalizationView {
 struct TruckView {
   std::string truck_id;
   std::string model;
-  bool camera = false;    // the truck streams images (vision filter)
-  std::string state;      // "localizing", "following", "final_approach", "docked", "aborted"
-  std::string reason;     // of the last state change
-  bool parked = false;    // its stream broke; kept for a resume
-  bool ended = false;     // over for good (kept for a while for the page)
-  double started = 0.0;   // s since the Unix epoch
+  bool camera = false;   // the truck streams images (vision filter)
+  std::string state;     // "localizing", "following", "final_approach", "docked", "aborted"
+  std::string reason;    // of the last state change
+  bool parked = false;   // its stream broke; kept for a resume
+  bool ended = false;    // over for good (kept for a while for the page)
+  double started = 0.0;  // s since the Unix epoch
   double updated = 0.0;
   // The estimate of the last command (odometry frame), with its speed and
   // following errors.
   std::optional<Pose2d> estimate;
-  double speed = 0.0;          // m/s
-  double remaining = 0.0;      // m of path left
-  double lateral_error = 0.0;  // m
-  std::vector<Eigen::Vector2d> path;        // planned, odometry frame, at most kMaxPathPoints
-  std::vector<Eigen::Vector2d> trajectory;  // estimates driven, at most kMaxTrajectoryPoints
-  std::optional<Pose2d> pallet;             // in the odometry frame
+  double speed = 0.0;                        // m/s
+  double remaining = 0.0;                    // m of path left
+  double lateral_error = 0.0;                // m
+  std::vector<Eigen::Vector2d> path;         // planned, odometry frame, at most kMaxPathPoints
+  std::vector<Eigen::Vector2d> trajectory;   // estimates driven, at most kMaxTrajectoryPoints
+  std::optional<Pose2d> pallet;              // in the odometry frame
   std::vector<BlockOutline> pallet_outline;  // its blocks there
   int localizations = 0;
   int localizations_accepted = 0;

@@ -114,11 +114,11 @@ StatusOr<double> OneNumber(const CommandLine& flags, const char* name) {
 Status ParsePacingAndScene(const CommandLine& flags, SimulatedTruckOptions* options) {
   options->realtime = flags.Has("realtime");
   options->max_message_rate = 500.0;
-  for (auto [name, value] : {std::pair{"max-rate", &options->max_message_rate},
-                             std::pair{"latency", &options->network.latency},
-                             std::pair{"jitter", &options->network.jitter},
-                             std::pair{"loss", &options->network.loss},
-                             std::pair{"camera-rate", &options->image_rate}}) {
+  for (auto [name, value] :
+       {std::pair{"max-rate", &options->max_message_rate},
+        std::pair{"latency", &options->network.latency},
+        std::pair{"jitter", &options->network.jitter}, std::pair{"loss", &options->network.loss},
+        std::pair{"camera-rate", &options->image_rate}}) {
     if (!flags.Has(name)) continue;
     const StatusOr<double> v = OneNumber(flags, name);
     if (!v.ok()) return v.status();
@@ -199,7 +199,8 @@ class DockPlotRecorder {
     std::snprintf(title, sizeof(title),
                   "truck %s via the server: %s; final error %+.1f mm along, %+.1f mm across, "
                   "%+.2f deg",
-                  options.truck_id.c_str(), r.final_state.empty() ? "no end" : r.final_state.c_str(),
+                  options.truck_id.c_str(),
+                  r.final_state.empty() ? "no end" : r.final_state.c_str(),
                   1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error));
     plot_.title = title;
     return plot_;

@@ -53,8 +53,8 @@ MapView FitMap(const DockingPlot& plot) {
   if (plot.start) grow(*plot.start);
   if (!std::isfinite(lo_x)) lo_x = lo_y = 0.0, hi_x = hi_y = 1.0;
   const double w = kWidth - kLeft - kRight, h = kMapHeight - kTop - kBottom;
-  const double scale = std::min(w / std::max(hi_x - lo_x + 0.4, 0.5),
-                                h / std::max(hi_y - lo_y + 0.4, 0.5));
+  const double scale =
+      std::min(w / std::max(hi_x - lo_x + 0.4, 0.5), h / std::max(hi_y - lo_y + 0.4, 0.5));
   // Centred in the plotting area.
   const double cx = 0.5 * (lo_x + hi_x), cy = 0.5 * (lo_y + hi_y);
   return {cx - 0.5 * w / scale, cy - 0.5 * h / scale, scale, kMapHeight};
@@ -182,7 +182,8 @@ Status WriteDockingPlot(const std::string& png_path, const DockingPlot& plot) {
   DrawMap(map, plot);
   DrawFollowingError(image, kMapHeight, plot);
   std::vector<unsigned char> png;
-  if (!cv::imencode(".png", image, png)) return Status::Internal(png_path + ": PNG encoding failed");
+  if (!cv::imencode(".png", image, png))
+    return Status::Internal(png_path + ": PNG encoding failed");
   FILE* out = std::fopen(png_path.c_str(), "wb");
   if (out == nullptr) return Status::InvalidArgument(png_path + ": cannot be written");
   const bool written = std::fwrite(png.data(), 1, png.size(), out) == png.size();

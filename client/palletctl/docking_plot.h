@@ -17,17 +17,17 @@ namespace palletdock::palletctl {
 // path like its Fig. 12. Positions in metres in `frame`.
 struct DockingPlot {
   std::string title;
-  std::string frame;                        // names the map's frame in its axis label
-  std::vector<Eigen::Vector2d> planned;     // the planned path
-  std::vector<Eigen::Vector2d> driven;      // the true path driven
-  std::vector<Eigen::Vector2d> estimated;   // the controller's estimate, if known
-  std::vector<BlockOutline> pallet;         // the true pallet's blocks
+  std::string frame;                       // names the map's frame in its axis label
+  std::vector<Eigen::Vector2d> planned;    // the planned path
+  std::vector<Eigen::Vector2d> driven;     // the true path driven
+  std::vector<Eigen::Vector2d> estimated;  // the controller's estimate, if known
+  std::vector<BlockOutline> pallet;        // the true pallet's blocks
   std::optional<Eigen::Vector2d> start;
-  std::optional<Pose2d> goal;               // the docking goal posture
+  std::optional<Pose2d> goal;  // the docking goal posture
   // (s, lateral error): s in m along the planned path, the error in m.
   std::vector<Eigen::Vector2d> following_error;
-  std::string following_error_label;        // what the error is ("true lateral error")
-  double path_length = 0.0;                 // m
+  std::string following_error_label;  // what the error is ("true lateral error")
+  double path_length = 0.0;           // m
 };
 
 // Whether `path` ends in .png (any case): --plot files are PNG only.

@@ -87,7 +87,8 @@ DockingPlot PlotOf(const DockingSimulationResult& r, const std::optional<Pose2d>
   DockingPlot plot;
   plot.title = title;
   plot.frame = "world frame";
-  for (const PathSample& p : r.plan.Sample(0.01)) plot.planned.emplace_back(p.posture.x, p.posture.y);
+  for (const PathSample& p : r.plan.Sample(0.01))
+    plot.planned.emplace_back(p.posture.x, p.posture.y);
   for (const DockingTrace& t : r.trace) {
     plot.driven.emplace_back(t.truth.x, t.truth.y);
     plot.following_error.emplace_back(t.s, t.true_lateral_error);
@@ -257,9 +258,9 @@ int RunSimulateDock(const std::vector<std::string>& args) {
   int status = result->final_state == DockingState::kDocked ? kExitOk : kExitFailure;
   if (!WriteFiles(flags, *run, *result)) status = kExitFailure;
   if (flags.Has("json")) {
-    std::printf("%s\n", MessageToJson(DockingSummaryToProto(*result, run->vehicle,
-                                                            run->options.seed, 0.05))
-                            .c_str());
+    std::printf("%s\n",
+                MessageToJson(DockingSummaryToProto(*result, run->vehicle, run->options.seed, 0.05))
+                    .c_str());
     return status;
   }
   PrintSummary(*run, *result);

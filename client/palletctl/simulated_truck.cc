@@ -179,11 +179,12 @@ bool TruckRun::SetUp() {
     appearance_ = DrawAppearance(scene_, Rng::Derive(options_.seed, 11));
   }
   dt_ = 1.0 / options_.odometry_rate;
-  scan_every_ = std::max(1, static_cast<int>(std::lround(options_.odometry_rate / options_.scan_rate)));
-  image_every_ = options_.image_rate > 0.0 ? std::max(1, static_cast<int>(std::lround(
-                                                             options_.odometry_rate /
-                                                             options_.image_rate)))
-                                           : 0;
+  scan_every_ =
+      std::max(1, static_cast<int>(std::lround(options_.odometry_rate / options_.scan_rate)));
+  image_every_ =
+      options_.image_rate > 0.0
+          ? std::max(1, static_cast<int>(std::lround(options_.odometry_rate / options_.image_rate)))
+          : 0;
   substeps_ = std::max(1, static_cast<int>(std::lround(dt_ / kPhysicsStep)));
   step_ = dt_ / substeps_;
   return true;
@@ -220,8 +221,8 @@ void TruckRun::HandleLocalization(const v1::DockLocalization& l) {
     result_.fit_errors.push_back({l.initial(), l.applied(), error.x, error.y, error.theta});
   }
   if (!l.initial() && l.applied()) ++result_.relocalizations_applied;
-  result_.max_points_removed_by_vision = std::max(result_.max_points_removed_by_vision,
-                                                  l.diagnostics().points_removed_by_filter());
+  result_.max_points_removed_by_vision =
+      std::max(result_.max_points_removed_by_vision, l.diagnostics().points_removed_by_filter());
 }
 
 void TruckRun::Handle(const v1::DockResponse& r) {
@@ -379,8 +380,9 @@ void TruckRun::Pace(double t) {
   if (options_.max_message_rate > 0.0) paced_wall_ += sent_this_tick_ / options_.max_message_rate;
   const double wall_due = std::max(options_.realtime ? t + dt_ : 0.0, paced_wall_);
   if (wall_due > 0.0)
-    std::this_thread::sleep_until(wall_start_ + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                    std::chrono::duration<double>(wall_due)));
+    std::this_thread::sleep_until(wall_start_ +
+                                  std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                      std::chrono::duration<double>(wall_due)));
 }
 
 // The stream closed, the truck at rest, its pose against the true goal.

@@ -11,8 +11,7 @@ std::vector<BlockOutline> ModelOutline(const PalletModel& model, const Pose2d& p
   for (const PalletBlock& k : model.blocks()) {
     const double hx = 0.5 * k.depth, hy = 0.5 * k.width;
     outline.push_back({pose.Transform({k.x - hx, k.y - hy}), pose.Transform({k.x + hx, k.y - hy}),
-                       pose.Transform({k.x + hx, k.y + hy}),
-                       pose.Transform({k.x - hx, k.y + hy})});
+                       pose.Transform({k.x + hx, k.y + hy}), pose.Transform({k.x - hx, k.y + hy})});
   }
   return outline;
 }

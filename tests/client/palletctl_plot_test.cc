@@ -46,8 +46,8 @@ TEST_F(PalletctlPlotTest, SimulateDockPlotHasTheGoalInItsLegend) {
 }
 
 TEST_F(PalletctlPlotTest, SimulateDockPlotBadInput) {
-  Outcome run = Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot " +
-                          (dir_ / "dock.jpg").string());
+  Outcome run =
+      Palletctl("simulate-dock --local --pallet 3,0.4,0.15 --plot " + (dir_ / "dock.jpg").string());
   EXPECT_EQ(run.exit_status, 2);
   EXPECT_NE(run.err.find("--plot: '" + (dir_ / "dock.jpg").string() + "' does not end in .png"),
             std::string::npos)
@@ -83,8 +83,7 @@ TEST_F(PalletctlPlotTest, DockSimulatePlotThroughAServer) {
   std::string error;
   ASSERT_TRUE(server.Start({}, &error)) << error;
   const std::string png = (dir_ / "dock.png").string();
-  const Outcome run =
-      Palletctl("dock --simulate --server " + server.address() + " --plot " + png);
+  const Outcome run = Palletctl("dock --simulate --server " + server.address() + " --plot " + png);
   ASSERT_EQ(run.exit_status, 0) << run.out << run.err;
   ExpectGoalInLegendAndMap(png);
   server.Stop(SIGTERM, 30.0);
@@ -115,8 +114,8 @@ TEST_F(PalletctlPlotTest, IntrinsicsOnlyCalibrationWarns) {
             0);
   const std::string scene = out + "/scene-0001.json", image = out + "/scene-0001.png";
   // The simulated camera's calibration has its extrinsics: no warning.
-  Outcome run = Palletctl("localize --local --image " + image + " --calib " + out +
-                          "/calib.json " + scene);
+  Outcome run =
+      Palletctl("localize --local --image " + image + " --calib " + out + "/calib.json " + scene);
   EXPECT_EQ(run.exit_status, 0) << run.err;
   EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
   // What calibrate intrinsics writes: no rotation, no translation.

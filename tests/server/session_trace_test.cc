@@ -95,8 +95,7 @@ TEST(SessionTraceTest, DrawsTheFitAsLocalizePlotDoes) {
   const PalletModel euro = *BuiltinModel("euro");
   ASSERT_EQ(l.outline.size(), euro.blocks().size());
   const PalletBlock& b = euro.blocks()[0];
-  const Eigen::Vector2d corner =
-      pallet.pose.Transform({b.x - 0.5 * b.depth, b.y - 0.5 * b.width});
+  const Eigen::Vector2d corner = pallet.pose.Transform({b.x - 0.5 * b.depth, b.y - 0.5 * b.width});
   EXPECT_NEAR((l.outline[0][0] - corner).norm(), 0.0, 1e-12);
 }
 
