@@ -42,7 +42,7 @@ add_custom_command(
 target_sources(palletdock_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fleet_page_assets.h)
 target_include_directories(palletdock_server PRIVATE ${CMAKE_BINARY_DIR})
 target_link_libraries(palletdock_server PUBLIC
-  palletdock_core palletdock_adapters palletdock_grpc
+  palletdock_core palletdock_cli palletdock_adapters palletdock_grpc
   gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
 
 add_executable(palletdockd main.cc)
