@@ -5,4 +5,4 @@ palletdock_add_test(scene_generator_test scene_generator_test.cc)
 palletdock_add_test(simulate_scan_command_test simulate_scan_command_test.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulate_scan_command.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/command_line.cc
-  LIBS palletdock_adapters)
+  LIBS palletdock_adapters palletdock_cli)
