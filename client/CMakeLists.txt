@@ -16,6 +16,7 @@ add_executable(palletctl
   palletctl/main.cc
   palletctl/command_line.cc
   palletctl/localize_command.cc
+  palletctl/docking_plot.cc
   palletctl/localize_plot.cc
   palletctl/model_command.cc
   palletctl/vision_flags.cc
@@ -32,5 +33,6 @@ target_link_libraries(palletctl PRIVATE
   palletdock_simulated_truck palletdock_proto_sim palletdock_proto palletdock_sim palletdock_core
   palletdock_client palletdock_cli)
 target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSION}")
+install(TARGETS palletctl RUNTIME DESTINATION bin)
 
 add_subdirectory(python)

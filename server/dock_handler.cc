@@ -329,6 +329,7 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
     std::vector<DockingEvent> resumed;
     (*slot)->session->Resumed(&resumed);
     for (const DockingEvent& event : resumed) out->push_back(DockingEventToProto(event));
+    if ((*slot)->trace) (*slot)->trace->Resumed();
     return grpc::Status::OK;
   }
   if (!request.has_start())
@@ -348,6 +349,9 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
   created->model = params->model;
   created->calibration = params->calibration;
   created->colour_model = params->colour_model;
+  if (options_->fleet_page)
+    created->trace = std::make_shared<SessionTrace>(
+        truck, created->model_name, created->calibration.has_value(), created->model);
   created->session = std::make_unique<DockingSession>(options_->docking, params->session);
   switch (sessions_->Register(created, context, request.start().replaces_token(),
                               options_->tls.mutual())) {
@@ -522,6 +526,7 @@ class DockHandler::Stream {
   void Send() {
     for (const DockingEvent& event : events_) out_.push_back(DockingEventToProto(event));
     events_.clear();
+    if (slot_->trace) slot_->trace->Record(out_);
     for (v1::DockResponse& response : out_) {
       if (writable_ && !stream_->Write(response)) writable_ = false;
       if (writable_) {
@@ -547,6 +552,7 @@ class DockHandler::Stream {
     for (auto& [job, result] : done) {
       ReportLocalization(handler_.metrics_, ModelLabel(slot_->model_name, slot_->client_model),
                          result);
+      if (slot_->trace) slot_->trace->Localized(job.initial, job.request, result);
       session_.OnLocalized(job, result, &events_);
     }
   }

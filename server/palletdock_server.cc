@@ -73,6 +73,11 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
     server->http_->AddPage("/metrics",
                            MetricsPage({server->metrics_.registry(), server->process_metrics_}));
     server->metrics_port_ = server->http_->port();
+    if (options.fleet_page) {
+      server->fleet_page_ = std::make_unique<FleetPage>(
+          &server->sessions_, &server->pool_, server->metrics_.registry(), PROJECT_VERSION);
+      server->fleet_page_->AddTo(server->http_.get());
+    }
   }
   // OpenCV runs its image functions (colour conversion, morphology of the
   // vision filter) on a TBB pool as wide as the machine: one request with an
@@ -129,6 +134,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
             {"metrics", options.metrics.empty() ? std::string("off")
                                                 : HostOf(options.metrics) + ":" +
                                                       std::to_string(server->metrics_port_)},
+            {"fleet_page", options.fleet_page && !options.metrics.empty() ? "on" : "off"},
             {"workers", std::to_string(server->pool_.threads())},
             {"queue_capacity", std::to_string(server->pool_.capacity())},
             {"expensive_threads", std::to_string(server->pool_.expensive_lane().threads)},

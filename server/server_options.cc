@@ -61,6 +61,10 @@ const Setting kSettings[] = {
      PALLETDOCK_FIELD(listen)},
     {Section::kGeneral, "metrics", "metrics", "HOST:PORT",
      "Prometheus text format on http://HOST:PORT/metrics ('' disables)", PALLETDOCK_FIELD(metrics)},
+    {Section::kGeneral, "fleet-page", "fleet_page", "BOOL",
+     "the live fleet page on the metrics listener, http://HOST:PORT/, and its JSON, /fleet.json: "
+     "true or false (false turns both off)",
+     PALLETDOCK_FIELD(fleet_page)},
     {Section::kGeneral, "config", "", "FILE", "JSON config file, keys below; flags override it",
      std::monostate()},
     {Section::kGeneral, "workers", "workers", "N",
@@ -379,7 +383,12 @@ Status ApplyFlag(const cli::CommandLine& flags, const std::string& flag, ServerO
           if constexpr (std::is_same_v<T, std::string>) {
             target = text;
           } else if constexpr (std::is_same_v<T, bool>) {
-            target = true;  // a switch
+            if (*setting->value_name == '\0')
+              target = true;  // a switch
+            else if (text == "true" || text == "false")
+              target = text == "true";  // --fleet-page=false
+            else
+              status = Status::InvalidArgument("--" + flag + ": '" + text + "' is not true or false");
           } else if constexpr (std::is_same_v<T, double>) {
             const StatusOr<double> v = flags.Double(flag, target);
             if (v.ok())

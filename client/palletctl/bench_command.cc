@@ -64,7 +64,10 @@ CommandSpec BenchSpec() {
           {"server", "HOST:PORT", "the palletdockd server to load (required)"},
           {"concurrency", "N", "callers (localize) or trucks (dock), a count in [1, 1000]",
            std::to_string(kDefaultConcurrency)},
-          {"duration", "S", "seconds of load, in (0, 3600]", cli::FormatNumber(kDefaultDuration)},
+          {"duration", "S",
+           "seconds of load on the server, in (0, 3600]; localize with its baselines takes about "
+           "3 S in all (said when it starts)",
+           cli::FormatNumber(kDefaultDuration)},
           {"rpc", "KIND", "what to load: localize or dock", "localize"},
           {"scenes", "K", "localize: simulated scenes cycled over, a count in [1, 1000]",
            std::to_string(kDefaultScenes)},
@@ -340,9 +343,23 @@ void PrintLocalizeBench(Phase& one, const Phase& cores, Phase& server, int core_
   for (const auto& [code, n] : server.stats.errors) std::printf("errors %s: %d\n", code.c_str(), n);
 }
 
+// --duration is each phase's time: says what the whole run takes.
+void SayHowLongTheRunTakes(double seconds, bool baseline, int rounds) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int phases = baseline ? (cores > 1 ? 3 : 2) : 1;
+  if (phases == 1) return;
+  std::fprintf(stderr,
+               "palletctl bench: %g s against the server, and as long for each in-process "
+               "baseline (1 thread%s), in %d rounds: about %g s in all (--no-baseline: "
+               "%g s)\n",
+               seconds, cores > 1 ? (", " + std::to_string(cores) + " threads").c_str() : "",
+               rounds, phases * seconds, seconds);
+}
+
 int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int concurrency,
                   double seconds, int scenes, bool baseline, int rounds,
                   const std::optional<std::string>& metrics) {
+  SayHowLongTheRunTakes(seconds, baseline, rounds);
   const std::vector<LocalizeRequest> requests = Scenes(scenes);
   const PalletModel euro = *BuiltinModel("euro");
   std::vector<v1::LocalizeCall> calls;

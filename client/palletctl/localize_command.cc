@@ -335,6 +335,16 @@ StatusOr<std::optional<CameraCalibration>> CalibrationFromFlags(const CommandLin
   if (problem) return Status::InvalidArgument(problem);
   StatusOr<CameraCalibration> read = ReadCalibrationFile(*flags.Value("calib"));
   if (!read.ok()) return read.status();
+  // An intrinsics file (calibrate intrinsics) puts the camera at the LIDAR
+  // looking along its x axis' normal: no laser point projects in front of
+  // it, and the filter silently removes nothing.
+  if (read->rotation.isIdentity() && read->translation.isZero() && !read->extrinsic_rms)
+    std::fprintf(stderr,
+                 "palletctl localize: warning: --calib %s has no LIDAR-to-camera extrinsics "
+                 "(identity rotation, zero translation: an intrinsics-only file?); the colour "
+                 "filter will remove nothing. Run palletctl calibrate extrinsics --intrinsics "
+                 "%s ... for the file to use here\n",
+                 flags.Value("calib")->c_str(), flags.Value("calib")->c_str());
   return std::optional<CameraCalibration>(std::move(read).value());
 }
 

@@ -14,3 +14,7 @@ palletdock_add_benchmark(planning_benchmark planning_benchmark.cc)
 palletdock_add_benchmark(vision_benchmark vision_benchmark.cc)
 # Reads request files for the real-scan benchmark.
 target_link_libraries(localizer_benchmark PRIVATE palletdock_proto)
+
+# What the fleet page costs the server (docs/operations.md "Fleet page").
+palletdock_add_benchmark(fleet_page_benchmark fleet_page_benchmark.cc)
+target_link_libraries(fleet_page_benchmark PRIVATE palletdock_server)

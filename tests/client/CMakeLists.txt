@@ -10,6 +10,13 @@ target_compile_definitions(palletctl_cli_frictions_test PRIVATE
                            PALLETDOCK_VERSION="${PROJECT_VERSION}")
 add_dependencies(palletctl_cli_frictions_test palletdockd)
 
+# The docking pictures, dock --simulate --plot against the built palletdockd.
+palletdock_add_test(palletctl_plot_test palletctl_plot_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(palletctl_plot_test PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
+                                                       PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(palletctl_plot_test palletctl palletdockd)
+
 palletdock_add_test(resumable_dock_stream_test resumable_dock_stream_test.cc LIBS palletdock_client)
 palletdock_add_test(metrics_scrape_test metrics_scrape_test.cc LIBS palletdock_client)
 
@@ -31,3 +38,21 @@ palletdock_add_test(simulate_scan_command_test simulate_scan_command_test.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/simulate_scan_command.cc
   ${PROJECT_SOURCE_DIR}/client/palletctl/command_line.cc
   LIBS palletdock_proto palletdock_cli)
+
+# The fleet page in headless Chromium (Debian's chromium and chromium-driver,
+# deploy/install-deps.sh) against a real palletdockd docking a simulated
+# truck; screenshots stay in the build tree as the test's artefacts.
+find_program(PALLETDOCK_CHROMIUM chromium)
+find_program(PALLETDOCK_CHROMEDRIVER chromedriver)
+find_program(PALLETDOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(fleet_page_artefacts ${CMAKE_CURRENT_BINARY_DIR}/fleet-page)
+file(MAKE_DIRECTORY ${fleet_page_artefacts})
+if(PALLETDOCK_CHROMIUM AND PALLETDOCK_CHROMEDRIVER AND PALLETDOCK_PYTHON3)
+  add_test(NAME client.fleet_page_browser
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/fleet_page_browser_test.py
+                   $<TARGET_FILE:palletdockd> $<TARGET_FILE:palletctl> ${fleet_page_artefacts})
+else()
+  add_test(NAME client.fleet_page_browser
+           COMMAND sh -c "echo 'chromium or chromedriver not found: run deploy/install-deps.sh' >&2; exit 1")
+endif()
+set_tests_properties(client.fleet_page_browser PROPERTIES TIMEOUT 300)
