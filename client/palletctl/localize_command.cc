@@ -350,6 +350,8 @@ StatusOr<std::optional<CameraCalibration>> CalibrationFromFlags(const CommandLin
 
 // What every request file of one run is localized with.
 struct LocalizeSetup {
+  explicit LocalizeSetup(const CommandLine& command_flags) : flags(command_flags) {}
+
   const CommandLine& flags;
   std::optional<CameraCalibration> calibration;
   ColourModel colour;
@@ -424,7 +426,7 @@ int RunLocalize(const std::vector<std::string>& args) {
     std::fprintf(stderr, "palletctl localize: %s\n", status.message().c_str());
     return exit_status;
   };
-  LocalizeSetup setup{flags};
+  LocalizeSetup setup(flags);
   StatusOr<std::optional<CameraCalibration>> calibration = CalibrationFromFlags(flags);
   if (!calibration.ok())
     return fail(calibration.status(), calibration.status().code() == StatusCode::kInternal
