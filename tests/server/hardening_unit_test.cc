@@ -7,10 +7,12 @@
 #include <string>
 
 #include "core/model/builtin_models.h"
+#include "proto/convert/call_model.h"
 #include "server/http_endpoint.h"
 #include "server/image_memory_budget.h"
 #include "server/localize_handler.h"
 #include "server/log.h"
+#include "server/request_checks.h"
 #include "server/metrics_sink.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
@@ -58,7 +60,7 @@ TEST(LocalizeWorkUnitsTest, CountsBeamsMonteCarloSamplesAndAnUncachedFieldBuild)
     b->set_width(0.1);
   }
   StatusOr<std::shared_ptr<const PalletModel>> model =
-      ClientModel(blocks, RequestLimits(), "model_definition");
+      ClientModel(blocks, ClientModelLimitsOf(RequestLimits()), "model_definition");
   ASSERT_TRUE(model.ok()) << model.status().message();
   LocalizeJob client;
   client.model = *model;
