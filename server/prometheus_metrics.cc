@@ -67,7 +67,7 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   counter("palletdock_work_rejected_total",
           "Tasks refused because the work queue was full (answered RESOURCE_EXHAUSTED).");
   gauge("palletdock_work_expensive_queue_depth",
-        "Expensive tasks waiting for the expensive lane (see limits.expensive_work_units).");
+        "Expensive tasks waiting for the expensive lane (see expensive_lane.work_units).");
   gauge("palletdock_work_expensive_busy", "Expensive lane threads running a task.");
   counter("palletdock_work_expensive_total",
           "Tasks sent to the expensive lane (accepted; refused ones count as rejected).");
@@ -88,8 +88,11 @@ PrometheusMetrics::PrometheusMetrics(const std::string& version)
   counter("palletdock_metrics_unknown_total",
           "Reports under a metric name this server does not register (a bug).");
 
+  AddInitialSeries(version);
+}
+
+void PrometheusMetrics::AddInitialSeries(const std::string& version) {
   gauges_["palletdock_build_info"]->Add({{"version", version}}).Set(1.0);
-  // Unlabelled series exist from the start, so a dashboard sees 0, not "no data".
   for (const char* name : {"palletdock_dock_streams_active", "palletdock_trucks_active",
                            "palletdock_distance_field_cache_bytes", "palletdock_work_queue_depth",
                            "palletdock_work_busy_workers", "palletdock_work_expensive_queue_depth",

@@ -39,6 +39,10 @@ class PrometheusMetrics : public MetricsSink {
     prometheus::Histogram::BucketBoundaries buckets;
   };
 
+  // The series that exist before anything is reported: build info, and the
+  // unlabelled gauges and counters, so a dashboard sees 0, not "no data".
+  void AddInitialSeries(const std::string& version);
+
   std::shared_ptr<prometheus::Registry> registry_;
   // Filled in the constructor and only read afterwards, so lookups need no lock
   // (the families lock themselves).
