@@ -116,19 +116,4 @@ std::optional<int> ParseCommandLine(const CommandSpec& spec, const std::vector<s
   return Parse(spec.name, args, table, has_server, Usage(spec), out);
 }
 
-std::optional<int> ParseCommandLine(const char* command, const std::vector<std::string>& args,
-                                    const std::set<std::string>& value_flags,
-                                    std::set<std::string> switches, const char* usage,
-                                    CommandLine* out) {
-  switches.insert("help");
-  const bool has_server = value_flags.count("server") > 0;
-  std::vector<Flag> table;
-  for (const std::string& name : value_flags) table.push_back({name, "VALUE", ""});
-  for (const std::string& name : switches) table.push_back({name, "", ""});
-  if (has_server) table.insert(table.end(), TlsFlags().begin(), TlsFlags().end());
-  std::string text = usage;
-  if (has_server) text += TlsUsage();
-  return Parse(command, args, table, has_server, text, out);
-}
-
 }  // namespace palletdock::palletctl

@@ -2,7 +2,6 @@
 #define PALLETDOCK_CLIENT_PALLETCTL_COMMAND_LINE_H_
 
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -39,14 +38,6 @@ Status CheckServerAddress(const std::string& address);
 // exit 0) or a --server value that CheckServerAddress refuses (exit 2);
 // nullopt when the command should go on.
 std::optional<int> ParseCommandLine(const CommandSpec& spec, const std::vector<std::string>& args,
-                                    CommandLine* out);
-
-// The same for a command whose flags are still listed by name beside a
-// hand-written `usage` (which then documents --help and, for commands with
-// --server, the TLS flags are appended to it). Prefer a CommandSpec.
-std::optional<int> ParseCommandLine(const char* command, const std::vector<std::string>& args,
-                                    const std::set<std::string>& value_flags,
-                                    std::set<std::string> switches, const char* usage,
                                     CommandLine* out);
 
 }  // namespace palletdock::palletctl

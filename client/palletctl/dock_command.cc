@@ -21,60 +21,68 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl dock --server HOST:PORT --simulate [--vehicle forklift|diff]\n"
-    "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
-    "                      [--truck ID] [--realtime] [--max-rate N] [--record LOG]\n"
-    "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
-    "                      [--latency S] [--jitter S] [--loss P] [--plot FILE.png]\n"
-    "       palletctl dock --server HOST:PORT --replay LOG\n"
-    "\n"
-    "Docks a truck through a live Dock stream. --simulate drives a simulated truck\n"
-    "(the vehicle model and LIDAR simulator of palletdock's core) with the server's\n"
-    "commands and prints the final docking error against the truth. --replay sends a\n"
-    "recorded log (one JSON DockRequest per line, the first a start, as --record\n"
-    "writes) and prints what the server answered.\n"
-    "\n"
-    "  --server HOST:PORT   the palletdockd to dock with\n"
-    "  --simulate           run a simulated truck\n"
-    "  --vehicle KIND       forklift (tricycle, default) or diff (differential drive)\n"
-    "  --pallet x,y,theta   true pallet pose in the truck's start frame, m, m, rad\n"
-    "                       (default 3,0.4,0.15)\n"
-    "  --prior-error M,RAD  error of the prior the truck sends, m, rad (default 0.1,0.05)\n"
-    "  --seed N             seed of the vehicle's slip and the scan noise (default 1)\n"
-    "  --truck ID           truck id of the session (default sim-1)\n"
-    "  --realtime           pace the truck to the wall clock (25 Hz scans, 50 Hz\n"
-    "                       odometry); without it the truck's clock runs as fast as the\n"
-    "                       server answers, within --max-rate\n"
-    "  --max-rate N         send at most N requests per second of wall time (default\n"
-    "                       500, half the server's default rate_limits.stream_messages\n"
-    "                       of 1000/s; about 6.7 times real time); 0: unpaced (raise the\n"
-    "                       server's limit for that)\n"
-    "  --latency S          emulate a network: each message is delayed S seconds one\n"
-    "                       way on the truck's clock (default 0)\n"
-    "  --jitter S           ... plus a uniform +-S (at most the latency; in order)\n"
-    "  --loss P             ... and scans, images, odometry updates and commands are\n"
-    "                       lost with probability P (default 0)\n"
-    "  --camera-rate HZ     also stream the simulated forklift camera's images (and\n"
-    "                       its calibration) at HZ: the server then localizes with the\n"
-    "                       vision filter (default 0: no camera)\n"
-    "  --box x,y,theta,sx,sy  a box of sx by sy metres standing in the scene (pose m, m,\n"
-    "                       rad)\n"
-    "  --record LOG         write every request sent to LOG, for --replay\n"
-    "  --plot FILE.png      draw the docking: the path the server planned, the true path\n"
-    "                       driven and the server's estimate (m, the truck's start frame),\n"
-    "                       the true pallet, the docking goal, and the lateral following\n"
-    "                       error the server estimated (mm) over the path length (m)\n"
-    "  --replay LOG         replay a recorded log\n"
-    "  --help               this text\n"
-    "\n"
-    "Angles are radians, or degrees with a deg suffix (--pallet 3,0.4,8.6deg).\n"
-    "Before docking, the server must answer within 3 attempts of 1 s each.\n"
-    "A broken stream is resumed (the server keeps the session for its resume grace);\n"
-    "if the server no longer knows it (restarted), the docking starts over from\n"
-    "localization. The truck stands while disconnected.\n"
-    "\n"
-    "Exit status: 0 when docked, 2 for bad input, 1 otherwise (aborted, stream failed).\n";
+CommandSpec DockSpec() {
+  return {"dock",
+          "usage: palletctl dock --server HOST:PORT --simulate [--vehicle forklift|diff]\n"
+          "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
+          "                      [--truck ID] [--realtime] [--max-rate N] [--record LOG]\n"
+          "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
+          "                      [--latency S] [--jitter S] [--loss P] [--plot FILE.png]\n"
+          "       palletctl dock --server HOST:PORT --replay LOG\n"
+          "\n"
+          "Docks a truck through a live Dock stream. --simulate drives a simulated truck\n"
+          "(the vehicle model and LIDAR simulator of palletdock's core) with the server's\n"
+          "commands and prints the final docking error against the truth. --replay sends a\n"
+          "recorded log (one JSON DockRequest per line, the first a start, as --record\n"
+          "writes) and prints what the server answered.\n"
+          "\n",
+          {
+              {"server", "HOST:PORT", "the palletdockd to dock with"},
+              {"simulate", "", "run a simulated truck"},
+              {"vehicle", "KIND", "forklift (tricycle) or diff (differential drive)", "forklift"},
+              {"pallet", "x,y,theta", "true pallet pose in the truck's start frame, m, m, rad",
+               "3,0.4,0.15"},
+              {"prior-error", "M,RAD", "error of the prior the truck sends, m, rad", "0.1,0.05"},
+              {"seed", "N", "seed of the vehicle's slip and the scan noise", "1"},
+              {"truck", "ID", "truck id of the session", "sim-1"},
+              {"realtime", "",
+               "pace the truck to the wall clock (25 Hz scans, 50 Hz odometry); without it the "
+               "truck's clock runs as fast as the server answers, within --max-rate"},
+              {"max-rate", "N",
+               "send at most N requests per second of wall time (500 is half the server's "
+               "default rate_limits.stream_messages of 1000/s; about 6.7 times real time); 0: "
+               "unpaced (raise the server's limit for that)",
+               "500"},
+              {"latency", "S",
+               "emulate a network: each message is delayed S seconds one way on the truck's "
+               "clock",
+               "0"},
+              {"jitter", "S", "... plus a uniform +-S seconds (at most the latency; in order)", "0"},
+              {"loss", "P",
+               "... and scans, images, odometry updates and commands are lost with probability P",
+               "0"},
+              {"camera-rate", "HZ",
+               "also stream the simulated forklift camera's images (and its calibration) at HZ: "
+               "the server then localizes with the vision filter (0: no camera)",
+               "0"},
+              {"box", "x,y,theta,sx,sy",
+               "a box of sx by sy metres standing in the scene (pose m, m, rad)"},
+              {"record", "LOG", "write every request sent to LOG, for --replay"},
+              {"plot", "FILE.png",
+               "draw the docking: the path the server planned, the true path driven and the "
+               "server's estimate (m, the truck's start frame), the true pallet, the docking "
+               "goal, and the lateral following error the server estimated (mm) over the path "
+               "length (m)"},
+              {"replay", "LOG", "replay a recorded log"},
+          },
+          "\nAngles are radians, or degrees with a deg suffix (--pallet 3,0.4,8.6deg).\n"
+          "Before docking, the server must answer within 3 attempts of 1 s each.\n"
+          "A broken stream is resumed (the server keeps the session for its resume grace);\n"
+          "if the server no longer knows it (restarted), the docking starts over from\n"
+          "localization. The truck stands while disconnected.\n"
+          "\n"
+          "Exit status: 0 when docked, 2 for bad input, 1 otherwise (aborted, stream failed).\n"};
+}
 
 double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;
@@ -403,15 +411,11 @@ int Replay(const CommandLine& flags) {
 
 int RunDock(const std::vector<std::string>& args) {
   CommandLine flags;
-  if (const std::optional<int> done = ParseCommandLine(
-          "dock", args,
-          {"server", "vehicle", "pallet", "prior-error", "seed", "truck", "record", "replay",
-           "camera-rate", "box", "max-rate", "latency", "jitter", "loss", "plot"},
-          {"simulate", "realtime"}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = DockSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {
     std::fprintf(stderr, "palletctl dock: give --server and one of --simulate, --replay\n\n%s",
-                 kUsage);
+                 Usage(spec).c_str());
     return kExitBadInput;
   }
   if (flags.Has("replay") && flags.Has("plot")) {

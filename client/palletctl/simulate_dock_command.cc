@@ -23,38 +23,41 @@
 namespace palletdock::palletctl {
 namespace {
 
-constexpr char kUsage[] =
-    "usage: palletctl simulate-dock --local (--pallet x,y,theta | --goal x,y,theta,kappa)\n"
-    "                               [--start x,y,theta,kappa] [--vehicle forklift|diff]\n"
-    "                               [--slip 0.02] [--odometry-noise 0.01] [--seed N]\n"
-    "                               [--localization-period S] [--json]\n"
-    "                               [--plot FILE.png] [--trajectory FILE.csv]\n"
-    "\n"
-    "Plans to the pallet's fork-entry posture (or to a goal posture) and drives a\n"
-    "simulated vehicle there with the PC-Sliding controller; prints the true final\n"
-    "longitudinal, lateral and heading errors and the largest following error.\n"
-    "Metres, 1/m; angles in radians, or degrees with a deg suffix (0.15 or 8.6deg).\n"
-    "\n"
-    "  --local                  simulate in this process\n"
-    "  (through a server: palletctl dock --server HOST:PORT --simulate)\n"
-    "  --pallet x,y,theta       pallet pose (docs/formats.md's pallet frame), metres, radians\n"
-    "  --goal x,y,theta,kappa   follow a path to this posture instead (e.g. Fig. 11),\n"
-    "                           m, m, rad, 1/m\n"
-    "  --start x,y,theta,kappa  true start posture, m, m, rad, 1/m (default 0,0,0,0)\n"
-    "  --vehicle NAME           forklift (tricycle, default) or diff (1.1 m mockup)\n"
-    "  --slip S                 mean wheel slip ratio (default 0.02)\n"
-    "  --odometry-noise N       relative encoder noise per reading (default 0.01)\n"
-    "  --localization-period S  seconds between pallet re-localisation fixes\n"
-    "                           (default 0.1; 0: odometry only)\n"
-    "  --seed N                 seed of the disturbances (default 1)\n"
-    "  --json                   print the run as one line of JSON\n"
-    "  --plot FILE.png          planned and driven paths (m), pallet, docking goal, and\n"
-    "                           the true lateral following error (mm) over the path\n"
-    "  --trajectory FILE.csv    one row per control cycle\n"
-    "  --help                   this text\n"
-    "\n"
-    "Exit status: 0 when the vehicle docked, 1 when it aborted (the reason is\n"
-    "printed) or a file could not be written, 2 for bad input.\n";
+CommandSpec SimulateDockSpec() {
+  return {"simulate-dock",
+          "usage: palletctl simulate-dock --local (--pallet x,y,theta | --goal x,y,theta,kappa)\n"
+          "                               [--start x,y,theta,kappa] [--vehicle forklift|diff]\n"
+          "                               [--slip 0.02] [--odometry-noise 0.01] [--seed N]\n"
+          "                               [--localization-period S] [--json]\n"
+          "                               [--plot FILE.png] [--trajectory FILE.csv]\n"
+          "\n"
+          "Plans to the pallet's fork-entry posture (or to a goal posture) and drives a\n"
+          "simulated vehicle there with the PC-Sliding controller; prints the true final\n"
+          "longitudinal, lateral and heading errors and the largest following error.\n"
+          "Metres, 1/m; angles in radians, or degrees with a deg suffix (0.15 or 8.6deg).\n"
+          "Through a server: palletctl dock --server HOST:PORT --simulate.\n"
+          "\n",
+          {
+              {"local", "", "simulate in this process"},
+              {"pallet", "x,y,theta", "pallet pose (docs/formats.md's pallet frame), m, m, rad"},
+              {"goal", "x,y,theta,kappa",
+               "follow a path to this posture instead (e.g. Fig. 11), m, m, rad, 1/m"},
+              {"start", "x,y,theta,kappa", "true start posture, m, m, rad, 1/m", "0,0,0,0"},
+              {"vehicle", "NAME", "forklift (tricycle) or diff (1.1 m mockup)", "forklift"},
+              {"slip", "S", "mean wheel slip ratio", "0.02"},
+              {"odometry-noise", "N", "relative encoder noise per reading", "0.01"},
+              {"localization-period", "S",
+               "seconds between pallet re-localisation fixes (0: odometry only)", "0.1"},
+              {"seed", "N", "seed of the disturbances", "1"},
+              {"json", "", "print the run as one line of JSON"},
+              {"plot", "FILE.png",
+               "planned and driven paths (m), pallet, docking goal, and the true lateral "
+               "following error (mm) over the path"},
+              {"trajectory", "FILE.csv", "one row per control cycle"},
+          },
+          "\nExit status: 0 when the vehicle docked, 1 when it aborted (the reason is\n"
+          "printed) or a file could not be written, 2 for bad input.\n"};
+}
 
 StatusOr<Posture> PostureFlag(const CommandLine& flags, const std::string& name) {
   const StatusOr<std::vector<double>> v = flags.Doubles(name, 4, {2});
@@ -235,15 +238,11 @@ int RunSimulateDock(const std::vector<std::string>& args) {
     }
   }
   CommandLine flags;
-  if (const std::optional<int> done =
-          ParseCommandLine("simulate-dock", args,
-                           {"pallet", "goal", "start", "vehicle", "slip", "odometry-noise", "seed",
-                            "plot", "trajectory", "localization-period"},
-                           {"local", "json"}, kUsage, &flags))
-    return *done;
+  const CommandSpec spec = SimulateDockSpec();
+  if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("local")) {
     std::fprintf(stderr, "palletctl simulate-dock: give --local to simulate in this process\n\n%s",
-                 kUsage);
+                 Usage(spec).c_str());
     return kExitBadInput;
   }
   const StatusOr<SimulateDockRun> run = ParseRun(flags);
