@@ -185,9 +185,12 @@ TEST(HardeningTest, MetricsListenerAnswersEveryPathAndJunkAndStaysUp) {
 TEST(HardeningTest, SigtermWithLocalizationsRunningPastTheDrainExitsCleanly) {
   ServerProcess server;
   std::string error;
-  ASSERT_TRUE(server.Start({"--workers", "2", "--drain-seconds", "0.3"}, &error)) << error;
+  ASSERT_TRUE(server.Start({"--workers", "2", "--drain-seconds", "0.1"}, &error)) << error;
   client::PalletdockClient client(server.address());
   ASSERT_TRUE(client.WaitForConnected(5.0));
+  // SIGTERM comes 0.2 s after the calls and the drain ends 0.1 s later, well
+  // inside even a fast localizer's time for LongCall (the faster localizer
+  // finished some calls inside the former 0.5 + 0.3 s on an idle machine).
   // Two running (one per worker), two waiting in the queue: all outlive the
   // drain. gRPC aborted the process (SIGABRT in grpc_cq_begin_op) when their
   // answers came after the work queue had been shut down.
@@ -198,7 +201,7 @@ TEST(HardeningTest, SigtermWithLocalizationsRunningPastTheDrainExitsCleanly) {
       return client.Localize(LongCall(), &reply, 60.0);
     }));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto stopping = std::chrono::steady_clock::now();
   EXPECT_EQ(server.Stop(SIGTERM, 30.0), 0) << server.Log();
   EXPECT_LT(SecondsSince(stopping), 10.0);
