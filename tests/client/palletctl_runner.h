@@ -16,6 +16,7 @@
 #include "core/geometry/ray_cast.h"
 #include "core/geometry/segment2d.h"
 #include "core/scan/laser_scan.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 
@@ -67,9 +68,8 @@ class PalletctlTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() /
-           (std::string("palletctl_") + info->test_suite_name() + "_" + info->name());
-    std::filesystem::create_directories(dir_);
+    dir_ =
+        MakeUniqueTempDir(std::string("palletctl_") + info->test_suite_name() + "_" + info->name());
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 

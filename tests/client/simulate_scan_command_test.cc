@@ -14,6 +14,7 @@
 #include "palletdock/v1/sim.pb.h"
 #include "proto/convert/json_io.h"
 #include "proto/convert/request_files.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -23,12 +24,14 @@ namespace fs = std::filesystem;
 class SimulateScanCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("palletdock_simulate_scan_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
+    // The command creates --out itself (and must not on bad input), so it
+    // is a fresh name inside a unique directory.
+    parent_ = MakeUniqueTempDir(
+        "palletdock_simulate_scan_" +
+        std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ = parent_ / "out";
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override { fs::remove_all(parent_); }
 
   int Run(std::vector<std::string> args) {
     args.push_back("--out");
@@ -36,6 +39,7 @@ class SimulateScanCommandTest : public ::testing::Test {
     return palletctl::RunSimulateScan(args);
   }
 
+  fs::path parent_;
   fs::path dir_;
 };
 

@@ -9,6 +9,7 @@
 #include "core/sim/camera_renderer.h"
 #include "palletdock/v1/calibration.pb.h"
 #include "proto/convert/json_io.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -38,7 +39,7 @@ TEST(CalibrationAdapterTest, RoundTripKeepsEveryField) {
 }
 
 TEST(CalibrationAdapterTest, ErrorsNameTheField) {
-  const std::string path = ::testing::TempDir() + "/calib_bad.json";
+  const std::string path = (ProcessTempDir() / "calib_bad.json").string();
   auto read = [&](const std::string& text) {
     std::ofstream(path) << text;
     return ReadCalibrationFile(path).status();

@@ -8,6 +8,7 @@
 
 #include "palletdock/v1/localize.pb.h"
 #include "palletdock/v1/scan.pb.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -116,11 +117,8 @@ TEST(JsonToMessageTest, BrokenSyntaxIsMalformedJson) {
 class ReadFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ =
-        fs::temp_directory_path() /
-        ("palletdock_json_io_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    dir_ = MakeUniqueTempDir(std::string("palletdock_json_io_") +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;

@@ -7,6 +7,7 @@
 
 #include "core/model/builtin_models.h"
 #include "proto/convert/json_io.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -16,10 +17,9 @@ namespace fs = std::filesystem;
 class ModelAdapterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("palletdock_model_adapter_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::create_directories(dir_);
+    dir_ = MakeUniqueTempDir(
+        "palletdock_model_adapter_" +
+        std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   }
   void TearDown() override { fs::remove_all(dir_); }
 

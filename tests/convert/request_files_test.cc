@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "proto/convert/json_io.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -26,10 +27,9 @@ constexpr char kPrior[] = R"("prior": {"x": 2.5, "y": 0.1, "theta": 0.2})";
 class RequestFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("palletdock_request_files_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::create_directories(dir_);
+    dir_ = MakeUniqueTempDir(
+        "palletdock_request_files_" +
+        std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   }
   void TearDown() override { fs::remove_all(dir_); }
 

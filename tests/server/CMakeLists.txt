@@ -1,8 +1,9 @@
 # palletdockd started as a user starts it, on a free loopback port, and
-# stopped again: the tests here and the soak (tests/soak) share it.
-add_library(palletdock_server_process STATIC server_process.cc)
+# stopped again: the tests here and the soak (tests/soak) share it. With
+# LongCall, the seconds-long Localize the fault tests keep in flight.
+add_library(palletdock_server_process STATIC server_process.cc long_call.cc)
 target_include_directories(palletdock_server_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(palletdock_server_process PUBLIC palletdock_client)
+target_link_libraries(palletdock_server_process PUBLIC palletdock_client palletdock_proto)
 target_compile_definitions(palletdock_server_process PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <future>
 #include <memory>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,36 +22,16 @@
 #include "proto/convert/localize_adapter.h"
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
+#include "tests/server/long_call.h"
 #include "tests/server/server_process.h"
 
 namespace palletdock {
 namespace {
 
+using testing::LongCall;
 using testing::MetricsText;
 using testing::MetricSum;
 using testing::ServerProcess;
-
-// A localization that runs for seconds: 5000 beams of structureless clutter
-// searched over a 20 m window, where no candidate is ever accepted and every
-// search round runs to its end (about 2 s in-process on this machine).
-v1::LocalizeCall LongCall() {
-  std::mt19937 random(5);
-  std::uniform_real_distribution<double> range(0.5, 10.0);
-  LaserScan scan;
-  constexpr int kBeams = 5000;
-  scan.angle_min = -3.1;
-  scan.angle_increment = 6.2 / kBeams;
-  scan.range_min = 0.05;
-  scan.range_max = 30.0;
-  for (int i = 0; i < kBeams; ++i) scan.ranges.push_back(range(random));
-  LocalizeRequest request;
-  request.scans = {scan};
-  request.prior = Pose2d{3.0, 0.0, 0.0};
-  request.search = {20.0, kPi};
-  v1::LocalizeCall call;
-  *call.mutable_request() = RequestToProto(request, "euro");
-  return call;
-}
 
 double Metric(const ServerProcess& server, const std::string& name,
               const std::vector<std::string>& labels = {}) {

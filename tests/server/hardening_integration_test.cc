@@ -19,7 +19,6 @@
 #include <future>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,11 +28,14 @@
 #include "proto/convert/calibration_adapter.h"
 #include "proto/convert/localize_adapter.h"
 #include "proto/convert/pose_adapter.h"
+#include "tests/server/long_call.h"
 #include "tests/server/server_process.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
 
+using testing::LongCall;
 using testing::MetricsText;
 using testing::MetricSum;
 using testing::RunCommand;
@@ -65,27 +67,6 @@ std::string HttpExchange(int port, const std::string& request) {
   }
   close(fd);
   return answer;
-}
-
-// A scan of structureless clutter over a 20 m window: no candidate is ever
-// accepted, so the localization runs for seconds (see fault_integration_test).
-v1::LocalizeCall LongCall() {
-  std::mt19937 random(5);
-  std::uniform_real_distribution<double> range(0.5, 10.0);
-  LaserScan scan;
-  constexpr int kBeams = 5000;
-  scan.angle_min = -3.1;
-  scan.angle_increment = 6.2 / kBeams;
-  scan.range_min = 0.05;
-  scan.range_max = 30.0;
-  for (int i = 0; i < kBeams; ++i) scan.ranges.push_back(range(random));
-  LocalizeRequest request;
-  request.scans = {scan};
-  request.prior = Pose2d{3.0, 0.0, 0.0};
-  request.search = {20.0, kPi};
-  v1::LocalizeCall call;
-  *call.mutable_request() = RequestToProto(request, "euro");
-  return call;
 }
 
 // A quick call: few beams in a small window.
@@ -140,7 +121,7 @@ client::BackoffOptions Once() {
 }
 
 std::string WriteConfig(const std::string& name, const std::string& json) {
-  const std::string path = ::testing::TempDir() + "/" + name;
+  const std::string path = (ProcessTempDir() / name).string();
   std::ofstream(path) << json;
   return path;
 }

@@ -32,6 +32,7 @@
 #include "proto/convert/request_files.h"
 #include "proto/convert/scan_adapter.h"
 #include "tests/server/server_process.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock {
 namespace {
@@ -76,9 +77,9 @@ class ServerTest : public ::testing::Test {
     server_ = new ServerProcess();
     // The config file as a user writes one; a small message limit so that the
     // limit can be hit without megabytes of test data.
-    const std::string config = ::testing::TempDir() + "/palletdockd_test_config.json";
+    const std::string config = (ProcessTempDir() / "palletdockd_test_config.json").string();
     // The shipped colour model as a file, through vision.colour_model_file.
-    const std::string colour = ::testing::TempDir() + "/palletdockd_test_colour.json";
+    const std::string colour = (ProcessTempDir() / "palletdockd_test_colour.json").string();
     std::ofstream(colour) << ColourModelToJson(DefaultPalletColourModel());
     std::ofstream(config) << R"({"limits": {"max_message_bytes": 1048576}, "drain_seconds": 5,
                                  "vision": {"colour_model_file": ")"
@@ -183,7 +184,7 @@ std::string WithoutElapsed(std::string json) {
 }
 
 TEST_F(ServerTest, PalletctlServerPrintsWhatLocalPrints) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = ProcessTempDir().string();
   std::vector<std::string> files;
   for (std::uint64_t seed : {11, 12, 13}) {
     files.push_back(dir + "/server_vs_local_" + std::to_string(seed) + ".json");
@@ -689,7 +690,7 @@ TEST_F(ServerTest, MetricsParseAsPrometheusTextAndCountRequests) {
   EXPECT_GT(started, now - 600.0);  // the suite's server, started minutes ago at most
 
   // A real parser: Prometheus' own promtool (Debian package prometheus).
-  const std::string file = ::testing::TempDir() + "/palletdock_metrics.txt";
+  const std::string file = (ProcessTempDir() / "palletdock_metrics.txt").string();
   std::ofstream(file) << after;
   std::string out;
   ASSERT_EQ(RunCommand("command -v promtool", &out), 0)
@@ -702,7 +703,7 @@ TEST(ServerLimitsTest, FullQueueIsRefusedAtOnceAndAbandonedWorkIsSkipped) {
   std::string error;
   // The workers' queue: with expensive_lane.work_units 0 no call goes to
   // the expensive lane (whose queue work_pool_test checks).
-  const std::string config = ::testing::TempDir() + "/palletdockd_no_expensive_lane.json";
+  const std::string config = (ProcessTempDir() / "palletdockd_no_expensive_lane.json").string();
   std::ofstream(config) << R"({"expensive_lane": {"work_units": 0}})";
   ASSERT_TRUE(server.Start({"--workers", "1", "--queue-capacity", "1", "--config", config}, &error))
       << error;

@@ -12,6 +12,7 @@
 #include "google/protobuf/descriptor.h"
 #include "palletdock/v1/server_config.pb.h"
 #include "server/server_options.h"
+#include "tests/support/temp_dir.h"
 
 namespace palletdock::server {
 namespace {
@@ -29,7 +30,7 @@ void LeafPaths(const google::protobuf::Descriptor* descriptor, const std::string
 }
 
 std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = testing::TempDir() + name;
+  const std::string path = (ProcessTempDir() / name).string();
   std::ofstream(path) << text;
   return path;
 }

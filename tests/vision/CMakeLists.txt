@@ -2,5 +2,6 @@ palletdock_add_test(fusion_accuracy_test fusion_accuracy_test.cc)
 palletdock_add_test(calibration_test calibration_test.cc)
 palletdock_add_test(fusion_robustness_test fusion_robustness_test.cc)
 palletdock_add_test(colour_point_filter_test colour_point_filter_test.cc)
-palletdock_add_test(appearance_fusion_test appearance_fusion_test.cc)
+# Statistics over every look and scene kind: the asan tree leaves it out.
+palletdock_add_test(appearance_fusion_test appearance_fusion_test.cc LABELS accuracy)
 palletdock_add_test(vision_localization_test vision_localization_test.cc)
