@@ -1,20 +1,22 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# palletdock_add_test(NAME SOURCES... [LIBS lib...] [LABELS label...]): one
-# GoogleTest binary, each TEST registered with ctest under LABELS (ctest -L).
-# In the unit-test directories below every test is labelled "unit" (in
-# process); a binary named *_accuracy_test or *_robustness_test, or given
-# LABELS accuracy, also "accuracy": it measures rates over many simulated
-# scenes, minutes under the sanitizers, so the asan tree does not build it
-# (the release tree runs it).
+# palletdock_add_test(NAME SOURCES... [LIBS lib...] [LABEL label]): one
+# GoogleTest binary, each TEST registered with ctest under LABEL (ctest -L).
+# In the unit-test directories below the label is "unit" (fast, in process),
+# or "accuracy" for a binary named *_accuracy_test or *_robustness_test or
+# given LABEL accuracy: in process too, but it measures rates over many
+# simulated scenes, minutes under the sanitizers, so the asan tree does not
+# build it (the release tree runs it).
 function(palletdock_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
-  set(labels ${palletdock_test_labels} ${ARG_LABELS})
-  if("unit" IN_LIST labels AND name MATCHES "_(accuracy|robustness)_test$")
-    list(APPEND labels accuracy)
+  cmake_parse_arguments(ARG "" "LABEL" "LIBS" ${ARGN})
+  set(label ${palletdock_test_label})
+  if(ARG_LABEL)
+    set(label ${ARG_LABEL})
+  elseif(label STREQUAL "unit" AND name MATCHES "_(accuracy|robustness)_test$")
+    set(label accuracy)
   endif()
-  if(PALLETDOCK_SANITIZE AND "accuracy" IN_LIST labels)
+  if(PALLETDOCK_SANITIZE AND label STREQUAL "accuracy")
     return()
   endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
@@ -23,12 +25,11 @@ function(palletdock_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} palletdock_sim palletdock_core
                         GTest::gtest GTest::gtest_main)
   set(properties TIMEOUT 900)
-  if(labels)
-    list(JOIN labels "\\;" joined)  # one LABELS value through gtest_discover_tests' script
-    list(APPEND properties LABELS "${joined}")
+  if(label)
+    list(APPEND properties LABELS ${label})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
-  if("unit" IN_LIST labels)
+  if(label STREQUAL "unit")
     add_dependencies(palletdock_unit_tests ${name})
   endif()
 endfunction()
@@ -36,11 +37,11 @@ endfunction()
 # Every binary of the unit tests (the asan preset builds only this).
 add_custom_target(palletdock_unit_tests)
 # The unit tests: core and the conversion library in process.
-set(palletdock_test_labels unit)
+set(palletdock_test_label unit)
 foreach(dir geometry model scan localize sim planning vision docking convert cli)
   add_subdirectory(${dir})
 endforeach()
-set(palletdock_test_labels)
+set(palletdock_test_label)
 if(PALLETDOCK_SANITIZE)
   return()
 endif()

@@ -3,5 +3,5 @@ palletdock_add_test(calibration_test calibration_test.cc)
 palletdock_add_test(fusion_robustness_test fusion_robustness_test.cc)
 palletdock_add_test(colour_point_filter_test colour_point_filter_test.cc)
 # Statistics over every look and scene kind: the asan tree leaves it out.
-palletdock_add_test(appearance_fusion_test appearance_fusion_test.cc LABELS accuracy)
+palletdock_add_test(appearance_fusion_test appearance_fusion_test.cc LABEL accuracy)
 palletdock_add_test(vision_localization_test vision_localization_test.cc)
