@@ -163,6 +163,13 @@ struct Caster {
     return true;
   }
 
+  // The match distance at a simulated point: the paper's at the front face,
+  // growing with depth into the pallet (AcceptanceOptions).
+  double Gate(const Eigen::Vector2d& simulated) const {
+    const double depth = std::max(0.0, pose.InverseTransform(simulated).x() - model.min_x());
+    return options.match_distance + options.match_distance_per_depth * depth;
+  }
+
   void AddSimulated(const Eigen::Vector2d& point, bool matched) {
     result.simulated.push_back(point);
     result.simulated_matched.push_back(matched);
@@ -270,9 +277,10 @@ void Caster::CastBeam(int i) {
     }
   }
   const Eigen::Vector2d simulated = BeamPoint(i, hit);
-  const bool beyond = !scan.IsReturn(i) || scan.ranges[i] > hit + options.match_distance;
+  const double gate = Gate(simulated);
+  const bool beyond = !scan.IsReturn(i) || scan.ranges[i] > hit + gate;
   const double best = Couple(i, hit, simulated);
-  const bool matched = best <= options.match_distance;
+  const bool matched = best <= gate;
   if (!matched && beyond && AtAFaceEnd(simulated, segment, hit)) {
     ++result.edge_points;
     return;
@@ -361,12 +369,57 @@ int MissingRow(const std::vector<BlockRow>& rows, const Tally& tally,
   return -1;
 }
 
+// The angle (degrees) between the front face's outward normal and the
+// direction from its centre to the sensor; for a half-turn symmetric model
+// the nearer of its two fronts.
+double FrontFaceIncidence(const PalletModel& model, const Pose2d& pose) {
+  const Pose2d front = model.CanonicalPose(pose);
+  const Eigen::Vector2d centre =
+      front.Transform({model.min_x(), 0.5 * (model.min_y() + model.max_y())});
+  const Eigen::Vector2d outward(-std::cos(front.theta), -std::sin(front.theta));
+  if (centre.norm() == 0.0) return 0.0;
+  const double c = std::clamp(outward.dot(-centre) / centre.norm(), -1.0, 1.0);
+  return std::acos(c) * 180.0 / kPi;
+}
+
+// The first block of the row facing the sensor that the beams reach but
+// that matched nothing, or -1 (AcceptanceOptions::whole_front_row).
+int UnmatchedFrontBlock(const PalletModel& model, const Pose2d& pose,
+                        const std::vector<BlockRow>& rows, const Tally& tally,
+                        const AcceptanceResult& result) {
+  const Pose2d canonical = model.CanonicalPose(pose);
+  const bool seen_from_behind = canonical.x != pose.x || canonical.y != pose.y;
+  const BlockRow& front = seen_from_behind ? rows.back() : rows.front();
+  for (const int b : front.blocks) {
+    // One stray beam on a block's corner is not "in view".
+    if (tally.simulated[b] > kMinPointsPerSeenBlock &&
+        result.matched_per_block[b] < kMinPointsPerSeenBlock)
+      return b;
+  }
+  return -1;
+}
+
 // The verdict on the counts: empty when accepted, else why not.
-std::string Verdict(const PalletModel& model, const std::vector<BlockRow>& rows,
-                    const Tally& tally, const AcceptanceResult& result,
-                    const AcceptanceOptions& options) {
+std::string Verdict(const PalletModel& model, const Pose2d& pose,
+                    const std::vector<BlockRow>& rows, const Tally& tally,
+                    const AcceptanceResult& result, const AcceptanceOptions& options) {
   const int blocks_needed =
       std::min<int>(options.min_blocks_seen, static_cast<int>(model.blocks().size()));
+  if (const double incidence = FrontFaceIncidence(model, pose);
+      incidence > options.max_front_incidence_deg) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof(buffer),
+                  "the front face would be seen %.0f deg from its normal (at most %.0f): the "
+                  "face the forks enter is not in view",
+                  incidence, options.max_front_incidence_deg);
+    return buffer;
+  }
+  if (options.whole_front_row) {
+    if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result); b >= 0)
+      return "block " + std::to_string(b) +
+             " of the front row is in view but matched nothing: a pallet's front row shows "
+             "every block the beams reach";
+  }
   if (const int missing_row = MissingRow(rows, tally, result); missing_row >= 0) {
     return "row " + std::to_string(missing_row) +
            " of the model's block rows would be in view but none of its blocks matched";
@@ -384,11 +437,13 @@ std::string Verdict(const PalletModel& model, const std::vector<BlockRow>& rows,
            std::to_string(options.min_visible_points) + " and enough of it unhidden)";
   }
   if (result.match_ratio < options.min_match_ratio) {
-    char buffer[160];
+    char buffer[200];
     std::snprintf(buffer, sizeof(buffer),
-                  "match ratio %.2f below %.2f (%d of %d simulated points within %.3f m)",
+                  "match ratio %.2f below %.2f (%d of %d simulated points within %.3f m, "
+                  "+%.3f m per m of depth)",
                   result.match_ratio, options.min_match_ratio, result.matched_points,
-                  result.simulated_points, options.match_distance);
+                  result.simulated_points, options.match_distance,
+                  options.match_distance_per_depth);
     return buffer;
   }
   if (result.see_through >
@@ -425,7 +480,7 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   for (const int matched : result.matched_per_block)
     if (matched >= kMinPointsPerSeenBlock) ++result.blocks_seen;
-  result.reason = Verdict(model, rows, tally, result, options);
+  result.reason = Verdict(model, pose, rows, tally, result, options);
   result.accepted = result.reason.empty();
   return result;
 }

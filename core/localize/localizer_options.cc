@@ -67,6 +67,10 @@ bool AcceptanceOptions::IsValid(std::string* error) const {
     return OptionError(error, "acceptance.match_distance: must be positive");
   if (!(min_match_ratio > 0.0 && min_match_ratio <= 1.0))
     return OptionError(error, "acceptance.min_match_ratio: must be in (0, 1]");
+  if (!(match_distance_per_depth >= 0.0 && match_distance_per_depth <= 0.5))
+    return OptionError(error, "acceptance.match_distance_per_depth: must be in [0, 0.5]");
+  if (!(max_front_incidence_deg > 0.0 && max_front_incidence_deg <= 90.0))
+    return OptionError(error, "acceptance.max_front_incidence_deg: must be in (0, 90]");
   if (min_visible_points < 1)
     return OptionError(error, "acceptance.min_visible_points: must be at least 1");
   if (min_blocks_seen < 1)

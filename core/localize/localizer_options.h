@@ -57,8 +57,29 @@ struct RefinementOptions {
 
 // The paper's ray-cast acceptance test (docs/method.md).
 struct AcceptanceOptions {
-  double match_distance = 0.03;   // "3 cm"
+  double match_distance = 0.03;   // "3 cm", at the front face
   double min_match_ratio = 0.80;  // "80 %"
+  // The match distance grows by this much per metre of depth into the
+  // pallet (0.03: 3 cm at the front face, 4.6 cm at a EUR pallet's middle
+  // row, 6.3 cm at its rear row). The front face, which the forks meet and
+  // which fixes the pose, is held to the paper's gate; the rows behind it
+  // stand where a real pallet's builder nailed them, are seen only through
+  // the fork openings, and sit at the far end of the pose's lever arm. On
+  // the real PDT development scans this found 151 of 170 pallets against
+  // 141 at 0 (0.05: 154), while a half EUR pallet seen side-on, whose side
+  // looks like its front turned by 90 deg, was taken for its front in 1 of
+  // 100 simulated scenes (0.05: 6); docs/accuracy.md.
+  double match_distance_per_depth = 0.03;
+  // The front face must be seen within this angle of its normal (degrees):
+  // beyond it the face the forks enter is edge-on to the sensor, and what
+  // the pose matches is the pallet's side (a EUR pallet seen along its
+  // 1.2 m side fits the 0.8 m front turned by 90 deg) or a wall along a
+  // column of blocks. Real pallets were found at up to 71 deg.
+  double max_front_incidence_deg = 75.0;
+  // Every block of the front row in view must be matched: a real pallet's
+  // front row, which the forks meet, shows all of its blocks the beams reach,
+  // while two boxes or a wall piece match only some of them.
+  bool whole_front_row = true;
   // A pose that shows fewer model points than this is not accepted: too
   // little is seen to tell a pallet from clutter.
   int min_visible_points = 8;

@@ -187,8 +187,15 @@ class Generator {
     out.search = options_.search;
     placement_ = Placement();
 
-    const auto pose = SamplePalletPose(kind == SceneKind::kFrontal);
+    const auto pose = SamplePalletPose(kind);
     if (!pose) return std::nullopt;
+    if (kind == SceneKind::kSideOn) {
+      // A pallet, but no target: its front is not in view.
+      out.pallets.push_back(*pose);
+      out.scene.pallets.push_back({model_, *pose});
+      if (options_.give_prior) out.prior = SamplePrior(*pose);
+      return out;
+    }
     if (kind == SceneKind::kEmpty) {
       if (!AddClutter(*pose, &out.scene)) return std::nullopt;
       if (options_.give_prior) out.prior = SamplePrior(*pose);
@@ -212,6 +219,7 @@ class Generator {
       case SceneKind::kFrontal:
       case SceneKind::kEmpty:
       case SceneKind::kWorn:
+      case SceneKind::kSideOn:
         break;
       case SceneKind::kBoxes: {
         const int count = 1 + static_cast<int>(rng_.UniformIndex(3));
@@ -283,15 +291,20 @@ class Generator {
     return *worn;
   }
 
-  std::optional<Pose2d> SamplePalletPose(bool frontal) {
+  std::optional<Pose2d> SamplePalletPose(SceneKind kind) {
     for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
       const double range = rng_.Uniform(options_.min_range, options_.max_range);
       Pose2d pose;
-      if (frontal) {
+      if (kind == SceneKind::kFrontal) {
         pose = {range, 0.0, rng_.Uniform(-options_.frontal_max_yaw, options_.frontal_max_yaw)};
       } else {
         const double bearing = rng_.Uniform(-options_.max_bearing, options_.max_bearing);
-        const double yaw = rng_.Uniform(-options_.max_relative_yaw, options_.max_relative_yaw);
+        double yaw = rng_.Uniform(-options_.max_relative_yaw, options_.max_relative_yaw);
+        if (kind == SceneKind::kSideOn) {
+          const double side = rng_.Bernoulli(0.5) ? 1.0 : -1.0;
+          yaw = side * (kPi / 2 + rng_.Uniform(-options_.side_on_max_deviation,
+                                               options_.side_on_max_deviation));
+        }
         pose = {range * std::cos(bearing), range * std::sin(bearing),
                 NormalizeAngle(bearing + yaw)};
       }
@@ -531,13 +544,16 @@ const char* SceneKindName(SceneKind kind) {
       return "empty";
     case SceneKind::kWorn:
       return "worn";
+    case SceneKind::kSideOn:
+      return "side-on";
   }
   return "unknown";
 }
 
 std::vector<SceneKind> AllSceneKinds() {
   return {SceneKind::kClean,    SceneKind::kBoxes,   SceneKind::kPipes, SceneKind::kWall,
-          SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty, SceneKind::kWorn};
+          SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty, SceneKind::kWorn,
+          SceneKind::kSideOn};
 }
 
 StatusOr<SceneKind> ParseSceneKind(const std::string& name) {
@@ -576,6 +592,8 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
         error, "max_relative_yaw: must be in [0, pi/2] (beyond it the back face is the front)");
   if (!FiniteIn(frontal_max_yaw, 0.0, kPi / 4))
     return OptionError(error, "frontal_max_yaw: must be in [0, pi/4]");
+  if (!FiniteIn(side_on_max_deviation, 0.0, kPi / 6))
+    return OptionError(error, "side_on_max_deviation: must be in [0, pi/6]");
   if (!(std::isfinite(search.radius) && search.radius > 0.0))
     return OptionError(error, "search.radius: must be positive");
   if (!(FiniteIn(search.angle, 0.0, kPi) && search.angle > 0.0))

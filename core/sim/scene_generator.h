@@ -27,6 +27,7 @@ enum class SceneKind {
   kFrontal,   // pallet on the sensor's x axis, front face square to the beams (case C)
   kEmpty,     // no pallet: clutter where one would be, still with a prior
   kWorn,      // one pallet that departs from its model as real ones do (see PalletWear)
+  kSideOn,    // one pallet seen along its side, front face edge-on: no front in view
 };
 
 // "clean", "boxes", ... as on the command line.
@@ -82,6 +83,11 @@ struct SceneGeneratorOptions {
   double max_relative_yaw = DegToRad(60.0);
   // Frontal scenes: heading about the sensor's x axis.
   double frontal_max_yaw = DegToRad(3.0);
+  // Side-on scenes: the pallet's x axis this far at most from square to the
+  // line of sight. Half of the real warehouse scans labelled "no pallet" in
+  // the public PDT set showed a EUR pallet along its 1.2 m side; the 0.8 m
+  // front the forks enter is then edge-on and must not be reported.
+  double side_on_max_deviation = DegToRad(12.0);
 
   // Whether the scene comes with a prior; without it the localizer detects.
   bool give_prior = true;

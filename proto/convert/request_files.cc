@@ -105,10 +105,18 @@ std::string SceneTruthToJson(const std::string& kind, uint64_t seed, const std::
   truth.set_model(model);
   truth.set_scanner(scanner);
   for (const Pose2d& pose : pallets) *truth.add_pallets() = PoseToProto(pose);
-  truth.set_note(pallets.empty()
-                     ? "no pallet in this scene: any accepted pallet is a false positive"
-                     : "pallet-frame poses (origin at the front-face centre, x into the pallet) in "
-                       "the LIDAR frame; the first is the target");
+  if (pallets.empty()) {
+    truth.set_note("no pallet in this scene: any accepted pallet is a false positive");
+  } else if (kind == "side-on") {
+    truth.set_note(
+        "pallet-frame pose (origin at the front-face centre, x into the pallet) in the LIDAR "
+        "frame of a pallet seen along its side: its front is edge-on, so any accepted pallet is "
+        "a false positive");
+  } else {
+    truth.set_note(
+        "pallet-frame poses (origin at the front-face centre, x into the pallet) in the LIDAR "
+        "frame; the first is the target");
+  }
   return MessageToJson(truth);
 }
 

@@ -83,5 +83,81 @@ TEST(AcceptanceTest, FilteredReturnsBeyondTheModelStillContradictIt) {
   EXPECT_LT(farther.simulated_points, nearer.simulated_points / 4);
 }
 
+// The scene's pallet rebuilt from the euro model's blocks after `change`,
+// scanned at the scene's true pose: the truth is the scene's, the pallet is
+// what a real one may be.
+template <typename Change>
+AveragedScan ScanOfChangedPallet(GeneratedScene scene, const SceneGeneratorOptions& options,
+                                 std::uint64_t seed, Change change) {
+  std::vector<PalletBlock> blocks = BuiltinModel("euro")->blocks();
+  change(&blocks);
+  scene.scene.pallets[0].model = *PalletModel::Create("changed", true, blocks);
+  return *AverageScans(SimulatedRequest(scene, options, seed).scans);
+}
+
+// A pallet seen along its side shows no front to dock at: even its true pose
+// is not accepted, and the reason says why.
+TEST(AcceptanceTest, SideOnPalletsTruePoseShowsNoFront) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kSideOn, seed, options);
+    ASSERT_FALSE(scene.target.has_value());
+    const AveragedScan scan = *AverageScans(SimulatedRequest(scene, options, seed).scans);
+    const AcceptanceResult r = TestAcceptance(euro, scene.pallets[0], scan, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    EXPECT_NE(r.reason.find("front face"), std::string::npos) << r.reason;
+  }
+}
+
+// A front block the beams reach but that is not there (two boxes and a gap
+// look like that, a real pallet never does) rejects the true pose of the
+// rest; with whole_front_row off the rest alone may pass.
+TEST(AcceptanceTest, AFrontBlockMissingRejectsThePose) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int rejected_for_it = 0, accepted_without_the_rule = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    const AveragedScan scan = ScanOfChangedPallet(scene, options, seed, [](auto* blocks) {
+      // The euro model's first block is a front-row corner block.
+      ASSERT_NEAR((*blocks)[0].x, 0.5 * (*blocks)[0].depth, 1e-9);
+      blocks->erase(blocks->begin());
+    });
+    const AcceptanceResult r = TestAcceptance(euro, *scene.target, scan, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    rejected_for_it += r.reason.find("front row") != std::string::npos;
+    AcceptanceOptions lenient;
+    lenient.whole_front_row = false;
+    accepted_without_the_rule += TestAcceptance(euro, *scene.target, scan, lenient).accepted;
+  }
+  // Seen from the other corner the missing block may be hidden by its
+  // neighbour: then it is not "in view" and other rules decide.
+  EXPECT_GE(rejected_for_it, 15);
+  EXPECT_GT(accepted_without_the_rule, 0);
+}
+
+// Rows behind the front 4 cm deeper than drawn (and not estimated: the test
+// alone, without the localizer's deviation estimate) stay within the gate
+// that grows with depth; the paper's fixed 3 cm gate rejects most of them.
+TEST(AcceptanceTest, RowsOffTheirDrawingPassTheGateThatGrowsWithDepth) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int accepted = 0, accepted_fixed_gate = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    const AveragedScan scan = ScanOfChangedPallet(scene, options, seed, [](auto* blocks) {
+      for (PalletBlock& b : *blocks)
+        if (b.x > 0.2) b.x += 0.04;
+    });
+    accepted += TestAcceptance(euro, *scene.target, scan, {}).accepted;
+    AcceptanceOptions fixed;
+    fixed.match_distance_per_depth = 0.0;
+    accepted_fixed_gate += TestAcceptance(euro, *scene.target, scan, fixed).accepted;
+  }
+  EXPECT_GE(accepted, 19);
+  EXPECT_LE(accepted_fixed_gate, 10);
+}
+
 }  // namespace
 }  // namespace palletdock

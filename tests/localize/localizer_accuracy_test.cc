@@ -135,10 +135,20 @@ TEST(LocalizerAccuracyTest, WornPallets) {
   EXPECT_GE(RunCase(SceneKind::kWorn, 300, 900000).CorrectRate(), 0.98);
 }
 
-// Detection of worn pallets finds 96 of 100 today, short of the 98 % bar set
-// for it: this line holds today's level so that it cannot silently get worse.
 TEST(LocalizerAccuracyTest, WornPalletsDetectedWithoutPrior) {
-  EXPECT_GE(RunCase(SceneKind::kWorn, 100, 910000, "euro", "s3000", false).CorrectRate(), 0.93);
+  EXPECT_GE(RunCase(SceneKind::kWorn, 100, 910000, "euro", "s3000", false).CorrectRate(), 0.98);
+}
+
+// Real scans labelled "no pallet" showed EUR pallets along their 1.2 m side:
+// the front the forks enter is edge-on, and neither detection nor a prior
+// pointing at the pallet may report it (SceneKind::kSideOn).
+TEST(LocalizerAccuracyTest, SideOnPalletsAreNotTakenForTheirFront) {
+  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 970000).AcceptedRate(), 0.005);
+  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 980000, "euro", "s3000", false).AcceptedRate(),
+            0.005);
+  // A half EUR pallet's side looks like its front turned by 90 deg: 1 of 100
+  // today (AcceptanceOptions::match_distance_per_depth).
+  EXPECT_LE(RunCase(SceneKind::kSideOn, 100, 990000, "half_euro").AcceptedRate(), 0.02);
 }
 
 // A scanner's range offset and scale error move every point along its beam:
@@ -152,10 +162,11 @@ TEST(LocalizerAccuracyTest, FieldScannerErrors) {
   EXPECT_GE(RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance)
                 .CorrectRate(),
             0.98);
-  // Worn pallets seen by the field scanner: 96 % today, below the 98 % bar.
+  // Worn pallets seen by the field scanner: 97.5 % today, below the 98 % bar;
+  // this line holds today's level so that it cannot silently get worse.
   EXPECT_GE(
       RunCase(SceneKind::kWorn, 200, 930000, "euro", "s3000-field", true, tolerance).CorrectRate(),
-      0.93);
+      0.965);
   EXPECT_GE(RunCase(SceneKind::kBoxes, 200, 940000, "euro", "s3000-field", true, tolerance)
                 .CorrectRate(),
             0.95);
