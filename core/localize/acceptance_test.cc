@@ -288,9 +288,15 @@ void Caster::CastBeam(int i) {
   // A beam meeting a face at a grazing angle often returns nothing or
   // passes its chamfered edge on a real block: only beams within 60 deg of
   // the face's normal are evidence that the block is not there.
-  const bool passes = scan.IsReturn(i) && beyond &&
-                      std::abs(direction(i).dot(faces.segments[segment].normal)) >=
-                          kMinSeeThroughIncidence;
+  // Behind the front row a block may stand as far from where the pose puts
+  // it as the gate grows there: a beam passing within that of its face's
+  // ends may pass beside the real block.
+  const Segment2d& face = faces.segments[segment];
+  const double beside = gate - options.match_distance;
+  const bool passes =
+      scan.IsReturn(i) && beyond && !matched &&
+      std::abs(direction(i).dot(face.normal)) >= kMinSeeThroughIncidence &&
+      std::min((simulated - face.a).norm(), (simulated - face.b).norm()) > beside;
   ++result.simulated_points;
   ++tally.simulated[block];
   if (passes) {
