@@ -331,7 +331,11 @@ TEST(SceneGeneratorTest, OtherModelsScannersAndNoPrior) {
       for (int seed = 0; seed < 10; ++seed) {
         SCOPED_TRACE(std::string(name) + " " + SceneKindName(kind) + " " + std::to_string(seed));
         const GeneratedScene g = Generate(kind, seed, options);
-        if (kind != SceneKind::kEmpty) {
+        if (kind == SceneKind::kSideOn) {
+          // A pallet whose front is not in view: no target.
+          EXPECT_FALSE(g.target);
+          EXPECT_EQ(g.scene.pallets.size(), 1u);
+        } else if (kind != SceneKind::kEmpty) {
           CheckTargetScene(g, options, *options.model, kind == SceneKind::kFrontal);
         }
       }
