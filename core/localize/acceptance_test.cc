@@ -27,19 +27,38 @@ constexpr int kMinPointsPerSeenBlock = 2;
 // counted as passing through the block.
 constexpr double kMinSeeThroughIncidence = 0.5;
 
-// Whether `q` (pallet frame) lies within the footprint (along x up to
-// `margin` beyond it: the mouth of an opening is in the front face's plane)
-// but farther than `margin` from every block.
+// Whether `q` (pallet frame) lies in a fork pocket: within the footprint
+// (along x up to `margin` beyond it: the mouth of an opening is in the front
+// face's plane) and farther than `margin` from every block's column. Between
+// the blocks of one column a real pallet has its bottom and stringer boards,
+// which a scan plane low or tilted enough cuts (real scans show them as lines
+// joining a column's blocks); the pockets between the columns, where the
+// forks go, are empty.
 bool InOpening(const PalletModel& model, const Eigen::Vector2d& q, double margin) {
   if (q.x() < model.min_x() - margin || q.x() > model.max_x() + margin ||
       q.y() < model.min_y() + margin || q.y() > model.max_y() - margin)
     return false;
   for (const PalletBlock& b : model.blocks()) {
-    if (std::abs(q.x() - b.x) < 0.5 * b.depth + margin &&
-        std::abs(q.y() - b.y) < 0.5 * b.width + margin)
-      return false;
+    if (std::abs(q.y() - b.y) < 0.5 * b.width + margin) return false;
   }
   return true;
+}
+
+// Whether `q` (pallet frame) lies between two blocks of one column, where
+// its boards are: a return there that hides a block behind it is the
+// pallet's own board, not something in front of the pallet.
+bool OnAColumnBoard(const PalletModel& model, const Eigen::Vector2d& q, double margin) {
+  // A board is thin: its returns lie within the gate of the column's centre
+  // line, where a box or a crate face would spread across the column.
+  for (const PalletBlock& a : model.blocks()) {
+    if (std::abs(q.y() - a.y) >= margin || q.x() <= a.x + 0.5 * a.depth) continue;
+    for (const PalletBlock& b : model.blocks()) {
+      if (b.x > a.x && std::abs(b.y - a.y) < 0.5 * std::min(a.width, b.width) &&
+          q.x() < b.x - 0.5 * b.depth && std::abs(q.y() - b.y) < margin)
+        return true;
+    }
+  }
+  return false;
 }
 
 // Unit directions of the beams, computed once per beam a test looks at: the
@@ -271,7 +290,7 @@ void Caster::CastBeam(int i) {
   if (scan.IsReturn(i) && scan.ranges[i] < hit - options.match_distance) {
     const Eigen::Vector2d q = pose.InverseTransform(BeamPoint(i, scan.ranges[i]));
     const double m = options.match_distance;
-    if (q.y() <= model.min_y() - m || q.y() >= model.max_y() + m) {
+    if (q.y() <= model.min_y() - m || q.y() >= model.max_y() + m || OnAColumnBoard(model, q, m)) {
       ++result.occluded_points;
       return;
     }

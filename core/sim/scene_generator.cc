@@ -208,6 +208,8 @@ class Generator {
       const std::optional<PalletModel> worn = Worn(model_);
       if (!worn) return std::nullopt;
       out.scene.pallets.push_back({*worn, *pose});
+      if (rng_.Bernoulli(options_.wear.column_board_probability))
+        AddColumnBoards(*worn, *pose, &out.scene);
     } else {
       out.scene.pallets.push_back({model_, *pose});
     }
@@ -254,6 +256,26 @@ class Generator {
   }
 
  private:
+  // Boards joining the blocks of each outer column, from one block's back to
+  // the next one's front, on the blocks' centre line.
+  static void AddColumnBoards(const PalletModel& model, const Pose2d& pose, Scene* scene) {
+    const double outer = std::max(std::abs(model.min_y()), std::abs(model.max_y()));
+    for (const double side : {-1.0, 1.0}) {
+      std::vector<PalletBlock> column;
+      for (const PalletBlock& b : model.blocks())
+        if (side * b.y > 0.0 && side * b.y + 0.5 * b.width > outer - 0.5 * b.width)
+          column.push_back(b);
+      std::sort(column.begin(), column.end(),
+                [](const PalletBlock& a, const PalletBlock& b) { return a.x < b.x; });
+      for (size_t k = 1; k < column.size(); ++k) {
+        const PalletBlock& a = column[k - 1];
+        const PalletBlock& b = column[k];
+        scene->walls.push_back({pose.Transform({a.x + 0.5 * a.depth, a.y}),
+                                pose.Transform({b.x - 0.5 * b.depth, b.y})});
+      }
+    }
+  }
+
   // `model` as a real pallet of its type may be (SceneGeneratorOptions::wear):
   // the front face stays at x = 0, so the scene's true pose is the model's.
   std::optional<PalletModel> Worn(const PalletModel& model) {
@@ -580,6 +602,8 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
     return OptionError(error, "wear.max_block_offset: must be in [0, 0.05] m");
   if (!FiniteIn(wear.missing_block_probability, 0.0, 1.0))
     return OptionError(error, "wear.missing_block_probability: must be in [0, 1]");
+  if (!FiniteIn(wear.column_board_probability, 0.0, 1.0))
+    return OptionError(error, "wear.column_board_probability: must be in [0, 1]");
   if (!FiniteIn(min_range, kSensorClearance + 0.1, 1000.0))
     return OptionError(error, "min_range: must be at least 0.4 m");
   if (!FiniteIn(max_range, min_range, scanner.beams.range_max) ||

@@ -63,6 +63,10 @@ struct PalletWear {
   // along x and across, uniformly (real blocks are nailed by hand: on the
   // real scans single blocks stood a centimetre or two off their row).
   double max_block_offset = 0.015;
+  // Chance that the scan plane cuts the boards joining the blocks of each
+  // outer column (bottom or stringer boards: real scans show them as lines
+  // from block to block, seen through the fork pockets).
+  double column_board_probability = 0.5;
 };
 
 // How scenes are drawn. Distances in metres, angles in radians. Ranges are
