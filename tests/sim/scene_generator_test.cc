@@ -104,8 +104,17 @@ void CheckTargetScene(const GeneratedScene& g, const SceneGeneratorOptions& opti
     EXPECT_GT(Gap(model, t, SamplePolyline(box.Corners(), true)), 0.0);
   for (const ScenePipe& pipe : g.scene.pipes)
     EXPECT_GT(FootprintDistance(model, t, pipe.center) - pipe.radius, 0.0);
-  for (const SceneWall& wall : g.scene.walls)
+  // A worn pallet's column boards (walls from block to block inside its own
+  // outline) are the pallet's, not an obstacle.
+  auto inside = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = t.InverseTransform(p);
+    return q.x() >= model.min_x() - 1e-9 && q.x() <= model.max_x() + 1e-9 &&
+           q.y() >= model.min_y() - 1e-9 && q.y() <= model.max_y() + 1e-9;
+  };
+  for (const SceneWall& wall : g.scene.walls) {
+    if (inside(wall.a) && inside(wall.b)) continue;
     EXPECT_GT(Gap(model, t, SamplePolyline({wall.a, wall.b}, false)), 0.0);
+  }
 
   // Nothing stands between the sensor and the front face.
   const SceneOutlines obstacles = ObstacleOutlines(g);
