@@ -60,16 +60,16 @@ struct AcceptanceOptions {
   double match_distance = 0.03;   // "3 cm", at the front face
   double min_match_ratio = 0.80;  // "80 %"
   // The match distance grows by this much per metre of depth into the
-  // pallet (0.03: 3 cm at the front face, 4.6 cm at a EUR pallet's middle
-  // row, 6.3 cm at its rear row). The front face, which the forks meet and
+  // pallet (0.02: 3 cm at the front face, 4.1 cm at a EUR pallet's middle
+  // row, 5.2 cm at its rear row). The front face, which the forks meet and
   // which fixes the pose, is held to the paper's gate; the rows behind it
   // stand where a real pallet's builder nailed them, are seen only through
-  // the fork openings, and sit at the far end of the pose's lever arm. On
-  // the real PDT development scans this found 151 of 170 pallets against
-  // 141 at 0 (0.05: 154), while a half EUR pallet seen side-on, whose side
-  // looks like its front turned by 90 deg, was taken for its front in 1 of
-  // 100 simulated scenes (0.05: 6); docs/accuracy.md.
-  double match_distance_per_depth = 0.03;
+  // the fork openings, and sit at the far end of the pose's lever arm. With
+  // the other real-scan rules, on the real PDT development scans 0.02 found
+  // 162 of 170 pallets and 0.03 163, but 0.03 accepted 2 of 300 simulated
+  // pallets among boxes 35-60 cm off (a box hiding part of the pallet and
+  // the rear rows matched a column over), 0.02 none; docs/accuracy.md.
+  double match_distance_per_depth = 0.02;
   // The front face must be seen within this angle of its normal (degrees):
   // beyond it the face the forks enter is edge-on to the sensor, and what
   // the pose matches is the pallet's side (a EUR pallet seen along its

@@ -20,10 +20,13 @@ TEST(FusionAccuracyTest, AdjacentPallets) {
   EXPECT_GT(s.vision_correct, s.lidar_correct);
 }
 
+// Among boxes the localizer's own rules (the whole front row, the pockets
+// empty) now find as many pallets from LIDAR alone (297 of 300) as with the
+// camera: the filter must not cost any.
 TEST(FusionAccuracyTest, BoxesBeside) {
   const FusionStats s = RunFusion(SceneKind::kBoxes, 300, 200000, Nominal);
   EXPECT_GE(s.VisionRate(), 0.99);
-  EXPECT_GT(s.vision_correct, s.lidar_correct);
+  EXPECT_GE(s.vision_correct, s.lidar_correct);
 }
 
 }  // namespace
