@@ -61,6 +61,11 @@ bool OnAColumnBoard(const PalletModel& model, const Eigen::Vector2d& q, double m
   return false;
 }
 
+// How far `point`, on `face`, lies from the nearer of the face's two ends.
+double DistanceToNearerEnd(const Eigen::Vector2d& point, const Segment2d& face) {
+  return std::min((point - face.a).norm(), (point - face.b).norm());
+}
+
 // Unit directions of the beams, computed once per beam a test looks at: the
 // coupling looks at dozens of beams about each simulated one, and a sine and
 // cosine per look were a sixth of a real detection's time.
@@ -230,7 +235,7 @@ bool Caster::AtAFaceEnd(const Eigen::Vector2d& simulated, int segment, double hi
   const Segment2d& face = faces.segments[segment];
   const double allowance =
       0.5 * options.edge_shrink * face.Length() + hit * scan.geometry.angle_increment;
-  return std::min((simulated - face.a).norm(), (simulated - face.b).norm()) < allowance;
+  return DistanceToNearerEnd(simulated, face) < allowance;
 }
 
 // Couples the simulated point of beam i with the nearest real point within
@@ -315,7 +320,7 @@ void Caster::CastBeam(int i) {
   const bool passes =
       scan.IsReturn(i) && beyond && !matched &&
       std::abs(direction(i).dot(face.normal)) >= kMinSeeThroughIncidence &&
-      std::min((simulated - face.a).norm(), (simulated - face.b).norm()) > beside;
+      DistanceToNearerEnd(simulated, face) > beside;
   ++result.simulated_points;
   ++tally.simulated[block];
   if (passes) {
