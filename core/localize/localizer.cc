@@ -264,6 +264,14 @@ class LocalizeRun {
   Status TestCandidate(const RoundEnergies& e, const Pose2d& optimum, RoundState* round);
   void TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation, PalletModel* seen_model,
                        AcceptanceResult* acceptance) const;
+  // A candidate fitted from `start` with the model as `deviation` has it.
+  struct FittedCandidate {
+    PoseFit fit;
+    Pose2d pose;
+    AcceptanceResult acceptance;
+    ModelDeviation deviation;
+  };
+  FittedCandidate FitWithDeviation(const Pose2d& start, const ModelDeviation& deviation) const;
   void Admit(const LocalizedPallet& pallet, RoundState* round);
   // After a round: the neighbour pass's bookkeeping, failures, explaining
   // away. False when the rounds are over.
@@ -393,6 +401,28 @@ void LocalizeRun::TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation,
   }
 }
 
+// The fit holds the pallet to its rows: single blocks off their row are a
+// nuisance of the test only, where noise-level offsets cost nothing; in the
+// fit they would move the pose by the noise they were estimated from.
+LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
+                                                           const ModelDeviation& deviation) const {
+  FittedCandidate c;
+  c.deviation = deviation;
+  const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
+  PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
+  ModelDeviation rows_only = deviation;
+  rows_only.block_dx.clear();
+  rows_only.block_dy.clear();
+  const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
+  const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
+                                  scan_.geometry);
+  c.fit = refinement.Fit(remaining_, start);
+  c.pose = c.fit.points_fitted > 0 ? c.fit.pose : start;
+  c.acceptance = TestAcceptance(seen_model, c.pose, scan_, options_.acceptance);
+  TryShrunkBlocks(c.pose, &c.deviation, &seen_model, &c.acceptance);
+  return c;
+}
+
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                                   RoundState* round) {
   ++diag_.candidates_tested;
@@ -417,19 +447,24 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                          start.y + before.centroid_offset.y(), start.theta});
     return Status::Ok();
   }
-  // The fit holds the pallet to its rows: single blocks off their row are a
-  // nuisance of the test only, where noise-level offsets cost nothing; in the
-  // fit they would move the pose by the noise they were estimated from.
-  ModelDeviation rows_only = deviation;
-  rows_only.block_dx.clear();
-  rows_only.block_dy.clear();
-  const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
-  const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
-                                  scan_.geometry);
-  const PoseFit fit = refinement.Fit(remaining_, start);
-  const Pose2d pose = fit.points_fitted > 0 ? fit.pose : start;
-  AcceptanceResult acceptance = TestAcceptance(seen_model, pose, scan_, options_.acceptance);
-  TryShrunkBlocks(pose, &deviation, &seen_model, &acceptance);
+  FittedCandidate c = FitWithDeviation(start, deviation);
+  // The deviation was estimated at the search's pose, found with the
+  // drawing's geometry; a near miss is estimated again at its fitted pose
+  // and fitted once more (on real scans a pose 2 cm off put the width scale
+  // at its bound and the match ratio below the gate).
+  if (!c.acceptance.accepted &&
+      c.acceptance.match_ratio >= kMinRatioToFit * options_.acceptance.min_match_ratio &&
+      options_.deviation.enabled) {
+    const ModelDeviation again = EstimateDeviation(
+        model_, c.pose, remaining_, options_.acceptance.match_distance, options_.deviation);
+    FittedCandidate second = FitWithDeviation(c.pose, again);
+    if (second.acceptance.accepted || second.acceptance.match_ratio > c.acceptance.match_ratio)
+      c = std::move(second);
+  }
+  const PoseFit& fit = c.fit;
+  const Pose2d& pose = c.pose;
+  AcceptanceResult& acceptance = c.acceptance;
+  deviation = c.deviation;
   const bool in_region =
       detection_ || region_.Contains(pose) || region_.Contains(model_.EquivalentPose(pose));
   const bool in_attempt_region = in_region || (neighbour_pass_ && widened_.Contains(pose));
@@ -463,6 +498,12 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   if (options_.uncertainty.monte_carlo) {
     Rng mc_rng(Rng::Derive(options_.seed, 1000 + result_.pallets.size()));
     std::function<bool()> stop = [&] { return Stopped(e); };
+    ModelDeviation rows_only = deviation;
+    rows_only.block_dx.clear();
+    rows_only.block_dy.clear();
+    const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
+    const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
+                                    scan_.geometry);
     pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
         remaining_, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
     if (!pallet.monte_carlo_covariance) return Cancellation(Evaluations(e));
