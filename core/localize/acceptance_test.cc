@@ -151,9 +151,12 @@ BearingWindow ModelBearings(const PalletModel& model, const Pose2d& pose) {
 // The ray cast's tally while the beams are cast: per block, the simulated
 // points, the matched ones and the beams that passed through.
 struct Tally {
-  explicit Tally(size_t blocks) : simulated(blocks, 0), see_through(blocks, 0) {}
+  explicit Tally(size_t blocks) : simulated(blocks, 0), see_through(blocks, 0), reached(blocks, 0) {}
   std::vector<int> simulated;
   std::vector<int> see_through;
+  // Beams whose first model hit is on the block, hidden behind nearer
+  // returns or not: the model's own geometry puts the block in view.
+  std::vector<int> reached;
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   int coupled = 0;
 };
@@ -284,6 +287,7 @@ void Caster::CastBeam(int i) {
     }
     return;
   }
+  ++tally.reached[block];
   // A beam whose real return is nearer than the model, from something
   // beside the pallet (a box shadowing a side face), shows a part of the
   // model that cannot be seen: no evidence either way. A nearer return from
@@ -412,25 +416,135 @@ double FrontFaceIncidence(const PalletModel& model, const Pose2d& pose) {
   return std::acos(c) * 180.0 / kPi;
 }
 
-// The first block of the row facing the sensor that the beams reach but
-// that matched nothing, or -1 (AcceptanceOptions::whole_front_row).
-int UnmatchedFrontBlock(const PalletModel& model, const Pose2d& pose,
-                        const std::vector<BlockRow>& rows, const Tally& tally,
-                        const AcceptanceResult& result) {
+// The row of blocks facing the sensor: the front row, or for a half-turn
+// symmetric model seen from behind the back row.
+const BlockRow& RowFacingSensor(const PalletModel& model, const Pose2d& pose,
+                                const std::vector<BlockRow>& rows) {
   const Pose2d canonical = model.CanonicalPose(pose);
   const bool seen_from_behind = canonical.x != pose.x || canonical.y != pose.y;
-  const BlockRow& front = seen_from_behind ? rows.back() : rows.front();
-  for (const int b : front.blocks) {
+  return seen_from_behind ? rows.back() : rows.front();
+}
+
+// The first block of the row facing the sensor that the beams reach but
+// that matched nothing, or -1 (AcceptanceOptions::whole_front_row). With
+// `count_hidden` a block hidden behind nearer returns counts as reached
+// (AcceptanceOptions::front_row_unhidden).
+int UnmatchedFrontBlock(const PalletModel& model, const Pose2d& pose,
+                        const std::vector<BlockRow>& rows, const Tally& tally,
+                        const AcceptanceResult& result, bool count_hidden) {
+  for (const int b : RowFacingSensor(model, pose, rows).blocks) {
     // One stray beam on a block's corner is not "in view".
-    if (tally.simulated[b] > kMinPointsPerSeenBlock &&
-        result.matched_per_block[b] < kMinPointsPerSeenBlock)
+    const int in_view = count_hidden ? tally.reached[b] : tally.simulated[b];
+    if (in_view > kMinPointsPerSeenBlock && result.matched_per_block[b] < kMinPointsPerSeenBlock)
       return b;
   }
   return -1;
 }
 
+// The first block of the row facing the sensor whose centre lies outside
+// the scanner's field of view or beyond its range, or -1: such a block can
+// neither be confirmed nor ruled out, and a pose that puts most of a pallet
+// where the scanner cannot see matches one column of blocks along anything
+// straight.
+int FrontBlockOutOfView(const PalletModel& model, const Pose2d& pose,
+                        const std::vector<BlockRow>& rows, const BeamGeometry& g) {
+  const double span = g.angle_increment * (g.beam_count - 1);
+  for (const int b : RowFacingSensor(model, pose, rows).blocks) {
+    const PalletBlock& block = model.blocks()[b];
+    const Eigen::Vector2d c = pose.Transform({block.x, block.y});
+    if (c.norm() > g.range_max) return b;
+    if (span >= 2.0 * kPi - g.angle_increment) continue;  // an all-round scanner
+    const double from_first = std::remainder(std::atan2(c.y(), c.x()) - g.angle_min, 2.0 * kPi);
+    const double bearing = from_first < -g.angle_increment ? from_first + 2.0 * kPi : from_first;
+    if (bearing < 0.0 || bearing > span) return b;
+  }
+  return -1;
+}
+
+// Matched blocks that are not in the row facing the sensor.
+int BlocksSeenBehindFront(const PalletModel& model, const Pose2d& pose,
+                          const std::vector<BlockRow>& rows, const AcceptanceResult& result) {
+  const std::vector<int>& front = RowFacingSensor(model, pose, rows).blocks;
+  int behind = 0;
+  for (size_t b = 0; b < result.matched_per_block.size(); ++b) {
+    if (result.matched_per_block[b] >= kMinPointsPerSeenBlock &&
+        std::find(front.begin(), front.end(), static_cast<int>(b)) == front.end())
+      ++behind;
+  }
+  return behind;
+}
+
+// Something solid in front of the fork openings, where the forks must go:
+// its width across the beams and its distance from the front face (metres).
+struct ApproachObstacle {
+  double width = 0.0;
+  double distance = 0.0;
+};
+
+// The widest object among the returns in front of the face the forks enter,
+// between its outer blocks and from `kFaceMargin` to options.approach_depth
+// out, or nothing (AcceptanceOptions::approach_depth). An object is a run of
+// neighbouring beams whose points lie within kObstacleGap of each other.
+std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
+                                                       const Pose2d& pose,
+                                                       const std::vector<BlockRow>& rows,
+                                                       const AveragedScan& scan,
+                                                       const AcceptanceOptions& options) {
+  // Returns this close to the face are its own (range noise, chipped fronts).
+  constexpr double kFaceMargin = 0.08;
+  constexpr double kObstacleGap = 0.05;
+  if (options.approach_depth <= 0.0) return std::nullopt;
+  // In the canonical pose the front row faces the sensor.
+  const Pose2d front = model.CanonicalPose(pose);
+  double inner_lo = model.max_y(), inner_hi = model.min_y();
+  double lo_edge = model.max_y(), hi_edge = model.min_y();
+  for (const int b : rows.front().blocks) {
+    const PalletBlock& block = model.blocks()[b];
+    if (block.y - 0.5 * block.width < lo_edge) {
+      lo_edge = block.y - 0.5 * block.width;
+      inner_lo = block.y + 0.5 * block.width;
+    }
+    if (block.y + 0.5 * block.width > hi_edge) {
+      hi_edge = block.y + 0.5 * block.width;
+      inner_hi = block.y - 0.5 * block.width;
+    }
+  }
+  if (inner_lo >= inner_hi) return std::nullopt;
+  const BeamGeometry& g = scan.geometry;
+  std::optional<ApproachObstacle> widest;
+  Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = first;
+  double nearest = 0.0;
+  int last_beam = -10;
+  auto close_run = [&] {
+    // The object's edges lie somewhere in the gaps beyond its first and last
+    // beams: half a gap at each end.
+    const double width = (last - first).norm() + last.norm() * g.angle_increment;
+    if (last_beam >= 0 && (!widest || width > widest->width)) widest = {width, nearest};
+  };
+  for (int i = 0; i < g.beam_count; ++i) {
+    if (!scan.IsReturn(i)) continue;
+    const double a = g.BeamAngle(i);
+    const Eigen::Vector2d p = scan.ranges[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const Eigen::Vector2d q = front.InverseTransform(p);
+    const double out = model.min_x() - q.x();
+    if (out < kFaceMargin || out > options.approach_depth || q.y() <= inner_lo ||
+        q.y() >= inner_hi)
+      continue;
+    if (i - last_beam > 2 || (p - last).norm() > kObstacleGap) {
+      close_run();
+      first = p;
+      nearest = out;
+    }
+    last = p;
+    last_beam = i;
+    nearest = std::min(nearest, out);
+  }
+  close_run();
+  return widest;
+}
+
 // The verdict on the counts: empty when accepted, else why not.
-std::string Verdict(const PalletModel& model, const Pose2d& pose,
+std::string Verdict(const PalletModel& model, const Pose2d& pose, const AveragedScan& scan,
                     const std::vector<BlockRow>& rows, const Tally& tally,
                     const AcceptanceResult& result, const AcceptanceOptions& options) {
   const int blocks_needed =
@@ -445,10 +559,27 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose,
     return buffer;
   }
   if (options.whole_front_row) {
-    if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result); b >= 0)
+    if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, false); b >= 0)
       return "block " + std::to_string(b) +
              " of the front row is in view but matched nothing: a pallet's front row shows "
              "every block the beams reach";
+    if (options.front_row_unhidden) {
+      if (const int b = FrontBlockOutOfView(model, pose, rows, scan.geometry); b >= 0)
+        return "block " + std::to_string(b) +
+               " of the front row is outside the scanner's field of view: the face the forks "
+               "enter must be seen whole";
+      if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, true); b >= 0)
+        return "block " + std::to_string(b) +
+               " of the front row is hidden behind nearer returns: the face the forks enter "
+               "must be seen whole";
+    }
+  }
+  if (rows.size() > 1) {
+    if (const int behind = BlocksSeenBehindFront(model, pose, rows, result);
+        behind < options.min_blocks_behind_front)
+      return std::to_string(behind) + " blocks behind the front row matched (need " +
+             std::to_string(options.min_blocks_behind_front) +
+             "): a row of blocks with nothing behind it is not a pallet";
   }
   if (const int missing_row = MissingRow(rows, tally, result); missing_row >= 0) {
     return "row " + std::to_string(missing_row) +
@@ -480,6 +611,15 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose,
       options.max_see_through_ratio * static_cast<double>(result.simulated_points)) {
     return std::to_string(result.see_through) + " beams pass through where the model has a block";
   }
+  if (const auto obstacle = WidestApproachObstacle(model, pose, rows, scan, options);
+      obstacle && obstacle->width > options.max_approach_obstacle) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof(buffer),
+                  "an obstacle %.2f m wide stands %.2f m in front of the fork openings: the "
+                  "forks cannot enter",
+                  obstacle->width, obstacle->distance);
+    return buffer;
+  }
   return "";
 }
 
@@ -510,7 +650,7 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   for (const int matched : result.matched_per_block)
     if (matched >= kMinPointsPerSeenBlock) ++result.blocks_seen;
-  result.reason = Verdict(model, pose, rows, tally, result, options);
+  result.reason = Verdict(model, pose, scan, rows, tally, result, options);
   result.accepted = result.reason.empty();
   return result;
 }

@@ -69,6 +69,12 @@ bool AcceptanceOptions::IsValid(std::string* error) const {
     return OptionError(error, "acceptance.min_match_ratio: must be in (0, 1]");
   if (!(match_distance_per_depth >= 0.0 && match_distance_per_depth <= 0.5))
     return OptionError(error, "acceptance.match_distance_per_depth: must be in [0, 0.5]");
+  if (!(approach_depth >= 0.0 && approach_depth <= 5.0))
+    return OptionError(error, "acceptance.approach_depth: must be in [0, 5] m");
+  if (!(max_approach_obstacle > 0.0 && max_approach_obstacle <= 1.0))
+    return OptionError(error, "acceptance.max_approach_obstacle: must be in (0, 1] m");
+  if (min_blocks_behind_front < 0)
+    return OptionError(error, "acceptance.min_blocks_behind_front: must be >= 0");
   if (!(max_front_incidence_deg > 0.0 && max_front_incidence_deg <= 90.0))
     return OptionError(error, "acceptance.max_front_incidence_deg: must be in (0, 90]");
   if (min_visible_points < 1)

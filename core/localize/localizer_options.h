@@ -80,6 +80,26 @@ struct AcceptanceOptions {
   // front row, which the forks meet, shows all of its blocks the beams reach,
   // while two boxes or a wall piece match only some of them.
   bool whole_front_row = true;
+  // With whole_front_row, a front block hidden behind nearer returns does
+  // not excuse itself: the face the forks enter must be seen whole. On the
+  // real PDT development scans every pallet found showed its whole front
+  // row; the poses that did not were one column of blocks, matched along a
+  // wall or a rack with the rest of the "front" behind nearer returns.
+  bool front_row_unhidden = true;
+  // Blocks behind the front row that must match: a pallet seen through its
+  // fork openings shows its rows behind the front, a fence or a row of rack
+  // legs shows none.
+  int min_blocks_behind_front = 1;
+  // The forks must be able to enter: an object wider than
+  // max_approach_obstacle (metres, across the beams) in front of the fork
+  // openings, between the front row's outer blocks and up to approach_depth
+  // out from the face, makes the pallet one that cannot be picked (0: no
+  // check). Narrower runs of returns are mixed pixels, straps and debris. The
+  // real PDT scans count a pallet with an obstacle in front among those with
+  // "no pallet"; the one that was accepted among the development scans had
+  // a person 0.49 m and a box 0.26 m in front of its openings.
+  double approach_depth = 0.5;
+  double max_approach_obstacle = 0.08;
   // A pose that shows fewer model points than this is not accepted: too
   // little is seen to tell a pallet from clutter.
   int min_visible_points = 8;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/model/builtin_models.h"
 #include "core/scan/scan_averaging.h"
@@ -157,6 +160,181 @@ TEST(AcceptanceTest, RowsOffTheirDrawingPassTheGateThatGrowsWithDepth) {
   }
   EXPECT_GE(accepted, 19);
   EXPECT_LE(accepted_fixed_gate, 10);
+}
+
+// The point of beam i of `scan` in the pallet's frame at `pose`, or nothing
+// for a beam without a return.
+std::optional<Eigen::Vector2d> InPalletFrame(const AveragedScan& scan, int i, const Pose2d& pose) {
+  if (!scan.IsReturn(i)) return std::nullopt;
+  const double a = scan.geometry.BeamAngle(i);
+  return pose.InverseTransform(scan.ranges[i] * Eigen::Vector2d(std::cos(a), std::sin(a)));
+}
+
+bool OnBlock(const PalletBlock& b, const Eigen::Vector2d& q, double margin) {
+  return std::abs(q.x() - b.x) <= 0.5 * b.depth + margin &&
+         std::abs(q.y() - b.y) <= 0.5 * b.width + margin;
+}
+
+// A front block hidden behind something nearer, beside the pallet (a box at
+// the pallet's corner seen obliquely): the rest of the true pose would pass,
+// but the face the forks enter is not seen whole, so the pose is not taken.
+TEST(AcceptanceTest, AHiddenFrontBlockRejectsThePose) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int hidden_scenes = 0, rejected_for_it = 0, accepted_without_the_rule = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    AveragedScan scan = *AverageScans(SimulatedRequest(scene, options, seed).scans);
+    const Pose2d& truth = *scene.target;
+    // Every return of front corner block 0 brought to half its range, where
+    // it must lie beside the pallet's width for "hidden" to be the case.
+    int moved = 0;
+    bool beside = true;
+    for (int i = 0; i < scan.geometry.beam_count; ++i) {
+      const auto q = InPalletFrame(scan, i, truth);
+      if (!q || !OnBlock(euro.blocks()[0], *q, 0.02)) continue;
+      scan.ranges[i] *= 0.5;
+      const auto nearer = InPalletFrame(scan, i, truth);
+      beside = beside && (nearer->y() < euro.min_y() - 0.05 || nearer->y() > euro.max_y() + 0.05);
+      ++moved;
+    }
+    if (moved < 4 || !beside) continue;
+    ++hidden_scenes;
+    const AcceptanceResult r = TestAcceptance(euro, truth, scan, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    rejected_for_it += r.reason.find("hidden behind nearer returns") != std::string::npos;
+    AcceptanceOptions lenient;
+    lenient.front_row_unhidden = false;
+    accepted_without_the_rule += TestAcceptance(euro, truth, scan, lenient).accepted;
+  }
+  ASSERT_GE(hidden_scenes, 5);
+  EXPECT_EQ(rejected_for_it, hidden_scenes);
+  EXPECT_GE(accepted_without_the_rule, hidden_scenes / 2);
+}
+
+// A pose whose front row reaches outside the scanner's field of view cannot
+// show that row whole: on real scans such poses were one column of blocks
+// matched along a wall, the rest of the "pallet" where no beam goes.
+TEST(AcceptanceTest, AFrontBlockOutsideTheFieldOfViewRejectsThePose) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int cut_scenes = 0, rejected_for_it = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    AveragedScan scan = *AverageScans(SimulatedRequest(scene, options, seed).scans);
+    const Pose2d& truth = *scene.target;
+    // The field of view cut just past the middle of the front row: the
+    // beams from the first up to the front centre block's centre bearing.
+    const PalletBlock& centre = euro.blocks()[1];
+    ASSERT_NEAR(centre.y, 0.5 * (euro.min_y() + euro.max_y()), 1e-9);
+    const Eigen::Vector2d c = truth.Transform({centre.x, centre.y});
+    const int last = static_cast<int>(
+        (std::atan2(c.y(), c.x()) - scan.geometry.angle_min) / scan.geometry.angle_increment);
+    if (last <= 0 || last >= scan.geometry.beam_count) continue;
+    // Keep [last - ..., end) or [0, last]: whichever drops a front corner.
+    scan.geometry.beam_count = last + 1;
+    scan.ranges.resize(last + 1);
+    scan.return_count.resize(last + 1);
+    ++cut_scenes;
+    const AcceptanceResult r = TestAcceptance(euro, truth, scan, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    rejected_for_it += r.reason.find("outside the scanner's field of view") != std::string::npos;
+  }
+  ASSERT_GE(cut_scenes, 15);
+  EXPECT_GE(rejected_for_it, cut_scenes - 2);
+}
+
+// Three blocks in a row with nothing seen behind them (posts, rack legs; the
+// rows behind a pallet's front are always seen, through the fork openings
+// or past its end) are not a pallet. Here the front row stands alone and
+// what the beams met behind it was removed by a point filter (unknown
+// evidence): only the rule on the blocks behind the front rejects it.
+TEST(AcceptanceTest, AFrontRowWithNothingBehindIsNotAPallet) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int rejected_for_it = 0, accepted_without_the_rule = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    AveragedScan scan = ScanOfChangedPallet(scene, options, seed, [](auto* blocks) {
+      blocks->erase(std::remove_if(blocks->begin(), blocks->end(),
+                                   [](const PalletBlock& b) { return b.x > 0.2; }),
+                    blocks->end());
+    });
+    const Pose2d& truth = *scene.target;
+    scan.filtered.assign(scan.ranges.size(), false);
+    scan.removed_ranges.assign(scan.ranges.size(), std::numeric_limits<double>::quiet_NaN());
+    for (int i = 0; i < scan.geometry.beam_count; ++i) {
+      const auto q = InPalletFrame(scan, i, truth);
+      const bool on_front_row = q && q->x() < euro.blocks()[0].depth + 0.03;
+      if (on_front_row) continue;
+      scan.filtered[i] = true;  // removed, range unknown
+      scan.ranges[i] = std::numeric_limits<double>::quiet_NaN();
+      scan.return_count[i] = 0;
+    }
+    const AcceptanceResult r = TestAcceptance(euro, truth, scan, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    rejected_for_it += r.reason.find("behind the front row") != std::string::npos;
+    AcceptanceOptions lenient;
+    lenient.min_blocks_behind_front = 0;
+    accepted_without_the_rule += TestAcceptance(euro, truth, scan, lenient).accepted;
+  }
+  EXPECT_EQ(rejected_for_it, 20);
+  EXPECT_GE(accepted_without_the_rule, 15);
+}
+
+// Puts an object `width` wide across the fork openings' centre line,
+// `distance` in front of the face the forks enter (pallet frame y from
+// `y_from`), into the scan: each beam crossing it returns there.
+void PutObstacleInFront(const PalletModel& model, const Pose2d& pose, double distance,
+                        double y_from, double width, AveragedScan* scan) {
+  const Pose2d front = model.CanonicalPose(pose);
+  for (int i = 0; i < scan->geometry.beam_count; ++i) {
+    const double a = scan->geometry.BeamAngle(i);
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    // q(t) = front^-1(t d) is affine in t: solve q.x = min_x - distance.
+    const Eigen::Vector2d q0 = front.InverseTransform(Eigen::Vector2d::Zero());
+    const Eigen::Vector2d q1 = front.InverseTransform(d) - q0;
+    if (std::abs(q1.x()) < 1e-9) continue;
+    const double t = (model.min_x() - distance - q0.x()) / q1.x();
+    const Eigen::Vector2d q = q0 + t * q1;
+    if (t <= 0.0 || q.y() < y_from || q.y() > y_from + width) continue;
+    if (scan->IsReturn(i) && scan->ranges[i] < t) continue;
+    scan->ranges[i] = t;
+    scan->return_count[i] = 1;
+  }
+}
+
+// A pallet whose fork openings are blocked (a box, a person in front of
+// them) cannot be picked and is not taken; a strap or a mixed pixel there,
+// narrower than a fork, does not block it.
+TEST(AcceptanceTest, AnObstacleInFrontOfTheOpeningsRejectsThePose) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int blocked = 0, narrow_accepted = 0, unchecked_accepted = 0, clear_accepted = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    const AveragedScan clear = *AverageScans(SimulatedRequest(scene, options, seed).scans);
+    const Pose2d& truth = *scene.target;
+    clear_accepted += TestAcceptance(euro, truth, clear, {}).accepted;
+    AveragedScan box = clear;
+    PutObstacleInFront(euro, truth, 0.3, -0.1, 0.2, &box);
+    const AcceptanceResult r = TestAcceptance(euro, truth, box, {});
+    EXPECT_FALSE(r.accepted) << "seed " << seed;
+    // The object may also hide a front block from the sensor, and another
+    // rule rejects it first; where nothing else does, this rule does.
+    AcceptanceOptions unchecked;
+    unchecked.approach_depth = 0.0;
+    const bool passes_the_rest = TestAcceptance(euro, truth, box, unchecked).accepted;
+    unchecked_accepted += passes_the_rest;
+    blocked += passes_the_rest && r.reason.find("forks cannot enter") != std::string::npos;
+    AveragedScan strap = clear;
+    PutObstacleInFront(euro, truth, 0.3, 0.1, 0.03, &strap);
+    narrow_accepted += TestAcceptance(euro, truth, strap, {}).accepted;
+  }
+  EXPECT_GE(clear_accepted, 19);
+  EXPECT_GE(unchecked_accepted, 10);
+  EXPECT_EQ(blocked, unchecked_accepted);
+  EXPECT_EQ(narrow_accepted, clear_accepted);
 }
 
 }  // namespace
