@@ -61,10 +61,11 @@ CommandSpec SimulateScanSpec() {
           "\n",
           {
               {"kind", "KIND",
-               "clean, boxes, pipes, wall, adjacent, frontal, empty, worn or side-on (worn: a "
-               "pallet off its drawing as real ones are: rows deeper, blocks narrower, now and "
-               "then one missing; side-on: a pallet seen along its side, its front edge-on, "
-               "which is not to be accepted)"},
+               "clean, boxes, pipes, wall, adjacent, frontal, empty, worn, side-on or blocked "
+               "(worn: a pallet off its drawing as real ones are: rows deeper, blocks narrower, "
+               "now and then one missing; side-on: a pallet seen along its side, its front "
+               "edge-on; blocked: a pallet with a pipe or box in front of its fork openings; "
+               "neither of the last two is to be accepted)"},
               {"seed", "N",
                "seed of the first scene, an integer >= 0; the same seed gives the same files"},
               {"out", "DIR", "directory to write to"},

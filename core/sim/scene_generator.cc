@@ -73,6 +73,16 @@ Solid Footprint(const PalletModel& model, const Pose2d& pose) {
                   pose.Transform({model.min_x(), model.max_y()})});
 }
 
+// The strip in front of the pallet's front face that the forks and the truck
+// pass through on their way in: obstacles are kept out of it, except in
+// kBlocked scenes, whose pallet cannot be picked for one.
+constexpr double kApproachDepth = 0.6;
+Solid Approach(const PalletModel& model, const Pose2d& pose) {
+  const double out = model.min_x() - kApproachDepth;
+  return Polygon({pose.Transform({out, model.min_y()}), pose.Transform({model.min_x(), model.min_y()}),
+                  pose.Transform({model.min_x(), model.max_y()}), pose.Transform({out, model.max_y()})});
+}
+
 // The triangle swept by the rays from the sensor to the pallet's front face.
 Solid LineOfSight(const PalletModel& model, const Pose2d& pose) {
   return Polygon({Eigen::Vector2d::Zero(), pose.Transform({model.min_x(), model.min_y()}),
@@ -189,10 +199,12 @@ class Generator {
 
     const auto pose = SamplePalletPose(kind);
     if (!pose) return std::nullopt;
-    if (kind == SceneKind::kSideOn) {
-      // A pallet, but no target: its front is not in view.
+    if (kind == SceneKind::kSideOn || kind == SceneKind::kBlocked) {
+      // A pallet, but no target: its front is not in view, or the forks
+      // cannot enter it.
       out.pallets.push_back(*pose);
       out.scene.pallets.push_back({model_, *pose});
+      if (kind == SceneKind::kBlocked && !BlockOpenings(*pose, &out.scene)) return std::nullopt;
       if (options_.give_prior) out.prior = SamplePrior(*pose);
       return out;
     }
@@ -214,6 +226,7 @@ class Generator {
       out.scene.pallets.push_back({model_, *pose});
     }
     placement_.footprints.push_back(Footprint(model_, *pose));
+    placement_.footprints.push_back(Approach(model_, *pose));
     placement_.lines_of_sight.push_back(LineOfSight(model_, *pose));
 
     switch (kind) {
@@ -222,6 +235,7 @@ class Generator {
       case SceneKind::kEmpty:
       case SceneKind::kWorn:
       case SceneKind::kSideOn:
+      case SceneKind::kBlocked:
         break;
       case SceneKind::kBoxes: {
         const int count = 1 + static_cast<int>(rng_.UniformIndex(3));
@@ -399,6 +413,41 @@ class Generator {
     return false;
   }
 
+  // A pipe (10-20 cm across) or a block-sized box wholly 12-45 cm in front of
+  // the pallet's front face, between its outer front blocks: what a real scan
+  // shows as "an obstacle in front of the pallet which prevents forking".
+  bool BlockOpenings(const Pose2d& pallet, Scene* scene) {
+    double lo = model_.max_y(), hi = model_.min_y();  // between the outer blocks
+    double lo_edge = model_.max_y(), hi_edge = model_.min_y();
+    const std::vector<BlockRow> rows = BlockRows(model_);
+    for (const int b : rows.front().blocks) {
+      const PalletBlock& k = model_.blocks()[b];
+      if (k.y - 0.5 * k.width < lo_edge) lo_edge = k.y - 0.5 * k.width, lo = k.y + 0.5 * k.width;
+      if (k.y + 0.5 * k.width > hi_edge) hi_edge = k.y + 0.5 * k.width, hi = k.y - 0.5 * k.width;
+    }
+    constexpr double kNearest = 0.12, kFarthest = 0.45;
+    const bool pipe = rng_.Bernoulli(0.5);
+    const double size_out = pipe ? 0.0 : rng_.Uniform(kBlockBoxMin, kBlockBoxMax);
+    const double across = pipe ? 2.0 * rng_.Uniform(0.05, 0.10) : rng_.Uniform(0.12, kBlockBoxMax);
+    const double depth = pipe ? across : size_out;
+    if (hi - lo < across || kFarthest - kNearest < depth) return false;
+    const double y = rng_.Uniform(lo + 0.5 * across, hi - 0.5 * across);
+    const double out = rng_.Uniform(kNearest, kFarthest - depth) + 0.5 * depth;
+    if (pipe) {
+      scene->pipes.push_back({pallet.Transform({model_.min_x() - out, y}), 0.5 * across});
+      return true;
+    }
+    SceneBox box;
+    box.size_x = size_out;
+    box.size_y = across;
+    box.pose = Compose(pallet, Pose2d{model_.min_x() - out, y, 0.0});
+    // The box must not reach the sensor.
+    if (Distance(BoxSolid(box), Circle(Eigen::Vector2d::Zero(), kSensorClearance)) <= 0.0)
+      return false;
+    scene->boxes.push_back(box);
+    return true;
+  }
+
   bool AddPipe(const Pose2d& pallet, Scene* scene) {
     const Solid footprint = Footprint(model_, pallet);
     const Eigen::Vector2d center(0.5 * (model_.min_x() + model_.max_x()),
@@ -568,6 +617,8 @@ const char* SceneKindName(SceneKind kind) {
       return "worn";
     case SceneKind::kSideOn:
       return "side-on";
+    case SceneKind::kBlocked:
+      return "blocked";
   }
   return "unknown";
 }
@@ -575,7 +626,7 @@ const char* SceneKindName(SceneKind kind) {
 std::vector<SceneKind> AllSceneKinds() {
   return {SceneKind::kClean,    SceneKind::kBoxes,   SceneKind::kPipes, SceneKind::kWall,
           SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty, SceneKind::kWorn,
-          SceneKind::kSideOn};
+          SceneKind::kSideOn,   SceneKind::kBlocked};
 }
 
 StatusOr<SceneKind> ParseSceneKind(const std::string& name) {

@@ -28,6 +28,7 @@ enum class SceneKind {
   kEmpty,     // no pallet: clutter where one would be, still with a prior
   kWorn,      // one pallet that departs from its model as real ones do (see PalletWear)
   kSideOn,    // one pallet seen along its side, front face edge-on: no front in view
+  kBlocked,   // one pallet with a pipe or box in front of its fork openings: not pickable
 };
 
 // "clean", "boxes", ... as on the command line.

@@ -152,6 +152,16 @@ TEST(LocalizerAccuracyTest, SideOnPalletsAreNotTakenForTheirFront) {
   EXPECT_LE(RunCase(SceneKind::kSideOn, 100, 990000, "half_euro").AcceptedRate(), 0.03);
 }
 
+// The real scans' "no pallet" class also holds pallets with an obstacle in
+// front that prevents forking; a pallet with a pipe or a box in front of its
+// fork openings is not reported, with a prior or in detection
+// (SceneKind::kBlocked).
+TEST(LocalizerAccuracyTest, BlockedPalletsAreNotReported) {
+  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1010000).AcceptedRate(), 0.005);
+  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1020000, "euro", "s3000", false).AcceptedRate(),
+            0.005);
+}
+
 // A scanner's range offset and scale error move every point along its beam:
 // no fit can see them in one scan, so the pose is as good as the scanner's
 // calibration, and is judged within the tolerance plus what the errors shift

@@ -340,10 +340,13 @@ TEST(SceneGeneratorTest, OtherModelsScannersAndNoPrior) {
       for (int seed = 0; seed < 10; ++seed) {
         SCOPED_TRACE(std::string(name) + " " + SceneKindName(kind) + " " + std::to_string(seed));
         const GeneratedScene g = Generate(kind, seed, options);
-        if (kind == SceneKind::kSideOn) {
-          // A pallet whose front is not in view: no target.
+        if (kind == SceneKind::kSideOn || kind == SceneKind::kBlocked) {
+          // A pallet whose front is not in view or cannot be entered: no target.
           EXPECT_FALSE(g.target);
           EXPECT_EQ(g.scene.pallets.size(), 1u);
+          if (kind == SceneKind::kBlocked) {
+            EXPECT_EQ(g.scene.pipes.size() + g.scene.boxes.size(), 1u);
+          }
         } else if (kind != SceneKind::kEmpty) {
           CheckTargetScene(g, options, *options.model, kind == SceneKind::kFrontal);
         }
