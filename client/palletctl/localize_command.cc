@@ -194,6 +194,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     pallet.deviation.row_offsets.assign(p.row_offsets().begin(), p.row_offsets().end());
     pallet.deviation.width_scale = p.width_scale();
     pallet.deviation.block_scale = p.block_scale();
+    pallet.deviation.block_dx.assign(p.block_dx().begin(), p.block_dx().end());
+    pallet.deviation.block_dy.assign(p.block_dy().begin(), p.block_dy().end());
     pallet.blocks_matched.assign(p.blocks_matched().begin(), p.blocks_matched().end());
     result.pallets.push_back(pallet);
   }
@@ -208,6 +210,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     candidate.deviation.row_offsets.assign(c.row_offsets().begin(), c.row_offsets().end());
     candidate.deviation.width_scale = c.width_scale();
     candidate.deviation.block_scale = c.block_scale();
+    candidate.deviation.block_dx.assign(c.block_dx().begin(), c.block_dx().end());
+    candidate.deviation.block_dy.assign(c.block_dy().begin(), c.block_dy().end());
     candidate.reason = c.reason();
     result.best_rejected = candidate;
   }

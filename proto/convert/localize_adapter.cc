@@ -69,6 +69,8 @@ v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet) {
   for (const double offset : pallet.deviation.row_offsets) proto.add_row_offsets(offset);
   proto.set_width_scale(pallet.deviation.width_scale);
   proto.set_block_scale(pallet.deviation.block_scale);
+  for (const double dx : pallet.deviation.block_dx) proto.add_block_dx(dx);
+  for (const double dy : pallet.deviation.block_dy) proto.add_block_dy(dy);
   for (const int block : pallet.blocks_matched) proto.add_blocks_matched(block);
   return proto;
 }
@@ -81,6 +83,8 @@ v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate) {
   for (const double offset : candidate.deviation.row_offsets) proto.add_row_offsets(offset);
   proto.set_width_scale(candidate.deviation.width_scale);
   proto.set_block_scale(candidate.deviation.block_scale);
+  for (const double dx : candidate.deviation.block_dx) proto.add_block_dx(dx);
+  for (const double dy : candidate.deviation.block_dy) proto.add_block_dy(dy);
   proto.set_reason(candidate.reason);
   return proto;
 }

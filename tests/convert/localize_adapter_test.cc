@@ -142,6 +142,43 @@ TEST(LocalizeAdapterTest, RejectedResultHasReasonButNoPose) {
   EXPECT_DOUBLE_EQ(proto.elapsed_ms(), 250.0);
 }
 
+// How the real pallet departed from its model reaches the JSON line, for an
+// accepted pallet and for the best rejected candidate alike.
+TEST(LocalizeAdapterTest, ModelDeviationIsReportedPerRowAndPerBlock) {
+  ModelDeviation deviation;
+  deviation.row_offsets = {0.0, 0.04, 0.075};
+  deviation.width_scale = 0.025;
+  deviation.block_scale = -0.1;
+  deviation.block_dx = {0.0, 0.0, 0.0, 0.01, -0.005, 0.0, 0.02, 0.0, -0.015};
+  deviation.block_dy = {0.0, 0.0, 0.0, -0.02, 0.0, 0.005, 0.0, 0.015, 0.0};
+  LocalizeResult accepted;
+  accepted.accepted = true;
+  accepted.pallets = {Pallet(2.5, 0.93)};
+  accepted.pallets[0].deviation = deviation;
+  LocalizeResult rejected;
+  rejected.reason = "no pallet accepted";
+  rejected.best_rejected = RejectedCandidate{};
+  rejected.best_rejected->deviation = deviation;
+  v1::LocalizeResult a, r;
+  ASSERT_TRUE(JsonToMessage(LocalizeResultToJsonLine("a.json", accepted), &a).ok());
+  ASSERT_TRUE(JsonToMessage(LocalizeResultToJsonLine("r.json", rejected), &r).ok());
+  ASSERT_EQ(a.pallets_size(), 1);
+  const v1::LocalizedPallet& p = a.pallets(0);
+  const v1::RejectedCandidate& c = r.best_rejected();
+  EXPECT_EQ(p.width_scale(), 0.025);
+  EXPECT_EQ(c.block_scale(), -0.1);
+  ASSERT_EQ(p.row_offsets_size(), 3);
+  EXPECT_EQ(p.row_offsets(2), 0.075);
+  ASSERT_EQ(p.block_dx_size(), 9);
+  ASSERT_EQ(c.block_dy_size(), 9);
+  for (int b = 0; b < 9; ++b) {
+    EXPECT_EQ(p.block_dx(b), deviation.block_dx[b]) << b;
+    EXPECT_EQ(p.block_dy(b), deviation.block_dy[b]) << b;
+    EXPECT_EQ(c.block_dx(b), deviation.block_dx[b]) << b;
+    EXPECT_EQ(c.block_dy(b), deviation.block_dy[b]) << b;
+  }
+}
+
 TEST(LocalizeAdapterTest, MonteCarloCovarianceIsReportedWhenComputed) {
   LocalizedPallet pallet = Pallet(1.0, 0.9);
   pallet.monte_carlo_covariance = Eigen::Matrix3d::Identity() * 4e-4;
