@@ -42,6 +42,9 @@ constexpr double kMaxSearchRadius = 20.0;
 // Candidates whose match ratio before the fit is below this share of the
 // acceptance threshold are rejected without fitting.
 constexpr double kMinRatioToFit = 0.6;
+// A fitted candidate this near the match ratio it needs (as a share of it)
+// is worth a second estimate of its deviation and a second fit.
+constexpr double kNearMissRatio = 0.85;
 // A point this close to a visible face of an accepted pallet is its point.
 constexpr double kExplainedDistance = 0.015;
 // Step of the block-size nuisance (share of the drawing's size).
@@ -453,7 +456,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   // and fitted once more (on real scans a pose 2 cm off put the width scale
   // at its bound and the match ratio below the gate).
   if (!c.acceptance.accepted &&
-      c.acceptance.match_ratio >= kMinRatioToFit * options_.acceptance.min_match_ratio &&
+      c.acceptance.match_ratio >= kNearMissRatio * options_.acceptance.min_match_ratio &&
       options_.deviation.enabled) {
     const ModelDeviation again = EstimateDeviation(
         model_, c.pose, remaining_, options_.acceptance.match_distance, options_.deviation);
