@@ -151,12 +151,15 @@ BearingWindow ModelBearings(const PalletModel& model, const Pose2d& pose) {
 // The ray cast's tally while the beams are cast: per block, the simulated
 // points, the matched ones and the beams that passed through.
 struct Tally {
-  explicit Tally(size_t blocks) : simulated(blocks, 0), see_through(blocks, 0), reached(blocks, 0) {}
+  explicit Tally(size_t blocks)
+      : simulated(blocks, 0), see_through(blocks, 0), reached(blocks, 0), reached_filtered(blocks, 0) {}
   std::vector<int> simulated;
   std::vector<int> see_through;
   // Beams whose first model hit is on the block, hidden behind nearer
-  // returns or not: the model's own geometry puts the block in view.
+  // returns or not: the model's own geometry puts the block in view; and
+  // those of them whose return a point filter removed.
   std::vector<int> reached;
+  std::vector<int> reached_filtered;
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();
   int coupled = 0;
 };
@@ -216,6 +219,7 @@ struct Caster {
 void Caster::CastFilteredBeam(int i, bool hits, double hit, int block) {
   const BeamGeometry& g = scan.geometry;
   const bool inside_model_range = hits && hit >= g.range_min && hit <= g.range_max;
+  if (inside_model_range) ++tally.reached_filtered[block];
   if (inside_model_range && !scan.removed_ranges.empty() &&
       scan.removed_ranges[i] > hit + options.match_distance) {
     ++result.simulated_points;
@@ -461,15 +465,23 @@ int FrontBlockOutOfView(const PalletModel& model, const Pose2d& pose,
   return -1;
 }
 
-// Matched blocks that are not in the row facing the sensor.
-int BlocksSeenBehindFront(const PalletModel& model, const Pose2d& pose,
-                          const std::vector<BlockRow>& rows, const AcceptanceResult& result) {
+// The blocks behind the row facing the sensor: how many matched, and how
+// many beams the model's own geometry lets reach them (hidden behind nearer
+// returns or not).
+struct BehindFront {
+  int matched_points = 0;
+  int beams_reaching = 0;
+};
+
+BehindFront BlocksSeenBehindFront(const PalletModel& model, const Pose2d& pose,
+                                  const std::vector<BlockRow>& rows, const Tally& tally,
+                                  const AcceptanceResult& result) {
   const std::vector<int>& front = RowFacingSensor(model, pose, rows).blocks;
-  int behind = 0;
+  BehindFront behind;
   for (size_t b = 0; b < result.matched_per_block.size(); ++b) {
-    if (result.matched_per_block[b] >= kMinPointsPerSeenBlock &&
-        std::find(front.begin(), front.end(), static_cast<int>(b)) == front.end())
-      ++behind;
+    if (std::find(front.begin(), front.end(), static_cast<int>(b)) != front.end()) continue;
+    behind.beams_reaching += tally.reached[b] + tally.reached_filtered[b];
+    behind.matched_points += result.matched_per_block[b];
   }
   return behind;
 }
@@ -574,11 +586,16 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
                "must be seen whole";
     }
   }
+  // Far off and obliquely a pallet's own front row hides the rows behind it
+  // (the fork openings then pass a beam or two): the rule holds where the
+  // model's geometry lets the beams reach them.
   if (rows.size() > 1) {
-    if (const int behind = BlocksSeenBehindFront(model, pose, rows, result);
-        behind < options.min_blocks_behind_front)
-      return std::to_string(behind) + " blocks behind the front row matched (need " +
-             std::to_string(options.min_blocks_behind_front) +
+    if (const BehindFront behind = BlocksSeenBehindFront(model, pose, rows, tally, result);
+        behind.beams_reaching > kMinPointsPerSeenBlock &&
+        behind.matched_points < kMinPointsPerSeenBlock * options.min_blocks_behind_front)
+      return std::to_string(behind.matched_points) +
+             " simulated points behind the front row matched (need " +
+             std::to_string(kMinPointsPerSeenBlock * options.min_blocks_behind_front) +
              "): a row of blocks with nothing behind it is not a pallet";
   }
   if (const int missing_row = MissingRow(rows, tally, result); missing_row >= 0) {
