@@ -1,14 +1,15 @@
 #include "core/localize/acceptance_test.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <vector>
 
 #include "core/geometry/angle.h"
 #include "core/geometry/ray_cast.h"
+#include "core/model/fork_openings.h"
 #include "core/model/model_deviation.h"
 
 namespace palletdock {
@@ -152,7 +153,10 @@ BearingWindow ModelBearings(const PalletModel& model, const Pose2d& pose) {
 // points, the matched ones and the beams that passed through.
 struct Tally {
   explicit Tally(size_t blocks)
-      : simulated(blocks, 0), see_through(blocks, 0), reached(blocks, 0), reached_filtered(blocks, 0) {}
+      : simulated(blocks, 0),
+        see_through(blocks, 0),
+        reached(blocks, 0),
+        reached_filtered(blocks, 0) {}
   std::vector<int> simulated;
   std::vector<int> see_through;
   // Beams whose first model hit is on the block, hidden behind nearer
@@ -497,31 +501,17 @@ struct ApproachObstacle {
 // between its outer blocks and from `kFaceMargin` to options.approach_depth
 // out, or nothing (AcceptanceOptions::approach_depth). An object is a run of
 // neighbouring beams whose points lie within kObstacleGap of each other.
-std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
-                                                       const Pose2d& pose,
-                                                       const std::vector<BlockRow>& rows,
+std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model, const Pose2d& pose,
                                                        const AveragedScan& scan,
                                                        const AcceptanceOptions& options) {
   // Returns this close to the face are its own (range noise, chipped fronts).
   constexpr double kFaceMargin = 0.08;
   constexpr double kObstacleGap = 0.05;
   if (options.approach_depth <= 0.0) return std::nullopt;
+  const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
+  if (!openings) return std::nullopt;
   // In the canonical pose the front row faces the sensor.
   const Pose2d front = model.CanonicalPose(pose);
-  double inner_lo = model.max_y(), inner_hi = model.min_y();
-  double lo_edge = model.max_y(), hi_edge = model.min_y();
-  for (const int b : rows.front().blocks) {
-    const PalletBlock& block = model.blocks()[b];
-    if (block.y - 0.5 * block.width < lo_edge) {
-      lo_edge = block.y - 0.5 * block.width;
-      inner_lo = block.y + 0.5 * block.width;
-    }
-    if (block.y + 0.5 * block.width > hi_edge) {
-      hi_edge = block.y + 0.5 * block.width;
-      inner_hi = block.y - 0.5 * block.width;
-    }
-  }
-  if (inner_lo >= inner_hi) return std::nullopt;
   const BeamGeometry& g = scan.geometry;
   std::optional<ApproachObstacle> widest;
   Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = first;
@@ -539,8 +529,8 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
     const Eigen::Vector2d p = scan.ranges[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
     const Eigen::Vector2d q = front.InverseTransform(p);
     const double out = model.min_x() - q.x();
-    if (out < kFaceMargin || out > options.approach_depth || q.y() <= inner_lo ||
-        q.y() >= inner_hi)
+    if (out < kFaceMargin || out > options.approach_depth || q.y() <= openings->min_y ||
+        q.y() >= openings->max_y)
       continue;
     if (i - last_beam > 2 || (p - last).norm() > kObstacleGap) {
       close_run();
@@ -628,7 +618,7 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
       options.max_see_through_ratio * static_cast<double>(result.simulated_points)) {
     return std::to_string(result.see_through) + " beams pass through where the model has a block";
   }
-  if (const auto obstacle = WidestApproachObstacle(model, pose, rows, scan, options);
+  if (const auto obstacle = WidestApproachObstacle(model, pose, scan, options);
       obstacle && obstacle->width > options.max_approach_obstacle) {
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer),

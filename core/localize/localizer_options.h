@@ -86,9 +86,11 @@ struct AcceptanceOptions {
   // row; the poses that did not were one column of blocks, matched along a
   // wall or a rack with the rest of the "front" behind nearer returns.
   bool front_row_unhidden = true;
-  // Blocks behind the front row that must match: a pallet seen through its
-  // fork openings shows its rows behind the front, a fence or a row of rack
-  // legs shows none.
+  // Blocks behind the front row that must match (two simulated points each,
+  // over the blocks behind): a pallet seen through its fork openings shows
+  // its rows behind the front, a fence or a row of rack legs shows none.
+  // Applies where the model's geometry lets more than two beams reach those
+  // blocks: far off and obliquely a pallet's own front row hides them.
   int min_blocks_behind_front = 1;
   // The forks must be able to enter: an object wider than
   // max_approach_obstacle (metres, across the beams) in front of the fork

@@ -8,6 +8,7 @@
 #include "core/common/option_checks.h"
 #include "core/common/random.h"
 #include "core/model/builtin_models.h"
+#include "core/model/fork_openings.h"
 #include "core/model/model_deviation.h"
 
 namespace palletdock {
@@ -79,8 +80,9 @@ Solid Footprint(const PalletModel& model, const Pose2d& pose) {
 constexpr double kApproachDepth = 0.6;
 Solid Approach(const PalletModel& model, const Pose2d& pose) {
   const double out = model.min_x() - kApproachDepth;
-  return Polygon({pose.Transform({out, model.min_y()}), pose.Transform({model.min_x(), model.min_y()}),
-                  pose.Transform({model.min_x(), model.max_y()}), pose.Transform({out, model.max_y()})});
+  return Polygon(
+      {pose.Transform({out, model.min_y()}), pose.Transform({model.min_x(), model.min_y()}),
+       pose.Transform({model.min_x(), model.max_y()}), pose.Transform({out, model.max_y()})});
 }
 
 // The triangle swept by the rays from the sensor to the pallet's front face.
@@ -417,14 +419,9 @@ class Generator {
   // the pallet's front face, between its outer front blocks: what a real scan
   // shows as "an obstacle in front of the pallet which prevents forking".
   bool BlockOpenings(const Pose2d& pallet, Scene* scene) {
-    double lo = model_.max_y(), hi = model_.min_y();  // between the outer blocks
-    double lo_edge = model_.max_y(), hi_edge = model_.min_y();
-    const std::vector<BlockRow> rows = BlockRows(model_);
-    for (const int b : rows.front().blocks) {
-      const PalletBlock& k = model_.blocks()[b];
-      if (k.y - 0.5 * k.width < lo_edge) lo_edge = k.y - 0.5 * k.width, lo = k.y + 0.5 * k.width;
-      if (k.y + 0.5 * k.width > hi_edge) hi_edge = k.y + 0.5 * k.width, hi = k.y - 0.5 * k.width;
-    }
+    const std::optional<ForkOpenings> openings = ForkOpeningsOf(model_);
+    if (!openings) return false;
+    const double lo = openings->min_y, hi = openings->max_y;
     constexpr double kNearest = 0.12, kFarthest = 0.45;
     const bool pipe = rng_.Bernoulli(0.5);
     const double size_out = pipe ? 0.0 : rng_.Uniform(kBlockBoxMin, kBlockBoxMax);

@@ -228,10 +228,11 @@ TEST(AcceptanceTest, AFrontBlockOutsideTheFieldOfViewRejectsThePose) {
     const PalletBlock& centre = euro.blocks()[1];
     ASSERT_NEAR(centre.y, 0.5 * (euro.min_y() + euro.max_y()), 1e-9);
     const Eigen::Vector2d c = truth.Transform({centre.x, centre.y});
-    const int last = static_cast<int>(
-        (std::atan2(c.y(), c.x()) - scan.geometry.angle_min) / scan.geometry.angle_increment);
+    const int last = static_cast<int>((std::atan2(c.y(), c.x()) - scan.geometry.angle_min) /
+                                      scan.geometry.angle_increment);
     if (last <= 0 || last >= scan.geometry.beam_count) continue;
-    // Keep [last - ..., end) or [0, last]: whichever drops a front corner.
+    // Beams 0 to `last` kept: the front corner block at the larger bearing is
+    // now outside the field of view.
     scan.geometry.beam_count = last + 1;
     scan.ranges.resize(last + 1);
     scan.return_count.resize(last + 1);

@@ -1,1 +1,1 @@
-palletdock_add_test(model_test pallet_model_test.cc)
+palletdock_add_test(model_test pallet_model_test.cc fork_openings_test.cc)
