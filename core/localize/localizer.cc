@@ -275,6 +275,7 @@ class LocalizeRun {
     ModelDeviation deviation;
   };
   FittedCandidate FitWithDeviation(const Pose2d& start, const ModelDeviation& deviation) const;
+  PalletModel RowModel(const ModelDeviation& deviation) const;
   void Admit(const LocalizedPallet& pallet, RoundState* round);
   // After a round: the neighbour pass's bookkeeping, failures, explaining
   // away. False when the rounds are over.
@@ -404,21 +405,26 @@ void LocalizeRun::TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation,
   }
 }
 
-// The fit holds the pallet to its rows: single blocks off their row are a
-// nuisance of the test only, where noise-level offsets cost nothing; in the
-// fit they would move the pose by the noise they were estimated from.
+// The model the fit holds the pallet to: its rows as `deviation` has them.
+// Single blocks off their row are a nuisance of the test only, where
+// noise-level offsets cost nothing; in the fit they would move the pose by
+// the noise they were estimated from.
+PalletModel LocalizeRun::RowModel(const ModelDeviation& deviation) const {
+  ModelDeviation rows_only = deviation;
+  rows_only.block_dx.clear();
+  rows_only.block_dy.clear();
+  StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
+  return row_model.ok() ? std::move(row_model).value() : model_;
+}
+
 LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
                                                            const ModelDeviation& deviation) const {
   FittedCandidate c;
   c.deviation = deviation;
   const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
   PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
-  ModelDeviation rows_only = deviation;
-  rows_only.block_dx.clear();
-  rows_only.block_dy.clear();
-  const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
-  const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
-                                  scan_.geometry);
+  const PalletModel row_model = RowModel(deviation);
+  const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry);
   c.fit = refinement.Fit(remaining_, start);
   c.pose = c.fit.points_fitted > 0 ? c.fit.pose : start;
   c.acceptance = TestAcceptance(seen_model, c.pose, scan_, options_.acceptance);
@@ -501,12 +507,8 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   if (options_.uncertainty.monte_carlo) {
     Rng mc_rng(Rng::Derive(options_.seed, 1000 + result_.pallets.size()));
     std::function<bool()> stop = [&] { return Stopped(e); };
-    ModelDeviation rows_only = deviation;
-    rows_only.block_dx.clear();
-    rows_only.block_dy.clear();
-    const StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
-    const PoseRefinement refinement(row_model.ok() ? *row_model : model_, options_.refinement,
-                                    scan_.geometry);
+    const PalletModel row_model = RowModel(deviation);
+    const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry);
     pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
         remaining_, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
     if (!pallet.monte_carlo_covariance) return Cancellation(Evaluations(e));
