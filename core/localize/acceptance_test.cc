@@ -503,6 +503,7 @@ struct ApproachObstacle {
 // neighbouring beams whose points lie within kObstacleGap of each other.
 std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model, const Pose2d& pose,
                                                        const AveragedScan& scan,
+                                                       BeamDirections& direction,
                                                        const AcceptanceOptions& options) {
   // Returns this close to the face are its own (range noise, chipped fronts).
   constexpr double kFaceMargin = 0.08;
@@ -525,8 +526,7 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
   };
   for (int i = 0; i < g.beam_count; ++i) {
     if (!scan.IsReturn(i)) continue;
-    const double a = g.BeamAngle(i);
-    const Eigen::Vector2d p = scan.ranges[i] * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const Eigen::Vector2d p = scan.ranges[i] * direction(i);
     const Eigen::Vector2d q = front.InverseTransform(p);
     const double out = model.min_x() - q.x();
     if (out < kFaceMargin || out > options.approach_depth || q.y() <= openings->min_y ||
@@ -547,8 +547,9 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
 
 // The verdict on the counts: empty when accepted, else why not.
 std::string Verdict(const PalletModel& model, const Pose2d& pose, const AveragedScan& scan,
-                    const std::vector<BlockRow>& rows, const Tally& tally,
-                    const AcceptanceResult& result, const AcceptanceOptions& options) {
+                    BeamDirections& direction, const std::vector<BlockRow>& rows,
+                    const Tally& tally, const AcceptanceResult& result,
+                    const AcceptanceOptions& options) {
   const int blocks_needed =
       std::min<int>(options.min_blocks_seen, static_cast<int>(model.blocks().size()));
   if (const double incidence = FrontFaceIncidence(model, pose);
@@ -618,7 +619,7 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
       options.max_see_through_ratio * static_cast<double>(result.simulated_points)) {
     return std::to_string(result.see_through) + " beams pass through where the model has a block";
   }
-  if (const auto obstacle = WidestApproachObstacle(model, pose, scan, options);
+  if (const auto obstacle = WidestApproachObstacle(model, pose, scan, direction, options);
       obstacle && obstacle->width > options.max_approach_obstacle) {
     char buffer[200];
     std::snprintf(buffer, sizeof(buffer),
@@ -657,7 +658,7 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   for (const int matched : result.matched_per_block)
     if (matched >= kMinPointsPerSeenBlock) ++result.blocks_seen;
-  result.reason = Verdict(model, pose, scan, rows, tally, result, options);
+  result.reason = Verdict(model, pose, scan, direction, rows, tally, result, options);
   result.accepted = result.reason.empty();
   return result;
 }
