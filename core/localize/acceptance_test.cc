@@ -396,7 +396,10 @@ void ExcuseMissingBlocks(const PalletModel& model, const std::vector<BlockRow>& 
 int MissingRow(const std::vector<BlockRow>& rows, const Tally& tally,
                const AcceptanceResult& result) {
   for (size_t r = 0; r < rows.size(); ++r) {
-    int simulated = 0, matched_blocks = 0;
+    // Counted over the row, not per block: from 4 m on a row behind the front
+    // is reached by a beam or two per block through the fork openings, and a
+    // dropout of one of them is no missing row.
+    int simulated = 0, matched = 0;
     for (const int b : rows[r].blocks) {
       // An excused block was in view too: a row of excused and unmatched
       // blocks is a row that is not there.
@@ -404,9 +407,10 @@ int MissingRow(const std::vector<BlockRow>& rows, const Tally& tally,
       if (std::find(result.missing_blocks.begin(), result.missing_blocks.end(), b) !=
           result.missing_blocks.end())
         continue;
-      matched_blocks += result.matched_per_block[b] >= kMinPointsPerSeenBlock;
+      matched += result.matched_per_block[b];
     }
-    if (simulated >= kMinPointsPerSeenBlock && matched_blocks == 0) return static_cast<int>(r);
+    if (simulated >= kMinPointsPerSeenBlock && matched < kMinPointsPerSeenBlock)
+      return static_cast<int>(r);
   }
   return -1;
 }

@@ -51,6 +51,16 @@ struct RefinementOptions {
   // Huber loss scale, in standard deviations of a point's distance.
   double huber_scale = 2.5;
   int max_iterations = 30;
+  // Standard uncertainty of where a block behind the front row stands
+  // against the model (metres). Those blocks are nailed by hand within about
+  // 2 cm of their mark (the per-block offsets of DeviationOptions, which real
+  // scans showed; a uniform +-2 cm has this deviation). Their faces and face
+  // ends are observed to this on top of the sensor's own uncertainty: held to
+  // millimetres, a rear block 2 cm off its mark turned single real frames
+  // 2-3 deg, and which of its ends were in view decided the heading. The
+  // front row, which the forks meet and which defines the pose, keeps the
+  // sensor's uncertainty alone. 0 holds every block to the drawing.
+  double block_position_sigma = 0.012;
 
   bool IsValid(std::string* error) const;
 };

@@ -98,9 +98,17 @@ Eigen::Vector2d Rotate(double theta, const Eigen::Vector2d& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
 
+// Whether face `f` of model.segments() (four per block, in block order)
+// belongs to a block of the front row, the one at the model's front face.
+bool OnFrontRow(const PalletModel& model, int f) {
+  constexpr double kRowTolerance = 1e-3;
+  const PalletBlock& block = model.blocks()[f / 4];
+  return block.x - 0.5 * block.depth < model.min_x() + kRowTolerance;
+}
+
 Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& points,
                      const Pose2d& pose, double max_distance, const BeamGeometry& geometry,
-                     Rng* edge_jitter) {
+                     double block_position_sigma, Rng* edge_jitter) {
   Observations out;
   const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
   std::unordered_map<int, int> point_of_beam;
@@ -141,7 +149,11 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
     if (best_t < kFaceEndMargin || best_t > face.Length() - kFaceEndMargin) continue;
     const Eigen::Vector2d beam_local = Rotate(-pose.theta, points[i].position.normalized());
     const double incidence = std::max(std::abs(beam_local.dot(face.normal)), kMinIncidenceCosine);
-    out.faces.push_back({i, face.a, face.normal, points[i].range_sigma * incidence});
+    // A face behind the front row is where its block was nailed, within
+    // block_position_sigma of the model, whatever the range noise.
+    const double placement = OnFrontRow(model, best_face) ? 0.0 : block_position_sigma;
+    out.faces.push_back(
+        {i, face.a, face.normal, std::hypot(points[i].range_sigma * incidence, placement)});
   }
 
   // A face end is seen when the beam just past the face's last point does not
@@ -175,7 +187,13 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
       const double gap_fraction = edge_jitter ? edge_jitter->Uniform() : 0.5;
       const double observed =
           geometry.BeamAngle(points[extreme].beam) + gap_fraction * side * geometry.angle_increment;
-      out.edges.push_back({end, {std::cos(observed), std::sin(observed)}, bearing_sigma});
+      // A block behind the front row stands off its mark by up to centimetres:
+      // seen from the sensor that is a bearing uncertainty of its own.
+      const double placement =
+          OnFrontRow(model, f) ? 0.0 : block_position_sigma / pose.Transform(end).norm();
+      out.edges.push_back({end,
+                           {std::cos(observed), std::sin(observed)},
+                           std::hypot(bearing_sigma, placement)});
     }
   }
   return out;
@@ -241,7 +259,8 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   Pose2d pose = initial;
   for (int round = 0; round < kAssociationRounds; ++round) {
     const Observations obs =
-        Observe(model_, points, pose, options_.association_distance, geometry_, edge_jitter);
+        Observe(model_, points, pose, options_.association_distance, geometry_,
+                options_.block_position_sigma, edge_jitter);
     if (obs.faces.size() < 3) return fit;
     const SolveOutcome outcome = Solve(points, obs, pose, options_, false);
     const bool settled = std::hypot(outcome.pose.x - pose.x, outcome.pose.y - pose.y) < 1e-4 &&
@@ -251,7 +270,8 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   }
   // Final solve on the settled association; its Jacobian gives the covariance.
   const Observations obs =
-      Observe(model_, points, pose, options_.association_distance, geometry_, edge_jitter);
+      Observe(model_, points, pose, options_.association_distance, geometry_,
+                options_.block_position_sigma, edge_jitter);
   if (obs.faces.size() < 3) return fit;
   const SolveOutcome outcome = Solve(points, obs, pose, options_, true);
   fit.pose = outcome.pose;

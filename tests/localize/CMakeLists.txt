@@ -1,4 +1,5 @@
-palletdock_add_test(localizer_test localizer_test.cc acceptance_test_test.cc deviation_estimator_test.cc)
+palletdock_add_test(localizer_test localizer_test.cc acceptance_test_test.cc deviation_estimator_test.cc
+                    pose_refinement_test.cc)
 palletdock_add_test(localizer_accuracy_test localizer_accuracy_test.cc)
 palletdock_add_test(localizer_cancellation_test localizer_cancellation_test.cc)
 palletdock_add_test(distance_field_cache_test distance_field_cache_test.cc)
