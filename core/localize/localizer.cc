@@ -529,15 +529,25 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   return Status::Ok();
 }
 
-// Two accepted poses of one pallet (one may straddle it and its neighbour,
-// matching blocks of both within the acceptance distance): the one that
-// explains the region's points better stays.
+// Of two poses of one pallet, the one whose ray cast finds more of the
+// returns it predicts; on a tie the one that explains the region's points
+// better. One pose may straddle the pallet and its neighbour, or sit a column
+// over with a wall or a neighbour's blocks as its outer column. The energy, a
+// sum over the region's points, favoured such a pose on real scans because
+// more points lie within its reach; the ray cast did not (real EUR pallets
+// beside a wall: match ratio 0.90 at the pallet, 0.84 a column over).
+bool Preferred(const LocalizedPallet& a, const LocalizedPallet& b) {
+  if (a.match_ratio != b.match_ratio) return a.match_ratio > b.match_ratio;
+  return a.energy < b.energy;
+}
+
+// Two accepted poses of one pallet: the preferred one stays.
 void LocalizeRun::Admit(const LocalizedPallet& pallet, RoundState* round) {
   auto overlapping =
       std::find_if(result_.pallets.begin(), result_.pallets.end(),
                    [&](const LocalizedPallet& p) { return Overlaps(model_, p.pose, pallet.pose); });
   if (overlapping != result_.pallets.end()) {
-    if (pallet.energy >= overlapping->energy) return;
+    if (!Preferred(pallet, *overlapping)) return;
     *overlapping = pallet;
   } else {
     result_.pallets.push_back(pallet);
@@ -608,12 +618,10 @@ bool LocalizeRun::AfterRound(RoundState& round) {
   return true;
 }
 
-// The reserve, best explained first, where nothing clean stands; then the
+// The reserve, preferred first, where nothing clean stands; then the
 // pallets in the order of the answer.
 void LocalizeRun::Answer() {
-  std::stable_sort(
-      doubtful_.begin(), doubtful_.end(),
-      [](const LocalizedPallet& a, const LocalizedPallet& b) { return a.energy < b.energy; });
+  std::stable_sort(doubtful_.begin(), doubtful_.end(), Preferred);
   std::vector<LocalizedPallet>& pallets = result_.pallets;
   for (const LocalizedPallet& d : doubtful_) {
     if (!detection_ && !pallets.empty()) break;
