@@ -45,6 +45,11 @@ constexpr double kMinRatioToFit = 0.6;
 // A fitted candidate this near the match ratio it needs (as a share of it)
 // is worth a second estimate of its deviation and a second fit.
 constexpr double kNearMissRatio = 0.85;
+// A near miss is fitted again from its heading turned by this much either
+// way (degrees): the fit's point-to-face association has basins, and a
+// turn of a few degrees moves the rear row's face ends, a metre back, by
+// centimetres onto the faces they belong to.
+constexpr double kTurnedStartDeg = 3.0;
 // A point this close to a visible face of an accepted pallet is its point.
 constexpr double kExplainedDistance = 0.015;
 // Step of the block-size nuisance (share of the drawing's size).
@@ -275,6 +280,7 @@ class LocalizeRun {
     ModelDeviation deviation;
   };
   FittedCandidate FitWithDeviation(const Pose2d& start, const ModelDeviation& deviation) const;
+  void TryTurnedStarts(FittedCandidate* candidate) const;
   PalletModel RowModel(const ModelDeviation& deviation) const;
   void Admit(const LocalizedPallet& pallet, RoundState* round);
   // After a round: the neighbour pass's bookkeeping, failures, explaining
@@ -432,6 +438,27 @@ LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
   return c;
 }
 
+// On real scans a pallet's search optimum lay 3 deg off the heading its
+// fit needed, and the fit from there settled in the wrong basin with the
+// match ratio a few points short: a near miss gets two more starts.
+void LocalizeRun::TryTurnedStarts(FittedCandidate* candidate) const {
+  if (candidate->acceptance.accepted ||
+      candidate->acceptance.match_ratio < kNearMissRatio * options_.acceptance.min_match_ratio ||
+      !options_.deviation.enabled)
+    return;
+  const Pose2d from = candidate->pose;
+  for (const double turn : {-DegToRad(kTurnedStartDeg), DegToRad(kTurnedStartDeg)}) {
+    const Pose2d turned{from.x, from.y, NormalizeAngle(from.theta + turn)};
+    const ModelDeviation deviation = EstimateDeviation(
+        model_, turned, remaining_, options_.acceptance.match_distance, options_.deviation);
+    FittedCandidate other = FitWithDeviation(turned, deviation);
+    if (other.acceptance.accepted ||
+        other.acceptance.match_ratio > candidate->acceptance.match_ratio)
+      *candidate = std::move(other);
+    if (candidate->acceptance.accepted) return;
+  }
+}
+
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                                   RoundState* round) {
   ++diag_.candidates_tested;
@@ -470,6 +497,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
     if (second.acceptance.accepted || second.acceptance.match_ratio > c.acceptance.match_ratio)
       c = std::move(second);
   }
+  TryTurnedStarts(&c);
   const PoseFit& fit = c.fit;
   const Pose2d& pose = c.pose;
   AcceptanceResult& acceptance = c.acceptance;
