@@ -44,6 +44,8 @@ bool RefinementOptions::IsValid(std::string* error) const {
     return OptionError(error, "refinement.max_iterations: must be at least 1");
   if (!(block_position_sigma >= 0.0 && block_position_sigma < 0.1))
     return OptionError(error, "refinement.block_position_sigma: must be in [0, 0.1) m");
+  if (!(face_end_sigma >= 0.0 && face_end_sigma < 0.1))
+    return OptionError(error, "refinement.face_end_sigma: must be in [0, 0.1) m");
   return true;
 }
 

@@ -61,6 +61,12 @@ struct RefinementOptions {
   // front row, which the forks meet and which defines the pose, keeps the
   // sensor's uncertainty alone. 0 holds every block to the drawing.
   double block_position_sigma = 0.012;
+  // Standard uncertainty of where a block's face ends (metres), on top of
+  // the beam gap: a used block's corners are rounded and splintered by a few
+  // millimetres, and a beam grazing a corner returns a mix of corner and
+  // background. Held to the gap alone, the front row's six face ends fixed
+  // the heading of single real frames 2-3 deg apart.
+  double face_end_sigma = 0.006;
 
   bool IsValid(std::string* error) const;
 };

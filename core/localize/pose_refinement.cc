@@ -108,7 +108,7 @@ bool OnFrontRow(const PalletModel& model, int f) {
 
 Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& points,
                      const Pose2d& pose, double max_distance, const BeamGeometry& geometry,
-                     double block_position_sigma, Rng* edge_jitter) {
+                     double block_position_sigma, double face_end_sigma, Rng* edge_jitter) {
   Observations out;
   const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
   std::unordered_map<int, int> point_of_beam;
@@ -187,13 +187,13 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
       const double gap_fraction = edge_jitter ? edge_jitter->Uniform() : 0.5;
       const double observed =
           geometry.BeamAngle(points[extreme].beam) + gap_fraction * side * geometry.angle_increment;
-      // A block behind the front row stands off its mark by up to centimetres:
-      // seen from the sensor that is a bearing uncertainty of its own.
-      const double placement =
-          OnFrontRow(model, f) ? 0.0 : block_position_sigma / pose.Transform(end).norm();
+      // The corner's own wear, and for a block behind the front row where it
+      // was nailed: seen from the sensor, bearing uncertainties of their own.
+      const double placement = OnFrontRow(model, f) ? 0.0 : block_position_sigma;
+      const double position = std::hypot(face_end_sigma, placement) / pose.Transform(end).norm();
       out.edges.push_back({end,
                            {std::cos(observed), std::sin(observed)},
-                           std::hypot(bearing_sigma, placement)});
+                           std::hypot(bearing_sigma, position)});
     }
   }
   return out;
@@ -260,7 +260,7 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   for (int round = 0; round < kAssociationRounds; ++round) {
     const Observations obs =
         Observe(model_, points, pose, options_.association_distance, geometry_,
-                options_.block_position_sigma, edge_jitter);
+                options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
     if (obs.faces.size() < 3) return fit;
     const SolveOutcome outcome = Solve(points, obs, pose, options_, false);
     const bool settled = std::hypot(outcome.pose.x - pose.x, outcome.pose.y - pose.y) < 1e-4 &&
@@ -271,7 +271,7 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   // Final solve on the settled association; its Jacobian gives the covariance.
   const Observations obs =
       Observe(model_, points, pose, options_.association_distance, geometry_,
-                options_.block_position_sigma, edge_jitter);
+                options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
   if (obs.faces.size() < 3) return fit;
   const SolveOutcome outcome = Solve(points, obs, pose, options_, true);
   fit.pose = outcome.pose;
