@@ -502,15 +502,24 @@ struct ApproachObstacle {
 };
 
 // The widest object among the returns in front of the face the forks enter,
-// between its outer blocks and from `kFaceMargin` to options.approach_depth
-// out, or nothing (AcceptanceOptions::approach_depth). An object is a run of
-// neighbouring beams whose points lie within kObstacleGap of each other.
+// between its outer blocks and up to options.approach_depth out, or nothing
+// (AcceptanceOptions::approach_depth). An object is a run of neighbouring
+// beams whose points lie within kObstacleGap of each other; it counts when
+// one of its points stands kFaceMargin or more out, and it is measured whole
+// from kObjectMargin out: a real object 8-12 cm before a real pallet's fork
+// opening, jagged along the beams, had only three of its five returns past
+// the face margin, 6 cm apart, and was taken for noise. Its size is the
+// largest distance between two of its points.
 std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model, const Pose2d& pose,
                                                        const AveragedScan& scan,
                                                        BeamDirections& direction,
                                                        const AcceptanceOptions& options) {
-  // Returns this close to the face are its own (range noise, chipped fronts).
+  // Returns this close to the face may be its own (range noise, chipped
+  // fronts): no object is seen from them alone.
   constexpr double kFaceMargin = 0.08;
+  // Nearer than this the face's own scatter begins; an object's returns
+  // between here and kFaceMargin are part of it.
+  constexpr double kObjectMargin = 0.04;
   constexpr double kObstacleGap = 0.05;
   if (options.approach_depth <= 0.0) return std::nullopt;
   const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
@@ -519,31 +528,40 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
   const Pose2d front = model.CanonicalPose(pose);
   const BeamGeometry& g = scan.geometry;
   std::optional<ApproachObstacle> widest;
-  Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = first;
+  std::vector<Eigen::Vector2d> run;
+  bool past_margin = false;
   double nearest = 0.0;
   int last_beam = -10;
   auto close_run = [&] {
-    // The object's edges lie somewhere in the gaps beyond its first and last
-    // beams: half a gap at each end.
-    const double width = (last - first).norm() + last.norm() * g.angle_increment;
-    if (last_beam >= 0 && (!widest || width > widest->width)) widest = {width, nearest};
+    if (past_margin) {
+      double extent = 0.0;
+      for (size_t a = 0; a < run.size(); ++a)
+        for (size_t b = a + 1; b < run.size(); ++b)
+          extent = std::max(extent, (run[a] - run[b]).norm());
+      // The object's edges lie somewhere in the gaps beyond its outer
+      // beams: half a gap at each end.
+      const double width = extent + run.back().norm() * g.angle_increment;
+      if (!widest || width > widest->width) widest = ApproachObstacle{width, nearest};
+    }
+    run.clear();
+    past_margin = false;
+    nearest = options.approach_depth;
   };
   for (int i = 0; i < g.beam_count; ++i) {
     if (!scan.IsReturn(i)) continue;
     const Eigen::Vector2d p = scan.ranges[i] * direction(i);
     const Eigen::Vector2d q = front.InverseTransform(p);
     const double out = model.min_x() - q.x();
-    if (out < kFaceMargin || out > options.approach_depth || q.y() <= openings->min_y ||
+    if (out < kObjectMargin || out > options.approach_depth || q.y() <= openings->min_y ||
         q.y() >= openings->max_y)
       continue;
-    if (i - last_beam > 2 || (p - last).norm() > kObstacleGap) {
-      close_run();
-      first = p;
-      nearest = out;
-    }
-    last = p;
+    if (i - last_beam > 2 || (!run.empty() && (p - run.back()).norm() > kObstacleGap)) close_run();
+    run.push_back(p);
     last_beam = i;
-    nearest = std::min(nearest, out);
+    if (out >= kFaceMargin) {
+      past_margin = true;
+      nearest = std::min(nearest, out);
+    }
   }
   close_run();
   return widest;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -336,6 +337,75 @@ TEST(AcceptanceTest, AnObstacleInFrontOfTheOpeningsRejectsThePose) {
   EXPECT_GE(unchecked_accepted, 10);
   EXPECT_EQ(blocked, unchecked_accepted);
   EXPECT_EQ(narrow_accepted, clear_accepted);
+}
+
+// Puts a thin solid from a to b (the front pose's frame) into the scan: each
+// beam that crosses it nearer than its return now returns there. Returns how
+// many beams hit it.
+int PutSegmentInFront(const PalletModel& model, const Pose2d& pose, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b, AveragedScan* scan) {
+  const Pose2d front = model.CanonicalPose(pose);
+  const Eigen::Vector2d pa = front.Transform(a), pb = front.Transform(b);
+  int hits = 0;
+  for (int i = 0; i < scan->geometry.beam_count; ++i) {
+    const double angle = scan->geometry.BeamAngle(i);
+    const Eigen::Vector2d d(std::cos(angle), std::sin(angle));
+    // t d = pa + u (pb - pa), solved for t (range) and u (along the segment).
+    Eigen::Matrix2d m;
+    m << d, pa - pb;
+    if (std::abs(m.determinant()) < 1e-12) continue;
+    const Eigen::Vector2d tu = m.inverse() * pa;
+    if (tu.x() <= 0.0 || tu.y() < 0.0 || tu.y() > 1.0) continue;
+    if (scan->IsReturn(i) && scan->ranges[i] < tu.x()) continue;
+    scan->ranges[i] = tu.x();
+    scan->return_count[i] = 1;
+    ++hits;
+  }
+  return hits;
+}
+
+// An object in front of a fork opening is measured whole, also where it
+// comes nearer the face than the face's own scatter: a real object slanting
+// from 8-12 cm before a real pallet's opening toward its face had only part
+// of its length past the face margin and was taken for noise. A thin thing
+// lying against the face (nearer than the face margin all along) is still
+// no obstacle.
+TEST(AcceptanceTest, AnObjectSlantingTowardTheFaceIsMeasuredWhole) {
+  SceneGeneratorOptions options;
+  const PalletModel euro = *BuiltinModel("euro");
+  int passes_the_rest = 0, rejected_as_obstacle = 0, against_face = 0, against_face_accepted = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+    const AveragedScan clear = *AverageScans(SimulatedRequest(scene, options, seed).scans);
+    const Pose2d& truth = *scene.target;
+    if (!TestAcceptance(euro, truth, clear, {}).accepted) continue;
+    // 11 cm long, from 4.5 cm out to 11 cm out and 9 cm across the opening:
+    // only 5 cm of it lie past the 8 cm face margin.
+    const double x0 = euro.min_x();
+    AveragedScan slanting = clear;
+    // Seen end-on by a beam or two, no sensor can tell its size.
+    constexpr int kBeamsToSeeItsSize = 5;
+    if (PutSegmentInFront(euro, truth, {x0 - 0.045, -0.22}, {x0 - 0.11, -0.13}, &slanting) <
+        kBeamsToSeeItsSize)
+      continue;
+    AcceptanceOptions unchecked;
+    unchecked.approach_depth = 0.0;
+    if (TestAcceptance(euro, truth, slanting, unchecked).accepted) {
+      ++passes_the_rest;
+      const AcceptanceResult r = TestAcceptance(euro, truth, slanting, {});
+      rejected_as_obstacle += !r.accepted && r.reason.find("forks cannot enter") != std::string::npos;
+    }
+    AveragedScan lying = clear;
+    PutSegmentInFront(euro, truth, {x0 - 0.045, -0.20}, {x0 - 0.07, -0.05}, &lying);
+    if (TestAcceptance(euro, truth, lying, unchecked).accepted) {
+      ++against_face;
+      against_face_accepted += TestAcceptance(euro, truth, lying, {}).accepted;
+    }
+  }
+  ASSERT_GE(passes_the_rest, 10);
+  EXPECT_EQ(rejected_as_obstacle, passes_the_rest);
+  ASSERT_GE(against_face, 10);
+  EXPECT_EQ(against_face_accepted, against_face);
 }
 
 }  // namespace
