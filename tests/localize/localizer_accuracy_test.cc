@@ -173,11 +173,11 @@ TEST(LocalizerAccuracyTest, FieldScannerErrors) {
   EXPECT_GE(RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance)
                 .CorrectRate(),
             0.98);
-  // Worn pallets seen by the field scanner: 96.5 % today (with the column
-  // boards, which real scans showed; of the others 6 are rejected, 4 of
-  // them for a row behind the front that a beam or two reach from 3-4 m and
-  // miss), below the 98 % bar; this line holds today's level so that it
-  // cannot silently get worse.
+  // Worn pallets seen by the field scanner: 97 % today (with the column
+  // boards, which real scans showed; of the others 5 are rejected, most for
+  // a row behind the front that a beam or two reach from 3-4 m and miss),
+  // below the 98 % bar; this line holds today's level so that it cannot
+  // silently get worse.
   EXPECT_GE(
       RunCase(SceneKind::kWorn, 200, 930000, "euro", "s3000-field", true, tolerance).CorrectRate(),
       0.96);
