@@ -72,9 +72,30 @@ Eigen::Vector2d FootprintCentre(const PalletModel& model, const Pose2d& pose) {
       {0.5 * (model.min_x() + model.max_x()), 0.5 * (model.min_y() + model.max_y())});
 }
 
+// Two reports of pallets that cannot both stand where they are: their
+// footprints intersect, each shrunk by kFootprintInset (pallets side by side
+// touch, and two fits of one pallet differ by centimetres). Separating-axis
+// test of the two rectangles. A pose one row deep into a pallet, or one that
+// straddles it and its neighbour, is one of two such reports; their centres
+// lie farther apart than the half width that was the test before, and both
+// were answered.
 bool Overlaps(const PalletModel& model, const Pose2d& a, const Pose2d& b) {
-  const double min_extent = std::min(model.Depth(), model.Width());
-  return (FootprintCentre(model, a) - FootprintCentre(model, b)).norm() < 0.5 * min_extent;
+  constexpr double kFootprintInset = 0.05;
+  const double hx = 0.5 * model.Depth() - kFootprintInset;
+  const double hy = 0.5 * model.Width() - kFootprintInset;
+  if (hx <= 0.0 || hy <= 0.0) return false;
+  const Eigen::Vector2d offset = FootprintCentre(model, b) - FootprintCentre(model, a);
+  const Eigen::Vector2d axes[4] = {{std::cos(a.theta), std::sin(a.theta)},
+                                   {-std::sin(a.theta), std::cos(a.theta)},
+                                   {std::cos(b.theta), std::sin(b.theta)},
+                                   {-std::sin(b.theta), std::cos(b.theta)}};
+  for (const Eigen::Vector2d& n : axes) {
+    // Each footprint's half extent along n, from its own axes.
+    const double ra = hx * std::abs(n.dot(axes[0])) + hy * std::abs(n.dot(axes[1]));
+    const double rb = hx * std::abs(n.dot(axes[2])) + hy * std::abs(n.dot(axes[3]));
+    if (std::abs(n.dot(offset)) > ra + rb) return false;
+  }
+  return true;
 }
 
 // Distance from the prior to the pallet, whichever of its equivalent poses is nearer.
