@@ -18,6 +18,7 @@
 #include "core/sim/scene_generator.h"
 #include "core/vision/colour_model.h"
 #include "core/vision/colour_point_filter.h"
+#include "core/vision/vision_localization.h"
 
 namespace palletdock {
 
@@ -54,6 +55,9 @@ struct FusionStats {
   int scenes = 0;
   int lidar_correct = 0;
   int vision_correct = 0;
+  // Through LocalizeWithVision, the product's path (the filter with its
+  // fallback to LIDAR alone); -1 when not run.
+  int product_correct = -1;
   long points_removed = 0;
 
   double LidarRate() const { return static_cast<double>(lidar_correct) / scenes; }
@@ -66,7 +70,7 @@ struct FusionStats {
 // target, as in the localizer's accuracy test.
 inline FusionStats RunFusion(SceneKind kind, int scenes, std::uint64_t first_seed,
                              const std::function<Lighting(std::uint64_t)>& lighting,
-                             bool run_lidar_alone = true) {
+                             bool run_lidar_alone = true, bool run_product_path = false) {
   const CameraRenderer renderer = *CameraRenderer::Create(SimulatedForkliftCamera());
   const ColourModel colour = LearnedWoodModel(renderer);
   const CameraCalibration calibration = CalibratedCamera();
@@ -92,8 +96,13 @@ inline FusionStats RunFusion(SceneKind kind, int scenes, std::uint64_t first_see
       ++stats.lidar_correct;
     const RenderedImage image = *renderer.Render(scene.scene, DrawAppearance(scene.scene, seed),
                                                  lighting(seed), Rng::Derive(seed, 2));
-    request.point_filter = *ColourPointFilter::Create(
+    const std::shared_ptr<const ColourPointFilter> filter = *ColourPointFilter::Create(
         calibration, image.bgr, colour, ColourFilterOptions(), euro, scene.prior, scene.search);
+    if (run_product_path) {
+      stats.product_correct = std::max(stats.product_correct, 0) +
+                              correct(LocalizeWithVision(localizer, request, euro, filter), *scene.target);
+    }
+    request.point_filter = filter;
     const StatusOr<LocalizeResult> with_vision = localizer.Localize(request, euro);
     EXPECT_TRUE(with_vision.ok()) << with_vision.status().ToString();
     if (with_vision.ok()) stats.points_removed += with_vision->diagnostics.points_removed_by_filter;
@@ -119,9 +128,12 @@ inline FusionStats RunFusion(SceneKind kind, int scenes, std::uint64_t first_see
   if (run_lidar_alone)
     std::printf(", LIDAR alone %d correct (%.1f %%)", stats.lidar_correct,
                 100.0 * stats.LidarRate());
-  std::printf(", with vision %d correct (%.1f %%), %.1f points removed per scene\n",
+  std::printf(", with vision %d correct (%.1f %%), %.1f points removed per scene",
               stats.vision_correct, 100.0 * stats.VisionRate(),
               static_cast<double>(stats.points_removed) / stats.scenes);
+  if (run_product_path)
+    std::printf(", through LocalizeWithVision %d correct", stats.product_correct);
+  std::printf("\n");
   return stats;
 }
 
