@@ -191,9 +191,8 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
       // was nailed: seen from the sensor, bearing uncertainties of their own.
       const double placement = OnFrontRow(model, f) ? 0.0 : block_position_sigma;
       const double position = std::hypot(face_end_sigma, placement) / pose.Transform(end).norm();
-      out.edges.push_back({end,
-                           {std::cos(observed), std::sin(observed)},
-                           std::hypot(bearing_sigma, position)});
+      out.edges.push_back(
+          {end, {std::cos(observed), std::sin(observed)}, std::hypot(bearing_sigma, position)});
     }
   }
   return out;
@@ -271,7 +270,7 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   // Final solve on the settled association; its Jacobian gives the covariance.
   const Observations obs =
       Observe(model_, points, pose, options_.association_distance, geometry_,
-                options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
+              options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
   if (obs.faces.size() < 3) return fit;
   const SolveOutcome outcome = Solve(points, obs, pose, options_, true);
   fit.pose = outcome.pose;

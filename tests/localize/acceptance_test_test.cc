@@ -343,7 +343,7 @@ TEST(AcceptanceTest, AnObstacleInFrontOfTheOpeningsRejectsThePose) {
 // beam that crosses it nearer than its return now returns there. Returns how
 // many beams hit it.
 int PutSegmentInFront(const PalletModel& model, const Pose2d& pose, const Eigen::Vector2d& a,
-                       const Eigen::Vector2d& b, AveragedScan* scan) {
+                      const Eigen::Vector2d& b, AveragedScan* scan) {
   const Pose2d front = model.CanonicalPose(pose);
   const Eigen::Vector2d pa = front.Transform(a), pb = front.Transform(b);
   int hits = 0;
@@ -393,7 +393,8 @@ TEST(AcceptanceTest, AnObjectSlantingTowardTheFaceIsMeasuredWhole) {
     if (TestAcceptance(euro, truth, slanting, unchecked).accepted) {
       ++passes_the_rest;
       const AcceptanceResult r = TestAcceptance(euro, truth, slanting, {});
-      rejected_as_obstacle += !r.accepted && r.reason.find("forks cannot enter") != std::string::npos;
+      rejected_as_obstacle +=
+          !r.accepted && r.reason.find("forks cannot enter") != std::string::npos;
     }
     AveragedScan lying = clear;
     PutSegmentInFront(euro, truth, {x0 - 0.045, -0.20}, {x0 - 0.07, -0.05}, &lying);

@@ -43,7 +43,8 @@ double HeadingRmsDeg(const RefinementOptions& options, int scenes) {
                        bearing + rng.Uniform(-DegToRad(35.0), DegToRad(35.0))};
     Scene scene;
     scene.pallets.push_back({WithBlocksOffTheirMarks(euro, 0.02, rng), truth});
-    const std::vector<LaserScan> scans = *SimulateScans(scene, scanner, 1, Rng::Derive(4242, 1000 + k));
+    const std::vector<LaserScan> scans =
+        *SimulateScans(scene, scanner, 1, Rng::Derive(4242, 1000 + k));
     const AveragedScan averaged = *AverageScans(scans);
     const std::vector<ScanPoint> points = ToPoints(averaged, scanner.range_sigma);
     const PoseRefinement refinement(euro, options, averaged.geometry);

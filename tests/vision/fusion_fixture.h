@@ -99,8 +99,9 @@ inline FusionStats RunFusion(SceneKind kind, int scenes, std::uint64_t first_see
     const std::shared_ptr<const ColourPointFilter> filter = *ColourPointFilter::Create(
         calibration, image.bgr, colour, ColourFilterOptions(), euro, scene.prior, scene.search);
     if (run_product_path) {
-      stats.product_correct = std::max(stats.product_correct, 0) +
-                              correct(LocalizeWithVision(localizer, request, euro, filter), *scene.target);
+      stats.product_correct =
+          std::max(stats.product_correct, 0) +
+          correct(LocalizeWithVision(localizer, request, euro, filter), *scene.target);
     }
     request.point_filter = filter;
     const StatusOr<LocalizeResult> with_vision = localizer.Localize(request, euro);
