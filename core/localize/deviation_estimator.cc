@@ -175,6 +175,34 @@ void EstimateBlockOffsets(const PalletModel& model, const std::vector<BlockRow>&
   }
 }
 
+// A row seen by too few points to place it (far off, a beam or two through
+// the fork openings) stands as the deepest placed row says: a real pallet's
+// rows are deeper than drawn by a share of their depth, its spacing, and the
+// share carries over. Left at the drawing, the rear row of a pallet whose
+// middle row stands 4 cm deep was looked for 8 cm before the returns that
+// reached it, and the test called the row missing (simulated worn pallets
+// from 3-4 m with the field scanner). Only a row placed deeper than drawn
+// and within its bound says so: one at its bound is a fit that ran out of
+// room (a half EUR pallet's side taken for its front), one nearer than
+// drawn is no spacing of a real pallet.
+template <typename Bound>
+void ExtendSpacingToUnplacedRows(const std::vector<BlockRow>& rows,
+                                 const std::vector<bool>& placed, const Bound& row_bound,
+                                 ModelDeviation* deviation) {
+  int deepest = -1;
+  for (size_t r = 1; r < rows.size(); ++r)
+    if (placed[r]) deepest = static_cast<int>(r);
+  if (deepest < 0) return;
+  const double offset = deviation->row_offsets[deepest];
+  if (offset <= 0.0 || offset >= row_bound(deepest) - 1e-9) return;
+  const double share = offset / (rows[deepest].x - rows.front().x);
+  for (size_t r = 1; r < rows.size(); ++r) {
+    if (placed[r]) continue;
+    deviation->row_offsets[r] =
+        std::clamp(share * (rows[r].x - rows.front().x), -row_bound(r), row_bound(r));
+  }
+}
+
 }  // namespace
 
 ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
@@ -204,15 +232,20 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
         });
     if (scale) deviation.width_scale = *scale;
   }
+  auto row_bound = [&](size_t r) {
+    return std::max(options.min_row_bound,
+                    options.max_row_fraction * (rows[r].x - rows.front().x));
+  };
+  std::vector<bool> placed(rows.size(), false);
   for (size_t r = 1; r < rows.size(); ++r) {
-    const double bound =
-        std::max(options.min_row_bound, options.max_row_fraction * (rows[r].x - rows.front().x));
+    const double bound = row_bound(r);
     const std::optional<double> dx =
         BestOnGrid(bound, options.step, options.min_points, [&](double d) {
           return FitOf(model, rows[r].blocks, d, deviation.width_scale, near, sensor,
                        match_distance);
         });
     if (!dx) continue;
+    placed[r] = true;
     // Below the grid's step: the median residual on the row's front faces
     // puts the row where its faces are.
     std::vector<double> residuals;
@@ -221,6 +254,7 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
     const double refined = residuals.empty() ? *dx : *dx + Median(residuals);
     deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
   }
+  ExtendSpacingToUnplacedRows(rows, placed, row_bound, &deviation);
   if (options.max_block_offset > 0.0) EstimateBlockOffsets(model, rows, near, sensor, match_distance, options, &deviation);
   // Deviations the sensor cannot resolve from noise are taken as none: on a
   // pallet true to its drawing they would only add noise to the pose.

@@ -52,6 +52,31 @@ TEST(DeviationEstimatorTest, FindsTheRowsAndSpacingOfAPalletOffItsDrawing) {
   }
 }
 
+// Far off, the rear row is reached by a beam or two: it stands as the middle
+// row's share of depth says, as a real pallet's rows do.
+TEST(DeviationEstimatorTest, ARowTooFewPointsPlaceFollowsTheSpacingOfTheRowsPlaced) {
+  const ModelDeviation truth{{0.0, 0.04, 0.08}, 0.0, 0.0, {}, {}};
+  const PalletModel site = *WithDeviation(Euro(), truth);
+  const std::vector<BlockRow> rows = BlockRows(Euro());
+  const double rear_front_x = rows[2].x - 0.5 * Euro().blocks()[rows[2].blocks[0]].depth;
+  const Pose2d poses[] = {{1.5, 0.2, 0.2}, {2.0, -0.3, -0.3}, {1.2, 0.4, 0.4}};
+  for (std::uint64_t k = 0; k < std::size(poses); ++k) {
+    const std::vector<ScanPoint> all = ToPoints(ScanOf(OnePallet(site, poses[k]), 40 + k), 0.01);
+    // The rear row's returns but one, as from far off.
+    std::vector<ScanPoint> points;
+    int rear_kept = 0;
+    for (const ScanPoint& p : all) {
+      const bool rear = poses[k].InverseTransform(p.position).x() > rear_front_x - 0.01;
+      if (rear && rear_kept++ >= 1) continue;
+      points.push_back(p);
+    }
+    ASSERT_LT(points.size(), all.size()) << "pose " << k;
+    const ModelDeviation d = EstimateDeviation(Euro(), poses[k], points, 0.03, DeviationOptions{});
+    EXPECT_NEAR(d.row_offsets[1], 0.04, 0.012) << "pose " << k;
+    EXPECT_NEAR(d.row_offsets[2], 0.08, 0.024) << "pose " << k;
+  }
+}
+
 TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBounds) {
   const Pose2d pose{1.8, 0.1, 0.3};
   const AveragedScan nominal = ScanOf(OnePallet(Euro(), pose), 3);

@@ -173,14 +173,12 @@ TEST(LocalizerAccuracyTest, FieldScannerErrors) {
   EXPECT_GE(RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance)
                 .CorrectRate(),
             0.98);
-  // Worn pallets seen by the field scanner: 97 % today (with the column
-  // boards, which real scans showed; of the others 5 are rejected, most for
-  // a row behind the front that a beam or two reach from 3-4 m and miss),
-  // below the 98 % bar; this line holds today's level so that it cannot
-  // silently get worse.
+  // Worn pallets seen by the field scanner (with the column boards, which
+  // real scans showed), the 98 %: 98.0 % today, most of the misses
+  // pallets 3-4 m off whose rows behind the front a beam or two reach.
   EXPECT_GE(
       RunCase(SceneKind::kWorn, 200, 930000, "euro", "s3000-field", true, tolerance).CorrectRate(),
-      0.96);
+      0.98);
   EXPECT_GE(RunCase(SceneKind::kBoxes, 200, 940000, "euro", "s3000-field", true, tolerance)
                 .CorrectRate(),
             0.95);
