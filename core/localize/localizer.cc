@@ -301,6 +301,8 @@ class LocalizeRun {
     ModelDeviation deviation;
   };
   FittedCandidate FitWithDeviation(const Pose2d& start, const ModelDeviation& deviation) const;
+  bool NearMiss(const FittedCandidate& candidate) const;
+  void RefitFrom(const Pose2d& start, FittedCandidate* candidate) const;
   void TryTurnedStarts(FittedCandidate* candidate) const;
   PalletModel RowModel(const ModelDeviation& deviation) const;
   void Admit(const LocalizedPallet& pallet, RoundState* round);
@@ -463,21 +465,30 @@ LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
 // fit needed, and the fit from there settled in the wrong basin with the
 // match ratio a few points short: a near miss gets two more starts.
 void LocalizeRun::TryTurnedStarts(FittedCandidate* candidate) const {
-  if (candidate->acceptance.accepted ||
-      candidate->acceptance.match_ratio < kNearMissRatio * options_.acceptance.min_match_ratio ||
-      !options_.deviation.enabled)
-    return;
+  if (!NearMiss(*candidate)) return;
   const Pose2d from = candidate->pose;
   for (const double turn : {-DegToRad(kTurnedStartDeg), DegToRad(kTurnedStartDeg)}) {
-    const Pose2d turned{from.x, from.y, NormalizeAngle(from.theta + turn)};
-    const ModelDeviation deviation = EstimateDeviation(
-        model_, turned, remaining_, options_.acceptance.match_distance, options_.deviation);
-    FittedCandidate other = FitWithDeviation(turned, deviation);
-    if (other.acceptance.accepted ||
-        other.acceptance.match_ratio > candidate->acceptance.match_ratio)
-      *candidate = std::move(other);
+    RefitFrom({from.x, from.y, NormalizeAngle(from.theta + turn)}, candidate);
     if (candidate->acceptance.accepted) return;
   }
+}
+
+bool LocalizeRun::NearMiss(const FittedCandidate& candidate) const {
+  return !candidate.acceptance.accepted &&
+         candidate.acceptance.match_ratio >=
+             kNearMissRatio * options_.acceptance.min_match_ratio &&
+         options_.deviation.enabled;
+}
+
+// The deviation estimated again at `start`, and the candidate fitted from
+// there; it replaces `candidate` when accepted or better matched.
+void LocalizeRun::RefitFrom(const Pose2d& start, FittedCandidate* candidate) const {
+  const ModelDeviation deviation = EstimateDeviation(
+      model_, start, remaining_, options_.acceptance.match_distance, options_.deviation);
+  FittedCandidate other = FitWithDeviation(start, deviation);
+  if (other.acceptance.accepted ||
+      other.acceptance.match_ratio > candidate->acceptance.match_ratio)
+    *candidate = std::move(other);
 }
 
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
@@ -509,15 +520,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   // drawing's geometry; a near miss is estimated again at its fitted pose
   // and fitted once more (on real scans a pose 2 cm off put the width scale
   // at its bound and the match ratio below the gate).
-  if (!c.acceptance.accepted &&
-      c.acceptance.match_ratio >= kNearMissRatio * options_.acceptance.min_match_ratio &&
-      options_.deviation.enabled) {
-    const ModelDeviation again = EstimateDeviation(
-        model_, c.pose, remaining_, options_.acceptance.match_distance, options_.deviation);
-    FittedCandidate second = FitWithDeviation(c.pose, again);
-    if (second.acceptance.accepted || second.acceptance.match_ratio > c.acceptance.match_ratio)
-      c = std::move(second);
-  }
+  if (NearMiss(c)) RefitFrom(c.pose, &c);
   TryTurnedStarts(&c);
   const PoseFit& fit = c.fit;
   const Pose2d& pose = c.pose;

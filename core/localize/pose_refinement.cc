@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "core/geometry/angle.h"
+#include "core/model/model_deviation.h"
 
 namespace palletdock {
 namespace {
@@ -98,17 +99,10 @@ Eigen::Vector2d Rotate(double theta, const Eigen::Vector2d& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y()};
 }
 
-// Whether face `f` of model.segments() (four per block, in block order)
-// belongs to a block of the front row, the one at the model's front face.
-bool OnFrontRow(const PalletModel& model, int f) {
-  constexpr double kRowTolerance = 1e-3;
-  const PalletBlock& block = model.blocks()[f / 4];
-  return block.x - 0.5 * block.depth < model.min_x() + kRowTolerance;
-}
-
 Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& points,
                      const Pose2d& pose, double max_distance, const BeamGeometry& geometry,
-                     double block_position_sigma, double face_end_sigma, Rng* edge_jitter) {
+                     const std::vector<double>& placement_sigma, double face_end_sigma,
+                     Rng* edge_jitter) {
   Observations out;
   const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
   std::unordered_map<int, int> point_of_beam;
@@ -151,7 +145,7 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
     const double incidence = std::max(std::abs(beam_local.dot(face.normal)), kMinIncidenceCosine);
     // A face behind the front row is where its block was nailed, within
     // block_position_sigma of the model, whatever the range noise.
-    const double placement = OnFrontRow(model, best_face) ? 0.0 : block_position_sigma;
+    const double placement = placement_sigma[best_face / 4];
     out.faces.push_back(
         {i, face.a, face.normal, std::hypot(points[i].range_sigma * incidence, placement)});
   }
@@ -189,7 +183,7 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
           geometry.BeamAngle(points[extreme].beam) + gap_fraction * side * geometry.angle_increment;
       // The corner's own wear, and for a block behind the front row where it
       // was nailed: seen from the sensor, bearing uncertainties of their own.
-      const double placement = OnFrontRow(model, f) ? 0.0 : block_position_sigma;
+      const double placement = placement_sigma[f / 4];
       const double position = std::hypot(face_end_sigma, placement) / pose.Transform(end).norm();
       out.edges.push_back(
           {end, {std::cos(observed), std::sin(observed)}, std::hypot(bearing_sigma, position)});
@@ -249,7 +243,14 @@ SolveOutcome Solve(const std::vector<ScanPoint>& points, const Observations& obs
 
 PoseRefinement::PoseRefinement(const PalletModel& model, const RefinementOptions& options,
                                const BeamGeometry& geometry)
-    : model_(model), options_(options), geometry_(geometry) {}
+    : model_(model),
+      options_(options),
+      geometry_(geometry),
+      placement_sigma_(model.blocks().size(), options.block_position_sigma) {
+  // The front row, which defines the pose, is held to the sensor alone.
+  const std::vector<BlockRow> rows = BlockRows(model);
+  for (const int b : rows.front().blocks) placement_sigma_[b] = 0.0;
+}
 
 PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& initial,
                             Rng* edge_jitter) const {
@@ -259,7 +260,7 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   for (int round = 0; round < kAssociationRounds; ++round) {
     const Observations obs =
         Observe(model_, points, pose, options_.association_distance, geometry_,
-                options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
+                placement_sigma_, options_.face_end_sigma, edge_jitter);
     if (obs.faces.size() < 3) return fit;
     const SolveOutcome outcome = Solve(points, obs, pose, options_, false);
     const bool settled = std::hypot(outcome.pose.x - pose.x, outcome.pose.y - pose.y) < 1e-4 &&
@@ -270,7 +271,7 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   // Final solve on the settled association; its Jacobian gives the covariance.
   const Observations obs =
       Observe(model_, points, pose, options_.association_distance, geometry_,
-              options_.block_position_sigma, options_.face_end_sigma, edge_jitter);
+              placement_sigma_, options_.face_end_sigma, edge_jitter);
   if (obs.faces.size() < 3) return fit;
   const SolveOutcome outcome = Solve(points, obs, pose, options_, true);
   fit.pose = outcome.pose;

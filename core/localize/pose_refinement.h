@@ -58,6 +58,9 @@ class PoseRefinement {
   const PalletModel& model_;
   RefinementOptions options_;
   BeamGeometry geometry_;
+  // Per block: the uncertainty of where it stands against the model
+  // (RefinementOptions::block_position_sigma; 0 on the front row).
+  std::vector<double> placement_sigma_;
 };
 
 }  // namespace palletdock

@@ -306,17 +306,28 @@ void PutObstacleInFront(const PalletModel& model, const Pose2d& pose, double dis
   }
 }
 
+// A clean scene's true pallet pose and its averaged scans.
+struct CleanView {
+  Pose2d truth;
+  AveragedScan scan;
+};
+
+CleanView CleanSceneScan(std::uint64_t seed) {
+  const SceneGeneratorOptions options;
+  const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
+  return {*scene.target, *AverageScans(SimulatedRequest(scene, options, seed).scans)};
+}
+
 // A pallet whose fork openings are blocked (a box, a person in front of
 // them) cannot be picked and is not taken; a strap or a mixed pixel there,
 // narrower than a fork, does not block it.
 TEST(AcceptanceTest, AnObstacleInFrontOfTheOpeningsRejectsThePose) {
-  SceneGeneratorOptions options;
   const PalletModel euro = *BuiltinModel("euro");
   int blocked = 0, narrow_accepted = 0, unchecked_accepted = 0, clear_accepted = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
-    const AveragedScan clear = *AverageScans(SimulatedRequest(scene, options, seed).scans);
-    const Pose2d& truth = *scene.target;
+    const CleanView view = CleanSceneScan(seed);
+    const AveragedScan& clear = view.scan;
+    const Pose2d& truth = view.truth;
     clear_accepted += TestAcceptance(euro, truth, clear, {}).accepted;
     AveragedScan box = clear;
     PutObstacleInFront(euro, truth, 0.3, -0.1, 0.2, &box);
@@ -371,13 +382,12 @@ int PutSegmentInFront(const PalletModel& model, const Pose2d& pose, const Eigen:
 // lying against the face (nearer than the face margin all along) is still
 // no obstacle.
 TEST(AcceptanceTest, AnObjectSlantingTowardTheFaceIsMeasuredWhole) {
-  SceneGeneratorOptions options;
   const PalletModel euro = *BuiltinModel("euro");
   int passes_the_rest = 0, rejected_as_obstacle = 0, against_face = 0, against_face_accepted = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const GeneratedScene scene = *GenerateScene(SceneKind::kClean, seed, options);
-    const AveragedScan clear = *AverageScans(SimulatedRequest(scene, options, seed).scans);
-    const Pose2d& truth = *scene.target;
+    const CleanView view = CleanSceneScan(seed);
+    const AveragedScan& clear = view.scan;
+    const Pose2d& truth = view.truth;
     if (!TestAcceptance(euro, truth, clear, {}).accepted) continue;
     // 11 cm long, from 4.5 cm out to 11 cm out and 9 cm across the opening:
     // only 5 cm of it lie past the 8 cm face margin.
