@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/geometry/angle.h"
-#include "core/localize/acceptance_test.h"
+#include "core/localize/acceptance_check.h"
 #include "core/model/model_deviation.h"
 #include "core/model/model_outline.h"
 #include "core/scan/scan_averaging.h"

@@ -1,5 +1,5 @@
 target_sources(palletdock_core PRIVATE
-  acceptance_test.cc
+  acceptance_check.cc
   distance_field_cache.cc
   energy_function.cc
   front_row_hypotheses.cc
@@ -10,6 +10,7 @@ target_sources(palletdock_core PRIVATE
   nelder_mead.cc
   pose_refinement.cc
   deviation_estimator.cc
+  localize_verdict.cc
   search_region.cc
   site_model_fit.cc
 )

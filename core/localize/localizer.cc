@@ -10,7 +10,8 @@
 #include <mutex>
 
 #include "core/common/random.h"
-#include "core/localize/acceptance_test.h"
+#include "core/localize/acceptance_check.h"
+#include "core/localize/deviation_estimator.h"
 #include "core/localize/distance_field_cache.h"
 #include "core/localize/energy_function.h"
 #include "core/localize/front_row_hypotheses.h"
@@ -18,9 +19,8 @@
 #include "core/localize/model_distance_field.h"
 #include "core/localize/nelder_mead.h"
 #include "core/localize/pose_refinement.h"
-#include "core/localize/deviation_estimator.h"
-#include "core/model/model_deviation.h"
 #include "core/localize/search_region.h"
+#include "core/model/model_deviation.h"
 #include "core/scan/scan_averaging.h"
 #include "core/scan/scan_points.h"
 
@@ -195,7 +195,7 @@ std::vector<ScanPoint> UnexplainedPoints(const std::vector<ScanPoint>& points,
 // result with no pallet can show what was seen and why it was not taken.
 void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
                   const ModelDeviation& deviation, LocalizeResult* result,
-                  const std::string& reason = "") {
+                  const Rejection& rejection = {}) {
   std::optional<RejectedCandidate>& best = result->best_rejected;
   if (best && best->match_ratio >= acceptance.match_ratio) return;
   best = RejectedCandidate{};
@@ -203,9 +203,10 @@ void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
   best->match_ratio = acceptance.match_ratio;
   best->blocks_matched = acceptance.BlocksMatched();
   best->deviation = deviation;
-  best->reason = reason.empty() ? acceptance.reason : reason;
+  const bool own = rejection.code != RejectionCode::kNone;
+  best->code = own ? rejection.code : acceptance.code;
+  best->reason = own ? rejection.message : acceptance.reason;
 }
-
 
 Status Cancellation(long evaluations) {
   return Status::Cancelled("localization cancelled after " + std::to_string(evaluations) +
@@ -220,9 +221,8 @@ Status Cancellation(long evaluations) {
 class LocalizeRun {
  public:
   LocalizeRun(const LocalizerOptions& options, const LocalizeRequest& request,
-              const PalletModel& model, const AveragedScan& scan,
-              const ModelDistanceField& field, const CancelCheck& cancelled,
-              std::vector<ScanPoint> points, LocalizeResult* result)
+              const PalletModel& model, const AveragedScan& scan, const ModelDistanceField& field,
+              const CancelCheck& cancelled, std::vector<ScanPoint> points, LocalizeResult* result)
       : options_(options),
         request_(request),
         model_(model),
@@ -327,12 +327,12 @@ class LocalizeRun {
   SearchRegion widened_;
   std::vector<Eigen::Vector2d> region_positions_;
   std::unique_ptr<EnergyFunction> region_energy_;
-  std::vector<ScanPoint> remaining_;     // points not explained by an accepted pallet
+  std::vector<ScanPoint> remaining_;       // points not explained by an accepted pallet
   std::vector<LocalizedPallet> doubtful_;  // accepted, but with systematic misfits
-  std::vector<Pose2d> restarts_;         // the paper's shifted poses of rejected candidates
-  std::vector<Pose2d> window_restarts_;  // kept for the window's search after the widened one
-  std::vector<Pose2d> proposed_;         // front-row hypotheses tested so far
-  std::string last_reason_ = "no candidate pose found";
+  std::vector<Pose2d> restarts_;           // the paper's shifted poses of rejected candidates
+  std::vector<Pose2d> window_restarts_;    // kept for the window's search after the widened one
+  std::vector<Pose2d> proposed_;           // front-row hypotheses tested so far
+  Rejection last_rejection_{RejectionCode::kNoCandidate, "no candidate pose found"};
   bool neighbour_pass_done_ = false;
   bool neighbour_pass_ = false;
   bool more_rounds_ = true;
@@ -377,8 +377,8 @@ Status LocalizeRun::Run() {
 Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima,
                                int* from_search) {
   const SearchRegion& attempt_region = neighbour_pass_ ? widened_ : region_;
-  std::vector<Pose2d> initial = InitialPopulation(attempt_region, detection_, e.positions,
-                                                  restarts_, options_.genetic, rng_);
+  std::vector<Pose2d> initial =
+      InitialPopulation(attempt_region, detection_, e.positions, restarts_, options_.genetic, rng_);
   restarts_.clear();
   std::function<bool()> search_stop;
   if (cancelled_) search_stop = [&] { return Stopped(e); };
@@ -397,9 +397,9 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
   *from_search = static_cast<int>(optima->size());
   // The clusters' centres sit behind the faces by a share of a block, so
   // the pattern is matched loosely: the candidates are tested anyway.
-  for (const Pose2d& h : FrontRowHypotheses(model_, remaining_, scan_.geometry.angle_increment,
-                                            2.0 * options_.acceptance.match_distance,
-                                            options_.max_hypotheses)) {
+  for (const Pose2d& h :
+       FrontRowHypotheses(model_, remaining_, scan_.geometry.angle_increment,
+                          2.0 * options_.acceptance.match_distance, options_.max_hypotheses)) {
     if (!detection_ && !attempt_region.Contains(h)) continue;
     // A later round sees the same pattern again where nothing was accepted.
     if (std::any_of(proposed_.begin(), proposed_.end(),
@@ -475,8 +475,7 @@ void LocalizeRun::TryTurnedStarts(FittedCandidate* candidate) const {
 
 bool LocalizeRun::NearMiss(const FittedCandidate& candidate) const {
   return !candidate.acceptance.accepted &&
-         candidate.acceptance.match_ratio >=
-             kNearMissRatio * options_.acceptance.min_match_ratio &&
+         candidate.acceptance.match_ratio >= kNearMissRatio * options_.acceptance.min_match_ratio &&
          options_.deviation.enabled;
 }
 
@@ -486,8 +485,7 @@ void LocalizeRun::RefitFrom(const Pose2d& start, FittedCandidate* candidate) con
   const ModelDeviation deviation = EstimateDeviation(
       model_, start, remaining_, options_.acceptance.match_distance, options_.deviation);
   FittedCandidate other = FitWithDeviation(start, deviation);
-  if (other.acceptance.accepted ||
-      other.acceptance.match_ratio > candidate->acceptance.match_ratio)
+  if (other.acceptance.accepted || other.acceptance.match_ratio > candidate->acceptance.match_ratio)
     *candidate = std::move(other);
 }
 
@@ -499,9 +497,8 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   // The real pallet's rows where this pose's points put them, within their
   // bounds; the test and the fit then hold the real pallet to the model it
   // actually is.
-  ModelDeviation deviation = EstimateDeviation(model_, start, remaining_,
-                                               options_.acceptance.match_distance,
-                                               options_.deviation);
+  ModelDeviation deviation = EstimateDeviation(
+      model_, start, remaining_, options_.acceptance.match_distance, options_.deviation);
   const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
   PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
   // The fit moves a right pose by millimetres only, so a pose far from
@@ -509,10 +506,10 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   const AcceptanceResult before = TestAcceptance(seen_model, start, scan_, options_.acceptance);
   if (!before.accepted &&
       before.match_ratio < kMinRatioToFit * options_.acceptance.min_match_ratio) {
-    last_reason_ = before.reason;
+    last_rejection_ = {before.code, before.reason};
     NoteRejected(start, before, deviation, &result_);
-    restarts_.push_back({start.x + before.centroid_offset.x(),
-                         start.y + before.centroid_offset.y(), start.theta});
+    restarts_.push_back(
+        {start.x + before.centroid_offset.x(), start.y + before.centroid_offset.y(), start.theta});
     return Status::Ok();
   }
   FittedCandidate c = FitWithDeviation(start, deviation);
@@ -530,10 +527,13 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
       detection_ || region_.Contains(pose) || region_.Contains(model_.EquivalentPose(pose));
   const bool in_attempt_region = in_region || (neighbour_pass_ && widened_.Contains(pose));
   if (!acceptance.accepted || !fit.covariance_ok || !in_attempt_region) {
-    last_reason_ = !acceptance.accepted ? acceptance.reason
-                   : !in_region         ? "best fit lies outside the search window"
-                                        : "the fit does not determine the pose (degenerate view)";
-    NoteRejected(pose, acceptance, deviation, &result_, last_reason_);
+    last_rejection_ = !acceptance.accepted ? Rejection{acceptance.code, acceptance.reason}
+                      : !in_region
+                          ? Rejection{RejectionCode::kOutsideSearchWindow,
+                                      "best fit lies outside the search window"}
+                          : Rejection{RejectionCode::kDegenerateFit,
+                                      "the fit does not determine the pose (degenerate view)"};
+    NoteRejected(pose, acceptance, deviation, &result_, last_rejection_);
     if (!neighbour_pass_)
       restarts_.push_back({pose.x + acceptance.centroid_offset.x(),
                            pose.y + acceptance.centroid_offset.y(), pose.theta});
@@ -571,7 +571,8 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   // search goes on, and answered only if nothing fits cleanly: a real pallet
   // that is worn or off its model then still gets an answer.
   if (fit.variance_factor > options_.acceptance.max_variance_factor) {
-    last_reason_ = "only poses with systematic misfits found";
+    last_rejection_ = {RejectionCode::kSystematicMisfit,
+                       "only poses with systematic misfits found"};
     doubtful_.push_back(pallet);
     restarts_.push_back({pose.x + acceptance.centroid_offset.x(),
                          pose.y + acceptance.centroid_offset.y(), pose.theta});
@@ -697,7 +698,7 @@ void LocalizeRun::Answer() {
   if (pallets.empty()) {
     result_.reason = "no pallet accepted: " +
                      (result_.best_rejected ? "the best candidate: " + result_.best_rejected->reason
-                                            : last_reason_);
+                                            : last_rejection_.message);
   } else {
     result_.best_rejected.reset();
   }
@@ -770,10 +771,10 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   diag.points = static_cast<int>(all_points.size());
   diag.points_removed_by_filter = removed;
   if (request.point_filter) diag.filter_use = FilterUse::kApplied;
-  std::vector<ScanPoint> points =
-      request.prior ? CropToCircle(all_points, request.prior->Translation(),
-                                   request.search.radius + model.BoundingRadius())
-                    : CropToRange(all_points, options_.max_detection_range);
+  std::vector<ScanPoint> points = request.prior
+                                      ? CropToCircle(all_points, request.prior->Translation(),
+                                                     request.search.radius + model.BoundingRadius())
+                                      : CropToRange(all_points, options_.max_detection_range);
   diag.points_in_region = static_cast<int>(points.size());
 
   auto finish = [&]() {
@@ -781,6 +782,9 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     result.accepted = !result.pallets.empty();
     if (result.accepted) result.reason.clear();
+    result.verdict = result.accepted        ? LocalizeVerdict::kPickable
+                     : result.best_rejected ? VerdictOfRejection(result.best_rejected->code)
+                                            : LocalizeVerdict::kNothingFound;
     return result;
   };
   if (static_cast<int>(points.size()) < options_.acceptance.min_visible_points) {

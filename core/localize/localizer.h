@@ -11,6 +11,7 @@
 #include "core/common/status.h"
 #include "core/geometry/angle.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer_options.h"
 #include "core/localize/point_filter.h"
 #include "core/model/model_deviation.h"
@@ -51,8 +52,18 @@ size_t DistanceFieldBytes(const PalletModel& model);
 // cache (DistanceFieldCache::Shared()) instead of building it.
 bool DistanceFieldCached(const PalletModel& model);
 
+// What stands in a blocked pallet's approach corridor, in its entry frame.
+struct ApproachObstruction {
+  double distance = 0.0;  // from the entry face out to its nearest point, metres
+  double width = 0.0;     // its extent across the corridor, metres
+  double lateral = 0.0;   // its centre's offset across the corridor (entry frame y), metres
+};
+
 struct LocalizedPallet {
-  Pose2d pose;  // pallet frame in the LIDAR frame, canonical for symmetric models
+  // The entry pose of `entry_face` in the LIDAR frame (docs/formats.md): the
+  // face's centre, x into the pallet; canonical for symmetric models.
+  Pose2d pose;
+  EntryFace entry_face = EntryFace::kShort;
   // Covariance of (x, y, theta), from the least-squares fit at the optimum.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   // Monte Carlo covariance, when UncertaintyOptions::monte_carlo is set.
@@ -71,7 +82,11 @@ struct LocalizedPallet {
 
 // The candidate that came nearest to acceptance when none was accepted.
 struct RejectedCandidate {
-  Pose2d pose;
+  Pose2d pose;  // the entry pose of `entry_face`, as LocalizedPallet::pose
+  EntryFace entry_face = EntryFace::kShort;
+  RejectionCode code = RejectionCode::kNoCandidate;
+  // With kApproachBlocked: what stands in the corridor.
+  std::optional<ApproachObstruction> obstruction;
   double match_ratio = 0.0;
   std::vector<int> blocks_matched;  // indices of the model's blocks matched
   ModelDeviation deviation;         // as LocalizedPallet::deviation
@@ -85,16 +100,17 @@ struct LocalizeDiagnostics {
   int points_removed_by_filter = 0;  // returns the point filter removed
   FilterUse filter_use = FilterUse::kOff;
   std::string filter_fallback_reason;  // why, when filter_use is kFallback
-  int points_in_region = 0;          // points inside the search region
-  int attempts = 0;                  // genetic searches run
-  int generations = 0;               // over all attempts
+  int points_in_region = 0;            // points inside the search region
+  int attempts = 0;                    // genetic searches run
+  int generations = 0;                 // over all attempts
   long energy_evaluations = 0;
   int candidates_tested = 0;  // optima put to the acceptance test
   double elapsed_seconds = 0.0;
 };
 
 struct LocalizeResult {
-  bool accepted = false;
+  bool accepted = false;  // exactly when verdict is kPickable
+  LocalizeVerdict verdict = LocalizeVerdict::kNothingFound;
   // Every accepted, non-overlapping pallet, best first. With a prior the
   // first is the accepted pallet nearest to it.
   std::vector<LocalizedPallet> pallets;

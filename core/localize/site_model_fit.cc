@@ -19,8 +19,7 @@ StatusOr<std::vector<ModelDeviation>> Deviations(const Localizer& localizer,
   std::vector<ModelDeviation> found;
   for (size_t i = 0; i < requests.size(); ++i) {
     StatusOr<LocalizeResult> result = localizer.Localize(requests[i], model);
-    if (!result.ok())
-      return result.status().WithContext("request " + std::to_string(i));
+    if (!result.ok()) return result.status().WithContext("request " + std::to_string(i));
     if (result->accepted && !result->pallets.empty())
       found.push_back(result->pallets.front().deviation);
     if (progress) progress(round, static_cast<int>(i));
@@ -37,7 +36,7 @@ StatusOr<SiteModelFit> FitSiteModel(const Localizer& localizer,
                                     const std::function<void(int, int)>& progress) {
   if (name.empty()) return Status::InvalidArgument("name: must not be empty");
   StatusOr<PalletModel> renamed =
-      PalletModel::Create(name, base.symmetric_half_turn(), base.blocks());
+      PalletModel::Create(name, base.symmetric_half_turn(), base.blocks(), base.entry_faces());
   if (!renamed.ok()) return renamed.status();
   SiteModelFit fit{*renamed, {}, static_cast<int>(requests.size()), 0, 0};
   fit.deviation.row_offsets.assign(BlockRows(base).size(), 0.0);
@@ -59,10 +58,8 @@ StatusOr<SiteModelFit> FitSiteModel(const Localizer& localizer,
       scales.push_back(d.width_scale);
       sizes.push_back(d.block_scale);
     }
-    fit.deviation.width_scale =
-        (1.0 + fit.deviation.width_scale) * (1.0 + Median(scales)) - 1.0;
-    fit.deviation.block_scale =
-        (1.0 + fit.deviation.block_scale) * (1.0 + Median(sizes)) - 1.0;
+    fit.deviation.width_scale = (1.0 + fit.deviation.width_scale) * (1.0 + Median(scales)) - 1.0;
+    fit.deviation.block_scale = (1.0 + fit.deviation.block_scale) * (1.0 + Median(sizes)) - 1.0;
     for (size_t r = 0; r < fit.deviation.row_offsets.size(); ++r) {
       std::vector<double> offsets;
       for (const ModelDeviation& d : *found)

@@ -20,9 +20,12 @@ std::vector<PalletBlock> NineBlockGrid(const double xs[3], double block_depth, d
 // EPAL 1 / EUR pallet, EN 13698-1: 1200 x 800 x 144 mm, entered from the
 // 800 mm face. Blocks 145 mm along the entry direction; outer blocks 100 mm
 // wide, centre blocks 145 mm. Exactly the figures of docs/formats.md.
+// Four-way: forks enter the 1200 mm sides too (openings of 382.5 mm
+// between the 145 mm blocks).
 StatusOr<PalletModel> Euro() {
   const double xs[3] = {0.0725, 0.600, 1.1275};
-  return PalletModel::Create("euro", true, NineBlockGrid(xs, 0.145, 0.800, 0.100, 0.145));
+  return PalletModel::Create("euro", true, NineBlockGrid(xs, 0.145, 0.800, 0.100, 0.145),
+                             {EntryFace::kShort, EntryFace::kLong});
 }
 
 // EPAL 6 half pallet, EPAL Technical Regulations (800 x 600 x 144 mm),
@@ -31,13 +34,15 @@ StatusOr<PalletModel> Euro() {
 // widths, the outer rows flush with the 800 mm length.
 StatusOr<PalletModel> HalfEuro() {
   const double xs[3] = {0.0725, 0.400, 0.7275};
-  return PalletModel::Create("half_euro", true, NineBlockGrid(xs, 0.145, 0.600, 0.100, 0.145));
+  return PalletModel::Create("half_euro", true, NineBlockGrid(xs, 0.145, 0.600, 0.100, 0.145),
+                             {EntryFace::kShort, EntryFace::kLong});
 }
 
 // GMA 48 x 40 in stringer pallet (NWPCA Uniform Standard for Wood Pallets,
 // ANSI MH1): three 1-1/2 x 3-1/2 x 48 in stringers under 40 in deckboards,
 // entered from the 40 in face. The scan plane cuts the stringers along their
 // whole 48 in length; the bottom notches are below a typical scan plane.
+// Two-way: the stringers close its sides, so only the 40 in ends are entered.
 StatusOr<PalletModel> Gma48x40() {
   constexpr double kInch = 0.0254;
   const double depth = 48.0 * kInch, width = 40.0 * kInch, stringer = 1.5 * kInch;
@@ -45,7 +50,8 @@ StatusOr<PalletModel> Gma48x40() {
   return PalletModel::Create("gma_48x40", true,
                              {{0.5 * depth, -outer_y, depth, stringer},
                               {0.5 * depth, 0.0, depth, stringer},
-                              {0.5 * depth, outer_y, depth, stringer}});
+                              {0.5 * depth, outer_y, depth, stringer}},
+                             {EntryFace::kShort});
 }
 
 }  // namespace

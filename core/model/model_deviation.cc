@@ -7,9 +7,8 @@ namespace palletdock {
 std::vector<BlockRow> BlockRows(const PalletModel& model) {
   std::vector<int> order(model.blocks().size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return model.blocks()[a].x < model.blocks()[b].x;
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return model.blocks()[a].x < model.blocks()[b].x; });
   // Blocks overlapping by most of their depth along x stand side by side:
   // a real pallet's blocks, each a centimetre or two off its row, still
   // form the rows of the drawing.
@@ -69,7 +68,8 @@ StatusOr<PalletModel> WithDeviation(const PalletModel& model, const ModelDeviati
   }
   // Create() checks that no rows were pushed into each other and that the
   // front face is still at x = 0.
-  return PalletModel::Create(model.name(), model.symmetric_half_turn(), std::move(blocks));
+  return PalletModel::Create(model.name(), model.symmetric_half_turn(), std::move(blocks),
+                             model.entry_faces());
 }
 
 }  // namespace palletdock

@@ -20,8 +20,19 @@ std::string BlockField(size_t i, const char* field) {
 }  // namespace
 
 StatusOr<PalletModel> PalletModel::Create(std::string name, bool symmetric_half_turn,
-                                          std::vector<PalletBlock> blocks) {
+                                          std::vector<PalletBlock> blocks,
+                                          std::vector<EntryFace> entry_faces) {
   if (name.empty()) return Status::InvalidArgument("name: must not be empty");
+  if (entry_faces.empty())
+    return Status::InvalidArgument("entry_faces: a model needs at least one face a fork enters");
+  for (size_t i = 0; i < entry_faces.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (entry_faces[i] == entry_faces[j])
+        return Status::InvalidArgument("entry_faces[" + std::to_string(i) + "]: '" +
+                                       std::string(EntryFaceName(entry_faces[i])) +
+                                       "' given twice");
+    }
+  }
   if (blocks.empty()) return Status::InvalidArgument("blocks: a model needs at least one block");
   for (size_t i = 0; i < blocks.size(); ++i) {
     const PalletBlock& b = blocks[i];
@@ -48,6 +59,7 @@ StatusOr<PalletModel> PalletModel::Create(std::string name, bool symmetric_half_
   model.name_ = std::move(name);
   model.symmetric_half_turn_ = symmetric_half_turn;
   model.blocks_ = std::move(blocks);
+  model.entry_faces_ = std::move(entry_faces);
   model.min_x_ = model.min_y_ = std::numeric_limits<double>::infinity();
   model.max_x_ = model.max_y_ = -std::numeric_limits<double>::infinity();
   for (const PalletBlock& b : model.blocks_) {
@@ -69,6 +81,30 @@ StatusOr<PalletModel> PalletModel::Create(std::string name, bool symmetric_half_
         std::to_string(model.min_x_));
   }
   return model;
+}
+
+bool PalletModel::HasEntryFace(EntryFace face) const {
+  return std::find(entry_faces_.begin(), entry_faces_.end(), face) != entry_faces_.end();
+}
+
+Pose2d PalletModel::EntryFrame(EntryFace face) const {
+  if (face == EntryFace::kShort) return Pose2d{0.0, 0.5 * (min_y_ + max_y_), 0.0};
+  return Pose2d{0.5 * (min_x_ + max_x_), min_y_, 0.5 * kPi};
+}
+
+PalletModel PalletModel::FaceView(EntryFace face) const {
+  const Pose2d frame = EntryFrame(face);
+  const bool across = face == EntryFace::kLong;
+  std::vector<PalletBlock> blocks;
+  blocks.reserve(blocks_.size());
+  for (const PalletBlock& b : blocks_) {
+    const Eigen::Vector2d c = frame.InverseTransform({b.x, b.y});
+    blocks.push_back({c.x(), c.y(), across ? b.width : b.depth, across ? b.depth : b.width});
+  }
+  // Valid by construction: the same blocks, turned a quarter turn at most.
+  StatusOr<PalletModel> view =
+      Create(name_, symmetric_half_turn_, std::move(blocks), {EntryFace::kShort});
+  return view.ok() ? std::move(view).value() : *this;
 }
 
 double PalletModel::BoundingRadius() const {
@@ -98,8 +134,10 @@ std::vector<Segment2d> PalletModel::SegmentsAt(const Pose2d& pose) const {
   out.reserve(segments_.size());
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   for (const Segment2d& seg : segments_) {
-    out.push_back({pose.Transform(seg.a), pose.Transform(seg.b),
-                   {c * seg.normal.x() - s * seg.normal.y(), s * seg.normal.x() + c * seg.normal.y()}});
+    out.push_back(
+        {pose.Transform(seg.a),
+         pose.Transform(seg.b),
+         {c * seg.normal.x() - s * seg.normal.y(), s * seg.normal.x() + c * seg.normal.y()}});
   }
   return out;
 }

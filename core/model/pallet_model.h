@@ -7,6 +7,7 @@
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
 #include "core/geometry/segment2d.h"
+#include "core/model/entry_face.h"
 
 namespace palletdock {
 
@@ -24,13 +25,29 @@ struct PalletBlock {
 class PalletModel {
  public:
   // Validates the blocks (positive finite sizes, no overlaps, front face at
-  // x = 0) and builds the face segments. Errors name the offending block.
+  // x = 0) and the entry faces (at least one, none twice) and builds the
+  // face segments. Errors name the offending block or face.
   static StatusOr<PalletModel> Create(std::string name, bool symmetric_half_turn,
-                                      std::vector<PalletBlock> blocks);
+                                      std::vector<PalletBlock> blocks,
+                                      std::vector<EntryFace> entry_faces = DefaultEntryFaces());
 
   const std::string& name() const { return name_; }
   bool symmetric_half_turn() const { return symmetric_half_turn_; }
   const std::vector<PalletBlock>& blocks() const { return blocks_; }
+  // The faces a fork may enter, in the order the model declares them.
+  const std::vector<EntryFace>& entry_faces() const { return entry_faces_; }
+  bool HasEntryFace(EntryFace face) const;
+
+  // Where `face`'s entry frame sits in the model frame: the centre of the
+  // face on the model's near side (x = 0 for kShort, y = min_y for kLong),
+  // x pointing into the pallet. The reported pose of a pallet entered at
+  // `face` is this frame in the LIDAR frame (docs/formats.md).
+  Pose2d EntryFrame(EntryFace face) const;
+
+  // The same blocks drawn in `face`'s entry frame (front face at x = 0,
+  // centred on y = 0), with that face as its only entry face: the localizer
+  // fits and tests a pallet entered at `face` with it.
+  PalletModel FaceView(EntryFace face) const;
 
   // The four faces of every block, with outward normals, in the pallet frame.
   const std::vector<Segment2d>& segments() const { return segments_; }
@@ -63,6 +80,7 @@ class PalletModel {
   std::string name_;
   bool symmetric_half_turn_ = false;
   std::vector<PalletBlock> blocks_;
+  std::vector<EntryFace> entry_faces_;
   std::vector<Segment2d> segments_;
   double min_x_ = 0.0, max_x_ = 0.0, min_y_ = 0.0, max_y_ = 0.0;
 };

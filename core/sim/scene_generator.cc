@@ -306,9 +306,9 @@ class Generator {
     }
     for (size_t r = 0; r < rows.size(); ++r) {
       const double depth_from_front = rows[r].x - rows.front().x;
-      const double offset =
-          r == 0 ? 0.0
-                 : depth_from_front * rng_.Uniform(w.min_row_offset_fraction, w.max_row_offset_fraction);
+      const double offset = r == 0 ? 0.0
+                                   : depth_from_front * rng_.Uniform(w.min_row_offset_fraction,
+                                                                     w.max_row_offset_fraction);
       for (const int b : rows[r].blocks) {
         PalletBlock& k = blocks[b];
         k.y *= 1.0 + scale;
@@ -323,8 +323,8 @@ class Generator {
     std::vector<PalletBlock> kept;
     for (size_t b = 0; b < blocks.size(); ++b)
       if (keep[b]) kept.push_back(blocks[b]);
-    StatusOr<PalletModel> worn =
-        PalletModel::Create(model.name() + "-worn", model.symmetric_half_turn(), std::move(kept));
+    StatusOr<PalletModel> worn = PalletModel::Create(
+        model.name() + "-worn", model.symmetric_half_turn(), std::move(kept), model.entry_faces());
     if (!worn.ok()) return std::nullopt;
     return *worn;
   }

@@ -11,7 +11,35 @@ Status InField(const std::string& parent, const Status& status) {
   return Status(status.code(), parent + "." + status.message());
 }
 
+v1::ApproachObstruction ObstructionToProto(const ApproachObstruction& obstruction) {
+  v1::ApproachObstruction proto;
+  proto.set_distance(obstruction.distance);
+  proto.set_width(obstruction.width);
+  proto.set_lateral(obstruction.lateral);
+  return proto;
+}
+
 }  // namespace
+
+v1::LocalizeVerdict VerdictToProto(LocalizeVerdict verdict) {
+  switch (verdict) {
+    case LocalizeVerdict::kNothingFound:
+      return v1::LOCALIZE_VERDICT_NOTHING_FOUND;
+    case LocalizeVerdict::kPickable:
+      return v1::LOCALIZE_VERDICT_PICKABLE;
+    case LocalizeVerdict::kBlocked:
+      return v1::LOCALIZE_VERDICT_BLOCKED;
+    case LocalizeVerdict::kNoEntryInView:
+      return v1::LOCALIZE_VERDICT_NO_ENTRY_IN_VIEW;
+  }
+  return v1::LOCALIZE_VERDICT_UNSPECIFIED;
+}
+
+// The proto enum numbers the core codes in their order (kNone as
+// UNSPECIFIED); localize_adapter_test checks every name against its number.
+v1::RejectionCode RejectionCodeToProto(RejectionCode code) {
+  return static_cast<v1::RejectionCode>(static_cast<int>(code));
+}
 
 StatusOr<LocalizeRequest> RequestFromProto(const v1::LocalizeRequest& request) {
   LocalizeRequest out;
@@ -60,6 +88,7 @@ v1::LocalizeRequest RequestToProto(const LocalizeRequest& request, const std::st
 v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet) {
   v1::LocalizedPallet proto;
   *proto.mutable_pose() = PoseToProto(pallet.pose);
+  proto.set_entry_face(std::string(EntryFaceName(pallet.entry_face)));
   const Eigen::Matrix3d& covariance =
       pallet.monte_carlo_covariance ? *pallet.monte_carlo_covariance : pallet.covariance;
   for (int r = 0; r < 3; ++r) {
@@ -86,6 +115,10 @@ v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate) {
   for (const double dx : candidate.deviation.block_dx) proto.add_block_dx(dx);
   for (const double dy : candidate.deviation.block_dy) proto.add_block_dy(dy);
   proto.set_reason(candidate.reason);
+  proto.set_entry_face(std::string(EntryFaceName(candidate.entry_face)));
+  proto.set_code(RejectionCodeToProto(candidate.code));
+  if (candidate.obstruction)
+    *proto.mutable_obstruction() = ObstructionToProto(*candidate.obstruction);
   return proto;
 }
 
@@ -99,12 +132,18 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
     *proto.mutable_pose() = best.pose();
     *proto.mutable_covariance() = best.covariance();
     proto.set_match_ratio(best.match_ratio());
+    proto.set_entry_face(best.entry_face());
     for (const LocalizedPallet& pallet : result.pallets)
       *proto.add_pallets() = PalletToProto(pallet);
   } else {
     proto.set_reason(result.reason.empty() ? "no pallet accepted" : result.reason);
-    if (result.best_rejected) *proto.mutable_best_rejected() = RejectedToProto(*result.best_rejected);
+    if (result.best_rejected)
+      *proto.mutable_best_rejected() = RejectedToProto(*result.best_rejected);
   }
+  proto.set_verdict(VerdictToProto(accepted ? LocalizeVerdict::kPickable
+                                   : result.verdict == LocalizeVerdict::kPickable
+                                       ? LocalizeVerdict::kNothingFound
+                                       : result.verdict));
   proto.set_elapsed_ms(result.diagnostics.elapsed_seconds * 1e3);
   proto.set_points_removed_by_filter(result.diagnostics.points_removed_by_filter);
   proto.set_vision(FilterUseName(result.diagnostics.filter_use));

@@ -23,6 +23,9 @@ v1::LocalizeRequest RequestToProto(const LocalizeRequest& request, const std::st
 
 // The covariance is the Monte Carlo one when the localizer computed it (the
 // caller asked for it), else the analytic one; row-major over (x, y, theta).
+v1::LocalizeVerdict VerdictToProto(LocalizeVerdict verdict);
+v1::RejectionCode RejectionCodeToProto(RejectionCode code);
+
 v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet);
 
 v1::RejectedCandidate RejectedToProto(const RejectedCandidate& candidate);

@@ -1,9 +1,12 @@
 #include "proto/convert/model_adapter.h"
 
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "core/common/capped_text.h"
 #include "core/model/builtin_models.h"
 #include "proto/convert/json_io.h"
 
@@ -48,7 +51,18 @@ StatusOr<PalletModel> ModelFromProto(const v1::PalletModel& model) {
     if (!b.has_width()) return Status::InvalidArgument(field + ".width: missing");
     blocks.push_back({b.x(), b.y(), b.depth(), b.width()});
   }
-  return PalletModel::Create(model.name(), model.symmetric_half_turn(), std::move(blocks));
+  std::vector<EntryFace> entry_faces;
+  for (int i = 0; i < model.entry_faces_size(); ++i) {
+    const std::optional<EntryFace> face = EntryFaceFromName(model.entry_faces(i));
+    if (!face)
+      return Status::InvalidArgument("entry_faces[" + std::to_string(i) + "]: '" +
+                                     CappedText(model.entry_faces(i), 64) +
+                                     "' is no entry face (short or long)");
+    entry_faces.push_back(*face);
+  }
+  if (entry_faces.empty()) entry_faces = DefaultEntryFaces();
+  return PalletModel::Create(model.name(), model.symmetric_half_turn(), std::move(blocks),
+                             std::move(entry_faces));
 }
 
 v1::PalletModel ModelToProto(const PalletModel& model) {
@@ -62,6 +76,8 @@ v1::PalletModel ModelToProto(const PalletModel& model) {
     block->set_depth(b.depth);
     block->set_width(b.width);
   }
+  for (const EntryFace face : model.entry_faces())
+    proto.add_entry_faces(std::string(EntryFaceName(face)));
   return proto;
 }
 

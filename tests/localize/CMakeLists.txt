@@ -1,4 +1,4 @@
-palletdock_add_test(localizer_test localizer_test.cc acceptance_test_test.cc deviation_estimator_test.cc
+palletdock_add_test(localizer_test localizer_test.cc acceptance_check_test.cc deviation_estimator_test.cc
                     pose_refinement_test.cc)
 palletdock_add_test(localizer_accuracy_test localizer_accuracy_test.cc)
 palletdock_add_test(localizer_cancellation_test localizer_cancellation_test.cc)

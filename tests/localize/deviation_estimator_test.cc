@@ -7,7 +7,7 @@
 
 #include <algorithm>
 
-#include "core/localize/acceptance_test.h"
+#include "core/localize/acceptance_check.h"
 #include "core/localize/front_row_hypotheses.h"
 #include "core/model/builtin_models.h"
 #include "core/scan/scan_averaging.h"

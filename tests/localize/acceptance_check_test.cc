@@ -1,4 +1,4 @@
-#include "core/localize/acceptance_test.h"
+#include "core/localize/acceptance_check.h"
 
 #include <gtest/gtest.h>
 

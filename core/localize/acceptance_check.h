@@ -1,16 +1,23 @@
-#ifndef PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_TEST_H_
-#define PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_TEST_H_
+#ifndef PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_CHECK_H_
+#define PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_CHECK_H_
 
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer_options.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/scan_averaging.h"
 
 namespace palletdock {
+
+// A candidate turned down: the code to switch on, the words to show.
+struct Rejection {
+  RejectionCode code = RejectionCode::kNone;
+  std::string message;
+};
 
 struct AcceptanceResult {
   bool accepted = false;
@@ -37,7 +44,8 @@ struct AcceptanceResult {
   // Mean offset from the simulated points to their coupled real points: the
   // paper's shift (docs/method.md) that moves a rejected pose towards the data.
   Eigen::Vector2d centroid_offset = Eigen::Vector2d::Zero();
-  std::string reason;  // why not accepted
+  RejectionCode code = RejectionCode::kNone;  // why not accepted, kNone when accepted
+  std::string reason;                         // the same in words
 
   // Indices of the blocks counted as seen (blocks_seen of them).
   std::vector<int> BlocksMatched() const;
@@ -54,4 +62,4 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
 
 }  // namespace palletdock
 
-#endif  // PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_TEST_H_
+#endif  // PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_CHECK_H_

@@ -1,4 +1,4 @@
-#include "core/localize/acceptance_test.h"
+#include "core/localize/acceptance_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -286,9 +286,8 @@ void Caster::CastBeam(int i) {
     // The beam passes through the pallet's openings: a real return inside
     // the footprint, away from every block, is something solid where the
     // fork pockets are (a wall or a crate face the pose was fitted to).
-    if (scan.IsReturn(i) &&
-        InOpening(model, pose.InverseTransform(BeamPoint(i, scan.ranges[i])),
-                  options.match_distance)) {
+    if (scan.IsReturn(i) && InOpening(model, pose.InverseTransform(BeamPoint(i, scan.ranges[i])),
+                                      options.match_distance)) {
       ++result.simulated_points;
       ++result.in_openings;
       AddSimulated(BeamPoint(i, scan.ranges[i]), false);
@@ -329,10 +328,9 @@ void Caster::CastBeam(int i) {
   // ends may pass beside the real block.
   const Segment2d& face = faces.segments[segment];
   const double beside = gate - options.match_distance;
-  const bool passes =
-      scan.IsReturn(i) && beyond && !matched &&
-      std::abs(direction(i).dot(face.normal)) >= kMinSeeThroughIncidence &&
-      DistanceToNearerEnd(simulated, face) > beside;
+  const bool passes = scan.IsReturn(i) && beyond && !matched &&
+                      std::abs(direction(i).dot(face.normal)) >= kMinSeeThroughIncidence &&
+                      DistanceToNearerEnd(simulated, face) > beside;
   ++result.simulated_points;
   ++tally.simulated[block];
   if (passes) {
@@ -567,11 +565,10 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
   return widest;
 }
 
-// The verdict on the counts: empty when accepted, else why not.
-std::string Verdict(const PalletModel& model, const Pose2d& pose, const AveragedScan& scan,
-                    BeamDirections& direction, const std::vector<BlockRow>& rows,
-                    const Tally& tally, const AcceptanceResult& result,
-                    const AcceptanceOptions& options) {
+// The verdict on the counts: kNone when accepted, else why not.
+Rejection Verdict(const PalletModel& model, const Pose2d& pose, const AveragedScan& scan,
+                  BeamDirections& direction, const std::vector<BlockRow>& rows, const Tally& tally,
+                  const AcceptanceResult& result, const AcceptanceOptions& options) {
   const int blocks_needed =
       std::min<int>(options.min_blocks_seen, static_cast<int>(model.blocks().size()));
   if (const double incidence = FrontFaceIncidence(model, pose);
@@ -581,22 +578,25 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
                   "the front face would be seen %.0f deg from its normal (at most %.0f): the "
                   "face the forks enter is not in view",
                   incidence, options.max_front_incidence_deg);
-    return buffer;
+    return {RejectionCode::kEntryFaceNotInView, buffer};
   }
   if (options.whole_front_row) {
     if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, false); b >= 0)
-      return "block " + std::to_string(b) +
-             " of the front row is in view but matched nothing: a pallet's front row shows "
-             "every block the beams reach";
+      return {RejectionCode::kEntryBlockUnmatched,
+              "block " + std::to_string(b) +
+                  " of the front row is in view but matched nothing: a pallet's front row "
+                  "shows every block the beams reach"};
     if (options.front_row_unhidden) {
       if (const int b = FrontBlockOutOfView(model, pose, rows, scan.geometry); b >= 0)
-        return "block " + std::to_string(b) +
-               " of the front row is outside the scanner's field of view: the face the forks "
-               "enter must be seen whole";
+        return {RejectionCode::kEntryFaceOutOfView,
+                "block " + std::to_string(b) +
+                    " of the front row is outside the scanner's field of view: the face the "
+                    "forks enter must be seen whole"};
       if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, true); b >= 0)
-        return "block " + std::to_string(b) +
-               " of the front row is hidden behind nearer returns: the face the forks enter "
-               "must be seen whole";
+        return {RejectionCode::kEntryFaceHidden,
+                "block " + std::to_string(b) +
+                    " of the front row is hidden behind nearer returns: the face the forks "
+                    "enter must be seen whole"};
     }
   }
   // Far off and obliquely a pallet's own front row hides the rows behind it
@@ -606,26 +606,30 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
     if (const BehindFront behind = BlocksSeenBehindFront(model, pose, rows, tally, result);
         behind.beams_reaching > kMinPointsPerSeenBlock &&
         behind.matched_points < kMinPointsPerSeenBlock * options.min_blocks_behind_front)
-      return std::to_string(behind.matched_points) +
-             " simulated points behind the front row matched (need " +
-             std::to_string(kMinPointsPerSeenBlock * options.min_blocks_behind_front) +
-             "): a row of blocks with nothing behind it is not a pallet";
+      return {RejectionCode::kNothingBehindFront,
+              std::to_string(behind.matched_points) +
+                  " simulated points behind the front row matched (need " +
+                  std::to_string(kMinPointsPerSeenBlock * options.min_blocks_behind_front) +
+                  "): a row of blocks with nothing behind it is not a pallet"};
   }
   if (const int missing_row = MissingRow(rows, tally, result); missing_row >= 0) {
-    return "row " + std::to_string(missing_row) +
-           " of the model's block rows would be in view but none of its blocks matched";
+    return {RejectionCode::kRowMissing,
+            "row " + std::to_string(missing_row) +
+                " of the model's block rows would be in view but none of its blocks matched"};
   }
   if (result.blocks_seen < blocks_needed) {
-    return "only " + std::to_string(result.blocks_seen) + " of the model's blocks matched (need " +
-           std::to_string(blocks_needed) + "): one flat face is not a pallet";
+    return {RejectionCode::kTooFewBlocks,
+            "only " + std::to_string(result.blocks_seen) + " of the model's blocks matched (need " +
+                std::to_string(blocks_needed) + "): one flat face is not a pallet"};
   }
   if (result.simulated_points < options.min_visible_points ||
       result.simulated_points <
           options.min_unoccluded_ratio * (result.simulated_points + result.occluded_points)) {
-    return "only " + std::to_string(result.simulated_points) +
-           " model points would be visible at the pose (" +
-           std::to_string(result.occluded_points) + " hidden behind nearer returns; need " +
-           std::to_string(options.min_visible_points) + " and enough of it unhidden)";
+    return {RejectionCode::kTooFewVisiblePoints,
+            "only " + std::to_string(result.simulated_points) +
+                " model points would be visible at the pose (" +
+                std::to_string(result.occluded_points) + " hidden behind nearer returns; need " +
+                std::to_string(options.min_visible_points) + " and enough of it unhidden)"};
   }
   if (result.match_ratio < options.min_match_ratio) {
     char buffer[200];
@@ -635,11 +639,12 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
                   result.match_ratio, options.min_match_ratio, result.matched_points,
                   result.simulated_points, options.match_distance,
                   options.match_distance_per_depth);
-    return buffer;
+    return {RejectionCode::kLowMatchRatio, buffer};
   }
   if (result.see_through >
       options.max_see_through_ratio * static_cast<double>(result.simulated_points)) {
-    return std::to_string(result.see_through) + " beams pass through where the model has a block";
+    return {RejectionCode::kSeeThrough,
+            std::to_string(result.see_through) + " beams pass through where the model has a block"};
   }
   if (const auto obstacle = WidestApproachObstacle(model, pose, scan, direction, options);
       obstacle && obstacle->width > options.max_approach_obstacle) {
@@ -648,9 +653,9 @@ std::string Verdict(const PalletModel& model, const Pose2d& pose, const Averaged
                   "an obstacle %.2f m wide stands %.2f m in front of the fork openings: the "
                   "forks cannot enter",
                   obstacle->width, obstacle->distance);
-    return buffer;
+    return {RejectionCode::kApproachBlocked, buffer};
   }
-  return "";
+  return {};
 }
 
 }  // namespace
@@ -680,8 +685,10 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   for (const int matched : result.matched_per_block)
     if (matched >= kMinPointsPerSeenBlock) ++result.blocks_seen;
-  result.reason = Verdict(model, pose, scan, direction, rows, tally, result, options);
-  result.accepted = result.reason.empty();
+  Rejection rejection = Verdict(model, pose, scan, direction, rows, tally, result, options);
+  result.code = rejection.code;
+  result.reason = std::move(rejection.message);
+  result.accepted = result.code == RejectionCode::kNone;
   return result;
 }
 
