@@ -149,7 +149,8 @@ View ViewFor(const LocalizeRequest& request, const PalletModel& model, const Pal
 }
 
 // The fit: the acceptance test's simulated points (matched or not), the
-// model with its matched blocks, the covariance, and further pallets found.
+// model with its matched blocks, the covariance, and further pallets found
+// (`model` as the request names it, drawn at each pallet's entry face).
 void DrawFit(cv::Mat& plot, const View& view, const PalletModel& model, const PalletModel& drawn,
              const DrawnFit& fit, const AveragedScan& scan, const LocalizeResult& result,
              const LocalizerOptions& options) {
@@ -164,8 +165,8 @@ void DrawFit(cv::Mat& plot, const View& view, const PalletModel& model, const Pa
   DrawModel(plot, view, drawn, *fit.pose, fit.matched_blocks, fit.accepted ? kAccepted : kRejected);
   if (fit.accepted) DrawEllipse(plot, view, *fit.pose, result.pallets.front().covariance);
   for (size_t k = 1; fit.accepted && k < result.pallets.size(); ++k)
-    DrawModel(plot, view, model, result.pallets[k].pose, result.pallets[k].blocks_matched,
-              kAccepted);
+    DrawModel(plot, view, model.FaceView(result.pallets[k].entry_face), result.pallets[k].pose,
+              result.pallets[k].blocks_matched, kAccepted);
 }
 
 // The title, the verdict line and the legend.
@@ -210,8 +211,13 @@ Status WritePng(const std::string& png_path, const cv::Mat& image) {
 }  // namespace
 
 Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
-                         const LocalizeRequest& request, const PalletModel& model,
+                         const LocalizeRequest& request, const PalletModel& pallet_model,
                          const LocalizeResult& result, const LocalizerOptions& options) {
+  // Poses are entry poses of the face they name: the model is drawn in that face's frame.
+  const EntryFace face = !result.pallets.empty() ? result.pallets.front().entry_face
+                         : result.best_rejected  ? result.best_rejected->entry_face
+                                                 : EntryFace::kShort;
+  const PalletModel model = pallet_model.FaceView(face);
   StatusOr<AveragedScan> scan = AverageScans(request.scans, options.averaging);
   if (!scan.ok()) return scan.status();
   const std::vector<ScanPoint> points = ToPoints(*scan, options.range_sigma);
@@ -238,7 +244,7 @@ Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
     cv::arrowedLine(plot, c, view(p.Transform({0.3, 0.0})), kPrior, 1, cv::LINE_AA, 0, 0.3);
   }
   for (const ScanPoint& p : points) cv::circle(plot, view(p.position), 2, kPoints, cv::FILLED);
-  if (fit.pose) DrawFit(plot, view, model, *drawn, fit, *scan, result, options);
+  if (fit.pose) DrawFit(plot, view, pallet_model, *drawn, fit, *scan, result, options);
   DrawCaptions(image, title, result, fit.accepted);
   return WritePng(png_path, image);
 }

@@ -147,6 +147,8 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
     const Pose2d sensor = Compose(PoseOf(Estimate()), params_.sensor_mounting);
     job.request.scans = {std::move(scan)};
     job.request.prior = Compose(sensor.Inverse(), *pallet_);
+    job.request.prior_face = pallet_face_;
+    job.request.only_face = pallet_face_;
     job.request.search = {kRelocalizeRadius, kRelocalizeAngle};
   }
   last_relocalization_stamp_ = stamp;
@@ -205,6 +207,7 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
     // uncorrected (the truck stood while its scans were taken).
     const Pose2d vehicle = odometry_vehicle.value_or(PoseOf(job.odometry_at_scan));
     pallet_ = Compose(Compose(vehicle, params_.sensor_mounting), result->pallets.front().pose);
+    pallet_face_ = result->pallets.front().entry_face;
     report.applied = true;
     report.pallet_in_odometry = *pallet_;
     out->push_back(std::move(report));

@@ -129,6 +129,8 @@ class DockingSession {
   // A localization answer waiting for the odometry of its scan's stamp.
   std::optional<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> waiting_;
   std::optional<Pose2d> pallet_;  // in the (corrected) odometry frame
+  // The face the first fix reported; re-localizations look for it alone.
+  EntryFace pallet_face_ = EntryFace::kShort;
   std::optional<PcSlidingController> controller_;
   // Smoothed odometry.command_delay (0 until the truck sends one) and the
   // last commanded speed, which the truck drives during that delay.

@@ -492,26 +492,21 @@ BehindFront BlocksSeenBehindFront(const PalletModel& model, const Pose2d& pose,
   return behind;
 }
 
-// Something solid in front of the fork openings, where the forks must go:
-// its width across the beams and its distance from the front face (metres).
-struct ApproachObstacle {
-  double width = 0.0;
-  double distance = 0.0;
-};
-
-// The widest object among the returns in front of the face the forks enter,
-// between its outer blocks and up to options.approach_depth out, or nothing
-// (AcceptanceOptions::approach_depth). An object is a run of neighbouring
+// The widest object among the returns in the corridor the truck sweeps
+// entering the face (AcceptanceOptions::approach_depth, approach_width: as
+// wide as the truck or the fork openings, whichever is wider, centred on
+// the face, from the face out), or nothing. An object is a run of neighbouring
 // beams whose points lie within kObstacleGap of each other; it counts when
 // one of its points stands kFaceMargin or more out, and it is measured whole
 // from kObjectMargin out: a real object 8-12 cm before a real pallet's fork
 // opening, jagged along the beams, had only three of its five returns past
 // the face margin, 6 cm apart, and was taken for noise. Its size is the
 // largest distance between two of its points.
-std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model, const Pose2d& pose,
-                                                       const AveragedScan& scan,
-                                                       BeamDirections& direction,
-                                                       const AcceptanceOptions& options) {
+std::optional<ApproachObstruction> WidestApproachObstacle(const PalletModel& model,
+                                                          const Pose2d& pose,
+                                                          const AveragedScan& scan,
+                                                          BeamDirections& direction,
+                                                          const AcceptanceOptions& options) {
   // Returns this close to the face may be its own (range noise, chipped
   // fronts): no object is seen from them alone.
   constexpr double kFaceMargin = 0.08;
@@ -522,11 +517,15 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
   if (options.approach_depth <= 0.0) return std::nullopt;
   const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
   if (!openings) return std::nullopt;
+  const double centre_y = 0.5 * (openings->min_y + openings->max_y);
+  const double half_width =
+      0.5 * std::max(options.approach_width, openings->max_y - openings->min_y);
   // In the canonical pose the front row faces the sensor.
   const Pose2d front = model.CanonicalPose(pose);
   const BeamGeometry& g = scan.geometry;
-  std::optional<ApproachObstacle> widest;
+  std::optional<ApproachObstruction> widest;
   std::vector<Eigen::Vector2d> run;
+  std::vector<double> run_lateral;
   bool past_margin = false;
   double nearest = 0.0;
   int last_beam = -10;
@@ -539,9 +538,12 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
       // The object's edges lie somewhere in the gaps beyond its outer
       // beams: half a gap at each end.
       const double width = extent + run.back().norm() * g.angle_increment;
-      if (!widest || width > widest->width) widest = ApproachObstacle{width, nearest};
+      const auto [lo, hi] = std::minmax_element(run_lateral.begin(), run_lateral.end());
+      if (!widest || width > widest->width)
+        widest = ApproachObstruction{nearest, width, 0.5 * (*lo + *hi) - centre_y};
     }
     run.clear();
+    run_lateral.clear();
     past_margin = false;
     nearest = options.approach_depth;
   };
@@ -550,11 +552,12 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
     const Eigen::Vector2d p = scan.ranges[i] * direction(i);
     const Eigen::Vector2d q = front.InverseTransform(p);
     const double out = model.min_x() - q.x();
-    if (out < kObjectMargin || out > options.approach_depth || q.y() <= openings->min_y ||
-        q.y() >= openings->max_y)
+    if (out < kObjectMargin || out > options.approach_depth ||
+        std::abs(q.y() - centre_y) >= half_width)
       continue;
     if (i - last_beam > 2 || (!run.empty() && (p - run.back()).norm() > kObstacleGap)) close_run();
     run.push_back(p);
+    run_lateral.push_back(q.y());
     last_beam = i;
     if (out >= kFaceMargin) {
       past_margin = true;
@@ -563,6 +566,11 @@ std::optional<ApproachObstacle> WidestApproachObstacle(const PalletModel& model,
   }
   close_run();
   return widest;
+}
+
+double FaceOpeningsSpan(const PalletModel& model) {
+  const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
+  return openings ? openings->max_y - openings->min_y : 0.0;
 }
 
 // The verdict on the counts: kNone when accepted, else why not.
@@ -646,13 +654,14 @@ Rejection Verdict(const PalletModel& model, const Pose2d& pose, const AveragedSc
     return {RejectionCode::kSeeThrough,
             std::to_string(result.see_through) + " beams pass through where the model has a block"};
   }
-  if (const auto obstacle = WidestApproachObstacle(model, pose, scan, direction, options);
-      obstacle && obstacle->width > options.max_approach_obstacle) {
-    char buffer[200];
+  if (result.obstruction && result.obstruction->width > options.max_approach_obstacle) {
+    char buffer[240];
     std::snprintf(buffer, sizeof(buffer),
-                  "an obstacle %.2f m wide stands %.2f m in front of the fork openings: the "
-                  "forks cannot enter",
-                  obstacle->width, obstacle->distance);
+                  "an obstacle %.2f m wide stands %.2f m in front of the face the forks enter, "
+                  "%.2f m off its centre, in the %.2f m wide corridor the truck needs: blocked",
+                  result.obstruction->width, result.obstruction->distance,
+                  result.obstruction->lateral,
+                  std::max(options.approach_width, FaceOpeningsSpan(model)));
     return {RejectionCode::kApproachBlocked, buffer};
   }
   return {};
@@ -685,6 +694,7 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
     result.match_ratio = static_cast<double>(result.matched_points) / result.simulated_points;
   for (const int matched : result.matched_per_block)
     if (matched >= kMinPointsPerSeenBlock) ++result.blocks_seen;
+  result.obstruction = WidestApproachObstacle(model, pose, scan, direction, options);
   Rejection rejection = Verdict(model, pose, scan, direction, rows, tally, result, options);
   result.code = rejection.code;
   result.reason = std::move(rejection.message);

@@ -2,6 +2,7 @@
 #define PALLETDOCK_CORE_LOCALIZE_ACCEPTANCE_CHECK_H_
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@ struct AcceptanceResult {
   // Mean offset from the simulated points to their coupled real points: the
   // paper's shift (docs/method.md) that moves a rejected pose towards the data.
   Eigen::Vector2d centroid_offset = Eigen::Vector2d::Zero();
+  // The widest object in the approach corridor (any width), if any.
+  std::optional<ApproachObstruction> obstruction;
   RejectionCode code = RejectionCode::kNone;  // why not accepted, kNone when accepted
   std::string reason;                         // the same in words
 

@@ -147,8 +147,8 @@ void EstimateBlockOffsets(const PalletModel& model, const std::vector<BlockRow>&
           int count = 0;
           for (const Eigen::Vector2d& q : mine) {
             double front;
-            const double d =
-                std::min(match_distance, VisibleBlockDistance(moved, i * options.step, q, sensor, &front));
+            const double d = std::min(
+                match_distance, VisibleBlockDistance(moved, i * options.step, q, sensor, &front));
             cost += d * d;
             count += d < match_distance;
           }
@@ -186,9 +186,8 @@ void EstimateBlockOffsets(const PalletModel& model, const std::vector<BlockRow>&
 // room (a half EUR pallet's side taken for its front), one nearer than
 // drawn is no spacing of a real pallet.
 template <typename Bound>
-void ExtendSpacingToUnplacedRows(const std::vector<BlockRow>& rows,
-                                 const std::vector<bool>& placed, const Bound& row_bound,
-                                 ModelDeviation* deviation) {
+void ExtendSpacingToUnplacedRows(const std::vector<BlockRow>& rows, const std::vector<bool>& placed,
+                                 const Bound& row_bound, ModelDeviation* deviation) {
   int deepest = -1;
   for (size_t r = 1; r < rows.size(); ++r)
     if (placed[r]) deepest = static_cast<int>(r);
@@ -215,8 +214,9 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
   const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
   const double reach_x = match_distance + options.min_row_bound +
                          options.max_row_fraction * (rows.back().x - rows.front().x);
-  const double reach_y = match_distance + options.max_width_scale *
-                                              std::max(std::abs(model.min_y()), std::abs(model.max_y()));
+  const double reach_y =
+      match_distance +
+      options.max_width_scale * std::max(std::abs(model.min_y()), std::abs(model.max_y()));
   std::vector<Eigen::Vector2d> near;  // pallet frame, within reach of the footprint
   for (const ScanPoint& p : points) {
     const Eigen::Vector2d q = pose.InverseTransform(p.position);
@@ -233,8 +233,7 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
     if (scale) deviation.width_scale = *scale;
   }
   auto row_bound = [&](size_t r) {
-    return std::max(options.min_row_bound,
-                    options.max_row_fraction * (rows[r].x - rows.front().x));
+    return std::max(options.min_row_bound, options.max_row_fraction * (rows[r].x - rows.front().x));
   };
   std::vector<bool> placed(rows.size(), false);
   for (size_t r = 1; r < rows.size(); ++r) {
@@ -255,7 +254,8 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
     deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
   }
   ExtendSpacingToUnplacedRows(rows, placed, row_bound, &deviation);
-  if (options.max_block_offset > 0.0) EstimateBlockOffsets(model, rows, near, sensor, match_distance, options, &deviation);
+  if (options.max_block_offset > 0.0)
+    EstimateBlockOffsets(model, rows, near, sensor, match_distance, options, &deviation);
   // Deviations the sensor cannot resolve from noise are taken as none: on a
   // pallet true to its drawing they would only add noise to the pose.
   // Rows are resolved to about half the match distance; the spacing across

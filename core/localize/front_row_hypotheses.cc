@@ -21,9 +21,9 @@ constexpr size_t kMaxProposals = 4000;
 constexpr size_t kMaxScored = 400;
 
 struct Cluster {
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // of its points
-  Eigen::Vector2d nearest = Eigen::Vector2d::Zero(); // point nearest the sensor
-  double extent = 0.0;                               // first to last point
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();   // of its points
+  Eigen::Vector2d nearest = Eigen::Vector2d::Zero();  // point nearest the sensor
+  double extent = 0.0;                                // first to last point
 };
 
 std::vector<Cluster> Clusters(const std::vector<ScanPoint>& points, double angle_increment,
@@ -87,7 +87,8 @@ int FrontFaceScore(const PalletModel& model, const BlockRow& front, const Pose2d
     }
     if (on_block) {
       if (std::abs(q.x()) < tolerance) ++score;
-    } else if (q.x() > -tolerance && q.x() < 0.1 && q.y() > model.min_y() && q.y() < model.max_y()) {
+    } else if (q.x() > -tolerance && q.x() < 0.1 && q.y() > model.min_y() &&
+               q.y() < model.max_y()) {
       score -= 2;  // solid in a fork opening
     } else if (q.x() < -tolerance) {
       score -= 2;  // in front of the face, within its width
@@ -99,9 +100,8 @@ int FrontFaceScore(const PalletModel& model, const BlockRow& front, const Pose2d
 }  // namespace
 
 std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
-                                       const std::vector<ScanPoint>& points,
-                                       double angle_increment, double tolerance,
-                                       int max_hypotheses) {
+                                       const std::vector<ScanPoint>& points, double angle_increment,
+                                       double tolerance, int max_hypotheses) {
   const std::vector<BlockRow> rows = BlockRows(model);
   if (rows.empty() || rows.front().blocks.size() < 2 || max_hypotheses < 1) return {};
   std::vector<double> ys;  // the front row's block centres across the face
@@ -159,15 +159,15 @@ std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
           const double front_offset =
               std::min((clusters[i].nearest - clusters[i].centre).dot(into),
                        (clusters[j].nearest - clusters[j].centre).dot(into));
-          const Eigen::Vector2d origin =
-              clusters[i].centre - ys[a] * along + front_offset * into;
+          const Eigen::Vector2d origin = clusters[i].centre - ys[a] * along + front_offset * into;
           const Pose2d pose{origin.x(), origin.y(), std::atan2(into.y(), into.x())};
           int support = 0;
           for (const double y : ys) {
             const Eigen::Vector2d expected = origin + y * along;
             bool found = false;
             clusters_near(expected, tolerance + 0.5 * max_block, [&](int k) {
-              found = found || (clusters[k].nearest - expected).norm() < 2.0 * tolerance + 0.5 * max_block;
+              found = found ||
+                      (clusters[k].nearest - expected).norm() < 2.0 * tolerance + 0.5 * max_block;
             });
             support += found;
           }
@@ -179,7 +179,8 @@ std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
   std::stable_sort(scored.begin(), scored.end(),
                    [](const Scored& a, const Scored& b) { return a.support > b.support; });
   if (scored.size() > kMaxScored) scored.resize(kMaxScored);
-  for (Scored& s : scored) s.support = FrontFaceScore(model, rows.front(), s.pose, points, tolerance);
+  for (Scored& s : scored)
+    s.support = FrontFaceScore(model, rows.front(), s.pose, points, tolerance);
   std::stable_sort(scored.begin(), scored.end(),
                    [](const Scored& a, const Scored& b) { return a.support > b.support; });
   std::vector<Pose2d> out;

@@ -27,9 +27,8 @@ namespace palletdock {
 // At most `max_hypotheses`, best supported first (the number of front-row
 // blocks with a cluster where the pose puts them). `points` in beam order.
 std::vector<Pose2d> FrontRowHypotheses(const PalletModel& model,
-                                       const std::vector<ScanPoint>& points,
-                                       double angle_increment, double tolerance,
-                                       int max_hypotheses);
+                                       const std::vector<ScanPoint>& points, double angle_increment,
+                                       double tolerance, int max_hypotheses);
 
 }  // namespace palletdock
 

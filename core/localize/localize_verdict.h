@@ -39,6 +39,13 @@ enum class RejectionCode {
   kSystematicMisfit,     // residuals far above the sensor model
 };
 
+// What stands in a blocked pallet's approach corridor, in its entry frame.
+struct ApproachObstruction {
+  double distance = 0.0;  // from the entry face out to its nearest point, metres
+  double width = 0.0;     // its extent across the beams, metres
+  double lateral = 0.0;   // its centre's offset across the corridor (entry frame y), metres
+};
+
 // "no_candidate", "too_few_points", ...: the code's stable name.
 std::string_view RejectionCodeName(RejectionCode code);
 

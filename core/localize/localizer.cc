@@ -205,6 +205,7 @@ void NoteRejected(const Pose2d& pose, const AcceptanceResult& acceptance,
   best->deviation = deviation;
   const bool own = rejection.code != RejectionCode::kNone;
   best->code = own ? rejection.code : acceptance.code;
+  if (best->code == RejectionCode::kApproachBlocked) best->obstruction = acceptance.obstruction;
   best->reason = own ? rejection.message : acceptance.reason;
 }
 
@@ -704,6 +705,122 @@ void LocalizeRun::Answer() {
   }
 }
 
+// How far from square-on the sensor sees the entry face of `pose` (an entry
+// pose: the face's centre, x into the pallet), radians in [0, pi].
+double EntryIncidence(const Pose2d& pose) {
+  const Eigen::Vector2d centre = pose.Translation();
+  if (centre.norm() == 0.0) return 0.0;
+  const Eigen::Vector2d outward(-std::cos(pose.theta), -std::sin(pose.theta));
+  return std::acos(std::clamp(outward.dot(-centre) / centre.norm(), -1.0, 1.0));
+}
+
+// One entry face's localization of a pallet: the model drawn in that face's
+// frame (PalletModel::FaceView), so the pose is the face's entry pose.
+struct FaceLocalization {
+  EntryFace face = EntryFace::kShort;
+  Pose2d frame;                     // the face's entry frame in the model frame
+  std::optional<Pose2d> prior;      // the request's prior as this face's entry pose
+  std::optional<PalletModel> view;  // the model drawn in the face's frame
+  LocalizeResult result;
+};
+
+// The pallet's pose in the model's own frame, from an entry pose.
+Pose2d ModelPose(const Pose2d& entry_pose, const Pose2d& frame) {
+  return Compose(entry_pose, frame.Inverse());
+}
+
+// Of two faces' reports of one pallet, the one a truck should enter: with a
+// prior the face whose heading is nearer the prior's (a docking keeps the
+// face it set out for; a WMS names the heading it expects), in detection the
+// face the sensor sees more squarely.
+bool FacePreferred(const PalletModel& model, const std::optional<Pose2d>& prior,
+                   const LocalizedPallet& a, const LocalizedPallet& b) {
+  if (prior) {
+    auto turn = [&](const Pose2d& p) {
+      return std::min(std::abs(AngleDifference(p.theta, prior->theta)),
+                      model.symmetric_half_turn()
+                          ? std::abs(AngleDifference(p.theta + kPi, prior->theta))
+                          : kPi);
+    };
+    return turn(a.pose) < turn(b.pose);
+  }
+  return EntryIncidence(a.pose) < EntryIncidence(b.pose);
+}
+
+// How much a rejected candidate says about the scene: a pallet that is there
+// (blocked, then no entry in view) over one that is not, then the match.
+int RejectionRank(const RejectedCandidate& c) {
+  switch (VerdictOfRejection(c.code)) {
+    case LocalizeVerdict::kBlocked:
+      return 2;
+    case LocalizeVerdict::kNoEntryInView:
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+// The faces' answers as one: every pallet once, at the face a truck should
+// enter; with none, the most telling rejected candidate.
+LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization>& faces) {
+  const std::optional<Pose2d>& prior = faces.front().prior;
+  LocalizeResult merged;
+  std::vector<Pose2d> model_poses;
+  for (FaceLocalization& f : faces) {
+    for (LocalizedPallet& pallet : f.result.pallets) {
+      pallet.entry_face = f.face;
+      const Pose2d in_model = ModelPose(pallet.pose, f.frame);
+      size_t k = 0;
+      while (k < model_poses.size() && !Overlaps(model, model_poses[k], in_model)) ++k;
+      if (k == model_poses.size()) {
+        merged.pallets.push_back(std::move(pallet));
+        model_poses.push_back(in_model);
+      } else if (FacePreferred(model, f.prior, pallet, merged.pallets[k])) {
+        merged.pallets[k] = std::move(pallet);
+        model_poses[k] = in_model;
+      }
+    }
+    if (f.result.best_rejected) {
+      f.result.best_rejected->entry_face = f.face;
+      const RejectedCandidate& c = *f.result.best_rejected;
+      const std::optional<RejectedCandidate>& best = merged.best_rejected;
+      if (!best || RejectionRank(c) > RejectionRank(*best) ||
+          (RejectionRank(c) == RejectionRank(*best) && c.match_ratio > best->match_ratio)) {
+        merged.best_rejected = c;
+        merged.reason = f.result.reason;
+      }
+    }
+    if (merged.reason.empty()) merged.reason = f.result.reason;
+    LocalizeDiagnostics& d = merged.diagnostics;
+    const LocalizeDiagnostics& fd = f.result.diagnostics;
+    d.attempts += fd.attempts;
+    d.generations += fd.generations;
+    d.energy_evaluations += fd.energy_evaluations;
+    d.candidates_tested += fd.candidates_tested;
+  }
+  if (prior) {
+    // Nearest the prior first: each face's pallets measured from the prior
+    // as that face's entry pose.
+    auto distance = [&](const LocalizedPallet& p) {
+      for (const FaceLocalization& f : faces)
+        if (f.face == p.entry_face && f.view) return DistanceToPrior(*f.view, *f.prior, p.pose);
+      return std::numeric_limits<double>::infinity();
+    };
+    std::stable_sort(merged.pallets.begin(), merged.pallets.end(),
+                     [&](const LocalizedPallet& a, const LocalizedPallet& b) {
+                       return distance(a) < distance(b);
+                     });
+  } else {
+    std::stable_sort(merged.pallets.begin(), merged.pallets.end(),
+                     [](const LocalizedPallet& a, const LocalizedPallet& b) {
+                       return a.match_ratio > b.match_ratio;
+                     });
+  }
+  if (static_cast<int>(merged.pallets.size()) > kMaxPallets) merged.pallets.resize(kMaxPallets);
+  if (!merged.pallets.empty()) merged.best_rejected.reset();
+  return merged;
+}
+
 }  // namespace
 
 size_t DistanceFieldBytes(const PalletModel& model) {
@@ -720,7 +837,9 @@ Status ValidateLocalizeRequest(const LocalizeRequest& request) {
 }
 
 Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWindow& search) {
-  const LocalizeRequest request{{}, prior, search, nullptr};
+  LocalizeRequest request;
+  request.prior = prior;
+  request.search = search;
   if (request.prior) {
     const Pose2d& p = *request.prior;
     if (!std::isfinite(p.x) || std::abs(p.x) > kMaxPriorDistance)
@@ -771,11 +890,38 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   diag.points = static_cast<int>(all_points.size());
   diag.points_removed_by_filter = removed;
   if (request.point_filter) diag.filter_use = FilterUse::kApplied;
-  std::vector<ScanPoint> points = request.prior
-                                      ? CropToCircle(all_points, request.prior->Translation(),
-                                                     request.search.radius + model.BoundingRadius())
-                                      : CropToRange(all_points, options_.max_detection_range);
-  diag.points_in_region = static_cast<int>(points.size());
+  if (request.only_face && !model.HasEntryFace(*request.only_face))
+    return Status::InvalidArgument("entry_face: model '" + model.name() +
+                                   "' is not entered at its '" +
+                                   std::string(EntryFaceName(*request.only_face)) + "' face");
+  std::vector<EntryFace> searched;
+  for (const EntryFace face : model.entry_faces())
+    if (!request.only_face || face == *request.only_face) searched.push_back(face);
+  // The request each face is searched with: the prior as that face's entry
+  // pose, the points around it.
+  auto face_request = [&](EntryFace face) {
+    LocalizeRequest r;
+    r.prior = request.prior;
+    r.search = request.search;
+    r.prior_face = face;
+    if (r.prior)
+      r.prior = Compose(Compose(*request.prior, model.EntryFrame(request.prior_face).Inverse()),
+                        model.EntryFrame(face));
+    return r;
+  };
+  auto region_points = [&](const LocalizeRequest& r) {
+    return r.prior ? CropToCircle(all_points, r.prior->Translation(),
+                                  r.search.radius + model.BoundingRadius())
+                   : CropToRange(all_points, options_.max_detection_range);
+  };
+  std::vector<LocalizeRequest> face_requests;
+  std::vector<std::vector<ScanPoint>> face_points;
+  for (const EntryFace face : searched) {
+    face_requests.push_back(face_request(face));
+    face_points.push_back(region_points(face_requests.back()));
+    diag.points_in_region =
+        std::max(diag.points_in_region, static_cast<int>(face_points.back().size()));
+  }
 
   auto finish = [&]() {
     diag.elapsed_seconds =
@@ -787,17 +933,39 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                             : LocalizeVerdict::kNothingFound;
     return result;
   };
-  if (static_cast<int>(points.size()) < options_.acceptance.min_visible_points) {
-    result.reason = "only " + std::to_string(points.size()) +
+  if (diag.points_in_region < options_.acceptance.min_visible_points) {
+    result.reason = "only " + std::to_string(diag.points_in_region) +
                     " scan points in the search region: nothing there to fit";
     return finish();
   }
-  const std::shared_ptr<const ModelDistanceField> field =
-      FieldFor(model, cancelled ? std::function<bool()>([&cancelled] { return cancelled(0); })
-                                : std::function<bool()>());
-  if (!field) return Cancellation(0);
-  LocalizeRun run(options_, request, model, scan, *field, cancelled, std::move(points), &result);
-  if (Status s = run.Run(); !s.ok()) return s;
+  // Each face a fork may enter is searched for with the model drawn in its
+  // frame; the answers are merged, every pallet reported at one face.
+  std::vector<FaceLocalization> faces;
+  for (size_t i = 0; i < searched.size(); ++i) {
+    FaceLocalization& f = faces.emplace_back();
+    f.face = searched[i];
+    f.frame = model.EntryFrame(f.face);
+    f.prior = face_requests[i].prior;
+    if (static_cast<int>(face_points[i].size()) < options_.acceptance.min_visible_points) continue;
+    f.view = model.FaceView(f.face);
+    const PalletModel& view = *f.view;
+    const std::shared_ptr<const ModelDistanceField> field =
+        FieldFor(view, cancelled ? std::function<bool()>([&cancelled] { return cancelled(0); })
+                                 : std::function<bool()>());
+    if (!field) return Cancellation(0);
+    f.result.diagnostics = diag;
+    LocalizeRun run(options_, face_requests[i], view, scan, *field, cancelled,
+                    std::move(face_points[i]), &f.result);
+    if (Status s = run.Run(); !s.ok()) return s;
+  }
+  LocalizeResult merged = MergeFaces(model, faces);
+  result.pallets = std::move(merged.pallets);
+  result.best_rejected = std::move(merged.best_rejected);
+  result.reason = std::move(merged.reason);
+  diag.attempts = merged.diagnostics.attempts;
+  diag.generations = merged.diagnostics.generations;
+  diag.energy_evaluations = merged.diagnostics.energy_evaluations;
+  diag.candidates_tested = merged.diagnostics.candidates_tested;
   return finish();
 }
 

@@ -32,6 +32,12 @@ struct LocalizeRequest {
   // The expected pallet pose in the LIDAR frame. Without it: detection.
   std::optional<Pose2d> prior;
   SearchWindow search;
+  // The face whose entry pose `prior` is: the short face (the model frame of
+  // a model drawn as docs/formats.md says) unless a caller that knows the
+  // face says so (a docking re-localizing the face it set out for).
+  EntryFace prior_face = EntryFace::kShort;
+  // When set, only this entry face is searched for; it must be one of the model's.
+  std::optional<EntryFace> only_face;
   // Optional: removes returns that are not the pallet's (vision, docs/method.md).
   std::shared_ptr<const PointFilter> point_filter;
 };
@@ -51,13 +57,6 @@ size_t DistanceFieldBytes(const PalletModel& model);
 // Whether a localization on `model` finds its distance field in the shared
 // cache (DistanceFieldCache::Shared()) instead of building it.
 bool DistanceFieldCached(const PalletModel& model);
-
-// What stands in a blocked pallet's approach corridor, in its entry frame.
-struct ApproachObstruction {
-  double distance = 0.0;  // from the entry face out to its nearest point, metres
-  double width = 0.0;     // its extent across the corridor, metres
-  double lateral = 0.0;   // its centre's offset across the corridor (entry frame y), metres
-};
 
 struct LocalizedPallet {
   // The entry pose of `entry_face` in the LIDAR frame (docs/formats.md): the

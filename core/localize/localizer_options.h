@@ -108,15 +108,17 @@ struct AcceptanceOptions {
   // Applies where the model's geometry lets more than two beams reach those
   // blocks: far off and obliquely a pallet's own front row hides them.
   int min_blocks_behind_front = 1;
-  // The forks must be able to enter: an object wider than
-  // max_approach_obstacle (metres, across the beams) in front of the fork
-  // openings, between the front row's outer blocks and up to approach_depth
-  // out from the face, makes the pallet one that cannot be picked (0: no
-  // check). Narrower runs of returns are mixed pixels, straps and debris. The
-  // real PDT scans count a pallet with an obstacle in front among those with
-  // "no pallet"; the one that was accepted among the development scans had
-  // a person 0.49 m and a box 0.26 m in front of its openings.
-  double approach_depth = 0.5;
+  // The truck must be able to enter: an object wider than
+  // max_approach_obstacle (metres, across the beams) in the corridor the
+  // truck sweeps on its final approach makes the pallet blocked. The
+  // corridor is centred on the entry face, approach_width wide (the truck's
+  // width; the fork openings' span when that is wider) and approach_depth
+  // long from the face out: the docking goal's standoff plus its straight
+  // final approach (DockingGoalOptions: 0.3 + 0.8 m), where the truck drives
+  // straight at the face and cannot steer round anything (0: no check).
+  // Narrower runs of returns are mixed pixels, straps and debris.
+  double approach_depth = 1.1;
+  double approach_width = 1.1;
   double max_approach_obstacle = 0.08;
   // A pose that shows fewer model points than this is not accepted: too
   // little is seen to tell a pallet from clutter.

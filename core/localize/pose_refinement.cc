@@ -258,9 +258,8 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
   fit.pose = initial;
   Pose2d pose = initial;
   for (int round = 0; round < kAssociationRounds; ++round) {
-    const Observations obs =
-        Observe(model_, points, pose, options_.association_distance, geometry_,
-                placement_sigma_, options_.face_end_sigma, edge_jitter);
+    const Observations obs = Observe(model_, points, pose, options_.association_distance, geometry_,
+                                     placement_sigma_, options_.face_end_sigma, edge_jitter);
     if (obs.faces.size() < 3) return fit;
     const SolveOutcome outcome = Solve(points, obs, pose, options_, false);
     const bool settled = std::hypot(outcome.pose.x - pose.x, outcome.pose.y - pose.y) < 1e-4 &&
@@ -269,9 +268,8 @@ PoseFit PoseRefinement::Fit(const std::vector<ScanPoint>& points, const Pose2d& 
     if (settled) break;
   }
   // Final solve on the settled association; its Jacobian gives the covariance.
-  const Observations obs =
-      Observe(model_, points, pose, options_.association_distance, geometry_,
-              placement_sigma_, options_.face_end_sigma, edge_jitter);
+  const Observations obs = Observe(model_, points, pose, options_.association_distance, geometry_,
+                                   placement_sigma_, options_.face_end_sigma, edge_jitter);
   if (obs.faces.size() < 3) return fit;
   const SolveOutcome outcome = Solve(points, obs, pose, options_, true);
   fit.pose = outcome.pose;

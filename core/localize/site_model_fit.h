@@ -21,11 +21,11 @@ struct SiteModelFitOptions {
 };
 
 struct SiteModelFit {
-  PalletModel model;          // the base model with `deviation` applied
-  ModelDeviation deviation;   // relative to the base model
-  int requests = 0;           // requests given
-  int accepted_before = 0;    // with a pallet accepted on the base model
-  int accepted_after = 0;     // with a pallet accepted on the fitted model
+  PalletModel model;         // the base model with `deviation` applied
+  ModelDeviation deviation;  // relative to the base model
+  int requests = 0;          // requests given
+  int accepted_before = 0;   // with a pallet accepted on the base model
+  int accepted_after = 0;    // with a pallet accepted on the fitted model
 };
 
 // Estimates the real block layout of a site's pallets from requests that

@@ -140,10 +140,12 @@ v1::LocalizeResult ResultToProto(const std::string& file, const LocalizeResult& 
     if (result.best_rejected)
       *proto.mutable_best_rejected() = RejectedToProto(*result.best_rejected);
   }
-  proto.set_verdict(VerdictToProto(accepted ? LocalizeVerdict::kPickable
-                                   : result.verdict == LocalizeVerdict::kPickable
-                                       ? LocalizeVerdict::kNothingFound
-                                       : result.verdict));
+  const LocalizeVerdict verdict = accepted ? LocalizeVerdict::kPickable
+                                  : result.verdict == LocalizeVerdict::kPickable
+                                      ? LocalizeVerdict::kNothingFound
+                                      : result.verdict;
+  proto.set_verdict(std::string(LocalizeVerdictName(verdict)));
+  proto.set_verdict_code(VerdictToProto(verdict));
   proto.set_elapsed_ms(result.diagnostics.elapsed_seconds * 1e3);
   proto.set_points_removed_by_filter(result.diagnostics.points_removed_by_filter);
   proto.set_vision(FilterUseName(result.diagnostics.filter_use));
