@@ -7,6 +7,7 @@ target_sources(palletdock_core PRIVATE
   vehicle_limits.cc
   velocity_profile.cc
   docking_goal.cc
+  approach_corridor.cc
   path_projector.cc
   pc_sliding_controller.cc
 )

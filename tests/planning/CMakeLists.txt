@@ -5,6 +5,7 @@ palletdock_add_test(planning_test
   path_solver_test.cc
   velocity_profile_test.cc
   docking_goal_test.cc
+  approach_corridor_test.cc
   path_projector_test.cc
   pc_sliding_controller_test.cc
   vehicle_models_test.cc
