@@ -65,6 +65,29 @@ Solid Segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return {{a, b}, Eigen::Vector2d::Zero(), 0.0};
 }
 
+// The approach corridor before the entry face at `entry_pose`, as solids:
+// what ApproachCorridor's rectangles cover in the LIDAR frame.
+std::vector<Solid> CorridorSolids(const ApproachCorridor& corridor, const Pose2d& entry_pose) {
+  std::vector<Solid> solids;
+  for (const CorridorRectangle* r : {&corridor.near, &corridor.far}) {
+    if (!(r->min_x < r->max_x)) continue;
+    const auto corners = r->CornersAt(entry_pose);
+    solids.push_back(Polygon({corners.begin(), corners.end()}));
+  }
+  return solids;
+}
+
+// The entry pose of `face` of a pallet at `pose`: the model's entry frame
+// composed with the pose, for a symmetric model the nearer to the sensor of
+// its two faces of that kind.
+Pose2d CanonicalEntryPose(const PalletModel& model, const Pose2d& pose, EntryFace face) {
+  const Pose2d frame = model.EntryFrame(face);
+  const Pose2d here = Compose(pose, frame);
+  if (!model.symmetric_half_turn()) return here;
+  const Pose2d other = Compose(model.EquivalentPose(pose), frame);
+  return other.Translation().norm() < here.Translation().norm() ? other : here;
+}
+
 // The pallet's footprint: the bounding rectangle of its blocks, gaps
 // included, since nothing may stand between the blocks either.
 Solid Footprint(const PalletModel& model, const Pose2d& pose) {
@@ -72,17 +95,6 @@ Solid Footprint(const PalletModel& model, const Pose2d& pose) {
                   pose.Transform({model.max_x(), model.min_y()}),
                   pose.Transform({model.max_x(), model.max_y()}),
                   pose.Transform({model.min_x(), model.max_y()})});
-}
-
-// The strip in front of the pallet's front face that the forks and the truck
-// pass through on their way in: obstacles are kept out of it, except in
-// kBlocked scenes, whose pallet cannot be picked for one.
-constexpr double kApproachDepth = 0.6;
-Solid Approach(const PalletModel& model, const Pose2d& pose) {
-  const double out = model.min_x() - kApproachDepth;
-  return Polygon(
-      {pose.Transform({out, model.min_y()}), pose.Transform({model.min_x(), model.min_y()}),
-       pose.Transform({model.min_x(), model.max_y()}), pose.Transform({out, model.max_y()})});
 }
 
 // The triangle swept by the rays from the sensor to the pallet's front face.
@@ -172,26 +184,33 @@ struct Placement {
   }
 };
 
+// True when `p` lies within the scanner's field of view and range.
+bool InFieldOfView(const Eigen::Vector2d& p, const ScannerSpec& scanner) {
+  const BeamGeometry& beams = scanner.beams;
+  const double span = beams.angle_increment * (beams.beam_count - 1);
+  if (p.norm() >= beams.range_max) return false;
+  double offset = NormalizeAngle(std::atan2(p.y(), p.x()) - beams.angle_min);
+  if (offset < 0.0) offset += 2.0 * kPi;
+  return offset <= span;
+}
+
 // True when every corner of the footprint is inside the scanner's field of
 // view and range, and the sensor is clear of it.
 bool InView(const PalletModel& model, const Pose2d& pose, const ScannerSpec& scanner) {
   const Solid footprint = Footprint(model, pose);
   if (Distance(footprint, Circle(Eigen::Vector2d::Zero(), kSensorClearance)) <= 0.0) return false;
-  const BeamGeometry& beams = scanner.beams;
-  const double span = beams.angle_increment * (beams.beam_count - 1);
   for (const Eigen::Vector2d& corner : footprint.vertices) {
-    if (corner.norm() >= beams.range_max) return false;
-    double offset = NormalizeAngle(std::atan2(corner.y(), corner.x()) - beams.angle_min);
-    if (offset < 0.0) offset += 2.0 * kPi;
-    if (offset > span) return false;
+    if (!InFieldOfView(corner, scanner)) return false;
   }
   return true;
 }
 
 class Generator {
  public:
-  Generator(const SceneGeneratorOptions& options, const PalletModel& model, std::uint64_t seed)
-      : options_(options), model_(model), rng_(Rng::Derive(seed, 0)) {}
+  // `short_corridor` is the approach corridor before the model's short face.
+  Generator(const SceneGeneratorOptions& options, const PalletModel& model,
+            const ApproachCorridor& short_corridor, std::uint64_t seed)
+      : options_(options), model_(model), corridor_(short_corridor), rng_(Rng::Derive(seed, 0)) {}
 
   std::optional<GeneratedScene> TryGenerate(SceneKind kind) {
     GeneratedScene out;
@@ -201,23 +220,53 @@ class Generator {
 
     const auto pose = SamplePalletPose(kind);
     if (!pose) return std::nullopt;
-    if (kind == SceneKind::kSideOn || kind == SceneKind::kBlocked) {
-      // A pallet, but no target: its front is not in view, or the forks
-      // cannot enter it.
-      out.pallets.push_back(*pose);
-      out.scene.pallets.push_back({model_, *pose});
-      if (kind == SceneKind::kBlocked && !BlockOpenings(*pose, &out.scene)) return std::nullopt;
-      if (options_.give_prior) out.prior = SamplePrior(*pose);
-      return out;
-    }
-    if (kind == SceneKind::kEmpty) {
-      if (!AddClutter(*pose, &out.scene)) return std::nullopt;
-      if (options_.give_prior) out.prior = SamplePrior(*pose);
-      return out;
+    switch (kind) {
+      case SceneKind::kSideOn:
+      case SceneKind::kLongSide:
+      case SceneKind::kClosedSide:
+        // Along its side: a four-way pallet is entered there, a two-way
+        // pallet shows no entry face.
+        out.pallets.push_back(*pose);
+        out.scene.pallets.push_back({model_, *pose});
+        if (model_.HasEntryFace(EntryFace::kLong)) {
+          SetEntry(&out, *pose, EntryFace::kLong, LocalizeVerdict::kPickable);
+        } else {
+          out.verdict = LocalizeVerdict::kNoEntryInView;
+        }
+        SetPrior(&out);
+        return out;
+      case SceneKind::kBlocked:
+        // A pallet, but the forks cannot enter it.
+        out.pallets.push_back(*pose);
+        out.scene.pallets.push_back({model_, *pose});
+        SetEntry(&out, *pose, EntryFace::kShort, LocalizeVerdict::kBlocked);
+        if (!BlockOpenings(*pose, &out.scene)) return std::nullopt;
+        SetPrior(&out);
+        return out;
+      case SceneKind::kCorridorBlocked:
+      case SceneKind::kCorridorClear: {
+        const bool blocked = kind == SceneKind::kCorridorBlocked;
+        out.pallets.push_back(*pose);
+        out.scene.pallets.push_back({model_, *pose});
+        SetEntry(&out, *pose, EntryFace::kShort,
+                 blocked ? LocalizeVerdict::kBlocked : LocalizeVerdict::kPickable);
+        if (!blocked) out.target = *pose;
+        if (!AddCorridorObstacle(*pose, blocked, &out.scene)) return std::nullopt;
+        SetPrior(&out);
+        return out;
+      }
+      case SceneKind::kEmpty:
+        out.verdict = LocalizeVerdict::kNothingFound;
+        if (!AddClutter(*pose, &out.scene)) return std::nullopt;
+        if (options_.give_prior) out.prior = SamplePrior(*pose);
+        return out;
+      default:
+        break;
     }
 
     out.target = *pose;
     out.pallets.push_back(*pose);
+    SetEntry(&out, *pose, EntryFace::kShort, LocalizeVerdict::kPickable);
     if (kind == SceneKind::kWorn) {
       const std::optional<PalletModel> worn = Worn(model_);
       if (!worn) return std::nullopt;
@@ -228,17 +277,10 @@ class Generator {
       out.scene.pallets.push_back({model_, *pose});
     }
     placement_.footprints.push_back(Footprint(model_, *pose));
-    placement_.footprints.push_back(Approach(model_, *pose));
+    for (Solid& s : CorridorSolids(corridor_, *pose)) placement_.footprints.push_back(std::move(s));
     placement_.lines_of_sight.push_back(LineOfSight(model_, *pose));
 
     switch (kind) {
-      case SceneKind::kClean:
-      case SceneKind::kFrontal:
-      case SceneKind::kEmpty:
-      case SceneKind::kWorn:
-      case SceneKind::kSideOn:
-      case SceneKind::kBlocked:
-        break;
       case SceneKind::kBoxes: {
         const int count = 1 + static_cast<int>(rng_.UniformIndex(3));
         for (int i = 0; i < count; ++i) {
@@ -266,12 +308,111 @@ class Generator {
         }
         return out;
       }
+      default:
+        break;
     }
-    if (options_.give_prior) out.prior = SamplePrior(*pose);
+    SetPrior(&out);
     return out;
   }
 
  private:
+  void SetEntry(GeneratedScene* out, const Pose2d& pose, EntryFace face,
+                LocalizeVerdict verdict) const {
+    out->verdict = verdict;
+    out->entry_face = face;
+    out->entry_pose = CanonicalEntryPose(model_, pose, face);
+  }
+
+  // The prior about the pose a localizer reports: the entry pose, or the
+  // pallet's when no entry face is in view.
+  void SetPrior(GeneratedScene* out) {
+    if (!options_.give_prior) return;
+    out->prior = SamplePrior(out->entry_pose ? *out->entry_pose : out->pallets.front());
+  }
+
+  // Corridor scenes: one pipe or box before the short face of the pallet at
+  // `pallet`, wholly between options.corridor_min_distance and the
+  // corridor's end; `in_corridor`: across it within the truck's width, else
+  // beside it (SceneGeneratorOptions::corridor_clear_margin). It keeps
+  // clear of the sensor and the pallet, stands in the field of view and
+  // leaves the pallet recognisable (see `beams`).
+  bool AddCorridorObstacle(const Pose2d& pallet, bool in_corridor, Scene* scene) {
+    constexpr double kBoxMax = 0.40;
+    const Pose2d entry = CanonicalEntryPose(model_, pallet, EntryFace::kShort);
+    const double near_end = options_.corridor_min_distance;
+    const double far_end = corridor_.Depth();
+    const double half_width = corridor_.far.half_width;
+    // The beams it must leave free: in the corridor those to each front
+    // block's face (it stands before the openings), beside it those to the
+    // whole face, as in every scene whose pallet is to be picked.
+    std::vector<Solid> beams;
+    if (in_corridor) {
+      const PalletModel view = model_.FaceView(EntryFace::kShort);
+      const std::vector<BlockRow> rows = BlockRows(view);
+      if (rows.empty()) return false;
+      for (const int i : rows.front().blocks) {
+        const PalletBlock& b = view.blocks()[i];
+        const double x = b.x - 0.5 * b.depth;
+        beams.push_back(Polygon({Eigen::Vector2d::Zero(), entry.Transform({x, b.y - 0.5 * b.width}),
+                                 entry.Transform({x, b.y + 0.5 * b.width})}));
+      }
+    } else {
+      beams.push_back(LineOfSight(model_, pallet));
+    }
+    const Solid footprint = Footprint(model_, pallet);
+    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
+      const bool pipe = rng_.Bernoulli(0.5);
+      // Its shape and its half extents along and across the entry frame.
+      SceneBox box;
+      double radius = 0.0, half_x = 0.0, half_y = 0.0;
+      if (pipe) {
+        radius = rng_.Uniform(options_.pipe_min_radius, options_.pipe_max_radius);
+        half_x = half_y = radius;
+      } else {
+        box.size_x = rng_.Uniform(kBlockBoxMin, kBoxMax);
+        box.size_y = rng_.Uniform(kBlockBoxMin, kBoxMax);
+        box.pose.theta = rng_.Uniform(-0.3, 0.3);
+        const double c = std::abs(std::cos(box.pose.theta)), s = std::abs(std::sin(box.pose.theta));
+        half_x = 0.5 * (box.size_x * c + box.size_y * s);
+        half_y = 0.5 * (box.size_x * s + box.size_y * c);
+      }
+      if (far_end - near_end < 2.0 * half_x) continue;
+      const double out = rng_.Uniform(near_end + half_x, far_end - half_x);
+      double across = 0.0;
+      if (in_corridor) {
+        if (half_width < half_y) continue;
+        across = rng_.Uniform(-half_width + half_y, half_width - half_y);
+      } else {
+        const double side = rng_.Bernoulli(0.5) ? 1.0 : -1.0;
+        const double offset =
+            rng_.Uniform(options_.corridor_clear_margin,
+                         options_.corridor_clear_margin + options_.corridor_clear_max_offset);
+        across = side * (half_width + offset + half_y);
+      }
+      Solid solid;
+      if (pipe) {
+        solid = Circle(entry.Transform({-out, across}), radius);
+      } else {
+        box.pose = Compose(entry, Pose2d{-out, across, box.pose.theta});
+        solid = BoxSolid(box);
+      }
+      const Eigen::Vector2d centre = entry.Transform({-out, across});
+      if (!InFieldOfView(centre, options_.scanner)) continue;
+      if (Distance(solid, Circle(Eigen::Vector2d::Zero(), kSensorClearance)) <= 0.0) continue;
+      if (Distance(solid, footprint) <= 0.0) continue;
+      bool shadows = false;
+      for (const Solid& b : beams) shadows = shadows || Distance(solid, b) < kLineOfSightClearance;
+      if (shadows) continue;
+      if (pipe) {
+        scene->pipes.push_back({solid.center, radius});
+      } else {
+        scene->boxes.push_back(box);
+      }
+      return true;
+    }
+    return false;
+  }
+
   // Boards joining the blocks of each outer column, from one block's back to
   // the next one's front, on the blocks' centre line.
   static void AddColumnBoards(const PalletModel& model, const Pose2d& pose, Scene* scene) {
@@ -335,6 +476,14 @@ class Generator {
       Pose2d pose;
       if (kind == SceneKind::kFrontal) {
         pose = {range, 0.0, rng_.Uniform(-options_.frontal_max_yaw, options_.frontal_max_yaw)};
+      } else if (kind == SceneKind::kLongSide || kind == SceneKind::kClosedSide) {
+        // The long face's centre at the range and bearing, its normal
+        // within long_side_max_yaw of the line of sight.
+        const double bearing = rng_.Uniform(-options_.max_bearing, options_.max_bearing);
+        const double yaw = rng_.Uniform(-options_.long_side_max_yaw, options_.long_side_max_yaw);
+        const Pose2d face{range * std::cos(bearing), range * std::sin(bearing),
+                          NormalizeAngle(bearing + yaw)};
+        pose = Compose(face, model_.EntryFrame(EntryFace::kLong).Inverse());
       } else {
         const double bearing = rng_.Uniform(-options_.max_bearing, options_.max_bearing);
         double yaw = rng_.Uniform(-options_.max_relative_yaw, options_.max_relative_yaw);
@@ -574,6 +723,7 @@ class Generator {
 
   const SceneGeneratorOptions& options_;
   const PalletModel& model_;
+  const ApproachCorridor corridor_;
   Rng rng_;
   Placement placement_;
 };
@@ -616,14 +766,26 @@ const char* SceneKindName(SceneKind kind) {
       return "side-on";
     case SceneKind::kBlocked:
       return "blocked";
+    case SceneKind::kLongSide:
+      return "long-side";
+    case SceneKind::kClosedSide:
+      return "closed-side";
+    case SceneKind::kCorridorBlocked:
+      return "corridor-blocked";
+    case SceneKind::kCorridorClear:
+      return "corridor-clear";
   }
   return "unknown";
 }
 
 std::vector<SceneKind> AllSceneKinds() {
-  return {SceneKind::kClean,    SceneKind::kBoxes,   SceneKind::kPipes, SceneKind::kWall,
-          SceneKind::kAdjacent, SceneKind::kFrontal, SceneKind::kEmpty, SceneKind::kWorn,
-          SceneKind::kSideOn,   SceneKind::kBlocked};
+  return {SceneKind::kClean,           SceneKind::kBoxes,
+          SceneKind::kPipes,           SceneKind::kWall,
+          SceneKind::kAdjacent,        SceneKind::kFrontal,
+          SceneKind::kEmpty,           SceneKind::kWorn,
+          SceneKind::kSideOn,          SceneKind::kBlocked,
+          SceneKind::kLongSide,        SceneKind::kClosedSide,
+          SceneKind::kCorridorBlocked, SceneKind::kCorridorClear};
 }
 
 StatusOr<SceneKind> ParseSceneKind(const std::string& name) {
@@ -666,6 +828,18 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
     return OptionError(error, "frontal_max_yaw: must be in [0, pi/4]");
   if (!FiniteIn(side_on_max_deviation, 0.0, kPi / 6))
     return OptionError(error, "side_on_max_deviation: must be in [0, pi/6]");
+  if (!FiniteIn(long_side_max_yaw, 0.0, kPi / 4))
+    return OptionError(error,
+                       "long_side_max_yaw: must be in [0, pi/4] (beyond it the short face is "
+                       "the squarer)");
+  if (std::string sub; !truck.IsValid(&sub)) return OptionError(error, sub);
+  if (std::string sub; !docking.IsValid(&sub)) return OptionError(error, sub);
+  if (!(FiniteIn(corridor_min_distance, 0.0, 5.0) && corridor_min_distance > 0.0))
+    return OptionError(error, "corridor_min_distance: must be in (0, 5] m");
+  if (!FiniteIn(corridor_clear_margin, 0.0, 2.0))
+    return OptionError(error, "corridor_clear_margin: must be in [0, 2] m");
+  if (!(FiniteIn(corridor_clear_max_offset, 0.0, 3.0) && corridor_clear_max_offset > 0.0))
+    return OptionError(error, "corridor_clear_max_offset: must be in (0, 3] m");
   if (!(std::isfinite(search.radius) && search.radius > 0.0))
     return OptionError(error, "search.radius: must be positive");
   if (!(FiniteIn(search.angle, 0.0, kPi) && search.angle > 0.0))
@@ -695,6 +869,21 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
   return true;
 }
 
+Status CheckModelForKind(SceneKind kind, const PalletModel& model) {
+  const bool four_way = model.HasEntryFace(EntryFace::kLong);
+  if (kind == SceneKind::kLongSide && !four_way)
+    return Status::InvalidArgument(
+        "'long-side' scenes need a model entered from its long side (a "
+        "four-way pallet such as euro or half_euro); '" +
+        model.name() + "' is not");
+  if (kind == SceneKind::kClosedSide && four_way)
+    return Status::InvalidArgument(
+        "'closed-side' scenes need a two-way model, whose long sides "
+        "are closed (such as gma_48x40); '" +
+        model.name() + "' is entered from its long side too");
+  return Status::Ok();
+}
+
 StatusOr<GeneratedScene> GenerateScene(SceneKind kind, std::uint64_t seed,
                                        const SceneGeneratorOptions& options) {
   std::string error;
@@ -706,7 +895,11 @@ StatusOr<GeneratedScene> GenerateScene(SceneKind kind, std::uint64_t seed,
     builtin = std::move(euro).value();
   }
   const PalletModel& model = options.model ? *options.model : *builtin;
-  Generator generator(options, model, seed);
+  if (Status fits = CheckModelForKind(kind, model); !fits.ok()) return fits;
+  const StatusOr<ApproachCorridor> corridor =
+      ComputeApproachCorridor(model.Width(), options.truck, options.docking);
+  if (!corridor.ok()) return corridor.status();
+  Generator generator(options, model, *corridor, seed);
   for (int attempt = 0; attempt < kSceneTries; ++attempt) {
     if (auto scene = generator.TryGenerate(kind)) return std::move(*scene);
   }

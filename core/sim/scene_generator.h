@@ -9,8 +9,12 @@
 #include "core/common/status.h"
 #include "core/geometry/angle.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer.h"
+#include "core/model/entry_face.h"
 #include "core/model/pallet_model.h"
+#include "core/planning/approach_corridor.h"
+#include "core/planning/docking_goal.h"
 #include "core/sim/scanner.h"
 #include "core/sim/scene.h"
 
@@ -19,16 +23,20 @@ namespace palletdock {
 // The scene families the localizer is measured on; the ambiguous cases are
 // the paper's (docs/accuracy.md).
 enum class SceneKind {
-  kClean,     // one pallet in view, nothing else
-  kBoxes,     // one to three boxes beside the pallet, some block-sized (case B)
-  kPipes,     // vertical pipes around the pallet (the paper's disturbance)
-  kWall,      // a long wall just behind the pallet's back face
-  kAdjacent,  // a second pallet of the same model side by side (case A)
-  kFrontal,   // pallet on the sensor's x axis, front face square to the beams (case C)
-  kEmpty,     // no pallet: clutter where one would be, still with a prior
-  kWorn,      // one pallet that departs from its model as real ones do (see PalletWear)
-  kSideOn,    // one pallet seen along its side, front face edge-on: no front in view
-  kBlocked,   // one pallet with a pipe or box in front of its fork openings: not pickable
+  kClean,            // one pallet in view, nothing else
+  kBoxes,            // one to three boxes beside the pallet, some block-sized (case B)
+  kPipes,            // vertical pipes around the pallet (the paper's disturbance)
+  kWall,             // a long wall just behind the pallet's back face
+  kAdjacent,         // a second pallet of the same model side by side (case A)
+  kFrontal,          // pallet on the sensor's x axis, front face square to the beams (case C)
+  kEmpty,            // no pallet: clutter where one would be, still with a prior
+  kWorn,             // one pallet that departs from its model as real ones do (see PalletWear)
+  kSideOn,           // one pallet seen along its side, front face edge-on: no front in view
+  kBlocked,          // one pallet with a pipe or box in front of its fork openings: not pickable
+  kLongSide,         // a four-way pallet seen along its long side: entered there (EntryFace::kLong)
+  kClosedSide,       // a two-way pallet seen along its closed long side: no entry in view
+  kCorridorBlocked,  // a pipe or box in the approach corridor beyond 0.6 m: blocked
+  kCorridorClear,    // the same obstacle beside the corridor: pickable (the control)
 };
 
 // "clean", "boxes", ... as on the command line.
@@ -93,6 +101,28 @@ struct SceneGeneratorOptions {
   // the public PDT set showed a EUR pallet along its 1.2 m side; the 0.8 m
   // front the forks enter is then edge-on and must not be reported.
   double side_on_max_deviation = DegToRad(12.0);
+  // Long-side and closed-side scenes: the long face's centre at a range and
+  // bearing drawn as above, its normal this far at most from the line of
+  // sight. The face in view is the entry face squarest to the line of sight:
+  // here the long one, the short faces being 65 deg or more from it.
+  double long_side_max_yaw = DegToRad(25.0);
+
+  // The approach corridor (core/planning/approach_corridor.h): what the truck
+  // sweeps on its final straight before the entry face. Scenes whose pallet
+  // is to be picked keep it free of obstacles.
+  TruckDimensions truck;
+  DockingGoalOptions docking;
+  // Corridor scenes: one pipe (radius as pipes below) or box (sides 8-40 cm)
+  // wholly between corridor_min_distance and the corridor's end before the
+  // entry face; for kCorridorBlocked across the corridor within the truck's
+  // width, for kCorridorClear beside it, its nearest point
+  // corridor_clear_margin to corridor_clear_margin + corridor_clear_max_offset
+  // beyond the truck's half width. In the corridor it leaves the beams to the
+  // entry face's blocks free, so the pallet stays recognisable; beside it the
+  // beams to the whole face, as in the other kinds.
+  double corridor_min_distance = 0.65;
+  double corridor_clear_margin = 0.10;
+  double corridor_clear_max_offset = 0.40;
 
   // Whether the scene comes with a prior; without it the localizer detects.
   bool give_prior = true;
@@ -132,16 +162,37 @@ struct SceneGeneratorOptions {
 struct GeneratedScene {
   SceneKind kind = SceneKind::kClean;
   Scene scene;
-  // The pose the localizer must report (docs/formats.md: the canonical pose,
-  // front face nearer the sensor); none for kEmpty.
+  // What a localizer should say of the scene: kPickable, kBlocked
+  // (kBlocked, kCorridorBlocked), kNoEntryInView (kClosedSide, kSideOn with
+  // a two-way model) or kNothingFound (kEmpty).
+  LocalizeVerdict verdict = LocalizeVerdict::kPickable;
+  // The pallet's short-face pose the localizer must report pickable
+  // (docs/formats.md: the canonical pose, front face nearer the sensor): set
+  // when the verdict is kPickable at the short face, i.e. not for kEmpty,
+  // kSideOn, kBlocked, kLongSide, kClosedSide nor kCorridorBlocked.
   std::optional<Pose2d> target;
-  // Canonical poses of every pallet in the scene, the target first.
+  // The entry face in view of the first pallet and its entry pose: the pose a
+  // localizer reports (PalletModel::EntryFrame composed with the pallet's
+  // pose; of a symmetric model's two faces of that kind, the one nearer the
+  // sensor). Set for kPickable and kBlocked verdicts; equal to `target` at
+  // the short face.
+  std::optional<EntryFace> entry_face;
+  std::optional<Pose2d> entry_pose;
+  // Canonical model-frame poses (origin at the short front face's centre) of
+  // every pallet in the scene, the target first.
   std::vector<Pose2d> pallets;
   // The prior handed to the localizer (unset if options.give_prior is off),
-  // and the search window around it; the target lies inside the window.
+  // and the search window around it: drawn about the entry pose when there is
+  // one (the pose a localizer reports), else about the first pallet's pose;
+  // that pose lies inside the window.
   std::optional<Pose2d> prior;
   SearchWindow search;
 };
+
+// Whether scenes of `kind` can show `model`: kLongSide needs a model entered
+// from its long side (four-way), kClosedSide one that is not (two-way);
+// InvalidArgument naming the kind and the model otherwise.
+Status CheckModelForKind(SceneKind kind, const PalletModel& model);
 
 // Draws a scene of `kind` from `seed`: the same seed and options give the same
 // scene (random draws as in SimulateScans). The target is drawn first, so
@@ -149,8 +200,10 @@ struct GeneratedScene {
 // first layout had to be redrawn), and kinds compare like with like. The
 // sensor is at the origin looking along +x.
 // Obstacles never overlap a pallet nor stand between its front face and the
-// sensor; they may shadow its sides. Errors: InvalidArgument for bad options,
+// sensor, nor, but in the blocked kinds, in its approach corridor; they may
+// shadow its sides. Errors: InvalidArgument for bad options,
 // FailedPrecondition when the options leave no room to place the scene.
+// InvalidArgument too when the kind cannot show the model (CheckModelForKind).
 // Scan noise should use another stream, e.g. Rng::Derive(seed, 1).
 StatusOr<GeneratedScene> GenerateScene(SceneKind kind, std::uint64_t seed,
                                        const SceneGeneratorOptions& options = {});

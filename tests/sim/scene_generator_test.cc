@@ -67,6 +67,38 @@ SceneOutlines ObstacleOutlines(const GeneratedScene& g) {
   return obstacles.Outlines();
 }
 
+// Points on the outline of everything but the first pallet; a pallet's own
+// column boards (walls inside its footprint) are left out.
+std::vector<Eigen::Vector2d> ObstaclePoints(const GeneratedScene& g) {
+  std::vector<Eigen::Vector2d> points;
+  for (const SceneBox& box : g.scene.boxes) {
+    for (const auto& p : SamplePolyline(box.Corners(), true)) points.push_back(p);
+  }
+  for (const ScenePipe& pipe : g.scene.pipes) {
+    for (int k = 0; k < 64; ++k) {
+      const double a = 2.0 * kPi * k / 64;
+      points.push_back(pipe.center + pipe.radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+  }
+  const PalletModel& first = g.scene.pallets.front().model;
+  const Pose2d& at = g.scene.pallets.front().pose;
+  auto inside_first = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = at.InverseTransform(p);
+    return q.x() >= first.min_x() - 1e-9 && q.x() <= first.max_x() + 1e-9 &&
+           q.y() >= first.min_y() - 1e-9 && q.y() <= first.max_y() + 1e-9;
+  };
+  for (const SceneWall& wall : g.scene.walls) {
+    if (inside_first(wall.a) && inside_first(wall.b)) continue;
+    for (const auto& p : SamplePolyline({wall.a, wall.b}, false)) points.push_back(p);
+  }
+  for (size_t i = 1; i < g.scene.pallets.size(); ++i) {
+    const ScenePallet& other = g.scene.pallets[i];
+    for (const auto& p : SamplePolyline(FootprintCorners(other.model, other.pose), true))
+      points.push_back(p);
+  }
+  return points;
+}
+
 // Invariants every scene with a target must keep.
 void CheckTargetScene(const GeneratedScene& g, const SceneGeneratorOptions& options,
                       const PalletModel& model, bool frontal) {
@@ -116,6 +148,20 @@ void CheckTargetScene(const GeneratedScene& g, const SceneGeneratorOptions& opti
     EXPECT_GT(Gap(model, t, SamplePolyline({wall.a, wall.b}, false)), 0.0);
   }
 
+  // Nothing stands in the approach corridor, by hand from the options: the
+  // forks' part from the face out to the standoff, as wide as the face; the
+  // truck's from there to where the final straight begins, as wide as it.
+  for (const Eigen::Vector2d& p : ObstaclePoints(g)) {
+    const Eigen::Vector2d q = t.InverseTransform(p);
+    const double out = model.min_x() - q.x(), y = q.y() - 0.5 * (model.min_y() + model.max_y());
+    const bool forks =
+        out >= 0.0 && out <= options.docking.standoff && std::abs(y) <= 0.5 * model.Width();
+    const bool truck = out >= options.docking.standoff &&
+                       out <= options.docking.standoff + options.docking.final_approach_length &&
+                       std::abs(y) <= 0.5 * options.truck.width;
+    EXPECT_FALSE(forks || truck) << "obstacle point " << out << " m out, " << y << " across";
+  }
+
   // Nothing stands between the sensor and the front face.
   const SceneOutlines obstacles = ObstacleOutlines(g);
   for (int k = 0; k <= 40; ++k) {
@@ -157,7 +203,8 @@ TEST(SceneGeneratorTest, ParseSceneKindKnowsEveryKindAndListsThem) {
   auto bad = ParseSceneKind("crowded");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  for (const char* name : {"clean", "boxes", "pipes", "wall", "adjacent", "frontal", "empty"})
+  for (const char* name : {"clean", "boxes", "pipes", "wall", "adjacent", "frontal", "empty",
+                           "long-side", "closed-side", "corridor-blocked", "corridor-clear"})
     EXPECT_NE(bad.status().message().find(name), std::string::npos) << name;
 }
 
@@ -313,11 +360,192 @@ TEST(SceneGeneratorTest, EmptyScenesHaveClutterAndAPriorButNoPallet) {
   }
 }
 
+// The long face of a pallet at `pose`, found from its footprint alone: the
+// midpoint of the footprint side `model.Depth()` long nearer the sensor, and
+// the heading from it to the footprint's centre.
+Pose2d NearerLongFace(const PalletModel& model, const Pose2d& pose) {
+  const std::vector<Eigen::Vector2d> c = FootprintCorners(model, pose);
+  const Eigen::Vector2d centre = 0.25 * (c[0] + c[1] + c[2] + c[3]);
+  // Corners 0-1 and 2-3 run along x, the long sides of a drawn model.
+  const Eigen::Vector2d a = 0.5 * (c[0] + c[1]), b = 0.5 * (c[2] + c[3]);
+  const Eigen::Vector2d mid = a.norm() < b.norm() ? a : b;
+  const Eigen::Vector2d in = centre - mid;
+  return {mid.x(), mid.y(), std::atan2(in.y(), in.x())};
+}
+
+// Long-side scenes: a four-way pallet whose long face, squarely enough in
+// view, is where it is to be entered; the truth's entry pose is that face's
+// centre, heading into the pallet, found here from the footprint.
+TEST(SceneGeneratorTest, LongSideScenesShowTheLongFaceToEnter) {
+  for (const char* name : {"euro", "half_euro"}) {
+    SceneGeneratorOptions options;
+    options.model = BuiltinModel(name).value();
+    const PalletModel& model = *options.model;
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed));
+      const GeneratedScene g = Generate(SceneKind::kLongSide, seed, options);
+      EXPECT_EQ(g.verdict, LocalizeVerdict::kPickable);
+      EXPECT_FALSE(g.target);  // not at its short face
+      ASSERT_EQ(g.pallets.size(), 1u);
+      ASSERT_EQ(g.scene.pallets.size(), 1u);
+      EXPECT_TRUE(g.scene.boxes.empty() && g.scene.pipes.empty() && g.scene.walls.empty());
+      ASSERT_TRUE(g.entry_face && g.entry_pose);
+      EXPECT_EQ(*g.entry_face, EntryFace::kLong);
+      const Pose2d& p = g.pallets[0];
+      // The model-frame pose is canonical: its short front face the nearer.
+      EXPECT_LE(p.Translation().norm(), model.EquivalentPose(p).Translation().norm() + 1e-12);
+      const Pose2d face = NearerLongFace(model, p);
+      const Pose2d& e = *g.entry_pose;
+      EXPECT_NEAR(e.x, face.x, 1e-9);
+      EXPECT_NEAR(e.y, face.y, 1e-9);
+      EXPECT_NEAR(AngleDifference(e.theta, face.theta), 0.0, 1e-9);
+      // Range and bearing of the face's centre as every kind's; its normal
+      // within long_side_max_yaw of the line of sight.
+      const double range = e.Translation().norm(), bearing = std::atan2(e.y, e.x);
+      EXPECT_GE(range, options.min_range - 1e-9);
+      EXPECT_LE(range, options.max_range + 1e-9);
+      EXPECT_LE(std::abs(bearing), options.max_bearing + 1e-9);
+      EXPECT_LE(std::abs(AngleDifference(e.theta, bearing)), options.long_side_max_yaw + 1e-9);
+      // The prior is about the entry pose, the pose a localizer reports.
+      ASSERT_TRUE(g.prior);
+      EXPECT_LE((g.prior->Translation() - e.Translation()).norm(), options.prior_position_error);
+      EXPECT_LE(std::abs(AngleDifference(g.prior->theta, e.theta)), options.prior_heading_error);
+      // An ideal scanner sees the whole long face: every beam towards it
+      // returns from the pallet, at the face line or behind its blocks.
+      ScannerSpec ideal;
+      ideal.beams = options.scanner.beams;
+      const auto scan = SimulateScans(g.scene, ideal, 1, 1);
+      ASSERT_TRUE(scan.ok());
+      int returns = 0;
+      for (int i = 0; i < static_cast<int>(scan->front().ranges.size()); ++i) {
+        if (!scan->front().IsReturn(i)) continue;
+        const double a = scan->front().BeamAngle(i), r = scan->front().ranges[i];
+        const Eigen::Vector2d q = e.InverseTransform({r * std::cos(a), r * std::sin(a)});
+        if (std::abs(q.y()) < 0.5 * model.Depth() && std::abs(q.x()) < 1e-6) ++returns;
+      }
+      EXPECT_GE(returns, 5);  // blocks of the long face hit square on
+    }
+  }
+}
+
+// Closed-side scenes: a two-way pallet along its closed side shows no entry.
+TEST(SceneGeneratorTest, ClosedSideScenesShowNoEntry) {
+  SceneGeneratorOptions options;
+  options.model = BuiltinModel("gma_48x40").value();
+  const PalletModel& model = *options.model;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    SCOPED_TRACE(seed);
+    const GeneratedScene g = Generate(SceneKind::kClosedSide, seed, options);
+    EXPECT_EQ(g.verdict, LocalizeVerdict::kNoEntryInView);
+    EXPECT_FALSE(g.target || g.entry_face || g.entry_pose);
+    ASSERT_EQ(g.pallets.size(), 1u);
+    const Pose2d side = NearerLongFace(model, g.pallets[0]);
+    const double bearing = std::atan2(side.y, side.x);
+    EXPECT_LE(std::abs(AngleDifference(side.theta, bearing)), options.long_side_max_yaw + 1e-9);
+    // Its short faces are 65 deg or more off the line of sight to them.
+    for (const Pose2d& front : {g.pallets[0], model.EquivalentPose(g.pallets[0])}) {
+      const double to = std::atan2(front.y, front.x);
+      EXPECT_GE(std::abs(AngleDifference(front.theta, to)), DegToRad(64.0));
+    }
+    ASSERT_TRUE(g.prior);
+    EXPECT_LE((g.prior->Translation() - g.pallets[0].Translation()).norm(),
+              options.prior_position_error);
+  }
+  // A EUR pallet's long sides are entered: it has no closed side.
+  EXPECT_EQ(GenerateScene(SceneKind::kClosedSide, 1).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(GenerateScene(SceneKind::kLongSide, 1, options).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+// A four-way pallet seen side-on is a long-side view; a two-way one shows no entry.
+TEST(SceneGeneratorTest, SideOnTruthFollowsTheModelsEntryFaces) {
+  const GeneratedScene euro = Generate(SceneKind::kSideOn, 5);
+  EXPECT_EQ(euro.verdict, LocalizeVerdict::kPickable);
+  ASSERT_TRUE(euro.entry_face && euro.entry_pose);
+  EXPECT_EQ(*euro.entry_face, EntryFace::kLong);
+  const Pose2d face = NearerLongFace(Euro(), euro.pallets[0]);
+  EXPECT_NEAR(euro.entry_pose->x, face.x, 1e-9);
+  EXPECT_NEAR(euro.entry_pose->y, face.y, 1e-9);
+  SceneGeneratorOptions gma;
+  gma.model = BuiltinModel("gma_48x40").value();
+  const GeneratedScene closed = Generate(SceneKind::kSideOn, 5, gma);
+  EXPECT_EQ(closed.verdict, LocalizeVerdict::kNoEntryInView);
+  EXPECT_FALSE(closed.entry_face);
+}
+
+// Corridor scenes, by hand from the defaults: the truck (1.05 m) sweeps 0.3 to
+// 1.1 m before the face on its final straight. The blocked kind's obstacle
+// lies wholly 0.65 to 1.1 m out within +-0.525 m; the control's as far out,
+// 0.625 to 1.025 m (half width + 0.1 to 0.5) beside the axis at its nearest.
+// Neither hides a front block from the sensor; the control hides no part of
+// the face.
+TEST(SceneGeneratorTest, CorridorScenesPutOneObstacleInOrBesideTheCorridor) {
+  const SceneGeneratorOptions options;
+  const PalletModel euro = Euro();
+  for (const SceneKind kind : {SceneKind::kCorridorBlocked, SceneKind::kCorridorClear}) {
+    const bool blocked = kind == SceneKind::kCorridorBlocked;
+    int pipes = 0;
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      SCOPED_TRACE(std::string(SceneKindName(kind)) + " seed " + std::to_string(seed));
+      const GeneratedScene g = Generate(kind, seed, options);
+      EXPECT_EQ(g.verdict, blocked ? LocalizeVerdict::kBlocked : LocalizeVerdict::kPickable);
+      ASSERT_TRUE(g.entry_face && g.entry_pose);
+      EXPECT_EQ(*g.entry_face, EntryFace::kShort);
+      ASSERT_EQ(g.scene.pipes.size() + g.scene.boxes.size(), 1u);
+      EXPECT_TRUE(g.scene.walls.empty());
+      pipes += static_cast<int>(g.scene.pipes.size());
+      const Pose2d& t = g.pallets[0];
+      EXPECT_NEAR(g.entry_pose->x, t.x, 1e-12);
+      if (blocked) {
+        EXPECT_FALSE(g.target);
+      } else {
+        CheckTargetScene(g, options, euro, false);
+      }
+      double nearest_across = INFINITY;
+      for (const Eigen::Vector2d& p : ObstaclePoints(g)) {
+        const Eigen::Vector2d q = t.InverseTransform(p);
+        EXPECT_GE(-q.x(), 0.65 - 1e-9);
+        EXPECT_LE(-q.x(), 1.1 + 1e-9);
+        nearest_across = std::min(nearest_across, std::abs(q.y()));
+        if (blocked) {
+          EXPECT_LE(std::abs(q.y()), 0.525 + 1e-9);
+        }
+      }
+      if (!blocked) {
+        EXPECT_GE(nearest_across, 0.625 - kSampleStep);
+        EXPECT_LE(nearest_across, 1.025 + 1e-9);
+      }
+      // Every front block's face is seen from the sensor past the obstacle.
+      const SceneOutlines obstacles = ObstacleOutlines(g);
+      for (const PalletBlock& b : euro.blocks()) {
+        if (b.x - 0.5 * b.depth > 1e-9) continue;  // not in the front row
+        for (int k = 0; k <= 10; ++k) {
+          const double y = b.y - 0.5 * b.width + b.width * k / 10.0;
+          const Eigen::Vector2d p = t.Transform({0.0, y});
+          Ray2d ray;
+          ray.direction = p.normalized();
+          const auto hit = obstacles.Cast(ray);
+          EXPECT_TRUE(!hit || hit->range > p.norm()) << "front block point at y " << y;
+        }
+      }
+    }
+    // Both shapes, about evenly.
+    EXPECT_GT(pipes, kSeeds / 4);
+    EXPECT_LT(pipes, 3 * kSeeds / 4);
+  }
+}
+
 TEST(SceneGeneratorTest, SameSeedSameSceneOtherSeedOtherScene) {
+  SceneGeneratorOptions gma;
+  gma.model = BuiltinModel("gma_48x40").value();
   for (const SceneKind kind : AllSceneKinds()) {
-    const GeneratedScene a = Generate(kind, 99);
-    const GeneratedScene b = Generate(kind, 99);
-    const GeneratedScene c = Generate(kind, 100);
+    SCOPED_TRACE(SceneKindName(kind));
+    // closed-side needs a two-way pallet; every other kind shows the default EUR.
+    const SceneGeneratorOptions options =
+        kind == SceneKind::kClosedSide ? gma : SceneGeneratorOptions{};
+    const GeneratedScene a = Generate(kind, 99, options);
+    const GeneratedScene b = Generate(kind, 99, options);
+    const GeneratedScene c = Generate(kind, 100, options);
     ASSERT_TRUE(a.prior && b.prior && c.prior);
     EXPECT_EQ(a.prior->x, b.prior->x);
     EXPECT_EQ(a.prior->theta, b.prior->theta);
@@ -337,15 +565,22 @@ TEST(SceneGeneratorTest, OtherModelsScannersAndNoPrior) {
     options.model = BuiltinModel(name).value();
     options.scanner = SickOem1000();
     for (const SceneKind kind : AllSceneKinds()) {
+      if (!CheckModelForKind(kind, *options.model).ok()) {
+        EXPECT_EQ(GenerateScene(kind, 1, options).status().code(), StatusCode::kInvalidArgument);
+        continue;
+      }
       for (int seed = 0; seed < 10; ++seed) {
         SCOPED_TRACE(std::string(name) + " " + SceneKindName(kind) + " " + std::to_string(seed));
         const GeneratedScene g = Generate(kind, seed, options);
-        if (kind == SceneKind::kSideOn || kind == SceneKind::kBlocked) {
-          // A pallet whose front is not in view or cannot be entered: no target.
+        if (kind == SceneKind::kSideOn || kind == SceneKind::kBlocked ||
+            kind == SceneKind::kLongSide || kind == SceneKind::kClosedSide ||
+            kind == SceneKind::kCorridorBlocked) {
+          // Its short face is not in view or cannot be entered: no target.
           EXPECT_FALSE(g.target);
           EXPECT_EQ(g.scene.pallets.size(), 1u);
-          if (kind == SceneKind::kBlocked) {
+          if (kind == SceneKind::kBlocked || kind == SceneKind::kCorridorBlocked) {
             EXPECT_EQ(g.scene.pipes.size() + g.scene.boxes.size(), 1u);
+            EXPECT_EQ(g.verdict, LocalizeVerdict::kBlocked);
           }
         } else if (kind != SceneKind::kEmpty) {
           CheckTargetScene(g, options, *options.model, kind == SceneKind::kFrontal);
@@ -355,7 +590,10 @@ TEST(SceneGeneratorTest, OtherModelsScannersAndNoPrior) {
   }
   SceneGeneratorOptions no_prior;
   no_prior.give_prior = false;
-  for (const SceneKind kind : AllSceneKinds()) EXPECT_FALSE(Generate(kind, 3, no_prior).prior);
+  for (const SceneKind kind : AllSceneKinds()) {
+    if (kind == SceneKind::kClosedSide) continue;  // not with the default EUR pallet
+    EXPECT_FALSE(Generate(kind, 3, no_prior).prior);
+  }
 }
 
 TEST(SceneGeneratorTest, BadOptionsAreRejectedWithTheField) {
@@ -384,6 +622,14 @@ TEST(SceneGeneratorTest, BadOptionsAreRejectedWithTheField) {
       {"wall_max_tilt", [](SceneGeneratorOptions* o) { o->wall_max_tilt = 1.0; }},
       {"adjacent_max_gap", [](SceneGeneratorOptions* o) { o->adjacent_max_gap = 0.0; }},
       {"adjacent_max_yaw", [](SceneGeneratorOptions* o) { o->adjacent_max_yaw = 1.0; }},
+      {"long_side_max_yaw", [](SceneGeneratorOptions* o) { o->long_side_max_yaw = 1.0; }},
+      {"truck.width", [](SceneGeneratorOptions* o) { o->truck.width = NAN; }},
+      {"docking.final_approach_length",
+       [](SceneGeneratorOptions* o) { o->docking.final_approach_length = -1.0; }},
+      {"corridor_min_distance", [](SceneGeneratorOptions* o) { o->corridor_min_distance = 0.0; }},
+      {"corridor_clear_margin", [](SceneGeneratorOptions* o) { o->corridor_clear_margin = -0.1; }},
+      {"corridor_clear_max_offset",
+       [](SceneGeneratorOptions* o) { o->corridor_clear_max_offset = 0.0; }},
   };
   for (const Case& c : cases) {
     SceneGeneratorOptions options;
