@@ -57,15 +57,21 @@ CommandSpec SimulateScanSpec() {
           "\n"
           "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
           "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
-          "poses), creating DIR.\n"
+          "poses and what a localizer should answer), creating DIR.\n"
           "\n",
           {
               {"kind", "KIND",
-               "clean, boxes, pipes, wall, adjacent, frontal, empty, worn, side-on or blocked "
-               "(worn: a pallet off its drawing as real ones are: rows deeper, blocks narrower, "
-               "now and then one missing; side-on: a pallet seen along its side, its front "
-               "edge-on; blocked: a pallet with a pipe or box in front of its fork openings; "
-               "neither of the last two is to be accepted)"},
+               "clean, boxes, pipes, wall, adjacent, frontal, empty, worn, side-on, blocked, "
+               "long-side, closed-side, corridor-blocked or corridor-clear (worn: a pallet off "
+               "its drawing as real ones are: rows deeper, blocks narrower, now and then one "
+               "missing; side-on: a pallet seen along its side, its front edge-on; blocked: a "
+               "pallet with a pipe or box in front of its fork openings; long-side: a four-way "
+               "pallet (euro, half_euro) seen along its long side, to be entered there; "
+               "closed-side: a two-way pallet (--model gma_48x40) seen along its closed side; "
+               "corridor-blocked: a pipe or box 0.65 m or more before the openings, in the "
+               "corridor the truck sweeps on its final approach; corridor-clear: the same "
+               "obstacle beside that corridor. The truth file says what a localizer should "
+               "answer: its verdict, entry face and entry pose)"},
               {"seed", "N",
                "seed of the first scene, an integer >= 0; the same seed gives the same files"},
               {"out", "DIR", "directory to write to"},
@@ -199,6 +205,8 @@ StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   if (Status status = ReadImageFlags(flags, &s); !status.ok()) return status;
   if (std::string error; !s.generator.IsValid(&error))
     return Status::InvalidArgument("scene options: " + error);
+  if (Status fits = CheckModelForKind(s.kind, *s.generator.model); !fits.ok())
+    return fits.WithContext("--kind");
   return s;
 }
 
@@ -218,11 +226,19 @@ std::string FileStem(long long index) {
 
 std::string Describe(const GeneratedScene& g) {
   char buffer[160];
-  if (!g.target) return "no pallet";
-  std::snprintf(buffer, sizeof(buffer), "pallet at (%.3f m, %.3f m, %.1f deg)", g.target->x,
-                g.target->y, RadToDeg(g.target->theta));
+  if (g.pallets.empty()) return "no pallet";
+  const Pose2d& p = g.pallets.front();
+  std::snprintf(buffer, sizeof(buffer), "pallet at (%.3f m, %.3f m, %.1f deg)", p.x, p.y,
+                RadToDeg(p.theta));
   std::string text = buffer;
   if (g.pallets.size() > 1) text += " +" + std::to_string(g.pallets.size() - 1) + " more";
+  text += ", ";
+  text += LocalizeVerdictName(g.verdict);
+  if (g.entry_face && g.verdict == LocalizeVerdict::kPickable) {
+    text += " at its ";
+    text += EntryFaceName(*g.entry_face);
+    text += " face";
+  }
   return text;
 }
 
@@ -244,9 +260,11 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
   const std::filesystem::path truth_path = dir / (FileStem(index) + ".truth.json");
   if (Status st = WriteFile(request_path, LocalizeRequestToJson(request, s.model_name)); !st.ok())
     return st;
-  if (Status st =
-          WriteFile(truth_path, SceneTruthToJson(SceneKindName(s.kind), seed, s.model_name,
-                                                 s.generator.scanner.name, generated->pallets));
+  if (Status st = WriteFile(
+          truth_path, SceneTruthToJson(SceneKindName(s.kind), seed, s.model_name,
+                                       s.generator.scanner.name, generated->pallets,
+                                       SceneExpectation{generated->verdict, generated->entry_face,
+                                                        generated->entry_pose}));
       !st.ok())
     return st;
   if (s.image) {

@@ -98,24 +98,48 @@ std::string LocalizeResultToJsonLine(const std::string& file, const LocalizeResu
 }
 
 std::string SceneTruthToJson(const std::string& kind, uint64_t seed, const std::string& model,
-                             const std::string& scanner, const std::vector<Pose2d>& pallets) {
+                             const std::string& scanner, const std::vector<Pose2d>& pallets,
+                             const std::optional<SceneExpectation>& expected) {
   v1::SceneTruth truth;
   truth.set_kind(kind);
   truth.set_seed(seed);
   truth.set_model(model);
   truth.set_scanner(scanner);
   for (const Pose2d& pose : pallets) *truth.add_pallets() = PoseToProto(pose);
-  if (pallets.empty()) {
-    truth.set_note("no pallet in this scene: any accepted pallet is a false positive");
-  } else if (kind == "side-on") {
-    truth.set_note(
-        "pallet-frame pose (origin at the front-face centre, x into the pallet) in the LIDAR "
-        "frame of a pallet seen along its side: its front is edge-on, so any accepted pallet is "
-        "a false positive");
-  } else {
-    truth.set_note(
-        "pallet-frame poses (origin at the front-face centre, x into the pallet) in the LIDAR "
-        "frame; the first is the target");
+  if (expected) {
+    truth.set_verdict(std::string(LocalizeVerdictName(expected->verdict)));
+    if (expected->entry_face && expected->entry_pose) {
+      truth.set_entry_face(std::string(EntryFaceName(*expected->entry_face)));
+      *truth.mutable_entry_pose() = PoseToProto(*expected->entry_pose);
+    }
+  }
+  const std::string poses =
+      "pallets: model-frame poses (origin at the short front face's centre, x into the pallet) "
+      "in the LIDAR frame, the first the scene's subject";
+  const LocalizeVerdict verdict = expected            ? expected->verdict
+                                  : pallets.empty()   ? LocalizeVerdict::kNothingFound
+                                  : kind == "side-on" ? LocalizeVerdict::kNoEntryInView
+                                  : kind == "blocked" ? LocalizeVerdict::kBlocked
+                                                      : LocalizeVerdict::kPickable;
+  switch (verdict) {
+    case LocalizeVerdict::kNothingFound:
+      truth.set_note("no pallet in this scene: any accepted pallet is a false positive");
+      break;
+    case LocalizeVerdict::kNoEntryInView:
+      truth.set_note(poses +
+                     "; it is seen where none of its entry faces is in view, so any accepted "
+                     "pallet is a false positive");
+      break;
+    case LocalizeVerdict::kBlocked:
+      truth.set_note(poses +
+                     "; something stands in its approach corridor, so it is blocked and any "
+                     "accepted pallet is a false positive; entry_pose: the pose of its entry face");
+      break;
+    case LocalizeVerdict::kPickable:
+      truth.set_note(poses +
+                     "; entry_pose: the pose a localizer must report pickable, the centre of "
+                     "entry_face, x into the pallet");
+      break;
   }
   return MessageToJson(truth);
 }

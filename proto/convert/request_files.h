@@ -2,12 +2,15 @@
 #define PALLETDOCK_PROTO_CONVERT_REQUEST_FILES_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer.h"
+#include "core/model/entry_face.h"
 #include "core/model/pallet_model.h"
 
 namespace palletdock {
@@ -40,9 +43,19 @@ std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::str
 // One JSON line of docs/formats.md's localize result.
 std::string LocalizeResultToJsonLine(const std::string& file, const LocalizeResult& result);
 
-// Writes the truth file of a simulated scene.
+// What a simulated scene's truth says a localizer should report
+// (docs/formats.md "Simulated scenes and truth files").
+struct SceneExpectation {
+  LocalizeVerdict verdict = LocalizeVerdict::kPickable;
+  std::optional<EntryFace> entry_face;  // with entry_pose, or neither
+  std::optional<Pose2d> entry_pose;
+};
+
+// Writes the truth file of a simulated scene; without `expected` the file
+// has no verdict, entry_face nor entry_pose.
 std::string SceneTruthToJson(const std::string& kind, uint64_t seed, const std::string& model,
-                             const std::string& scanner, const std::vector<Pose2d>& pallets);
+                             const std::string& scanner, const std::vector<Pose2d>& pallets,
+                             const std::optional<SceneExpectation>& expected = std::nullopt);
 
 }  // namespace palletdock
 

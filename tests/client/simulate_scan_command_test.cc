@@ -103,6 +103,47 @@ TEST_F(SimulateScanCommandTest, OptionsReachTheFiles) {
   EXPECT_EQ(truth.model(), "half_euro");
 }
 
+// The truth says what a localizer should answer: a four-way pallet seen
+// along its long side is to be entered there, a two-way one is not.
+TEST_F(SimulateScanCommandTest, TruthCarriesVerdictEntryFaceAndEntryPose) {
+  ASSERT_EQ(Run({"--kind", "long-side", "--seed", "21", "--scans", "1"}), palletctl::kExitOk);
+  const GeneratedScene expected = GenerateScene(SceneKind::kLongSide, 21).value();
+  ASSERT_TRUE(expected.entry_pose);
+  auto text = ReadTextFile((dir_ / "scene-0001.truth.json").string(), kMaxJsonFileBytes);
+  ASSERT_TRUE(text.ok());
+  v1::SceneTruth truth;
+  ASSERT_TRUE(JsonToMessage(*text, &truth).ok()) << *text;
+  EXPECT_EQ(truth.kind(), "long-side");
+  EXPECT_EQ(truth.verdict(), "pickable");
+  EXPECT_EQ(truth.entry_face(), "long");
+  EXPECT_EQ(truth.entry_pose().x(), expected.entry_pose->x);
+  EXPECT_EQ(truth.entry_pose().theta(), expected.entry_pose->theta);
+  ASSERT_EQ(truth.pallets_size(), 1);
+  EXPECT_EQ(truth.pallets(0).y(), expected.pallets[0].y);
+
+  fs::remove_all(dir_);
+  ASSERT_EQ(Run({"--kind", "closed-side", "--seed", "3", "--scans", "1", "--model", "gma_48x40"}),
+            palletctl::kExitOk);
+  text = ReadTextFile((dir_ / "scene-0001.truth.json").string(), kMaxJsonFileBytes);
+  ASSERT_TRUE(text.ok());
+  truth.Clear();
+  ASSERT_TRUE(JsonToMessage(*text, &truth).ok()) << *text;
+  EXPECT_EQ(truth.verdict(), "no_entry_in_view");
+  EXPECT_TRUE(truth.entry_face().empty());
+  EXPECT_FALSE(truth.has_entry_pose());
+  EXPECT_EQ(truth.pallets_size(), 1);
+
+  fs::remove_all(dir_);
+  ASSERT_EQ(Run({"--kind", "corridor-blocked", "--seed", "4", "--scans", "1"}), palletctl::kExitOk);
+  text = ReadTextFile((dir_ / "scene-0001.truth.json").string(), kMaxJsonFileBytes);
+  ASSERT_TRUE(text.ok());
+  truth.Clear();
+  ASSERT_TRUE(JsonToMessage(*text, &truth).ok()) << *text;
+  EXPECT_EQ(truth.verdict(), "blocked");
+  EXPECT_EQ(truth.entry_face(), "short");
+  EXPECT_TRUE(truth.has_entry_pose());
+}
+
 TEST_F(SimulateScanCommandTest, BadOptionsExitWithBadInput) {
   const std::vector<std::vector<std::string>> cases = {
       {"--kind", "crowded", "--seed", "1"},
@@ -116,6 +157,9 @@ TEST_F(SimulateScanCommandTest, BadOptionsExitWithBadInput) {
       {"--kind", "clean", "--seed", "1", "--range-noise", "-0.01"},
       {"--kind", "clean", "--seed", "1", "--frobnicate"},
       {"--kind", "clean", "--seed", "1", "stray"},
+      // A EUR pallet's long sides are entered; a GMA pallet's are not.
+      {"--kind", "closed-side", "--seed", "1"},
+      {"--kind", "long-side", "--seed", "1", "--model", "gma_48x40"},
   };
   for (const auto& args : cases) {
     EXPECT_EQ(Run(args), palletctl::kExitBadInput) << args[0] << " " << args[1];
