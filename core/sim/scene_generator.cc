@@ -478,9 +478,11 @@ class Generator {
         pose = {range, 0.0, rng_.Uniform(-options_.frontal_max_yaw, options_.frontal_max_yaw)};
       } else if (kind == SceneKind::kLongSide || kind == SceneKind::kClosedSide) {
         // The long face's centre at the range and bearing, its normal
-        // within long_side_max_yaw of the line of sight.
+        // within long_side_max_yaw (closed_side_max_yaw) of the line of sight.
         const double bearing = rng_.Uniform(-options_.max_bearing, options_.max_bearing);
-        const double yaw = rng_.Uniform(-options_.long_side_max_yaw, options_.long_side_max_yaw);
+        const double max_yaw = kind == SceneKind::kLongSide ? options_.long_side_max_yaw
+                                                            : options_.closed_side_max_yaw;
+        const double yaw = rng_.Uniform(-max_yaw, max_yaw);
         const Pose2d face{range * std::cos(bearing), range * std::sin(bearing),
                           NormalizeAngle(bearing + yaw)};
         pose = Compose(face, model_.EntryFrame(EntryFace::kLong).Inverse());
@@ -832,6 +834,8 @@ bool SceneGeneratorOptions::IsValid(std::string* error) const {
     return OptionError(error,
                        "long_side_max_yaw: must be in [0, pi/4] (beyond it the short face is "
                        "the squarer)");
+  if (!FiniteIn(closed_side_max_yaw, 0.0, kPi / 4))
+    return OptionError(error, "closed_side_max_yaw: must be in [0, pi/4]");
   if (std::string sub; !truck.IsValid(&sub)) return OptionError(error, sub);
   if (std::string sub; !docking.IsValid(&sub)) return OptionError(error, sub);
   if (!(FiniteIn(corridor_min_distance, 0.0, 5.0) && corridor_min_distance > 0.0))

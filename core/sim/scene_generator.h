@@ -101,11 +101,16 @@ struct SceneGeneratorOptions {
   // the public PDT set showed a EUR pallet along its 1.2 m side; the 0.8 m
   // front the forks enter is then edge-on and must not be reported.
   double side_on_max_deviation = DegToRad(12.0);
-  // Long-side and closed-side scenes: the long face's centre at a range and
-  // bearing drawn as above, its normal this far at most from the line of
-  // sight. The face in view is the entry face squarest to the line of sight:
-  // here the long one, the short faces being 65 deg or more from it.
+  // Long-side scenes: the long face's centre at a range and bearing drawn as
+  // above, its normal this far at most from the line of sight. The face in
+  // view is the entry face squarest to the line of sight: here the long one,
+  // the short faces being 65 deg or more from it.
   double long_side_max_yaw = DegToRad(25.0);
+  // Closed-side scenes likewise, within this: the short faces then lie 80
+  // deg or more from the line of sight, beyond what an acceptance test takes
+  // for a face in view (LocalizerOptions' max_front_incidence_deg, 75), so
+  // no entry face is in view.
+  double closed_side_max_yaw = DegToRad(10.0);
 
   // The approach corridor (core/planning/approach_corridor.h): what the truck
   // sweeps on its final straight before the entry face. Scenes whose pallet

@@ -3,3 +3,4 @@ palletdock_add_test(localizer_test localizer_test.cc acceptance_check_test.cc de
 palletdock_add_test(localizer_accuracy_test localizer_accuracy_test.cc)
 palletdock_add_test(localizer_cancellation_test localizer_cancellation_test.cc)
 palletdock_add_test(distance_field_cache_test distance_field_cache_test.cc)
+palletdock_add_test(entry_face_accuracy_test entry_face_accuracy_test.cc)

@@ -406,6 +406,11 @@ TEST(SceneGeneratorTest, LongSideScenesShowTheLongFaceToEnter) {
       EXPECT_LE(range, options.max_range + 1e-9);
       EXPECT_LE(std::abs(bearing), options.max_bearing + 1e-9);
       EXPECT_LE(std::abs(AngleDifference(e.theta, bearing)), options.long_side_max_yaw + 1e-9);
+      // Its short faces are 65 deg or more off the line of sight to them.
+      for (const Pose2d& front : {p, model.EquivalentPose(p)}) {
+        const double to = std::atan2(front.y, front.x);
+        EXPECT_GE(std::abs(AngleDifference(front.theta, to)), DegToRad(65.0) - 1e-9);
+      }
       // The prior is about the entry pose, the pose a localizer reports.
       ASSERT_TRUE(g.prior);
       EXPECT_LE((g.prior->Translation() - e.Translation()).norm(), options.prior_position_error);
@@ -441,11 +446,11 @@ TEST(SceneGeneratorTest, ClosedSideScenesShowNoEntry) {
     ASSERT_EQ(g.pallets.size(), 1u);
     const Pose2d side = NearerLongFace(model, g.pallets[0]);
     const double bearing = std::atan2(side.y, side.x);
-    EXPECT_LE(std::abs(AngleDifference(side.theta, bearing)), options.long_side_max_yaw + 1e-9);
-    // Its short faces are 65 deg or more off the line of sight to them.
+    EXPECT_LE(std::abs(AngleDifference(side.theta, bearing)), options.closed_side_max_yaw + 1e-9);
+    // Its short faces are 80 deg or more off the line of sight to them.
     for (const Pose2d& front : {g.pallets[0], model.EquivalentPose(g.pallets[0])}) {
       const double to = std::atan2(front.y, front.x);
-      EXPECT_GE(std::abs(AngleDifference(front.theta, to)), DegToRad(64.0));
+      EXPECT_GE(std::abs(AngleDifference(front.theta, to)), DegToRad(80.0));
     }
     ASSERT_TRUE(g.prior);
     EXPECT_LE((g.prior->Translation() - g.pallets[0].Translation()).norm(),
@@ -623,6 +628,7 @@ TEST(SceneGeneratorTest, BadOptionsAreRejectedWithTheField) {
       {"adjacent_max_gap", [](SceneGeneratorOptions* o) { o->adjacent_max_gap = 0.0; }},
       {"adjacent_max_yaw", [](SceneGeneratorOptions* o) { o->adjacent_max_yaw = 1.0; }},
       {"long_side_max_yaw", [](SceneGeneratorOptions* o) { o->long_side_max_yaw = 1.0; }},
+      {"closed_side_max_yaw", [](SceneGeneratorOptions* o) { o->closed_side_max_yaw = -0.1; }},
       {"truck.width", [](SceneGeneratorOptions* o) { o->truck.width = NAN; }},
       {"docking.final_approach_length",
        [](SceneGeneratorOptions* o) { o->docking.final_approach_length = -1.0; }},
