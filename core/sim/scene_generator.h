@@ -31,11 +31,11 @@ enum class SceneKind {
   kFrontal,          // pallet on the sensor's x axis, front face square to the beams (case C)
   kEmpty,            // no pallet: clutter where one would be, still with a prior
   kWorn,             // one pallet that departs from its model as real ones do (see PalletWear)
-  kSideOn,           // one pallet seen along its side, front face edge-on: no front in view
+  kSideOn,           // one pallet along its side, short front edge-on (four-way: kLong in view)
   kBlocked,          // one pallet with a pipe or box in front of its fork openings: not pickable
   kLongSide,         // a four-way pallet seen along its long side: entered there (EntryFace::kLong)
   kClosedSide,       // a two-way pallet seen along its closed long side: no entry in view
-  kCorridorBlocked,  // a pipe or box in the approach corridor beyond 0.6 m: blocked
+  kCorridorBlocked,  // a pipe or box in the approach corridor, 0.65 m or more out: blocked
   kCorridorClear,    // the same obstacle beside the corridor: pickable (the control)
 };
 
