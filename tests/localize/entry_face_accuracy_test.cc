@@ -175,6 +175,18 @@ TEST(EntryFaceAccuracyTest, ObstacleInTheCorridorBeyondTheOldStripWithoutAPrior)
   ExpectBlocked(RunScenes(SceneKind::kCorridorBlocked, 200, 2700000, "euro", false));
 }
 
+// The corridor is the truck's, not the EUR pallet's: it holds for the half
+// EUR pallet (a face narrower than the truck) and a two-way pallet too. What
+// the sensor sees of a stringer pallet is mostly its stringers' sides, which
+// an obstacle before the openings may shadow: today one such scene in 20 is
+// not recognised at all, so there only the bar that keeps trucks from
+// driving into the obstacle applies.
+TEST(EntryFaceAccuracyTest, ObstacleInTheCorridorOfOtherModels) {
+  ExpectBlocked(RunScenes(SceneKind::kCorridorBlocked, 200, 3000000, "half_euro"));
+  EXPECT_LE(RunScenes(SceneKind::kCorridorBlocked, 200, 3100000, "gma_48x40").PickableRate(),
+            0.005);
+}
+
 // The control: the same obstacle beside the corridor leaves the pallet
 // pickable, as often as the clean scenes of the same seeds (the same pallet
 // poses: the generator draws the pallet first), within one scene in 100.
