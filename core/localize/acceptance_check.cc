@@ -11,6 +11,7 @@
 #include "core/geometry/ray_cast.h"
 #include "core/model/fork_openings.h"
 #include "core/model/model_deviation.h"
+#include "core/planning/approach_corridor.h"
 
 namespace palletdock {
 namespace {
@@ -492,6 +493,14 @@ BehindFront BlocksSeenBehindFront(const PalletModel& model, const Pose2d& pose,
   return behind;
 }
 
+// The corridor before the model's front face (core/planning/approach_corridor.h).
+StatusOr<ApproachCorridor> CorridorOf(const PalletModel& model, const AcceptanceOptions& options) {
+  DockingGoalOptions docking;
+  docking.standoff = options.approach_standoff;
+  docking.final_approach_length = std::max(0.0, options.approach_depth - options.approach_standoff);
+  return ComputeApproachCorridor(model.Width(), TruckDimensions{options.approach_width}, docking);
+}
+
 // The widest object among the returns in the corridor the truck sweeps
 // entering the face (AcceptanceOptions::approach_depth, approach_width: as
 // wide as the truck or the fork openings, whichever is wider, centred on
@@ -517,9 +526,9 @@ std::optional<ApproachObstruction> WidestApproachObstacle(const PalletModel& mod
   if (options.approach_depth <= 0.0) return std::nullopt;
   const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
   if (!openings) return std::nullopt;
-  const double centre_y = 0.5 * (openings->min_y + openings->max_y);
-  const double half_width =
-      0.5 * std::max(options.approach_width, openings->max_y - openings->min_y);
+  const double centre_y = 0.5 * (model.min_y() + model.max_y());
+  const StatusOr<ApproachCorridor> corridor = CorridorOf(model, options);
+  if (!corridor.ok()) return std::nullopt;
   // In the canonical pose the front row faces the sensor.
   const Pose2d front = model.CanonicalPose(pose);
   const BeamGeometry& g = scan.geometry;
@@ -548,13 +557,17 @@ std::optional<ApproachObstruction> WidestApproachObstacle(const PalletModel& mod
     nearest = options.approach_depth;
   };
   for (int i = 0; i < g.beam_count; ++i) {
-    if (!scan.IsReturn(i)) continue;
-    const Eigen::Vector2d p = scan.ranges[i] * direction(i);
+    // A return the colour filter took away still stands in the way: the
+    // filter keeps the pallet's points for the fit, it does not clear the
+    // approach (with the camera, 38 of 40 blocked simulated scenes were
+    // otherwise accepted, the obstacle's returns removed as not pallet-coloured).
+    const bool removed = scan.IsFiltered(i) && std::isfinite(scan.removed_ranges[i]);
+    if (!scan.IsReturn(i) && !removed) continue;
+    const double range = removed ? scan.removed_ranges[i] : scan.ranges[i];
+    const Eigen::Vector2d p = range * direction(i);
     const Eigen::Vector2d q = front.InverseTransform(p);
     const double out = model.min_x() - q.x();
-    if (out < kObjectMargin || out > options.approach_depth ||
-        std::abs(q.y() - centre_y) >= half_width)
-      continue;
+    if (out < kObjectMargin || !corridor->Contains({-out, q.y() - centre_y})) continue;
     if (i - last_beam > 2 || (!run.empty() && (p - run.back()).norm() > kObstacleGap)) close_run();
     run.push_back(p);
     run_lateral.push_back(q.y());
@@ -566,11 +579,6 @@ std::optional<ApproachObstruction> WidestApproachObstacle(const PalletModel& mod
   }
   close_run();
   return widest;
-}
-
-double FaceOpeningsSpan(const PalletModel& model) {
-  const std::optional<ForkOpenings> openings = ForkOpeningsOf(model);
-  return openings ? openings->max_y - openings->min_y : 0.0;
 }
 
 // The verdict on the counts: kNone when accepted, else why not.
@@ -658,10 +666,9 @@ Rejection Verdict(const PalletModel& model, const Pose2d& pose, const AveragedSc
     char buffer[240];
     std::snprintf(buffer, sizeof(buffer),
                   "an obstacle %.2f m wide stands %.2f m in front of the face the forks enter, "
-                  "%.2f m off its centre, in the %.2f m wide corridor the truck needs: blocked",
+                  "%.2f m off its centre, in the corridor the truck sweeps entering it: blocked",
                   result.obstruction->width, result.obstruction->distance,
-                  result.obstruction->lateral,
-                  std::max(options.approach_width, FaceOpeningsSpan(model)));
+                  result.obstruction->lateral);
     return {RejectionCode::kApproachBlocked, buffer};
   }
   return {};

@@ -75,8 +75,10 @@ bool AcceptanceOptions::IsValid(std::string* error) const {
     return OptionError(error, "acceptance.match_distance_per_depth: must be in [0, 0.5]");
   if (!(approach_depth >= 0.0 && approach_depth <= 5.0))
     return OptionError(error, "acceptance.approach_depth: must be in [0, 5] m");
-  if (!(approach_width >= 0.0 && approach_width <= 5.0))
-    return OptionError(error, "acceptance.approach_width: must be in [0, 5] m");
+  if (!(approach_width > 0.0 && approach_width <= 5.0))
+    return OptionError(error, "acceptance.approach_width: must be in (0, 5] m");
+  if (!(approach_standoff >= 0.0 && approach_standoff <= approach_depth))
+    return OptionError(error, "acceptance.approach_standoff: must be in [0, approach_depth] m");
   if (!(max_approach_obstacle > 0.0 && max_approach_obstacle <= 1.0))
     return OptionError(error, "acceptance.max_approach_obstacle: must be in (0, 1] m");
   if (min_blocks_behind_front < 0)

@@ -110,15 +110,18 @@ struct AcceptanceOptions {
   int min_blocks_behind_front = 1;
   // The truck must be able to enter: an object wider than
   // max_approach_obstacle (metres, across the beams) in the corridor the
-  // truck sweeps on its final approach makes the pallet blocked. The
-  // corridor is centred on the entry face, approach_width wide (the truck's
-  // width; the fork openings' span when that is wider) and approach_depth
-  // long from the face out: the docking goal's standoff plus its straight
-  // final approach (DockingGoalOptions: 0.3 + 0.8 m), where the truck drives
-  // straight at the face and cannot steer round anything (0: no check).
-  // Narrower runs of returns are mixed pixels, straps and debris.
+  // truck sweeps on its final approach makes the pallet blocked
+  // (core/planning/approach_corridor.h): from the face out to
+  // approach_standoff as wide as the face (only the forks pass there), from
+  // there out to approach_depth as wide as the truck, approach_width. The
+  // defaults are the docking goal's (standoff 0.3 m plus a straight final
+  // approach of 0.8 m, where the truck drives straight at the face and
+  // cannot steer round anything) and a 1.5 t counterbalance truck's width;
+  // a site sets its truck's (0 depth: no check). Narrower runs of returns
+  // are mixed pixels, straps and debris.
+  double approach_standoff = 0.3;
   double approach_depth = 1.1;
-  double approach_width = 1.1;
+  double approach_width = 1.05;
   double max_approach_obstacle = 0.08;
   // A pose that shows fewer model points than this is not accepted: too
   // little is seen to tell a pallet from clutter.
