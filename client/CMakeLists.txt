@@ -36,3 +36,34 @@ target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSI
 install(TARGETS palletctl RUNTIME DESTINATION bin)
 
 add_subdirectory(python)
+
+# The installed C++ client: `find_package(palletdock CONFIG)` then
+# `target_link_libraries(app palletdock::client)` (client/examples,
+# docs/api.md). Self-contained: the client library, the generated messages
+# and stubs it is built on (never core or the conversion library), the
+# headers of everything its headers include, and a package configuration that
+# finds protobuf and gRPC. Headers go under include/palletdock/ and keep the
+# form the build uses ("client/lib/palletdock_client.h",
+# "palletdock/v1/localize.pb.h"), so that nothing is put into include/ itself.
+include(CMakePackageConfigHelpers)
+set(palletdock_cmake_dir lib/cmake/palletdock)
+set_target_properties(palletdock_client PROPERTIES EXPORT_NAME client)
+set_target_properties(palletdock_grpc PROPERTIES EXPORT_NAME grpc)
+set_target_properties(palletdock_messages PROPERTIES EXPORT_NAME messages)
+target_include_directories(palletdock_messages INTERFACE $<INSTALL_INTERFACE:include/palletdock>)
+install(TARGETS palletdock_client palletdock_grpc palletdock_messages EXPORT palletdockTargets
+        ARCHIVE DESTINATION lib)
+install(FILES lib/palletdock_client.h lib/resumable_dock_stream.h lib/metrics_scrape.h
+        DESTINATION include/palletdock/client/lib)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/proto/palletdock ${PROJECT_BINARY_DIR}/proto/grpc
+        DESTINATION include/palletdock FILES_MATCHING PATTERN "*.pb.h")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/proto/palletdock DESTINATION share/palletdock/proto
+        FILES_MATCHING PATTERN "*.proto")
+install(EXPORT palletdockTargets NAMESPACE palletdock:: DESTINATION ${palletdock_cmake_dir})
+configure_package_config_file(palletdockConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/palletdockConfig.cmake INSTALL_DESTINATION ${palletdock_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/palletdockConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/palletdockConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/palletdockConfigVersion.cmake
+        DESTINATION ${palletdock_cmake_dir})

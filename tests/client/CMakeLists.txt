@@ -56,3 +56,16 @@ else()
            COMMAND sh -c "echo 'chromium or chromedriver not found: run deploy/install-deps.sh' >&2; exit 1")
 endif()
 set_tests_properties(client.fleet_page_browser PROPERTIES TIMEOUT 300)
+
+# `cmake --install` of this build tree into a prefix inside it, then
+# client/examples built out of tree against that prefix alone
+# (find_package(palletdock CONFIG), palletdock::client) and run against the
+# installed palletdockd. About 40 s, most of it compiling the example.
+if(PALLETDOCK_PYTHON3)
+  add_test(NAME client.installed_package
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.py
+                   ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/installed-package
+                   "${CMAKE_CXX_COMPILER_LAUNCHER}")
+  set_tests_properties(client.installed_package PROPERTIES TIMEOUT 600)
+endif()

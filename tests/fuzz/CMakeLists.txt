@@ -55,6 +55,7 @@ set(archives
   ${prebuilt}/server/libpalletdock_server.a
   ${prebuilt}/proto/libpalletdock_grpc.a
   ${prebuilt}/proto/libpalletdock_proto.a
+  ${prebuilt}/proto/libpalletdock_messages.a
   ${prebuilt}/core/libpalletdock_core.a
   ${prebuilt}/core/cli/libpalletdock_cli.a
   ${prebuilt}/core/common/libpalletdock_common.a)
