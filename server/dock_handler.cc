@@ -212,7 +212,8 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   StatusOr<CallModel> model =
       ModelOfCall(start.has_model() ? std::optional<std::string>(start.model()) : std::nullopt,
                   start.has_model_definition() ? &start.model_definition() : nullptr,
-                  ClientModelLimitsOf(options.limits), "start.model", "start.model_definition");
+                  ClientModelLimitsOf(options.limits), "start.model", "start.model_definition",
+                  &options.site_models);
   if (!model.ok()) return model.status();
   params.model = std::move(model->model);
   params.model_name = std::move(model->name);

@@ -81,7 +81,8 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
       ModelOfCall(call.request().has_model() ? std::optional<std::string>(call.request().model())
                                              : std::nullopt,
                   call.has_model_definition() ? &call.model_definition() : nullptr,
-                  ClientModelLimitsOf(options.limits), "request.model", "model_definition");
+                  ClientModelLimitsOf(options.limits), "request.model", "model_definition",
+                  &options.site_models);
   if (!model.ok()) return model.status();
   job.model = std::move(model->model);
   job.model_name = std::move(model->name);

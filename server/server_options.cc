@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <thread>
@@ -218,6 +219,12 @@ const Setting kSettings[] = {
     {Section::kGeneral, "", "vision.colour_model_file", "",
      "colour model JSON (docs/formats.md) for calls that send images but no colour_model",
      PALLETDOCK_FIELD(colour_model_file), "the shipped default model"},
+    {Section::kGeneral, "model-file", "models.files", "FILE",
+     "a site model: a pallet model JSON file (docs/formats.md; palletctl model fit writes one), "
+     "read at start; calls name it by its \"name\" as they name a built-in model. Repeat the "
+     "flag for more; the config key is a list, its relative paths taken from the config file's "
+     "directory",
+     std::monostate(), "none"},
     {Section::kGeneral, "help", "", "", "this text", std::monostate(), ""},
 };
 
@@ -360,7 +367,8 @@ void Store(const Field& ref, const ConfigValue& value, ServerOptions* options) {
 // Copies the set fields of the config into the options.
 void ApplyConfig(const v1::ServerConfig& config, ServerOptions* options) {
   for (const Setting& s : kSettings) {
-    if (*s.key == '\0') continue;
+    // Keys without a field (lists) are read by ParseServerCommandLine.
+    if (*s.key == '\0' || std::holds_alternative<std::monostate>(s.field)) continue;
     const std::optional<ConfigValue> value = SetValue(config, s.key);
     if (!value) continue;
     Store(s.field, *value, options);
@@ -583,7 +591,15 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
   options.docking.planner = options.planner;
   for (const std::string& file : flags->Values("config")) {
     v1::ServerConfig config;
-    if (Status s = ReadJsonFile(file, &config); !s.ok()) return s;
+    if (Status s = ReadJsonFile(file, &config); !s.ok()) {
+      // The config's keys are documented with the server, not the file formats.
+      std::string message = s.message();
+      const std::string formats = "see docs/formats.md for the fields of this file";
+      if (const size_t at = message.find(formats); at != std::string::npos)
+        message.replace(at, formats.size(),
+                        "palletdockd --help and docs/operations.md list the config keys");
+      return Status(s.code(), message);
+    }
     ApplyConfig(config, &options);
     if (config.vision().has_colour_model_file()) {
       StatusOr<ColourModel> colour = ReadColourModelFile(options.colour_model_file);
@@ -591,10 +607,22 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
         return colour.status().WithContext("vision.colour_model_file").WithContext(file);
       options.colour_model = std::move(colour).value();
     }
+    for (int i = 0; i < config.models().files_size(); ++i) {
+      std::filesystem::path path(config.models().files(i));
+      if (path.is_relative()) path = std::filesystem::path(file).parent_path() / path;
+      if (Status s = AddSiteModel(path.string(), &options.site_models); !s.ok())
+        return s.WithContext("models.files[" + std::to_string(i) + "]").WithContext(file);
+      options.model_files.push_back(path.string());
+    }
   }
   for (const cli::Flag& flag : ServerFlags()) {
     if (!flags->Has(flag.name)) continue;
     if (Status s = ApplyFlag(*flags, flag.name, &options); !s.ok()) return s;
+  }
+  for (const std::string& path : flags->Values("model-file")) {
+    if (Status s = AddSiteModel(path, &options.site_models); !s.ok())
+      return s.WithContext("--model-file");
+    options.model_files.push_back(path);
   }
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   return result;

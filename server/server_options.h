@@ -10,6 +10,7 @@
 #include "core/localize/localizer_options.h"
 #include "core/planning/path_solver.h"
 #include "core/vision/colour_model.h"
+#include "proto/convert/call_model.h"
 #include "server/rate_limiter.h"
 
 namespace palletdock::server {
@@ -110,6 +111,10 @@ struct ServerOptions {
   // config key vision.colour_model_file (read at start), else the default.
   std::string colour_model_file;
   ColourModel colour_model = DefaultPalletColourModel();
+  // Site models (config key models.files, flag --model-file), read at start:
+  // calls name them as they name built-in models.
+  std::vector<std::string> model_files;
+  SiteModels site_models;
 
   // Workers and queue capacity with the "per core" defaults resolved.
   int EffectiveWorkers() const;

@@ -20,6 +20,7 @@
 #include "core/sim/tricycle_forklift_model.h"
 #include "proto/convert/calibration_adapter.h"
 #include "proto/convert/json_io.h"
+#include "proto/convert/model_adapter.h"
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
 #include "proto/convert/scan_adapter.h"
@@ -164,7 +165,7 @@ class TruckRun {
 
 bool TruckRun::SetUp() {
   vehicle_ = MakeVehicle(options_);
-  const PalletModel model = *BuiltinModel("euro");
+  const PalletModel model = options_.model.value_or(*BuiltinModel("euro"));
   scene_.pallets.push_back({model, options_.pallet});
   scene_.boxes = options_.boxes;
   scanner_.footprint_rays = options_.footprint_rays;
@@ -193,7 +194,12 @@ bool TruckRun::SetUp() {
 v1::DockStart TruckRun::StartMessage() const {
   v1::DockStart start;
   start.set_truck_id(options_.truck_id);
-  start.set_model("euro");
+  if (!options_.model)
+    start.set_model("euro");
+  else if (BuiltinModel(options_.model->name()).ok())
+    start.set_model(options_.model->name());
+  else
+    *start.mutable_model_definition() = ModelToProto(*options_.model);
   *start.mutable_pallet_prior() =
       PoseToProto({options_.pallet.x + options_.prior_position_error, options_.pallet.y,
                    options_.pallet.theta + options_.prior_heading_error});

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "client/lib/resumable_dock_stream.h"
 #include "client/palletctl/network_emulation.h"
 #include "core/geometry/pose2d.h"
+#include "core/model/pallet_model.h"
 #include "core/sim/docking_simulation.h"
 #include "core/sim/scene.h"
 
@@ -23,6 +25,9 @@ namespace palletdock::palletctl {
 // truck's true pose, and the server's commands steer it.
 struct SimulatedTruckOptions {
   std::string truck_id = "sim-1";
+  // The pallet in the scene (unset: euro). A built-in one is named in the
+  // start message; any other (a model file's) is sent as model_definition.
+  std::optional<PalletModel> model;
   VehicleKind vehicle = VehicleKind::kForklift;
   // True pallet pose in the frame of the truck's start (the LIDAR sits at
   // the control point, looking along x).

@@ -6,6 +6,7 @@
 #include "core/common/capped_text.h"
 #include "core/localize/localizer.h"
 #include "core/model/builtin_models.h"
+#include "proto/convert/json_io.h"
 #include "proto/convert/model_adapter.h"
 
 namespace palletdock {
@@ -40,10 +41,26 @@ StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& 
   return std::make_shared<const PalletModel>(std::move(built).value());
 }
 
+Status AddSiteModel(const std::string& path, SiteModels* models) {
+  v1::PalletModel proto;
+  if (Status s = ReadJsonFile(path, &proto); !s.ok()) return s;
+  StatusOr<PalletModel> model = ModelFromProto(proto);
+  if (!model.ok()) return model.status().WithContext(path);
+  const std::string name = model->name();
+  if (BuiltinModel(name).ok())
+    return Status::InvalidArgument(path + ": name: '" + name +
+                                   "' is a built-in model's name; give the site model its own");
+  if (models->count(name) != 0)
+    return Status::InvalidArgument(path + ": name: '" + name +
+                                   "' is already the name of another site model");
+  (*models)[name] = std::make_shared<const PalletModel>(std::move(model).value());
+  return Status::Ok();
+}
+
 StatusOr<CallModel> ModelOfCall(const std::optional<std::string>& name,
                                 const v1::PalletModel* definition, const ClientModelLimits& limits,
-                                const std::string& name_field,
-                                const std::string& definition_field) {
+                                const std::string& name_field, const std::string& definition_field,
+                                const SiteModels* site_models) {
   CallModel out;
   if (definition != nullptr) {
     if (name)
@@ -58,13 +75,26 @@ StatusOr<CallModel> ModelOfCall(const std::optional<std::string>& name,
     return out;
   }
   out.name = name.value_or("euro");
+  if (site_models != nullptr) {
+    if (const auto site = site_models->find(out.name); site != site_models->end()) {
+      out.model = site->second;
+      return out;
+    }
+  }
   StatusOr<PalletModel> model = BuiltinModel(out.name);
   if (!model.ok()) {
     std::string names;
     for (const std::string& n : BuiltinModelNames()) names += (names.empty() ? "" : ", ") + n;
-    return Status::InvalidArgument(name_field + ": '" + CappedText(out.name, 64) +
-                                   "' is not a built-in model (" + names +
-                                   "); send other models as " + definition_field);
+    std::string site_names;
+    if (site_models != nullptr) {
+      for (const auto& [n, m] : *site_models) site_names += (site_names.empty() ? "" : ", ") + n;
+    }
+    return Status::InvalidArgument(
+        name_field + ": '" + CappedText(out.name, 64) + "' is not a built-in model (" + names +
+        ")" +
+        (site_names.empty() ? std::string(" and the server has no site models (models.files)")
+                            : " nor a site model of this server (" + site_names + ")") +
+        "; send other models as " + definition_field);
   }
   out.model = std::make_shared<const PalletModel>(std::move(model).value());
   return out;

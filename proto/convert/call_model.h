@@ -2,6 +2,7 @@
 #define PALLETDOCK_PROTO_CONVERT_CALL_MODEL_H_
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,20 +30,30 @@ StatusOr<std::shared_ptr<const PalletModel>> ClientModel(const v1::PalletModel& 
                                                          const ClientModelLimits& limits,
                                                          const std::string& field);
 
+// The server's site models (config key models.files) by their names.
+using SiteModels = std::map<std::string, std::shared_ptr<const PalletModel>>;
+
+// Reads the model file at `path` into `models` under the model's name. An
+// error names the file and the field; a name that is a built-in model's or
+// another site model's is an error too (a call could not tell them apart).
+Status AddSiteModel(const std::string& path, SiteModels* models);
+
 // The model a call (Localize, Dock start) localizes with.
 struct CallModel {
   std::shared_ptr<const PalletModel> model;
-  std::string name;           // the built-in name, or the client model's own name
+  std::string name;           // the built-in or site model's name, or the client model's own
   bool client_model = false;  // from the definition
 };
 
-// The model of a call that names a built-in model in `name_field` (`name`,
-// "euro" when unset) or sends its own in `definition_field` (`definition`,
-// null when unset), not both. Errors name the field ("start.model: 'eur0' is
-// not a built-in model (...)").
+// The model of a call that names a built-in or site model (`site_models`,
+// none when null) in `name_field` (`name`, "euro" when unset) or sends its
+// own in `definition_field` (`definition`, null when unset), not both.
+// Errors name the field ("start.model: 'eur0' is not a built-in model
+// (...)").
 StatusOr<CallModel> ModelOfCall(const std::optional<std::string>& name,
                                 const v1::PalletModel* definition, const ClientModelLimits& limits,
-                                const std::string& name_field, const std::string& definition_field);
+                                const std::string& name_field, const std::string& definition_field,
+                                const SiteModels* site_models = nullptr);
 
 }  // namespace palletdock
 
