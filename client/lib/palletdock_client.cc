@@ -49,6 +49,14 @@ std::string DescribeStatus(const grpc::Status& status) {
 std::string DescribeCallError(const grpc::Status& status, const std::string& target) {
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
+      // An HTTP/1 server (palletdockd's own /metrics listener, most often)
+      // accepts the connection but answers no HTTP/2.
+      if (status.error_message().find("Failed parsing HTTP/2") != std::string::npos ||
+          status.error_message().find("http1.x") != std::string::npos)
+        return "something answered at " + target +
+               ", but not gRPC: the metrics port? (palletdockd prints its gRPC address as "
+               "'listening on HOST:PORT' and the metrics port after it) [gRPC: " +
+               DescribeStatus(status) + "]";
       return "cannot reach palletdockd at " + target +
              ": nothing answered there (is palletdockd running and listening on that address and "
              "port, with TLS on both sides or neither?) [gRPC: " +

@@ -476,8 +476,9 @@ int RunBench(const std::vector<std::string>& args) {
   const CommandSpec spec = BenchSpec();
   if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("server")) {
-    std::fprintf(stderr, "palletctl bench: --server HOST:PORT is required\n\n%s",
-                 Usage(spec).c_str());
+    std::fprintf(stderr,
+                 "palletctl bench: --server HOST:PORT is required (see palletctl %s --help)\n",
+                 spec.name);
     return kExitBadInput;
   }
   const StatusOr<long long> concurrency = flags.Integer("concurrency", kDefaultConcurrency);

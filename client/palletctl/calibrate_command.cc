@@ -41,6 +41,10 @@ CommandSpec CalibrateSpec() {
       "the image (PnP) and the board's returns within the bearing window; then the\n"
       "closed-form estimate and the Ceres refinement. Writes the intrinsics file's\n"
       "camera with the extrinsics, their RMS and covariance.\n"
+      "colour: fits the colour filter's pallet colour model (docs/formats.md, \"Colour\n"
+      "model\") to images of the site's own pallets and writes it for localize\n"
+      "--colour-model and palletdockd's vision.colour_model_file; its flags are in\n"
+      "palletctl calibrate colour --help.\n"
       "\n",
       {
           {"board", "CxR",
@@ -227,8 +231,10 @@ int RunCalibrate(const std::vector<std::string>& args) {
     if (flags.positional().size() > 1) return BadInput("extrinsics takes no positional arguments");
     return RunExtrinsics(flags);
   }
-  std::fprintf(stderr, "palletctl calibrate: say intrinsics, extrinsics or colour\n\n%s",
-               Usage(spec).c_str());
+  std::fprintf(
+      stderr,
+      "palletctl calibrate: say intrinsics, extrinsics or colour (see palletctl %s --help)\n",
+      spec.name);
   return kExitBadInput;
 }
 

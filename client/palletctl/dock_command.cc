@@ -1,6 +1,7 @@
 // palletctl dock: a truck's live Dock stream against palletdockd, simulated
 // or replayed from a recorded log.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "core/model/builtin_models.h"
 #include "core/model/model_outline.h"
 #include "proto/convert/json_io.h"
+#include "proto/convert/model_adapter.h"
 
 namespace palletdock::palletctl {
 namespace {
@@ -25,7 +27,8 @@ CommandSpec DockSpec() {
   return {"dock",
           "usage: palletctl dock --server HOST:PORT --simulate [--vehicle forklift|diff]\n"
           "                      [--pallet x,y,theta] [--prior-error M,RAD] [--seed N]\n"
-          "                      [--truck ID] [--realtime] [--max-rate N] [--record LOG]\n"
+          "                      [--model NAME|FILE] [--truck ID] [--realtime] [--max-rate N]\n"
+          "                      [--record LOG]\n"
           "                      [--camera-rate HZ] [--box x,y,theta,size_x,size_y]\n"
           "                      [--latency S] [--jitter S] [--loss P] [--plot FILE.png]\n"
           "       palletctl dock --server HOST:PORT --replay LOG\n"
@@ -42,6 +45,11 @@ CommandSpec DockSpec() {
               {"vehicle", "KIND", "forklift (tricycle) or diff (differential drive)", "forklift"},
               {"pallet", "x,y,theta", "true pallet pose in the truck's start frame, m, m, rad",
                "3,0.4,0.15"},
+              {"model", "NAME|FILE",
+               "the pallet: a built-in model, named in the start message, or a model file "
+               "(palletctl model fit writes one), which the simulation draws and the start sends "
+               "as model_definition",
+               "euro"},
               {"prior-error", "M,RAD", "error of the prior the truck sends, m, rad", "0.1,0.05"},
               {"seed", "N", "seed of the vehicle's slip and the scan noise", "1"},
               {"truck", "ID", "truck id of the session", "sim-1"},
@@ -159,6 +167,15 @@ StatusOr<SimulatedTruckOptions> ParseTruckOptions(const CommandLine& flags) {
     if (!p.ok()) return p.status();
     options.pallet = {(*p)[0], (*p)[1], (*p)[2]};
   }
+  if (flags.Has("model")) {
+    const std::string name = *flags.Value("model");
+    StatusOr<PalletModel> model = ResolveModel(name);
+    if (!model.ok())
+      return Status::InvalidArgument(
+          "--model: " + model.status().message() +
+          " (the simulated truck draws the pallet, so a server's site model needs its file here)");
+    options.model = std::move(model).value();
+  }
   if (flags.Has("prior-error")) {
     const StatusOr<std::vector<double>> e = flags.Doubles("prior-error", 2, {1});
     if (!e.ok()) return e.status();
@@ -198,7 +215,9 @@ class DockPlotRecorder {
 
   DockingPlot Finish(const SimulatedTruckOptions& options, const SimulatedTruckResult& r) {
     for (const Pose2d& p : r.trajectory) plot_.driven.push_back(p.Translation());
-    if (const StatusOr<PalletModel> model = BuiltinModel("euro"); model.ok())
+    if (options.model)
+      plot_.pallet = ModelOutline(*options.model, options.pallet);
+    else if (const StatusOr<PalletModel> model = BuiltinModel("euro"); model.ok())
       plot_.pallet = ModelOutline(*model, options.pallet);
     plot_.start = Eigen::Vector2d::Zero();
     plot_.frame = "truck's start frame = odometry frame";
@@ -241,8 +260,9 @@ void PrintReport(const SimulatedTruckOptions& options, const SimulatedTruckResul
   std::printf("truck %s: %s after %.2f s%s%s\n", options.truck_id.c_str(),
               r.final_state.empty() ? "no final state" : r.final_state.c_str(), r.duration,
               r.reason.empty() ? "" : ": ", r.reason.c_str());
-  std::printf("final error: longitudinal %+.4f m, lateral %+.4f m, heading %+.3f deg\n",
-              r.longitudinal_error, r.lateral_error, RadToDeg(r.heading_error));
+  // Millimetres and degrees, as simulate-dock prints them.
+  std::printf("final error: longitudinal %+.1f mm, lateral %+.1f mm, heading %+.3f deg\n",
+              1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error));
   std::printf(
       "messages: %d scans, %d odometry, %d commands; %d localizations (%d re-localizations "
       "applied)\n",
@@ -329,6 +349,15 @@ int Simulate(const CommandLine& flags) {
   return status;
 }
 
+// "final approach" for DOCK_STATE_FINAL_APPROACH: the words the simulated
+// truck's report uses.
+std::string PlainStateName(v1::DockState state) {
+  std::string name = v1::DockState_Name(state);
+  if (name.rfind("DOCK_STATE_", 0) == 0) name = name.substr(11);
+  for (char& c : name) c = c == '_' ? ' ' : static_cast<char>(std::tolower(c));
+  return name;
+}
+
 int Replay(const CommandLine& flags) {
   const std::string path = *flags.Value("replay");
   std::ifstream in(path);
@@ -372,7 +401,7 @@ int Replay(const CommandLine& flags) {
   int commands = 0;
   auto print = [&](const v1::DockResponse& r) {
     if (r.has_state()) {
-      state = v1::DockState_Name(r.state().state());
+      state = PlainStateName(r.state().state());
       std::printf("state %s%s%s\n", state.c_str(), r.state().reason().empty() ? "" : ": ",
                   r.state().reason().c_str());
     } else if (r.has_localization()) {
@@ -404,7 +433,7 @@ int Replay(const CommandLine& flags) {
   stream->CloseSend();
   status = stream->Finish();
   std::printf("%d commands; stream ended: %s\n", commands, client::DescribeStatus(status).c_str());
-  return state == "DOCK_STATE_DOCKED" ? kExitOk : kExitFailure;
+  return state == "docked" ? kExitOk : kExitFailure;
 }
 
 }  // namespace
@@ -414,8 +443,10 @@ int RunDock(const std::vector<std::string>& args) {
   const CommandSpec spec = DockSpec();
   if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("server") || flags.Has("simulate") == flags.Has("replay")) {
-    std::fprintf(stderr, "palletctl dock: give --server and one of --simulate, --replay\n\n%s",
-                 Usage(spec).c_str());
+    std::fprintf(
+        stderr,
+        "palletctl dock: give --server and one of --simulate, --replay (see palletctl %s --help)\n",
+        spec.name);
     return kExitBadInput;
   }
   if (flags.Has("replay") && flags.Has("plot")) {

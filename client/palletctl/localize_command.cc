@@ -39,7 +39,7 @@ CommandSpec LocalizeSpec() {
   return {"localize",
           "usage: palletctl localize (--local | --server HOST:PORT) [--json] [--seed N] "
           "[--range-sigma M]\n"
-          "                          [--monte-carlo N]\n"
+          "                          [--monte-carlo N] [--model NAME|FILE]\n"
           "                          [--image FILE | --image-dir DIR] [--calib FILE]\n"
           "                          [--colour-model FILE] [--plot FILE.png | --plot-dir DIR]\n"
           "                          REQUEST.json...\n"
@@ -60,6 +60,11 @@ CommandSpec LocalizeSpec() {
                std::to_string(defaults.seed)},
               {"range-sigma", "M", "the scanner's range standard uncertainty, metres",
                cli::FormatNumber(defaults.range_sigma)},
+              {"model", "NAME|FILE",
+               "the pallet model of every request instead of the file's \"model\": a built-in "
+               "name, a model file (palletctl model fit writes one; sent inline to a server), or, "
+               "with --server, the name of a site model of the server (palletdockd --model-file, "
+               "config key models.files)"},
               {"monte-carlo", "N",
                "report a Monte Carlo covariance from N (a count) perturbed re-fits instead of the "
                "analytic one"},
@@ -115,7 +120,8 @@ Row MakeRow(const std::string& file, const LocalizeResult& result) {
     if (result.best_rejected) {
       const RejectedCandidate& c = *result.best_rejected;
       std::string blocks;
-      for (const int b : c.blocks_matched) blocks += (blocks.empty() ? "" : ",") + std::to_string(b);
+      for (const int b : c.blocks_matched)
+        blocks += (blocks.empty() ? "" : ",") + std::to_string(b);
       char buffer[160];
       std::snprintf(buffer, sizeof(buffer),
                     " [best rejected: x %.3f m, y %.3f m, theta %.2f deg, match %.2f, blocks "
@@ -225,8 +231,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
 StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
                                           const LocalizeFile& file, const LocalizerOptions& options,
                                           const CameraCalibration* calibration,
-                                          const std::string& image_path,
-                                          const ColourModel* colour) {
+                                          const std::string& image_path, const ColourModel* colour,
+                                          bool site_model) {
   v1::LocalizeCall call;
   if (calibration != nullptr) {
     std::ifstream in(image_path, std::ios::binary);
@@ -239,7 +245,8 @@ StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
     if (colour) *call.mutable_colour_model() = ColourModelToProto(*colour);
   }
   *call.mutable_request() = RequestToProto(file.request, file.model_name);
-  if (!BuiltinModel(file.model_name).ok()) {
+  // A site model goes by name: the server has the file.
+  if (!site_model && !BuiltinModel(file.model_name).ok()) {
     call.mutable_request()->clear_model();
     *call.mutable_model_definition() = ModelToProto(file.model);
   }
@@ -297,12 +304,13 @@ std::optional<int> CheckLocalizeFlags(const CommandSpec& spec, const CommandLine
   if (flags.Has("server") == flags.Has("local")) {
     std::fprintf(stderr,
                  "palletctl localize: give --local (the localizer in this process) or --server "
-                 "HOST:PORT\n\n%s",
-                 Usage(spec).c_str());
+                 "HOST:PORT (see palletctl %s --help)\n",
+                 spec.name);
     return kExitBadInput;
   }
   if (flags.positional().empty()) {
-    std::fprintf(stderr, "palletctl localize: no request files given\n\n%s", Usage(spec).c_str());
+    std::fprintf(stderr, "palletctl localize: no request files given (see palletctl %s --help)\n",
+                 spec.name);
     return kExitBadInput;
   }
   if (flags.Has("plot") && flags.Has("plot-dir")) {
@@ -364,7 +372,42 @@ struct LocalizeSetup {
   // for all its requests: the same options and seed answer each file alike.
   std::optional<Localizer> localizer;
   mutable std::optional<client::PalletdockClient> server;  // a call is not const
+  // --model: its name or path, and the model read from it (none for a
+  // server's site model, which goes by name).
+  std::string model_name;
+  std::optional<PalletModel> model;
 };
+
+// Whether `text` names a file rather than a model: a path separator or a
+// .json ending, or an existing file.
+bool NamesModelFile(const std::string& text) {
+  std::error_code error;
+  return text.find('/') != std::string::npos ||
+         (text.size() > 5 && text.compare(text.size() - 5, 5, ".json") == 0) ||
+         std::filesystem::is_regular_file(text, error);
+}
+
+// --model into `setup`: a built-in name or a file, read here; with
+// --server, another name is one of the server's site models.
+Status ModelFromFlags(const CommandLine& flags, LocalizeSetup* setup) {
+  if (!flags.Has("model")) return Status::Ok();
+  const std::string name = *flags.Value("model");
+  setup->model_name = name;
+  if (flags.Has("server") && !name.empty() && !BuiltinModel(name).ok() && !NamesModelFile(name)) {
+    if (flags.Has("plot") || flags.Has("plot-dir"))
+      return Status::InvalidArgument("--model " + name +
+                                     ": a site model of the server has no blocks here to draw; "
+                                     "give its file to --model for --plot");
+    return Status::Ok();
+  }
+  StatusOr<PalletModel> model = ResolveModel(name);
+  if (!model.ok())
+    return Status::InvalidArgument(
+        "--model: " + model.status().message() +
+        (flags.Has("local") ? "; a server's site model is known with --server only" : ""));
+  setup->model = std::move(model).value();
+  return Status::Ok();
+}
 
 // Localizes the request file `path` (here or on the server), draws its plot
 // when asked and prints its JSON line, or adds its row to `rows`.
@@ -374,6 +417,10 @@ Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vec
   if (!file.ok()) return file.status();
   for (const std::string& warning : file->warnings)
     std::fprintf(stderr, "palletctl localize: warning: %s: %s\n", path.c_str(), warning.c_str());
+  if (!setup.model_name.empty()) {
+    file->model_name = setup.model_name;
+    if (setup.model) file->model = *setup.model;
+  }
   const std::optional<CameraCalibration>& calibration = setup.calibration;
   std::string image_path;
   std::shared_ptr<const ColourPointFilter> vision_filter;
@@ -391,7 +438,8 @@ Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vec
       setup.server
           ? LocalizeOnServer(*setup.server, *file, setup.options,
                              calibration ? &*calibration : nullptr, image_path,
-                             flags.Has("colour-model") ? &setup.colour : nullptr)
+                             flags.Has("colour-model") ? &setup.colour : nullptr,
+                             !setup.model_name.empty() && !setup.model)
           : LocalizeWithVision(*setup.localizer, file->request, file->model, vision_filter);
   if (!result.ok()) return result.status().WithContext(path);
   if (flags.Has("plot") || flags.Has("plot-dir")) {
@@ -447,6 +495,8 @@ int RunLocalize(const std::vector<std::string>& args) {
   if (!options.ok()) return fail(options.status(), kExitBadInput);
   setup.options = *options;
   setup.localizer.emplace(*options);
+  if (const Status model = ModelFromFlags(flags, &setup); !model.ok())
+    return fail(model, kExitBadInput);
   const StatusOr<client::TlsOptions> tls = TlsFromFlags(flags);
   if (!tls.ok()) return fail(tls.status(), kExitBadInput);
   if (flags.Has("server")) setup.server.emplace(*flags.Value("server"), *tls);

@@ -84,7 +84,7 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
     v1::Pose2D* pallet = call.mutable_pallet();
     pallet->set_x(p[0]);
     pallet->set_y(p[1]);
-    pallet->set_theta(p[2]);
+    pallet->set_theta(NormalizeAngle(p[2]));  // every reported angle is in (-pi, pi]
     call.set_standoff(docking.standoff);
     call.set_final_approach_length(docking.final_approach_length);
   }
@@ -92,6 +92,30 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
   call.mutable_vehicle()->set_max_curvature_rate(options.limits.max_curvature_rate);
   call.set_sample_step(sample_step);
   return call;
+}
+
+// The planner's reasons name its limits as the code holds them
+// (limits.max_curvature); a user sets them as this command's flags and the
+// server's config keys, so those are named instead.
+std::string WithFlagNames(std::string reason) {
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"limits.max_curvature_rate",
+                                            "the curvature rate limit (--max-curvature-rate; "
+                                            "palletdockd config key planner.max_curvature_rate)"},
+        {"limits.max_curvature",
+         "the curvature limit (--max-curvature; palletdockd config key "
+         "planner.max_curvature)"}}) {
+    for (size_t at = reason.find(from); at != std::string::npos; at = reason.find(from, at)) {
+      // limits.max_curvature is a prefix of limits.max_curvature_rate.
+      if (reason.compare(at, from.size() + 1, from + "_") == 0) {
+        at += from.size();
+        continue;
+      }
+      reason.replace(at, from.size(), to);
+      at += to.size();
+    }
+  }
+  return reason;
 }
 
 // Bad input: the message on stderr, exit status 2.
@@ -161,7 +185,7 @@ std::optional<int> PlanOnServer(const CommandLine& flags, const PlanRequest& req
     return status.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? kExitBadInput : kExitFailure;
   }
   if (!reply.feasible()) {
-    std::fprintf(stderr, "palletctl plan: %s\n", reply.reason().c_str());
+    std::fprintf(stderr, "palletctl plan: %s\n", WithFlagNames(reply.reason()).c_str());
     return kExitFailure;
   }
   if (flags.Has("json")) {
@@ -192,8 +216,9 @@ std::optional<int> PlanLocally(const CommandLine& flags, const PlanRequest& requ
   }
   const StatusOr<std::vector<double>> p = flags.Doubles("pallet", 3, {2});
   if (!p.ok()) return BadInput(p.status());
+  // Every angle reported is in (-pi, pi], the goal's too.
   const StatusOr<DockingGoal> docking_goal =
-      ComputeDockingGoal({(*p)[0], (*p)[1], (*p)[2]}, request.docking);
+      ComputeDockingGoal({(*p)[0], (*p)[1], NormalizeAngle((*p)[2])}, request.docking);
   if (!docking_goal.ok()) return BadInput(docking_goal.status());
   planned->goal = docking_goal->entry;
   planned->path = PlanDockingPath(solver, request.start, *docking_goal);
@@ -240,8 +265,9 @@ int RunPlan(const std::vector<std::string>& args) {
   if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (flags.Has("server") == flags.Has("local")) {
     std::fprintf(stderr,
-                 "palletctl plan: give --local (plan in this process) or --server HOST:PORT\n\n%s",
-                 Usage(spec).c_str());
+                 "palletctl plan: give --local (plan in this process) or --server HOST:PORT "
+                 "(see palletctl %s --help)\n",
+                 spec.name);
     return kExitBadInput;
   }
   if (!flags.positional().empty()) {
@@ -259,7 +285,8 @@ int RunPlan(const std::vector<std::string>& args) {
                                                           : PlanLocally(flags, *request, &planned))
     return *done;
   if (!planned.path.ok()) {
-    std::fprintf(stderr, "palletctl plan: %s\n", planned.path.status().message().c_str());
+    std::fprintf(stderr, "palletctl plan: %s\n",
+                 WithFlagNames(planned.path.status().message()).c_str());
     return planned.path.status().code() == StatusCode::kInvalidArgument ? kExitBadInput
                                                                         : kExitFailure;
   }

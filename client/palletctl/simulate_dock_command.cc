@@ -241,8 +241,10 @@ int RunSimulateDock(const std::vector<std::string>& args) {
   const CommandSpec spec = SimulateDockSpec();
   if (const std::optional<int> done = ParseCommandLine(spec, args, &flags)) return *done;
   if (!flags.Has("local")) {
-    std::fprintf(stderr, "palletctl simulate-dock: give --local to simulate in this process\n\n%s",
-                 Usage(spec).c_str());
+    std::fprintf(stderr,
+                 "palletctl simulate-dock: give --local to simulate in this process (see palletctl "
+                 "%s --help)\n",
+                 spec.name);
     return kExitBadInput;
   }
   const StatusOr<SimulateDockRun> run = ParseRun(flags);

@@ -49,7 +49,7 @@ struct Settings {
 CommandSpec SimulateScanSpec() {
   const Settings defaults;
   return {"simulate-scan",
-          "usage: palletctl simulate-scan --kind KIND --seed N --out DIR [--count M] [--scans K]\n"
+          "usage: palletctl simulate-scan --kind KIND --out DIR [--seed N] [--count M] [--scans K]\n"
           "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
           "                               [--range-noise M] [--no-prior] [--image]\n"
           "                               [--pallet-look LOOK] [--brightness B]\n"
@@ -67,7 +67,8 @@ CommandSpec SimulateScanSpec() {
                "edge-on; blocked: a pallet with a pipe or box in front of its fork openings; "
                "neither of the last two is to be accepted)"},
               {"seed", "N",
-               "seed of the first scene, an integer >= 0; the same seed gives the same files"},
+               "seed of the first scene, an integer >= 0; the same seed gives the same files",
+               "1"},
               {"out", "DIR", "directory to write to"},
               {"count", "M", "scenes to write, a count", std::to_string(defaults.count)},
               {"scans", "K", "scans per request, averaged by the localizer, a count",
@@ -110,8 +111,8 @@ Status ReadSceneFlags(const CommandLine& flags, Settings* s) {
   if (!parsed_kind.ok()) return parsed_kind.status().WithContext("--kind");
   s->kind = *parsed_kind;
 
-  if (!flags.Has("seed")) return Status::InvalidArgument("--seed is required (see --help)");
-  const StatusOr<long long> seed = flags.Integer("seed", 0);
+  // Defaults to 1, as every other command's --seed does.
+  const StatusOr<long long> seed = flags.Integer("seed", 1);
   if (!seed.ok()) return seed.status();
   if (*seed < 0) return Status::InvalidArgument("--seed: must be >= 0");
   s->seed = static_cast<std::uint64_t>(*seed);

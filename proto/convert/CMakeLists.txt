@@ -15,6 +15,7 @@ target_sources(palletdock_proto PRIVATE
   path_adapter.cc
   pose_adapter.cc
   request_files.cc
+  ros_message_request.cc
   scan_adapter.cc
   vehicle_adapter.cc
 )

@@ -171,6 +171,44 @@ Status ParseQuoted(const std::string& quoted, google::protobuf::Message* message
   return Status::InvalidArgument(error);
 }
 
+// The first word outside strings that spells a non-finite number in a way
+// JSON and its readers do not (inf, -inf, .inf, nan, INF, ...), with its line
+// (from 1); nullopt when there is none. Protobuf's syntax error on one quotes
+// the rewritten text, which is not what the file says.
+std::optional<std::pair<std::string, int>> UnreadableNonFinite(std::string_view json) {
+  int line = 1;
+  size_t i = 0;
+  while (i < json.size()) {
+    const char c = json[i];
+    if (c == '\n') ++line;
+    if (c == '"') {
+      ++i;
+      while (i < json.size() && json[i] != '"') i += (json[i] == '\\') ? 2 : 1;
+      ++i;
+      continue;
+    }
+    if (std::isalpha(static_cast<unsigned char>(c))) {
+      size_t start = i;
+      while (start > 0 &&
+             (json[start - 1] == '-' || json[start - 1] == '+' || json[start - 1] == '.'))
+        --start;
+      size_t end = i;
+      while (end < json.size() && IsWordChar(json[end])) ++end;
+      std::string word(json.substr(i, end - i));
+      std::string lower = word;
+      for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      const std::string spelled(json.substr(start, end - start));
+      const bool accepted = spelled == "NaN" || spelled == "Infinity" || spelled == "-Infinity";
+      if (!accepted && (lower == "inf" || lower == "infinity" || lower == "nan"))
+        return std::pair{spelled, line};
+      i = end;
+      continue;
+    }
+    ++i;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string QuoteNonFiniteNumbers(std::string_view json) {
@@ -229,7 +267,15 @@ std::string QuoteNonFiniteNumbers(std::string_view json) {
 }
 
 Status JsonToMessage(std::string_view json, google::protobuf::Message* message) {
-  return ParseQuoted(QuoteNonFiniteNumbers(json), message);
+  Status status = ParseQuoted(QuoteNonFiniteNumbers(json), message);
+  if (!status.ok() && status.message().rfind("malformed JSON", 0) == 0) {
+    if (const auto word = UnreadableNonFinite(json))
+      return Status::InvalidArgument("malformed JSON: '" + word->first + "' (line " +
+                                     std::to_string(word->second) +
+                                     ") is not a JSON number: use Infinity, -Infinity, NaN or "
+                                     "null (in ranges, a no-return)");
+  }
+  return status;
 }
 
 StatusOr<std::string> ReadTextFile(const std::string& path, std::size_t max_bytes) {

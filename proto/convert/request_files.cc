@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <utility>
 
 #include "core/geometry/angle.h"
@@ -13,10 +14,14 @@
 #include "proto/convert/localize_adapter.h"
 #include "proto/convert/model_adapter.h"
 #include "proto/convert/pose_adapter.h"
+#include "proto/convert/ros_message_request.h"
 
 namespace palletdock {
 
 namespace {
+
+// Farther than this, a range_max is not metres (1 km).
+constexpr double kMaxPlausibleRange = 1000.0;
 
 std::string Format(const char* format, double a, double b = 0.0) {
   char buffer[160];
@@ -30,6 +35,16 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request) {
   std::vector<std::string> warnings;
   for (size_t i = 0; i < request.scans.size(); ++i) {
     const LaserScan& scan = request.scans[i];
+    // range_max in millimetres too: then the ranges all fit, and nothing
+    // but this says why no point lies near the prior. No scanner a truck
+    // carries reaches a kilometre.
+    if (scan.range_max > kMaxPlausibleRange) {
+      warnings.push_back("scans[" + std::to_string(i) +
+                         "].range_max: " + Format("%g", scan.range_max) +
+                         " m, farther than any LIDAR reaches: the scan looks like millimetres "
+                         "(ranges, range_min and range_max are metres: divide them by 1000)");
+      break;
+    }
     int finite = 0, beyond = 0, fit_as_mm = 0;
     for (const double r : scan.ranges) {
       if (!std::isfinite(r)) continue;
@@ -64,15 +79,39 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request) {
 
 StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
   v1::LocalizeRequest proto;
-  if (Status s = ReadJsonFile(path, &proto); !s.ok()) return s;
+  StatusOr<std::string> text = ReadTextFile(path, kMaxJsonFileBytes);
+  if (!text.ok()) return text.status().WithContext(path);
+  std::vector<std::string> notes;
+  std::string ros_kind;  // what the file is when it was read as a ROS message
+  // An error in a file read as a ROS message says how it was read, since its
+  // field paths (scans[0]...) are the request's, not the file's.
+  auto in_file = [&](const Status& s) {
+    return ros_kind.empty() ? s.WithContext(path)
+                            : Status(s.code(), s.message() + " (the file is " + ros_kind + ")")
+                                  .WithContext(path);
+  };
+  if (Status s = JsonToMessage(*text, &proto); !s.ok()) {
+    // A ROS message saved as it came (docs/formats.md, "Scans straight from
+    // ROS") is read as the request it stands for.
+    const std::optional<RosRequestText> ros = RequestFromRosMessage(*text);
+    if (!ros) {
+      const std::string yaml = YamlHint(*text);
+      return (yaml.empty() ? s : Status::InvalidArgument(s.message() + "; " + yaml))
+          .WithContext(path);
+    }
+    proto.Clear();
+    ros_kind = ros->kind;
+    if (Status r = JsonToMessage(ros->json, &proto); !r.ok()) return in_file(r);
+    notes.push_back(ros->note);
+  }
   if (proto.scans_size() > kMaxScansPerRequest)
     return Status::InvalidArgument("scans: " + std::to_string(proto.scans_size()) +
                                    " scans, more than the limit of " +
                                    std::to_string(kMaxScansPerRequest))
         .WithContext(path);
   StatusOr<LocalizeRequest> request = RequestFromProto(proto);
-  if (!request.ok()) return request.status().WithContext(path);
-  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return s.WithContext(path);
+  if (!request.ok()) return in_file(request.status());
+  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return in_file(s);
 
   if (proto.has_model() && proto.model().empty())
     return Status::InvalidArgument("model: empty (leave it out for the default '" +
@@ -85,6 +124,7 @@ StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
       ResolveModel(model_name, std::filesystem::path(path).parent_path().string());
   if (!model.ok()) return model.status().WithContext("model").WithContext(path);
   std::vector<std::string> warnings = UnitWarnings(*request);
+  warnings.insert(warnings.begin(), notes.begin(), notes.end());
   return LocalizeFile{std::move(request).value(), std::move(model).value(), std::move(model_name),
                       std::move(warnings)};
 }

@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "core/geometry/angle.h"
+
 namespace palletdock {
 namespace {
 
@@ -56,6 +58,13 @@ StatusOr<LaserScan> ScanFromProto(const v1::LaserScan& scan) {
   if (!scan.has_angle_increment()) return Status::InvalidArgument("angle_increment: missing");
   if (!scan.has_range_min()) return Status::InvalidArgument("range_min: missing");
   if (!scan.has_range_max()) return Status::InvalidArgument("range_max: missing");
+  // Core's check gives the range only; beyond 2 pi the angle is most often
+  // in degrees, as angle_max's check below says too.
+  if (std::isfinite(scan.angle_min()) && std::abs(scan.angle_min()) > 2.0 * kPi)
+    return Status::InvalidArgument("angle_min: " + Format("%.7g", scan.angle_min()) +
+                                   " is not an angle in [-2 pi, 2 pi] rad (degrees? " +
+                                   Format("%.7g", scan.angle_min()) + " deg is " +
+                                   Format("%.7g", DegToRad(scan.angle_min())) + " rad)");
   LaserScan out;
   out.angle_min = scan.angle_min();
   out.angle_increment = scan.angle_increment();

@@ -69,3 +69,20 @@ if(PALLETDOCK_PYTHON3)
                    "${CMAKE_CXX_COMPILER_LAUNCHER}")
   set_tests_properties(client.installed_package PROPERTIES TIMEOUT 600)
 endif()
+
+# Site models end to end: localize --model, dock --model, palletdockd
+# --model-file and models.files.
+palletdock_add_test(palletctl_site_model_test palletctl_site_model_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(palletctl_site_model_test PRIVATE
+  PALLETCTL_PATH="$<TARGET_FILE:palletctl>" PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
+  PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(palletctl_site_model_test palletctl palletdockd)
+
+# The error messages and small inconsistencies of issue 29, each as a user
+# meets it (palletctl and palletdockd as built).
+palletdock_add_test(palletctl_error_messages_test palletctl_error_messages_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(palletctl_error_messages_test PRIVATE
+  PALLETCTL_PATH="$<TARGET_FILE:palletctl>" PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(palletctl_error_messages_test palletctl palletdockd)

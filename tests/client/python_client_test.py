@@ -94,6 +94,22 @@ class PythonClientTest(unittest.TestCase):
         self.assertTrue(found.accepted, found.reason)
         self.assert_truth(found.pose)
 
+    def test_a_bare_laser_scan_file_is_a_one_scan_request(self):
+        # One scan as rosbridge prints it, bare and in its envelope, saved as
+        # the request file (palletctl reads the same files: palletctl_ros_scan_test).
+        with open(ROS_SCENE) as f:
+            scan = json.load(f)["scans"][0]
+        with tempfile.TemporaryDirectory() as directory:
+            for name, message in [("bare.json", scan),
+                                  ("envelope.json", {"op": "publish", "topic": "/scan",
+                                                     "msg": scan})]:
+                path = os.path.join(directory, name)
+                with open(path, "w") as f:
+                    json.dump(message, f)
+                found = self.client.localize_file(path, seed=1)
+                self.assertTrue(found.accepted, (name, found.reason))
+                self.assert_truth(found.pose)
+
     def test_plan_to_the_pallet_ends_at_its_docking_goal(self):
         found = self.client.localize_file(SCENE, seed=1)
         self.assertTrue(found.accepted, found.reason)

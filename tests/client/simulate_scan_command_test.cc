@@ -107,7 +107,7 @@ TEST_F(SimulateScanCommandTest, BadOptionsExitWithBadInput) {
   const std::vector<std::vector<std::string>> cases = {
       {"--kind", "crowded", "--seed", "1"},
       {"--seed", "1"},
-      {"--kind", "clean"},
+      {"--kind", "clean", "--seed", "one"},
       {"--kind", "clean", "--seed", "-1"},
       {"--kind", "clean", "--seed", "1", "--count", "0"},
       {"--kind", "clean", "--seed", "1", "--scans", "1000"},

@@ -546,10 +546,12 @@ TEST_F(ServerTest, SimulatedTruckDocksThroughPalletctl) {
   const size_t at = out.find("final error:");
   ASSERT_NE(at, std::string::npos);
   ASSERT_EQ(std::sscanf(out.c_str() + at,
-                        "final error: longitudinal %lf m, lateral %lf m, heading %lf deg",
+                        "final error: longitudinal %lf mm, lateral %lf mm, heading %lf deg",
                         &longitudinal, &lateral, &heading_deg),
             3)
       << out;
+  longitudinal /= 1000.0;  // as simulate-dock, dock prints millimetres
+  lateral /= 1000.0;
   // The truth is the simulator's, the goal computed from the true pallet.
   // Without --realtime the truck steps as fast as commands come back while
   // re-localizations finish on the server's clock, so under a loaded machine

@@ -18,10 +18,10 @@ grpc_python_plugin).
 from palletdock.client import (Client, ConnectionError, Localization, PlannedPath, Pose,
                                Posture, RequestError, ServerError)
 from palletdock.request_files import (load_request_file, localize_call_from_request,
-                                      request_from_ros_scans)
+                                      request_from_ros_message, request_from_ros_scans)
 
 __all__ = [
     "Client", "ConnectionError", "Localization", "PlannedPath", "Pose", "Posture",
     "RequestError", "ServerError", "load_request_file", "localize_call_from_request",
-    "request_from_ros_scans",
+    "request_from_ros_message", "request_from_ros_scans",
 ]

@@ -40,9 +40,32 @@ def _protobuf_json(value, key=None):
 
 def _unwrap_ros(scan):
     # A scan copied from rosbridge's output with its envelope still on.
-    if isinstance(scan, dict) and "msg" in scan and set(scan) <= _ENVELOPE_KEYS:
+    if (isinstance(scan, dict) and isinstance(scan.get("msg"), dict)
+            and set(scan) <= _ENVELOPE_KEYS):
         return scan["msg"]
     return scan
+
+
+def _is_laser_scan(message):
+    return (isinstance(message, dict) and "ranges" in message and "scans" not in message
+            and ("angle_min" in message or "angleMin" in message))
+
+
+def request_from_ros_message(message):
+    """The request a file stands for when it is a ROS message, as palletctl reads it.
+
+    A bare sensor_msgs/LaserScan (rosbridge's JSON of it, or
+    message_to_ordereddict's), or one in a rosbridge envelope {"op":
+    "publish", "msg": {...}}, is a one-scan request without a prior (the
+    pallet is detected); a request's scans may be envelopes too. Anything
+    else is returned as it is.
+    """
+    message = _unwrap_ros(message)
+    if _is_laser_scan(message):
+        return {"scans": [message]}
+    if isinstance(message, dict) and isinstance(message.get("scans"), list):
+        message = dict(message, scans=[_unwrap_ros(s) for s in message["scans"]])
+    return message
 
 
 def request_from_ros_scans(scans, prior=None, search=None, model=None):
@@ -71,7 +94,7 @@ def localize_call_from_request(request, base_dir=".", seed=None, range_sigma=Non
     relative to `base_dir` and sent inline, because the server never opens
     files a caller names.
     """
-    request = _protobuf_json(request)
+    request = _protobuf_json(request_from_ros_message(request))
     call = palletdock_service_pb2.LocalizeCall()
     model = request.get("model")
     if isinstance(model, str) and (model.endswith(".json") or "/" in model):
@@ -111,5 +134,5 @@ def load_request_file(path, seed=None, range_sigma=None):
         raise RequestError("%s: %s" % (path, e)) from None
 
 
-__all__ = ["RequestError", "request_from_ros_scans", "localize_call_from_request",
-           "load_request_file"]
+__all__ = ["RequestError", "request_from_ros_scans", "request_from_ros_message",
+           "localize_call_from_request", "load_request_file"]
