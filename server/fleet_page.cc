@@ -83,6 +83,12 @@ FleetSnapshot FleetPage::Snapshot() {
       if (family.name == "palletdock_stream_messages_received_total")
         sample.stream_messages += m.counter.value;
       if (family.name == "palletdock_work_rejected_total") sample.rejected += m.counter.value;
+      if (family.name == "palletdock_dockings_total") {
+        std::string state;
+        Label(m, "state", &state);
+        if (state == "docked") snapshot.dockings.docked += m.counter.value;
+        if (state == "aborted") snapshot.dockings.aborted += m.counter.value;
+      }
       if (family.name == "palletdock_requests_total") {
         std::string rpc;
         Label(m, "rpc", &rpc);
@@ -91,9 +97,14 @@ FleetSnapshot FleetPage::Snapshot() {
     }
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  // Samples are taken only when the page is asked for, so after a quiet
+  // spell the oldest one may be far older than the window: those go, and
+  // the rates then start anew (window 0), never spanning more than
+  // kRateWindow (docs/api.md).
+  while (!samples_.empty() && sample.time - samples_.front().time > kRateWindow)
+    samples_.pop_front();
   if (samples_.empty() || sample.time - samples_.back().time >= kSampleInterval)
     samples_.push_back(sample);
-  while (samples_.size() > 2 && sample.time - samples_[1].time >= kRateWindow) samples_.pop_front();
   const CounterSample& first = samples_.front();
   const double window = std::chrono::duration<double>(sample.time - first.time).count();
   if (window > 0.0) {

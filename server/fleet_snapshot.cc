@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "server/fleet_outcome.h"
+
 namespace palletdock::server {
 namespace {
 
@@ -188,6 +190,8 @@ void Truck(Json& j, const TruckView& t) {
   j.String(t.truck_id);
   j.Key("state");
   j.String(t.state);
+  j.Key("outcome");
+  j.String(FleetOutcome(t));
   j.Key("reason");
   j.String(t.reason);
   j.Key("parked");
@@ -267,6 +271,27 @@ std::string FleetJson(const FleetSnapshot& snapshot, size_t max_events) {
   j.Number(snapshot.rates.stream_messages, 1);
   j.Key("rejected_per_second");
   j.Number(snapshot.rates.rejected, 2);
+  j.Close('}');
+  // The page's summary: the live dockings as listed, the ended ones since start.
+  int localizing = 0, docking = 0, parked = 0;
+  for (const TruckView& t : snapshot.trucks) {
+    const std::string outcome = FleetOutcome(t);
+    localizing += outcome == "localizing";
+    docking += outcome == "docking";
+    parked += outcome == "parked";
+  }
+  j.Key("dockings");
+  j.Open('{');
+  j.Key("localizing");
+  j.Int(localizing);
+  j.Key("docking");
+  j.Int(docking);
+  j.Key("parked");
+  j.Int(parked);
+  j.Key("docked");
+  j.Number(snapshot.dockings.docked, 0);
+  j.Key("aborted");
+  j.Number(snapshot.dockings.aborted, 0);
   j.Close('}');
   j.Key("trucks");
   j.Open('[');

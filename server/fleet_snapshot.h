@@ -25,6 +25,13 @@ struct RequestRates {
   double rejected = 0.0;                   // work refused (queue full) per s
 };
 
+// Dockings by how they stand: the live ones now, the ended ones since the
+// server started (the palletdock_dockings_total counter).
+struct DockingCounts {
+  double docked = 0.0;
+  double aborted = 0.0;
+};
+
 // Everything /fleet.json reports (docs/api.md "Fleet page JSON").
 struct FleetSnapshot {
   double now = 0.0;  // s since the Unix epoch
@@ -32,6 +39,7 @@ struct FleetSnapshot {
   std::vector<TruckView> trucks;  // live first (by truck id), then ended, newest first
   WorkLoad work;
   RequestRates rates;
+  DockingCounts dockings;
 };
 
 // The snapshot as the JSON document of docs/api.md, events of all trucks

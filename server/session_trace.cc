@@ -79,6 +79,9 @@ void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
       if (state == view_.state && (reason.empty() || reason == "resumed")) continue;
       view_.state = state;
       view_.reason = reason;
+      // Docked or aborted, the truck stands: the last command's speed is
+      // not what it does now.
+      if (state == "docked" || state == "aborted") view_.speed = 0.0;
       AddEvent("state", reason);
     } else if (response.has_path()) {
       std::vector<Eigen::Vector2d> path;
@@ -88,7 +91,7 @@ void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
       const v1::DockCommand& c = response.command();
       const Pose2d estimate{c.estimate().x(), c.estimate().y(), c.estimate().theta()};
       view_.estimate = estimate;
-      view_.speed = c.speed();
+      view_.speed = view_.state == "docked" || view_.state == "aborted" ? 0.0 : c.speed();
       view_.remaining = c.remaining();
       view_.lateral_error = c.lateral_error();
       if (commands_++ % trajectory_stride_ != 0) continue;
@@ -182,7 +185,9 @@ void SessionTrace::Ended(const std::string& why) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (view_.ended) return;
   view_.ended = true;
+  view_.ended_why = why;
   view_.parked = false;
+  view_.speed = 0.0;
   // A docking that ended by itself has its state event already.
   if (!why.empty()) AddEvent("ended", why);
 }

@@ -60,12 +60,13 @@ struct TruckView {
   std::string reason;    // of the last state change
   bool parked = false;   // its stream broke; kept for a resume
   bool ended = false;    // over for good (kept for a while for the page)
+  std::string ended_why;  // why the server dropped it ("" when it ended by itself)
   double started = 0.0;  // s since the Unix epoch
   double updated = 0.0;
   // The estimate of the last command (odometry frame), with its speed and
   // following errors.
   std::optional<Pose2d> estimate;
-  double speed = 0.0;                        // m/s
+  double speed = 0.0;                        // m/s; 0 once docked, aborted or ended
   double remaining = 0.0;                    // m of path left
   double lateral_error = 0.0;                // m
   std::vector<Eigen::Vector2d> path;         // planned, odometry frame, at most kMaxPathPoints

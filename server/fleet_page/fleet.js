@@ -132,6 +132,45 @@ function drawMap(t) {
   return svg;
 }
 
+// What each outcome code of fleet.json (trucks[].outcome, docs/api.md) means
+// to a supervisor; the server derives the code in one place
+// (server/fleet_outcome.cc). An unknown code is shown as it is.
+const OUTCOME_WORDS = {
+  localizing: 'finding the pallet',
+  docking: 'driving to the pallet',
+  parked: 'link to the truck lost: waiting for it to reconnect',
+  docked: 'docked: the forks are in',
+  pallet_not_found: 'aborted: no pallet found where it was expected',
+  no_docking_goal: 'aborted: the pallet cannot be entered from where it stands',
+  no_path: 'aborted: no drivable path to the pallet',
+  controller_failed: 'aborted: the steering could not follow the path',
+  cancelled_by_truck: 'cancelled by the truck',
+  stream_closed: 'stopped: the truck ended the docking',
+  idle_timeout: 'aborted: the truck went silent',
+  rate_limited: 'aborted: the truck sent messages too fast',
+  bad_input: 'aborted: the truck sent data the server cannot use',
+  not_resumed: 'lost: the truck did not reconnect in time',
+  replaced: 'replaced: the truck started a new docking',
+  aborted: 'aborted',
+};
+const GOOD_OUTCOMES = new Set(['docked']);
+const LIVE_OUTCOMES = new Set(['localizing', 'docking', 'parked']);
+
+// The localizer's verdict on the last localization (LocalizeVerdict), when
+// fleet.json carries one.
+const VERDICT_WORDS = {
+  pickable: 'pallet pickable',
+  blocked: 'pallet blocked: something stands in front of its fork openings',
+  no_entry_in_view: 'pallet seen, but no fork entry faces the truck',
+  nothing_found: 'no pallet in view',
+};
+
+// The RPCs of the rates tile in words.
+const RPC_WORDS = {
+  Localize: 'localizations', PlanPath: 'path plans', Dock: 'dockings',
+  Check: 'health checks', Watch: 'health watches', ServerReflectionInfo: 'reflection',
+};
+
 function fmt(v, digits, unit) {
   if (v === null || v === undefined) return '–';
   const text = (Math.abs(v) < 0.5 * 10 ** -digits ? 0 : v).toFixed(digits);  // no "-0.0"
@@ -145,11 +184,19 @@ function ago(now, time) {
 
 function truckCard(t, now) {
   const state = t.parked ? 'parked' : t.state;
+  const outcome = t.outcome || state;
   const card = el('article', {class: 'truck' + (t.ended ? ' ended' : ''), 'data-truck': t.truck_id,
-                              'data-state': t.state});
+                              'data-state': t.state, 'data-outcome': outcome});
   card.append(el('h2', {}, el('span', {class: 'id'}, t.truck_id),
                  el('span', {class: 'state ' + state}, state.replace('_', ' '))));
+  const good = GOOD_OUTCOMES.has(outcome), live = LIVE_OUTCOMES.has(outcome);
+  card.append(el('p', {class: 'outcome' + (good ? ' good' : live ? '' : ' bad')},
+                 OUTCOME_WORDS[outcome] || outcome));
   const l = t.last_localization;
+  // The place for the localizer's verdict (empty, so hidden, until
+  // fleet.json carries last_localization.verdict).
+  const verdict = l && l.verdict ? (VERDICT_WORDS[l.verdict] || l.verdict) : '';
+  card.append(el('p', {class: 'verdict', 'data-verdict': (l && l.verdict) || ''}, verdict));
   const facts = [
     ['speed', fmt(t.speed, 2, 'm/s')], ['path left', fmt(t.remaining, 2, 'm')],
     ['lateral error', fmt(t.lateral_error * 100, 1, 'cm')],
@@ -161,10 +208,10 @@ function truckCard(t, now) {
   const dl = el('dl', {class: 'facts'});
   for (const [k, v] of facts) dl.append(el('div', {}, el('dt', {}, k), el('dd', {}, v)));
   card.append(dl);
+  // The server's own sentence, for the engineer, behind the plain words.
   const why = t.reason || (l && !l.accepted ? l.reason : '');
   if (why && t.state !== 'following' && t.state !== 'final_approach')
-    card.append(el('p', {class: 'reason' + (t.state === 'aborted' || (l && !l.accepted) ? ' bad' : '')},
-                   why));
+    card.append(el('details', {class: 'why'}, el('summary', {}, 'details'), why));
   const drawings = el('div', {class: 'drawings'});
   drawings.append(el('figure', {}, l ? drawLocalization(l) : el('svg:svg', {
     viewBox: `0 0 ${SIZE} ${SIZE}`, class: 'localization'}),
@@ -182,8 +229,17 @@ function render(fleet) {
       `${Math.min(100, 100 * fleet.work.queued / Math.max(1, fleet.work.capacity))}%`;
   document.getElementById('busy').textContent = `${fleet.work.busy} / ${fleet.work.workers}`;
   const rates = Object.entries(fleet.rates.requests_per_second)
-      .map(([rpc, r]) => `${rpc} ${r.toFixed(1)}`).join(', ');
-  document.getElementById('rates').textContent = rates || '0';
+      .filter(([, r]) => r > 0)
+      .map(([rpc, r]) => `${RPC_WORDS[rpc] || rpc} ${r.toFixed(1)}`).join(', ');
+  document.getElementById('rates').textContent = rates || 'none';
+  document.getElementById('rates-label').textContent =
+      `calls / s (last ${fleet.rates.window_seconds.toFixed(0)} s)`;
+  if (fleet.dockings) {
+    const d = fleet.dockings;
+    document.getElementById('count-docking').textContent = String(d.localizing + d.docking + d.parked);
+    document.getElementById('count-docked').textContent = String(d.docked);
+    document.getElementById('count-aborted').textContent = String(d.aborted);
+  }
   document.getElementById('stream-rate').textContent =
       fleet.rates.stream_messages_per_second.toFixed(0);
   document.getElementById('version').textContent = `palletdockd ${fleet.version}`;

@@ -164,6 +164,28 @@ return {
 """
 
 
+# The plain-words parts of every card, and the summary tiles.
+MIXED = """
+const cards = [...document.querySelectorAll('article.truck')];
+const fact = (card, name) => {
+  for (const div of card.querySelectorAll('.facts div'))
+    if (div.querySelector('dt').textContent === name) return div.querySelector('dd').textContent;
+  return null;
+};
+const by = (f) => Object.fromEntries(cards.map((c) => [c.dataset.truck, f(c)]));
+return {
+  outcomes: by((c) => [c.dataset.outcome, c.querySelector('.outcome').textContent]),
+  speed: by((c) => fact(c, 'speed')),
+  why: by((c) => (c.querySelector('details.why') || {textContent: ''}).textContent),
+  verdict_slots: document.querySelectorAll('article.truck p.verdict').length,
+  count_docking: document.getElementById('count-docking').textContent,
+  count_docked: document.getElementById('count-docked').textContent,
+  count_aborted: document.getElementById('count-aborted').textContent,
+  rates: document.getElementById('rates').textContent,
+};
+"""
+
+
 def angle_difference(a, b):
     return math.atan2(math.sin(a - b), math.cos(a - b))
 
@@ -261,6 +283,81 @@ class FleetPageBrowserTest(unittest.TestCase):
                  if e["truck_id"] == TRUCK]
         self.assertEqual(kinds, [("started", "localizing"), ("state", "following"),
                                  ("state", "final_approach"), ("state", "docked")])
+
+    def test_mixed_fleet_in_plain_words(self):
+        """A docking truck, one aborted (a box stands before its pallet's fork
+        openings) and one docked: the page names each outcome in plain words,
+        counts them, shows the ended ones standing, and is photographed for
+        the docs (docs/images/fleet-page.png is this test's screenshot)."""
+        server = Server()
+        browser = WebDriver(1200, 1250)
+        live = None
+        try:
+            browser.open(server.http + "/")
+            wait_for("the first update", lambda: browser.js(
+                "return Number(document.body.dataset.updates) > 0"), 20)
+            self.assertTrue(browser.js("return document.getElementById('legend').open"),
+                            "the legend is open")
+            ended = {
+                # The box hides the rows behind the front face: not a pallet.
+                "blocked-1": ["--box", "2.55,0.4,0,0.25,0.9"],
+                "done-1": ["--pallet", "2.8,-0.3,-0.1"],
+            }
+            for truck, flags in ended.items():
+                subprocess.run([PALLETCTL, "dock", "--server", server.address, "--simulate",
+                                "--truck", truck, *flags], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL, timeout=120)
+            live = subprocess.Popen(
+                [PALLETCTL, "dock", "--server", server.address, "--simulate", "--realtime",
+                 "--truck", "live-1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            wait_for("live-1 following on the page", lambda: (
+                lambda c: c if c and c["state"] in ("following", "final_approach")
+                and c["trajectory"] else None)(browser.js(CARD, "live-1")), 60)
+            page = browser.js(MIXED)
+            self.assertEqual(page["outcomes"]["blocked-1"],
+                             ["pallet_not_found", "aborted: no pallet found where it was expected"],
+                             page)
+            self.assertEqual(page["outcomes"]["done-1"], ["docked", "docked: the forks are in"],
+                             page)
+            self.assertEqual(page["outcomes"]["live-1"][0], "docking", page)
+            self.assertEqual(page["speed"]["blocked-1"], "0.00 m/s", page)
+            self.assertEqual(page["speed"]["done-1"], "0.00 m/s", page)
+            self.assertEqual((page["count_docking"], page["count_docked"], page["count_aborted"]),
+                             ("1", "1", "1"), page)
+            self.assertTrue(page["verdict_slots"] == 3, page)
+            self.assertNotIn("Dock ", page["rates"], "rates in words, not RPC names")
+            self.assertIn("dockings", page["rates"], page)
+            # The server's sentence stays one click away, behind the words.
+            self.assertIn("pallet not found after 3 localizations", page["why"]["blocked-1"])
+            fleet = json.loads(http_get(server.http + "/fleet.json")[2])
+            by_id = {t["truck_id"]: t for t in fleet["trucks"]}
+            self.assertEqual(by_id["blocked-1"]["speed"], 0.0)
+            self.assertEqual(fleet["dockings"]["docked"], 1)
+            self.assertEqual(fleet["dockings"]["aborted"], 1)
+            if ARTEFACTS:
+                browser.screenshot(os.path.join(ARTEFACTS, "fleet-page-mixed.png"))
+        finally:
+            if live and live.poll() is None:
+                live.kill()
+                live.wait()
+            browser.quit()
+            server.stop()
+
+    def test_rate_window_stays_within_ten_seconds(self):
+        """Rates are sampled when the page asks: after a quiet spell longer
+        than the window they start anew instead of spanning the spell."""
+        server = Server()
+        try:
+            window = lambda: json.loads(http_get(server.http + "/fleet.json")[2])[
+                "rates"]["window_seconds"]
+            self.assertEqual(window(), 0.0)
+            time.sleep(11.5)
+            self.assertLessEqual(window(), 10.0)
+            time.sleep(1.5)
+            self.assertGreater(window(), 0.0)
+            self.assertLessEqual(window(), 10.0)
+        finally:
+            server.stop()
 
     def test_phone_width_needs_no_sideways_scrolling(self):
         server = Server()
