@@ -2,6 +2,7 @@
 #define PALLETDOCK_CLIENT_PALLETCTL_LOCALIZE_PLOT_H_
 
 #include <string>
+#include <vector>
 
 #include "core/common/status.h"
 #include "core/localize/localizer.h"
@@ -19,6 +20,13 @@ namespace palletdock::palletctl {
 Status WriteLocalizePlot(const std::string& png_path, const std::string& title,
                          const LocalizeRequest& request, const PalletModel& model,
                          const LocalizeResult& result, const LocalizerOptions& options);
+
+// A grid label in metres, two decimals, zero never "-0.00".
+std::string AxisLabel(double metres);
+
+// `text` in lines no wider than `max_width` pixels in OpenCV's simplex font
+// at `font_scale`, broken at spaces (a word wider than that stands alone).
+std::vector<std::string> WrapText(const std::string& text, double font_scale, int max_width);
 
 }  // namespace palletdock::palletctl
 

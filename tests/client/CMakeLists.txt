@@ -12,7 +12,14 @@ add_dependencies(palletctl_cli_frictions_test palletdockd)
 
 # The docking pictures, dock --simulate --plot against the built palletdockd.
 palletdock_add_test(palletctl_plot_test palletctl_plot_test.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/localize_plot.cc
   LIBS palletdock_server_process palletdock_client palletdock_proto)
+# localize --plot's pictures stay in the build tree as the test's artefacts
+# (docs/images/localize-plot-rejected.png is one).
+set(localize_plot_artefacts ${CMAKE_CURRENT_BINARY_DIR}/localize-plot)
+file(MAKE_DIRECTORY ${localize_plot_artefacts})
+target_compile_definitions(palletctl_plot_test PRIVATE
+                           PALLETDOCK_PLOT_ARTEFACTS="${localize_plot_artefacts}")
 target_compile_definitions(palletctl_plot_test PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
                                                        PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(palletctl_plot_test palletctl palletdockd)

@@ -6,8 +6,11 @@
 #include <signal.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
+#include <vector>
 
+#include "client/palletctl/localize_plot.h"
 #include "tests/client/palletctl_runner.h"
 #include "tests/server/server_process.h"
 
@@ -35,7 +38,83 @@ void ExpectGoalInLegendAndMap(const std::string& png) {
   EXPECT_GT(CountColour(image, kGoalGreen, 110, 640), 20) << "no goal arrow on the map";
 }
 
-class PalletctlPlotTest : public PalletctlTest {};
+class PalletctlPlotTest : public PalletctlTest {
+ protected:
+  // localize --local --plot of simulate-scan's scene of `kind`, seed `seed`;
+  // the picture, also kept in the build tree (PALLETDOCK_PLOT_ARTEFACTS).
+  cv::Mat LocalizePlot(const std::string& kind, int seed, const std::string& name) {
+    const std::string scenes = (dir_ / kind).string();
+    const Outcome scene = Palletctl("simulate-scan --kind " + kind + " --seed " +
+                                    std::to_string(seed) + " --out '" + scenes + "'");
+    EXPECT_EQ(scene.exit_status, 0) << scene.err;
+    const std::string png = std::string(PALLETDOCK_PLOT_ARTEFACTS) + "/" + name;
+    const Outcome run =
+        Palletctl("localize --local --plot '" + png + "' '" + scenes + "/scene-0001.json'");
+    EXPECT_EQ(run.exit_status, 0) << run.err;
+    return cv::imread(png);
+  }
+};
+
+// The plot's layout (client/palletctl/localize_plot.cc): a header of 82 px,
+// the 900 px plot, the legend band of 150 px with the ellipse's inset at its
+// right end (140 px wide, 8 px from the edge).
+constexpr int kHeader = 82, kPlot = 900, kInsetLeft = 900 - 140 - 8;
+const cv::Vec3b kRejectedRed(30, 30, 210), kUnmatchedBlack(0, 0, 0), kEllipseOrange(0, 140, 255);
+
+int CountIn(const cv::Mat& image, const cv::Rect& area, const cv::Vec3b& colour) {
+  int n = 0;
+  for (int y = area.y; y < area.y + area.height; ++y)
+    for (int x = area.x; x < area.x + area.width; ++x) n += image.at<cv::Vec3b>(y, x) == colour;
+  return n;
+}
+
+TEST(LocalizePlotText, AxisLabelsNeverNegativeZero) {
+  EXPECT_EQ(palletctl::AxisLabel(-0.0), "0.00");
+  EXPECT_EQ(palletctl::AxisLabel(-1e-17), "0.00");
+  EXPECT_EQ(palletctl::AxisLabel(-0.25), "-0.25");
+  EXPECT_EQ(palletctl::AxisLabel(1.5), "1.50");
+}
+
+TEST(LocalizePlotText, VerdictWrapsAtSpacesWithinTheWidth) {
+  const std::string verdict =
+      "REJECTED  best candidate match 0.31: 0 simulated points behind the front row matched "
+      "(need 2): a row of blocks with nothing behind it is not a pallet, and more words to wrap";
+  const std::vector<std::string> lines = palletctl::WrapText(verdict, 0.45, 400);
+  ASSERT_GE(lines.size(), 3u);
+  std::string joined;
+  for (const std::string& line : lines) {
+    int baseline = 0;
+    EXPECT_LE(cv::getTextSize(line, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline).width, 400)
+        << line;
+    joined += (joined.empty() ? "" : " ") + line;
+  }
+  // Only the break points changed: the double space after REJECTED stays.
+  EXPECT_EQ(joined, verdict);
+}
+
+// A pallet with a box before its fork openings: rejected. Its verdict stays
+// inside the picture, the rejected candidate (red) and its unmatched
+// simulated points (black crosses) are told apart, and the inset says there
+// is no covariance.
+TEST_F(PalletctlPlotTest, RejectedSceneIsReadable) {
+  const cv::Mat image = LocalizePlot("blocked", 2, "localize-plot-rejected.png");
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.cols, kPlot);
+  ASSERT_EQ(image.rows, kHeader + kPlot + 150);
+  // Nothing written in the last 10 px of the header: the verdict wrapped.
+  EXPECT_EQ(CountIn(image, {kPlot - 10, 0, 10, kHeader}, cv::Vec3b(255, 255, 255)), 10 * kHeader);
+  const cv::Rect plot(0, kHeader, kPlot, kPlot);
+  EXPECT_GT(CountIn(image, plot, kRejectedRed), 50);
+  EXPECT_GT(CountIn(image, plot, kUnmatchedBlack), 10);
+  EXPECT_EQ(CountIn(image, {kInsetLeft, kHeader + kPlot, 140, 150}, kEllipseOrange), 0);
+}
+
+// An accepted scene's covariance is millimetres: the inset draws it large.
+TEST_F(PalletctlPlotTest, AcceptedSceneEllipseIsReadableInItsInset) {
+  const cv::Mat image = LocalizePlot("clean", 3, "localize-plot-accepted.png");
+  ASSERT_FALSE(image.empty());
+  EXPECT_GT(CountIn(image, {kInsetLeft, kHeader + kPlot, 140, 150}, kEllipseOrange), 100);
+}
 
 TEST_F(PalletctlPlotTest, SimulateDockPlotHasTheGoalInItsLegend) {
   const std::string png = (dir_ / "dock.png").string();
