@@ -4,7 +4,9 @@
 
 const POLL_MS = 1000;
 const SIZE = 200;                // SVG user units, square
-const ELLIPSE_MAGNIFICATION = 10;  // as palletctl localize --plot
+// The 3-sigma ellipse is millimetres: drawn 10 times larger in the page's
+// small drawings (localize --plot draws it in an inset to its own scale).
+const ELLIPSE_MAGNIFICATION = 10;
 const SVG_NS = 'http://www.w3.org/2000/svg';
 
 function el(tag, attrs, ...children) {

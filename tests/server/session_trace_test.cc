@@ -10,6 +10,7 @@
 #include "server/metrics_sink.h"
 #include "core/model/builtin_models.h"
 #include "server/dock_session_slot.h"
+#include "server/fleet_outcome.h"
 #include "server/fleet_snapshot.h"
 #include "server/session_registry.h"
 
@@ -132,6 +133,66 @@ TEST(SessionTraceTest, JsonHasNoNanAndEscapesStrings) {
   EXPECT_NE(json.find(R"("truck_id":"a\"b\\c\u000a")"), std::string::npos) << json;
   EXPECT_NE(json.find(R"("lateral_error":null)"), std::string::npos) << json;
   EXPECT_EQ(json.find("nan"), std::string::npos) << json;
+}
+
+}  // namespace
+}  // namespace palletdock::server
+
+namespace palletdock::server {
+namespace {
+
+// The outcome codes of the fleet page, from a session's reports as
+// core/docking/docking_session.cc and server/dock_handler.cc word them (the
+// browser test sees pallet_not_found and docked from a real server).
+TEST(FleetOutcomeTest, EachEndHasItsCode) {
+  const std::vector<std::pair<std::string, std::string>> aborts = {
+      {"pallet not found after 3 localizations: no pallet accepted", "pallet_not_found"},
+      {"no path to the pallet: infeasible", "no_path"},
+      {"docking goal: the pallet is too close", "no_docking_goal"},
+      {"controller: bad path", "controller_failed"},
+      {"cancelled: idle timeout: nothing read from or written to the truck for 10 s",
+       "idle_timeout"},
+      {"cancelled: rate limited: truck t1 over 1000 messages/s", "rate_limited"},
+      {"cancelled: bad input: odometry.posture.x: missing", "bad_input"},
+      {"cancelled: stream ended by the truck", "stream_closed"},
+      {"cancelled: by the truck", "cancelled_by_truck"},
+      {"cancelled: operator pressed stop", "cancelled_by_truck"},
+      {"something new", "aborted"},
+  };
+  for (const auto& [reason, code] : aborts) {
+    SessionTrace trace("t1", "euro", false, Euro());
+    trace.Record({State(v1::DOCK_STATE_FOLLOWING, ""), Command(1.0)});
+    EXPECT_EQ(FleetOutcome(trace.View()), "docking");
+    trace.Record({State(v1::DOCK_STATE_ABORTED, reason)});
+    const TruckView view = trace.View();
+    EXPECT_EQ(FleetOutcome(view), code) << reason;
+    EXPECT_TRUE(IsEndOutcome(FleetOutcome(view)));
+    // The last command drove at 0.25 m/s; aborted, the truck stands.
+    EXPECT_EQ(view.speed, 0.0) << reason;
+  }
+}
+
+TEST(FleetOutcomeTest, LiveParkedAndDroppedSessions) {
+  SessionTrace trace("t1", "euro", false, Euro());
+  EXPECT_EQ(FleetOutcome(trace.View()), "localizing");
+  trace.Record({State(v1::DOCK_STATE_FINAL_APPROACH, ""), Command(2.0)});
+  EXPECT_EQ(FleetOutcome(trace.View()), "docking");
+  trace.Parked();
+  EXPECT_EQ(FleetOutcome(trace.View()), "parked");
+  EXPECT_FALSE(IsEndOutcome("parked"));
+  trace.Ended("not resumed within the grace period");
+  EXPECT_EQ(FleetOutcome(trace.View()), "not_resumed");
+  EXPECT_EQ(trace.View().speed, 0.0);
+
+  SessionTrace replaced("t2", "euro", false, Euro());
+  replaced.Record({State(v1::DOCK_STATE_FOLLOWING, ""), Command(1.0)});
+  replaced.Ended("the truck started a new docking");
+  EXPECT_EQ(FleetOutcome(replaced.View()), "replaced");
+
+  SessionTrace docked("t3", "euro", false, Euro());
+  docked.Record({State(v1::DOCK_STATE_DOCKED, "reached the goal")});
+  docked.Ended("");
+  EXPECT_EQ(FleetOutcome(docked.View()), "docked");
 }
 
 }  // namespace
