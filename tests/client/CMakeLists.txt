@@ -12,7 +12,14 @@ add_dependencies(palletctl_cli_frictions_test palletdockd)
 
 # The docking pictures, dock --simulate --plot against the built palletdockd.
 palletdock_add_test(palletctl_plot_test palletctl_plot_test.cc
+  ${PROJECT_SOURCE_DIR}/client/palletctl/localize_plot.cc
   LIBS palletdock_server_process palletdock_client palletdock_proto)
+# localize --plot's pictures stay in the build tree as the test's artefacts
+# (docs/images/localize-plot-rejected.png is one).
+set(localize_plot_artefacts ${CMAKE_CURRENT_BINARY_DIR}/localize-plot)
+file(MAKE_DIRECTORY ${localize_plot_artefacts})
+target_compile_definitions(palletctl_plot_test PRIVATE
+                           PALLETDOCK_PLOT_ARTEFACTS="${localize_plot_artefacts}")
 target_compile_definitions(palletctl_plot_test PRIVATE PALLETCTL_PATH="$<TARGET_FILE:palletctl>"
                                                        PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(palletctl_plot_test palletctl palletdockd)
@@ -56,3 +63,33 @@ else()
            COMMAND sh -c "echo 'chromium or chromedriver not found: run deploy/install-deps.sh' >&2; exit 1")
 endif()
 set_tests_properties(client.fleet_page_browser PROPERTIES TIMEOUT 300)
+
+# `cmake --install` of this build tree into a prefix inside it, then
+# client/examples built out of tree against that prefix alone
+# (find_package(palletdock CONFIG), palletdock::client) and run against the
+# installed palletdockd. About 40 s, most of it compiling the example.
+if(PALLETDOCK_PYTHON3)
+  add_test(NAME client.installed_package
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/installed_package_test.py
+                   ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/installed-package
+                   "${CMAKE_CXX_COMPILER_LAUNCHER}")
+  set_tests_properties(client.installed_package PROPERTIES TIMEOUT 600)
+endif()
+
+# Site models end to end: localize --model, dock --model, palletdockd
+# --model-file and models.files.
+palletdock_add_test(palletctl_site_model_test palletctl_site_model_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(palletctl_site_model_test PRIVATE
+  PALLETCTL_PATH="$<TARGET_FILE:palletctl>" PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
+  PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(palletctl_site_model_test palletctl palletdockd)
+
+# The error messages and small inconsistencies of issue 29, each as a user
+# meets it (palletctl and palletdockd as built).
+palletdock_add_test(palletctl_error_messages_test palletctl_error_messages_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(palletctl_error_messages_test PRIVATE
+  PALLETCTL_PATH="$<TARGET_FILE:palletctl>" PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(palletctl_error_messages_test palletctl palletdockd)
