@@ -26,12 +26,16 @@ void ReportLocalization(MetricsSink* metrics, const std::string& model,
   if (!result.ok()) {
     const bool cancelled = result.status().code() == StatusCode::kCancelled;
     metrics->Increment("palletdock_localizations_total",
-                       {{"outcome", cancelled ? "cancelled" : "error"}, {"model", model}});
+                       {{"outcome", cancelled ? "cancelled" : "error"},
+                        {"model", model},
+                        {"verdict", "none"}});
     return;
   }
   const LocalizeDiagnostics& d = result->diagnostics;
   metrics->Increment("palletdock_localizations_total",
-                     {{"outcome", result->accepted ? "accepted" : "rejected"}, {"model", model}});
+                     {{"outcome", result->accepted ? "accepted" : "rejected"},
+                      {"model", model},
+                      {"verdict", std::string(LocalizeVerdictName(result->verdict))}});
   metrics->Observe("palletdock_localization_duration_seconds", {}, d.elapsed_seconds);
   metrics->Observe("palletdock_localization_energy_evaluations", {},
                    static_cast<double>(d.energy_evaluations));

@@ -111,10 +111,15 @@ Row MakeRow(const std::string& file, const LocalizeResult& result) {
     row.y = Format("%.3f", best.pose.y);
     row.theta_deg = Format("%.2f", RadToDeg(best.pose.theta));
     row.match = Format("%.2f", best.match_ratio);
+    if (best.entry_face != EntryFace::kShort)
+      row.reason = "entered at its " + std::string(EntryFaceName(best.entry_face)) + " face";
     if (result.pallets.size() > 1)
-      row.reason = "+" + std::to_string(result.pallets.size() - 1) + " more pallet(s)";
+      row.reason += (row.reason.empty() ? "+" : "; +") + std::to_string(result.pallets.size() - 1) +
+                    " more pallet(s)";
   } else {
-    row.accepted = "no";
+    row.accepted = result.verdict == LocalizeVerdict::kBlocked        ? "blocked"
+                   : result.verdict == LocalizeVerdict::kNoEntryInView ? "no entry"
+                                                                       : "no";
     row.x = row.y = row.theta_deg = row.match = "-";
     row.reason = result.reason;
     if (result.best_rejected) {
@@ -185,6 +190,7 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
   LocalizeResult result;
   const v1::LocalizeResult& r = reply.result();
   result.accepted = r.accepted();
+  result.verdict = VerdictFromProto(r.verdict_code());
   result.reason = r.reason();
   result.diagnostics.elapsed_seconds = r.elapsed_ms() * 1e-3;
   result.diagnostics.filter_use = FilterUseFromName(r.vision());
@@ -197,6 +203,7 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     pallet.pose = *pose;
     for (int i = 0; i < 9; ++i) pallet.covariance(i / 3, i % 3) = p.covariance(i);
     pallet.match_ratio = p.match_ratio();
+    pallet.entry_face = EntryFaceFromName(p.entry_face()).value_or(EntryFace::kShort);
     pallet.deviation.row_offsets.assign(p.row_offsets().begin(), p.row_offsets().end());
     pallet.deviation.width_scale = p.width_scale();
     pallet.deviation.block_scale = p.block_scale();
@@ -219,6 +226,8 @@ StatusOr<LocalizeResult> ResultFromReply(const v1::LocalizeReply& reply) {
     candidate.deviation.block_dx.assign(c.block_dx().begin(), c.block_dx().end());
     candidate.deviation.block_dy.assign(c.block_dy().begin(), c.block_dy().end());
     candidate.reason = c.reason();
+    candidate.entry_face = EntryFaceFromName(c.entry_face()).value_or(EntryFace::kShort);
+    candidate.code = static_cast<RejectionCode>(c.code());
     result.best_rejected = candidate;
   }
   return result;

@@ -35,6 +35,19 @@ v1::LocalizeVerdict VerdictToProto(LocalizeVerdict verdict) {
   return v1::LOCALIZE_VERDICT_UNSPECIFIED;
 }
 
+LocalizeVerdict VerdictFromProto(v1::LocalizeVerdict verdict) {
+  switch (verdict) {
+    case v1::LOCALIZE_VERDICT_PICKABLE:
+      return LocalizeVerdict::kPickable;
+    case v1::LOCALIZE_VERDICT_BLOCKED:
+      return LocalizeVerdict::kBlocked;
+    case v1::LOCALIZE_VERDICT_NO_ENTRY_IN_VIEW:
+      return LocalizeVerdict::kNoEntryInView;
+    default:
+      return LocalizeVerdict::kNothingFound;
+  }
+}
+
 // The proto enum numbers the core codes in their order (kNone as
 // UNSPECIFIED); localize_adapter_test checks every name against its number.
 v1::RejectionCode RejectionCodeToProto(RejectionCode code) {

@@ -25,6 +25,7 @@ v1::LocalizeRequest RequestToProto(const LocalizeRequest& request, const std::st
 // caller asked for it), else the analytic one; row-major over (x, y, theta).
 v1::LocalizeVerdict VerdictToProto(LocalizeVerdict verdict);
 v1::RejectionCode RejectionCodeToProto(RejectionCode code);
+LocalizeVerdict VerdictFromProto(v1::LocalizeVerdict verdict);
 
 v1::LocalizedPallet PalletToProto(const LocalizedPallet& pallet);
 

@@ -99,8 +99,9 @@ AveragedScan ScanOfChangedPallet(GeneratedScene scene, const SceneGeneratorOptio
   return *AverageScans(SimulatedRequest(scene, options, seed).scans);
 }
 
-// A pallet seen along its side shows no front to dock at: even its true pose
-// is not accepted, and the reason says why.
+// A pallet seen along its side shows no short face to dock at: even its true
+// pose is not accepted at that face, and the reason says why (the localizer
+// then finds a four-way pallet at its long face).
 TEST(AcceptanceTest, SideOnPalletsTruePoseShowsNoFront) {
   SceneGeneratorOptions options;
   const PalletModel euro = *BuiltinModel("euro");

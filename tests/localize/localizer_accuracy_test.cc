@@ -139,17 +139,14 @@ TEST(LocalizerAccuracyTest, WornPalletsDetectedWithoutPrior) {
   EXPECT_GE(RunCase(SceneKind::kWorn, 100, 910000, "euro", "s3000", false).CorrectRate(), 0.98);
 }
 
-// Real scans labelled "no pallet" showed EUR pallets along their 1.2 m side:
-// the front the forks enter is edge-on, and neither detection nor a prior
-// pointing at the pallet may report it (SceneKind::kSideOn).
-TEST(LocalizerAccuracyTest, SideOnPalletsAreNotTakenForTheirFront) {
-  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 970000).AcceptedRate(), 0.005);
-  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 980000, "euro", "s3000", false).AcceptedRate(),
+// A two-way stringer pallet seen along its side shows a closed board where
+// the forks would go: neither detection nor a prior pointing at the pallet
+// may report it pickable (SceneKind::kSideOn; a four-way pallet's side is an
+// entry face: entry_face_accuracy_test).
+TEST(LocalizerAccuracyTest, TwoWayPalletsSideOnAreNotPickable) {
+  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 970000, "gma_48x40").AcceptedRate(), 0.005);
+  EXPECT_LE(RunCase(SceneKind::kSideOn, 200, 980000, "gma_48x40", "s3000", false).AcceptedRate(),
             0.005);
-  // A half EUR pallet's side looks like its front turned by 90 deg, with the
-  // width scale and the row offsets at their bounds: 2 of 100 today, over
-  // the 0.5 % kept for the EUR pallet; this line holds that level.
-  EXPECT_LE(RunCase(SceneKind::kSideOn, 100, 990000, "half_euro").AcceptedRate(), 0.03);
 }
 
 // The real scans' "no pallet" class also holds pallets with an obstacle in
