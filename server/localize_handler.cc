@@ -56,8 +56,8 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
     return Status::InvalidArgument("request: message of " + std::to_string(bytes) +
                                    " bytes, more than the limit of " +
                                    std::to_string(options.limits.max_message_bytes));
-  if (Status s = CheckScanLimits(call.request().scans(), options.limits, "request.scans"); !s.ok())
-    return s;
+  PALLETDOCK_RETURN_IF_ERROR(
+      CheckScanLimits(call.request().scans(), options.limits, "request.scans"));
   LocalizeJob job;
   job.options = options.localizer;
   if (call.has_seed()) job.options.seed = call.seed();

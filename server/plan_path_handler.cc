@@ -43,10 +43,8 @@ StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptio
     case v1::PlanPathCall::TARGET_NOT_SET:
       return Status::InvalidArgument("goal: missing (give goal or pallet)");
   }
-  if (Status s =
-          ApplyVehicleParameters(call.vehicle(), "vehicle", &job.solver.limits, &job.velocity);
-      !s.ok())
-    return s;
+  PALLETDOCK_RETURN_IF_ERROR(
+      ApplyVehicleParameters(call.vehicle(), "vehicle", &job.solver.limits, &job.velocity));
   if (call.has_sample_step()) {
     if (!(std::isfinite(call.sample_step()) && call.sample_step() >= 0.001))
       return Status::InvalidArgument("sample_step: must be at least 0.001 m");

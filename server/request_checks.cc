@@ -9,9 +9,8 @@ Status CheckScanLimits(const google::protobuf::RepeatedPtrField<v1::LaserScan>& 
                                    " scans, more than the limit of " +
                                    std::to_string(limits.max_scans_per_request));
   for (int i = 0; i < scans.size(); ++i) {
-    if (Status s = CheckBeamLimits(scans[i], limits, field + "[" + std::to_string(i) + "]");
-        !s.ok())
-      return s;
+    PALLETDOCK_RETURN_IF_ERROR(
+        CheckBeamLimits(scans[i], limits, field + "[" + std::to_string(i) + "]"));
   }
   return Status::Ok();
 }

@@ -194,9 +194,9 @@ Status ReadImageFlags(const CommandLine& flags, Settings* s) {
 
 StatusOr<Settings> SettingsFromFlags(const CommandLine& flags) {
   Settings s;
-  if (Status status = ReadSceneFlags(flags, &s); !status.ok()) return status;
-  if (Status status = ReadScannerAndModelFlags(flags, &s); !status.ok()) return status;
-  if (Status status = ReadImageFlags(flags, &s); !status.ok()) return status;
+  PALLETDOCK_RETURN_IF_ERROR(ReadSceneFlags(flags, &s));
+  PALLETDOCK_RETURN_IF_ERROR(ReadScannerAndModelFlags(flags, &s));
+  PALLETDOCK_RETURN_IF_ERROR(ReadImageFlags(flags, &s));
   if (std::string error; !s.generator.IsValid(&error))
     return Status::InvalidArgument("scene options: " + error);
   return s;
@@ -242,13 +242,10 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
   const std::filesystem::path dir(s.out);
   const std::filesystem::path request_path = dir / (FileStem(index) + ".json");
   const std::filesystem::path truth_path = dir / (FileStem(index) + ".truth.json");
-  if (Status st = WriteFile(request_path, LocalizeRequestToJson(request, s.model_name)); !st.ok())
-    return st;
-  if (Status st =
-          WriteFile(truth_path, SceneTruthToJson(SceneKindName(s.kind), seed, s.model_name,
-                                                 s.generator.scanner.name, generated->pallets));
-      !st.ok())
-    return st;
+  PALLETDOCK_RETURN_IF_ERROR(WriteFile(request_path, LocalizeRequestToJson(request, s.model_name)));
+  PALLETDOCK_RETURN_IF_ERROR(
+      WriteFile(truth_path, SceneTruthToJson(SceneKindName(s.kind), seed, s.model_name,
+                                             s.generator.scanner.name, generated->pallets)));
   if (s.image) {
     // The camera renderer and the calibration file are the same for every
     // scene: the truck's camera does not move.
@@ -262,9 +259,8 @@ Status WriteScene(const Settings& s, long long index, std::uint64_t seed) {
     const std::filesystem::path image_path = dir / (FileStem(index) + ".png");
     if (!cv::imwrite(image_path.string(), image->bgr))
       return Status::Internal(image_path.string() + ": could not write the image");
-    if (Status st = WriteFile(dir / "calib.json", CalibrationToJson(renderer->calibration()));
-        !st.ok())
-      return st;
+    PALLETDOCK_RETURN_IF_ERROR(
+        WriteFile(dir / "calib.json", CalibrationToJson(renderer->calibration())));
   }
   std::printf("wrote %s and %s (%s, seed %llu, %d scans, %s)\n", request_path.string().c_str(),
               truth_path.string().c_str(), SceneKindName(s.kind),

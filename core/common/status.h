@@ -19,7 +19,10 @@ enum class StatusCode {
   kCancelled,  // the caller gave up (cancelled, or its deadline passed) mid-way
 };
 
-class Status {
+// [[nodiscard]]: a Status that nobody looks at is an error silently lost, so
+// the compiler (warnings are errors) refuses to let one be dropped; a caller
+// that truly does not care says so with a (void) cast and a comment.
+class [[nodiscard]] Status {
  public:
   Status() = default;
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
@@ -64,7 +67,7 @@ const char* StatusCodeName(StatusCode code);
 
 // A value or the reason there is none.
 template <typename T>
-class StatusOr {
+class [[nodiscard]] StatusOr {
  public:
   StatusOr(const Status& status) : status_(status) { assert(!status_.ok()); }  // NOLINT
   StatusOr(T value) : value_(std::move(value)) {}                              // NOLINT
@@ -94,5 +97,15 @@ class StatusOr {
 };
 
 }  // namespace palletdock
+
+// Returns the status of `expr` from the enclosing function (returning Status
+// or StatusOr<T>) when it is not ok:
+//   PALLETDOCK_RETURN_IF_ERROR(ValidateScan(scan));
+// instead of `if (Status s = ValidateScan(scan); !s.ok()) return s;`.
+#define PALLETDOCK_RETURN_IF_ERROR(expr)                                            \
+  do {                                                                              \
+    if (::palletdock::Status palletdock_status_ = (expr); !palletdock_status_.ok()) \
+      return palletdock_status_;                                                    \
+  } while (false)
 
 #endif  // PALLETDOCK_CORE_COMMON_STATUS_H_

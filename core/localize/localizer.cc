@@ -362,7 +362,7 @@ Status LocalizeRun::Run() {
     if (static_cast<int>(remaining_.size()) < options_.acceptance.min_visible_points) break;
     if (cancelled_ && cancelled_(diag_.energy_evaluations))
       return Cancellation(diag_.energy_evaluations);
-    if (Status s = Round(); !s.ok()) return s;
+    PALLETDOCK_RETURN_IF_ERROR(Round());
     if (!more_rounds_) break;
   }
   Answer();
@@ -615,7 +615,7 @@ Status LocalizeRun::Round() {
   const RoundEnergies& e = *energies;
   std::vector<Pose2d> optima;
   int from_search = 0;
-  if (Status s = Candidates(e, &optima, &from_search); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(Candidates(e, &optima, &from_search));
   RoundState round;
   for (size_t k = 0; k < optima.size(); ++k) {
     const Pose2d& optimum = optima[k];
@@ -629,7 +629,7 @@ Status LocalizeRun::Round() {
         DistanceToPrior(model_, *request_.prior, optimum) >= round.found_distance)
       continue;
     if (Stopped(e)) return Cancellation(Evaluations(e));
-    if (Status s = TestCandidate(e, optimum, &round); !s.ok()) return s;
+    PALLETDOCK_RETURN_IF_ERROR(TestCandidate(e, optimum, &round));
   }
   diag_.energy_evaluations += e.coarse->evaluations() + e.fine->evaluations();
   more_rounds_ = AfterRound(round);
@@ -714,7 +714,7 @@ bool DistanceFieldCached(const PalletModel& model) {
 }
 
 Status ValidateLocalizeRequest(const LocalizeRequest& request) {
-  if (Status s = ValidateScanSet(request.scans); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ValidateScanSet(request.scans));
   return ValidatePriorAndSearch(request.prior, request.search);
 }
 
@@ -739,14 +739,17 @@ Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWi
 
 Localizer::Localizer(const LocalizerOptions& options) : options_(options) {
   std::string error;
-  assert(options_.IsValid(&error));
+  if (!options_.IsValid(&error)) options_error_ = "localizer options: " + error;
 }
 
 StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                              const PalletModel& model,
                                              const CancelCheck& cancelled) const {
   const auto started = std::chrono::steady_clock::now();
-  if (Status s = ValidateLocalizeRequest(request); !s.ok()) return s;
+  // Checked in every build (an assert would vanish in release builds and let
+  // invalid options run): the error names the option.
+  if (!options_error_.empty()) return Status::InvalidArgument(options_error_);
+  PALLETDOCK_RETURN_IF_ERROR(ValidateLocalizeRequest(request));
   if (cancelled && cancelled(0)) return Cancellation(0);
   // The gate against mixed-pixel flicker must not cut into the scanner's own
   // noise, or a noisier scanner's averages would lose their tails.
@@ -793,7 +796,7 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                 : std::function<bool()>());
   if (!field) return Cancellation(0);
   LocalizeRun run(options_, request, model, scan, *field, cancelled, std::move(points), &result);
-  if (Status s = run.Run(); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(run.Run());
   return finish();
 }
 

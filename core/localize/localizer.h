@@ -118,8 +118,14 @@ using CancelCheck = std::function<bool(long energy_evaluations)>;
 // keeps all state on the stack.
 class Localizer {
  public:
-  // `options` must be valid (see LocalizerOptions::IsValid).
+  // Invalid `options` (see LocalizerOptions::IsValid) make every Localize()
+  // return InvalidArgument naming the option; options_status() says so at once.
   explicit Localizer(const LocalizerOptions& options);
+
+  // Ok, or InvalidArgument naming the first invalid option.
+  Status options_status() const {
+    return options_error_.empty() ? Status::Ok() : Status::InvalidArgument(options_error_);
+  }
 
   const LocalizerOptions& options() const { return options_; }
 
@@ -132,6 +138,7 @@ class Localizer {
 
  private:
   LocalizerOptions options_;
+  std::string options_error_;  // empty when the options are valid
 };
 
 }  // namespace palletdock

@@ -16,7 +16,7 @@ bool ScanAveragingOptions::IsValid(std::string* error) const {
 
 StatusOr<AveragedScan> AverageScans(const std::vector<LaserScan>& scans,
                                     const ScanAveragingOptions& options) {
-  if (Status s = ValidateScanSet(scans); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ValidateScanSet(scans));
   std::string error;
   if (!options.IsValid(&error)) return Status::InvalidArgument(error);
 

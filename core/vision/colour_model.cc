@@ -49,8 +49,7 @@ Status CheckComponent(const ColourComponent& c, const std::string& field) {
 Status CheckClass(const std::vector<ColourComponent>& components, const std::string& name) {
   if (components.size() > 64) return Status::InvalidArgument(name + ": more than 64 components");
   for (size_t i = 0; i < components.size(); ++i) {
-    if (Status s = CheckComponent(components[i], name + "[" + std::to_string(i) + "]"); !s.ok())
-      return s;
+    PALLETDOCK_RETURN_IF_ERROR(CheckComponent(components[i], name + "[" + std::to_string(i) + "]"));
   }
   return Status::Ok();
 }
@@ -86,8 +85,8 @@ std::vector<QuadraticTerms> TermsFor(const std::vector<ColourComponent>& compone
 
 Status ColourModel::Validate() const {
   if (pallet.empty()) return Status::InvalidArgument("pallet: needs at least one component");
-  if (Status s = CheckClass(pallet, "pallet"); !s.ok()) return s;
-  if (Status s = CheckClass(background, "background"); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(CheckClass(pallet, "pallet"));
+  PALLETDOCK_RETURN_IF_ERROR(CheckClass(background, "background"));
   if (!(std::isfinite(gate) && gate > 0.0 && gate <= 100.0))
     return Status::InvalidArgument("gate: must be in (0, 100]");
   if (!(std::isfinite(min_log_ratio) && std::abs(min_log_ratio) <= 100.0))
@@ -264,7 +263,7 @@ StatusOr<ColourModel> LearnColourModel(const std::vector<cv::Mat>& images,
   if (with_background)
     model.background = FitMixture(Subsample(std::move(background), options.max_samples_per_class),
                                   options.background_components, options.seed + 1, "background");
-  if (Status s = model.Validate(); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(model.Validate());
   return model;
 }
 

@@ -157,7 +157,7 @@ bool BoardPointOptions::IsValid(std::string* error) const {
 
 StatusOr<std::vector<Eigen::Vector2d>> ExtractBoardPoints(const std::vector<LaserScan>& scans,
                                                           const BoardPointOptions& options) {
-  if (Status s = ValidateScanSet(scans); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ValidateScanSet(scans));
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   const StatusOr<AveragedScan> averaged = AverageScans(scans);
   if (!averaged.ok()) return averaged.status();
@@ -373,12 +373,11 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
     const CameraCalibration* intrinsics) {
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   int rows = 0;
-  if (Status s = CheckObservations(observations, &rows); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(CheckObservations(observations, &rows));
   ExtrinsicCalibrationResult result;
   Eigen::Matrix3d rotation;
-  if (Status s = ClosedFormExtrinsics(observations, rows, &rotation, &result.initial_translation);
-      !s.ok())
-    return s;
+  PALLETDOCK_RETURN_IF_ERROR(
+      ClosedFormExtrinsics(observations, rows, &rotation, &result.initial_translation));
   result.initial_rotation = rotation;
   result.poses = static_cast<int>(observations.size());
   result.points = rows;
@@ -411,8 +410,8 @@ StatusOr<ExtrinsicCalibrationResult> CalibrateExtrinsics(
   result.rotation = refined;
   result.translation = Eigen::Vector3d(tvec[0], tvec[1], tvec[2]);
   result.rms = LaserRms(observations, joint, boards, result.rotation, result.translation, rows);
-  if (Status s = ExtrinsicCovariance(&problem, summary, rvec, tvec, &result.covariance); !s.ok())
-    return s;
+  PALLETDOCK_RETURN_IF_ERROR(
+      ExtrinsicCovariance(&problem, summary, rvec, tvec, &result.covariance));
   return result;
 }
 

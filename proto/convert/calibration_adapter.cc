@@ -18,12 +18,12 @@ Status ExpectCount(const Field& field, int count, const char* name) {
 StatusOr<CameraCalibration> CalibrationFromProto(const v1::CameraCalibration& proto) {
   if (!proto.has_image_width()) return Status::InvalidArgument("image_width: missing");
   if (!proto.has_image_height()) return Status::InvalidArgument("image_height: missing");
-  if (Status s = ExpectCount(proto.camera_matrix(), 9, "camera_matrix"); !s.ok()) return s;
-  if (Status s = ExpectCount(proto.rotation(), 9, "rotation"); !s.ok()) return s;
-  if (Status s = ExpectCount(proto.translation(), 3, "translation"); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.camera_matrix(), 9, "camera_matrix"));
+  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.rotation(), 9, "rotation"));
+  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.translation(), 3, "translation"));
   if (proto.extrinsic_covariance_size() != 0) {
-    if (Status s = ExpectCount(proto.extrinsic_covariance(), 36, "extrinsic_covariance"); !s.ok())
-      return s;
+    PALLETDOCK_RETURN_IF_ERROR(
+        ExpectCount(proto.extrinsic_covariance(), 36, "extrinsic_covariance"));
   }
   CameraCalibration c;
   c.image_width = proto.image_width();
@@ -41,7 +41,7 @@ StatusOr<CameraCalibration> CalibrationFromProto(const v1::CameraCalibration& pr
     for (int i = 0; i < 36; ++i) cov(i / 6, i % 6) = proto.extrinsic_covariance(i);
     c.extrinsic_covariance = cov;
   }
-  if (Status s = c.Validate(); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(c.Validate());
   return c;
 }
 
@@ -64,7 +64,7 @@ v1::CameraCalibration CalibrationToProto(const CameraCalibration& c) {
 
 StatusOr<CameraCalibration> ReadCalibrationFile(const std::string& path) {
   v1::CameraCalibration proto;
-  if (Status s = ReadJsonFile(path, &proto); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ReadJsonFile(path, &proto));
   StatusOr<CameraCalibration> c = CalibrationFromProto(proto);
   if (!c.ok()) return c.status().WithContext(path);
   return c;

@@ -60,7 +60,7 @@ StatusOr<ColourModel> ColourModelFromProto(const v1::ColourModel& proto) {
   if (proto.has_min_lightness()) model.min_lightness = proto.min_lightness();
   if (proto.has_chroma_noise()) model.chroma_noise = proto.chroma_noise();
   if (proto.has_white_balance()) model.white_balance = proto.white_balance();
-  if (Status s = model.Validate(); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(model.Validate());
   return model;
 }
 
@@ -80,7 +80,7 @@ v1::ColourModel ColourModelToProto(const ColourModel& model, const std::string& 
 
 StatusOr<ColourModel> ReadColourModelFile(const std::string& path) {
   v1::ColourModel proto;
-  if (Status s = ReadJsonFile(path, &proto); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ReadJsonFile(path, &proto));
   StatusOr<ColourModel> model = ColourModelFromProto(proto);
   if (!model.ok()) return model.status().WithContext(path);
   return model;

@@ -64,7 +64,7 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request) {
 
 StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
   v1::LocalizeRequest proto;
-  if (Status s = ReadJsonFile(path, &proto); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ReadJsonFile(path, &proto));
   if (proto.scans_size() > kMaxScansPerRequest)
     return Status::InvalidArgument("scans: " + std::to_string(proto.scans_size()) +
                                    " scans, more than the limit of " +

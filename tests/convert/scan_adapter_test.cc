@@ -94,7 +94,7 @@ std::string RosScan(const std::string& angle_max = "0.2000000029802322",
 
 StatusOr<LaserScan> ParseScan(const std::string& json) {
   v1::LaserScan proto;
-  if (Status s = JsonToMessage(json, &proto); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(JsonToMessage(json, &proto));
   return ScanFromProto(proto);
 }
 
