@@ -56,6 +56,8 @@ bool PathSolverOptions::IsValid(std::string* error) const {
     return OptionError(error, "acceptance_position_tolerance: must be positive");
   if (!IsPositiveFinite(acceptance_heading_tolerance))
     return OptionError(error, "acceptance_heading_tolerance: must be positive");
+  if (!IsPositiveFinite(acceptance_curvature_tolerance))
+    return OptionError(error, "acceptance_curvature_tolerance: must be positive");
   if (!IsPositiveFinite(min_distance)) return OptionError(error, "min_distance: must be positive");
   if (!(std::isfinite(max_distance) && max_distance > min_distance))
     return OptionError(error, "max_distance: must be finite and above min_distance");
@@ -85,8 +87,8 @@ StatusOr<Path> PathSolver::SolveInternal(const Posture& start, const Posture& go
   *summary = PathSolveSummary{};
   std::string error;
   if (!options_.IsValid(&error)) return Status::InvalidArgument("planner options: " + error);
-  if (Status s = CheckPostureFinite(start, "start"); !s.ok()) return s;
-  if (Status s = CheckPostureFinite(goal, "goal"); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(CheckPostureFinite(start, "start"));
+  PALLETDOCK_RETURN_IF_ERROR(CheckPostureFinite(goal, "goal"));
   const double distance = std::hypot(goal.x - start.x, goal.y - start.y);
   if (distance < options_.min_distance)
     return Status::InvalidArgument(
@@ -232,9 +234,13 @@ bool PathSolver::Verify(const Path& path, const Posture& goal, PathSolveSummary*
   summary->position_error = std::hypot(end.x - goal.x, end.y - goal.y);
   summary->heading_error = std::abs(AngleDifference(end.theta, goal.theta));
   summary->curvature_error = std::abs(end.kappa - goal.kappa);
-  return summary->position_error <= options_.acceptance_position_tolerance &&
-         summary->heading_error <= options_.acceptance_heading_tolerance &&
-         summary->curvature_error <= options_.acceptance_heading_tolerance;
+  return WithinAcceptance(*summary, options_);
+}
+
+bool WithinAcceptance(const PathSolveSummary& summary, const PathSolverOptions& options) {
+  return summary.position_error <= options.acceptance_position_tolerance &&
+         summary.heading_error <= options.acceptance_heading_tolerance &&
+         summary.curvature_error <= options.acceptance_curvature_tolerance;
 }
 
 }  // namespace palletdock

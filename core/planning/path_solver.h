@@ -21,6 +21,9 @@ struct PathSolverOptions {
   // close to the goal, or it is not returned.
   double acceptance_position_tolerance = 1e-5;  // metres
   double acceptance_heading_tolerance = 1e-5;   // radians
+  // The end curvature's own tolerance (1/m): curvature is not an angle, so it
+  // is not held to the heading's tolerance.
+  double acceptance_curvature_tolerance = 1e-5;  // 1/m
   // Goals nearer than this are degenerate: the direction to them is noise.
   double min_distance = 0.01;   // metres
   double max_distance = 100.0;  // metres
@@ -49,6 +52,11 @@ struct PathSolveSummary {
   double heading_error = 0.0;    // radians
   double curvature_error = 0.0;  // 1/m
 };
+
+// Whether a re-integrated path's end errors (`summary`'s position, heading and
+// curvature errors) are within the options' acceptance tolerances, each
+// against its own: metres, radians, 1/m.
+bool WithinAcceptance(const PathSolveSummary& summary, const PathSolverOptions& options);
 
 // The two-point boundary value problem of PC-Sliding: a curvature-continuous
 // forward path from a start posture to a goal posture (x, y, theta and

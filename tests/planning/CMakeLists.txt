@@ -3,6 +3,7 @@ palletdock_add_test(planning_test
   path_test.cc
   vehicle_limits_test.cc
   path_solver_test.cc
+  segment_newton_test.cc
   velocity_profile_test.cc
   docking_goal_test.cc
   path_projector_test.cc

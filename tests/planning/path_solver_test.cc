@@ -192,5 +192,42 @@ TEST(InitialGuessTableTest, CoversTheTableAndScales) {
   EXPECT_FALSE(table.Lookup(problem).has_value());
 }
 
+// Each end error against its own tolerance (issue 27): the curvature error
+// (1/m) was held to the heading tolerance (rad), so a loose heading tolerance
+// let a wrong end curvature through, and a tight one refused a right one.
+TEST(PathSolverTest, CurvatureHasItsOwnAcceptanceTolerance) {
+  PathSolverOptions options;
+  options.acceptance_heading_tolerance = 0.01;    // rad, loose
+  options.acceptance_curvature_tolerance = 1e-5;  // 1/m, tight
+  PathSolveSummary summary;
+  summary.curvature_error = 0.005;  // 1/m: beyond its tolerance, within the heading's
+  EXPECT_FALSE(WithinAcceptance(summary, options));
+  summary.curvature_error = 5e-6;
+  EXPECT_TRUE(WithinAcceptance(summary, options));
+
+  options.acceptance_heading_tolerance = 1e-6;    // rad, tight
+  options.acceptance_curvature_tolerance = 1e-2;  // 1/m, loose
+  summary.curvature_error = 1e-4;                 // within its tolerance, beyond the heading's
+  EXPECT_TRUE(WithinAcceptance(summary, options));
+  summary.heading_error = 2e-6;
+  EXPECT_FALSE(WithinAcceptance(summary, options));
+  summary.heading_error = 0.0;
+  summary.position_error = 2e-5;  // beyond acceptance_position_tolerance (1e-5 m)
+  EXPECT_FALSE(WithinAcceptance(summary, options));
+
+  // A solve with the tolerances apart still verifies its path against both,
+  // and the option is checked by name.
+  PathSolveSummary solved;
+  const StatusOr<Path> path =
+      PathSolver(options).Solve({0, 0, 0, 0}, {3.0, 0.5, 0.3, 0.1}, &solved);
+  ASSERT_TRUE(path.ok()) << path.status().ToString();
+  EXPECT_LE(solved.curvature_error, options.acceptance_curvature_tolerance);
+  EXPECT_LE(solved.heading_error, options.acceptance_heading_tolerance);
+  options.acceptance_curvature_tolerance = 0.0;
+  const StatusOr<Path> refused = PathSolver(options).Solve({0, 0, 0, 0}, {3.0, 0.5, 0.3, 0.1});
+  EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("acceptance_curvature_tolerance"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace palletdock
