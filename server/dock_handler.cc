@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <utility>
+#include <variant>
 
 #include "core/geometry/angle.h"
 #include "core/vision/colour_model.h"
@@ -25,8 +26,8 @@
 #include "proto/convert/vehicle_adapter.h"
 #include "server/grpc_status.h"
 #include "server/localization_metrics.h"
-#include "server/request_checks.h"
 #include "server/malformed_request.h"
+#include "server/request_checks.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -72,12 +73,13 @@ const char* KindName(v1::DockResponse::KindCase kind) {
   return "empty";
 }
 
-std::string StateName(v1::DockState state) {
-  std::string name = v1::DockState_Name(state);
-  const std::string prefix = "DOCK_STATE_";
-  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
-  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return name;
+// The `cause` label of palletdock_dockings_total (docs/operations.md): the
+// end's code folded into docked, cancelled (from outside), idle, failure.
+const char* DockingsCauseLabel(DockEndCause cause) {
+  if (cause == DockEndCause::kIdleTimeout) return "idle";
+  if (cause == DockEndCause::kDocked) return "docked";
+  if (IsCancellation(cause)) return "cancelled";
+  return "failure";
 }
 
 // Images kept per session for matching to scans: a few camera frames
@@ -173,13 +175,11 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
                                            const ServerOptions& options) {
   DockStartParams params;
   params.truck_id = start.truck_id();
-  if (Status s = ValidateTruckId(params.truck_id, "start.truck_id"); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ValidateTruckId(params.truck_id, "start.truck_id"));
   params.session.limits = options.planner.limits;
   params.session.velocity = options.docking.controller.velocity;
-  if (Status s = ApplyVehicleParameters(start.vehicle(), "start.vehicle", &params.session.limits,
-                                        &params.session.velocity);
-      !s.ok())
-    return s;
+  PALLETDOCK_RETURN_IF_ERROR(ApplyVehicleParameters(
+      start.vehicle(), "start.vehicle", &params.session.limits, &params.session.velocity));
   if (std::string error; !params.session.velocity.IsValid(&error))
     return Status::InvalidArgument("start.vehicle: " + error);
   if (start.vehicle().has_stopping_lag()) {
@@ -203,12 +203,11 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   // ValidateLocalizeRequest needs the scans, which come later: the prior and
   // the window are checked here, before any work, by the same rules (every
   // fix would otherwise fail on them and the stream sit in LOCALIZING).
-  if (Status s = ValidatePriorAndSearch(params.session.pallet_prior, params.session.search);
-      !s.ok()) {
-    const std::string message = s.message();
-    return Status::InvalidArgument(
-        "start." + (message.rfind("prior", 0) == 0 ? "pallet_" + message : message));
-  }
+  // (Checked apart, so that each error gets its own field's prefix.)
+  if (Status s = ValidatePriorAndSearch(params.session.pallet_prior, SearchWindow{}); !s.ok())
+    return s.WithPrefix("start.pallet_");
+  if (Status s = ValidatePriorAndSearch(std::nullopt, params.session.search); !s.ok())
+    return s.WithPrefix("start.");
   StatusOr<CallModel> model =
       ModelOfCall(start.has_model() ? std::optional<std::string>(start.model()) : std::nullopt,
                   start.has_model_definition() ? &start.model_definition() : nullptr,
@@ -261,7 +260,7 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
 }
 
 StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits) {
-  if (Status s = CheckBeamLimits(scan, limits, "scan"); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(CheckBeamLimits(scan, limits, "scan"));
   StatusOr<LaserScan> translated = ScanFromProto(scan);
   if (!translated.ok()) return translated.status().WithPrefix("scan.");
   if (Status s = ValidateScan(*translated); !s.ok()) return s.WithContext("scan");
@@ -517,14 +516,22 @@ class DockHandler::Stream {
   }
 
   grpc::Status OnCancel(const v1::DockCancel& cancel) {
-    session_.Cancel(cancel.reason().empty() ? "by the truck" : cancel.reason(), &events_);
+    session_.Cancel(DockEndCause::kCancelledByTruck,
+                    cancel.reason().empty() ? "by the truck" : cancel.reason(), &events_);
     Send();
     return grpc::Status::OK;
   }
 
   // Writes the session's events and the answers waiting, in order.
   void Send() {
-    for (const DockingEvent& event : events_) out_.push_back(DockingEventToProto(event));
+    for (const DockingEvent& event : events_) {
+      out_.push_back(DockingEventToProto(event));
+      if (const auto* change = std::get_if<DockingStateChange>(&event))
+        LogEvent("dock_state", {{"truck", truck_},
+                                {"state", DockingStateName(change->state)},
+                                {"cause", DockEndCauseName(change->cause)},
+                                {"reason", change->reason}});
+    }
     events_.clear();
     if (slot_->trace) slot_->trace->Record(out_);
     for (v1::DockResponse& response : out_) {
@@ -534,10 +541,6 @@ class DockHandler::Stream {
         handler_.metrics_->Increment("palletdock_stream_messages_sent_total",
                                      {{"kind", KindName(response.kind_case())}});
       }
-      if (response.has_state())
-        LogEvent("dock_state", {{"truck", truck_},
-                                {"state", StateName(response.state().state())},
-                                {"reason", response.state().reason()}});
     }
     out_.clear();
   }
@@ -609,23 +612,25 @@ class DockHandler::Stream {
                          "idle timeout: nothing read from or written to the truck for " +
                              std::to_string(handler_.sessions_->idle_timeout_seconds()) + " s");
       }
-      session_.Cancel(idle ? status.error_message()
-                      : status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
+      const DockEndCause cause = idle ? DockEndCause::kIdleTimeout
+                                 : status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED
+                                     ? DockEndCause::kRateLimited
+                                 : !status.ok() ? DockEndCause::kBadInput
+                                                : DockEndCause::kStreamEnded;
+      session_.Cancel(cause,
+                      cause == DockEndCause::kIdleTimeout ? status.error_message()
+                      : cause == DockEndCause::kRateLimited
                           ? "rate limited: " + status.error_message()
-                      : !status.ok() ? "bad input: " + status.error_message()
-                                     : std::string("stream ended by the truck"),
+                      : cause == DockEndCause::kBadInput ? "bad input: " + status.error_message()
+                                                         : std::string("stream ended by the truck"),
                       &events_);
       Send();
     }
-    const std::string state = StateName(DockStateToProto(session_.state()));
+    const std::string state = DockingStateName(session_.state());
     if (!broken) {
       handler_.metrics_->Increment(
           "palletdock_dockings_total",
-          {{"state", state},
-           {"cause", idle                                                 ? "idle"
-                     : session_.final_reason().rfind("cancelled", 0) == 0 ? "cancelled"
-                     : session_.state() == DockingSessionState::kDocked   ? "docked"
-                                                                          : "failure"}});
+          {{"state", state}, {"cause", idle ? "idle" : DockingsCauseLabel(session_.end_cause())}});
     }
     // A parked session keeps no decoded images: they are stale by the resume.
     if (broken) slot_->images.clear();

@@ -188,6 +188,8 @@ void Truck(Json& j, const TruckView& t) {
   j.String(t.truck_id);
   j.Key("state");
   j.String(t.state);
+  j.Key("cause");
+  j.String(t.cause);
   j.Key("reason");
   j.String(t.reason);
   j.Key("parked");

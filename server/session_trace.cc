@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "core/localize/point_filter.h"
+#include "proto/convert/docking_adapter.h"
 
 namespace palletdock::server {
 namespace {
@@ -41,14 +42,6 @@ std::vector<Eigen::Vector2d> ScanReturns(const LaserScan& scan, const Eigen::Vec
 
 }  // namespace
 
-std::string DockStateName(v1::DockState state) {
-  std::string name = v1::DockState_Name(state);
-  const std::string prefix = "DOCK_STATE_";
-  if (name.rfind(prefix, 0) == 0) name = name.substr(prefix.size());
-  for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return name;
-}
-
 double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -59,7 +52,7 @@ SessionTrace::SessionTrace(std::string truck_id, std::string model, bool camera,
   view_.truck_id = truck_id_;
   view_.model = std::move(model);
   view_.camera = camera;
-  view_.state = DockStateName(v1::DOCK_STATE_LOCALIZING);
+  view_.state = DockingStateName(DockingState::kLocalizing);
   view_.started = view_.updated = WallSeconds();
   AddEvent("started", "");
 }
@@ -74,10 +67,15 @@ void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
   std::lock_guard<std::mutex> lock(mutex_);
   for (const v1::DockResponse& response : responses) {
     if (response.has_state()) {
-      const std::string state = DockStateName(response.state().state());
+      const std::optional<DockingState> code = DockStateFromProto(response.state().state());
+      if (!code) continue;
+      const std::string state = DockingStateName(*code);
       const std::string& reason = response.state().reason();
-      if (state == view_.state && (reason.empty() || reason == "resumed")) continue;
+      const v1::DockEndCause cause = response.state().cause();
+      // A state repeated without an end (a resumed stream's) is no event.
+      if (state == view_.state && cause == v1::DOCK_END_CAUSE_UNSPECIFIED) continue;
       view_.state = state;
+      view_.cause = DockEndCauseName(DockEndCauseFromProto(cause));
       view_.reason = reason;
       AddEvent("state", reason);
     } else if (response.has_path()) {

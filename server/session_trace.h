@@ -57,6 +57,7 @@ struct TruckView {
   std::string model;
   bool camera = false;   // the truck streams images (vision filter)
   std::string state;     // "localizing", "following", "final_approach", "docked", "aborted"
+  std::string cause;     // why it ended (DockEndCauseName), "" before
   std::string reason;    // of the last state change
   bool parked = false;   // its stream broke; kept for a resume
   bool ended = false;    // over for good (kept for a while for the page)
@@ -130,9 +131,6 @@ class SessionTrace {
   size_t trajectory_stride_ = 1;  // commands per kept trajectory point
   size_t commands_ = 0;
 };
-
-// "following" for DOCK_STATE_FOLLOWING.
-std::string DockStateName(v1::DockState state);
 
 // Seconds since the Unix epoch.
 double WallSeconds();

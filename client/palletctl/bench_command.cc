@@ -447,12 +447,10 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
       scans += r.scans_sent;
       const std::string outcome =
           !r.status.ok() ? client::DescribeStatus(grpc::Status(r.status.error_code(), ""))
-          : r.final_state.empty() || r.final_state == "following" ||
-                  r.final_state == "final_approach" || r.final_state == "localizing"
-              ? "unfinished at the end of the run"
-              : r.final_state;
+          : !r.final_state || !IsFinal(*r.final_state) ? "unfinished at the end of the run"
+                                                       : r.final_state_name();
       ++outcomes[outcome];
-      if (r.final_state == "docked") lateral_errors.push_back(std::abs(r.lateral_error));
+      if (r.docked()) lateral_errors.push_back(std::abs(r.lateral_error));
     }
   });
   std::printf(

@@ -168,7 +168,7 @@ StatusOr<SimulatedTruckOptions> ParseTruckOptions(const CommandLine& flags) {
   const StatusOr<long long> seed = flags.Integer("seed", 1);
   if (!seed.ok() || *seed < 0) return Status::InvalidArgument("--seed: must be an integer >= 0");
   options.seed = static_cast<std::uint64_t>(*seed);
-  if (Status s = ParsePacingAndScene(flags, &options); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ParsePacingAndScene(flags, &options));
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   return options;
 }
@@ -208,7 +208,7 @@ class DockPlotRecorder {
                   "truck %s via the server: %s; final error %+.1f mm along, %+.1f mm across, "
                   "%+.2f deg",
                   options.truck_id.c_str(),
-                  r.final_state.empty() ? "no end" : r.final_state.c_str(),
+                  r.final_state ? DockingStateName(*r.final_state) : "no end",
                   1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error));
     plot_.title = title;
     return plot_;
@@ -239,7 +239,7 @@ void PrintFitErrors(const SimulatedTruckResult& r) {
 
 void PrintReport(const SimulatedTruckOptions& options, const SimulatedTruckResult& r) {
   std::printf("truck %s: %s after %.2f s%s%s\n", options.truck_id.c_str(),
-              r.final_state.empty() ? "no final state" : r.final_state.c_str(), r.duration,
+              r.final_state ? DockingStateName(*r.final_state) : "no final state", r.duration,
               r.reason.empty() ? "" : ": ", r.reason.c_str());
   std::printf("final error: longitudinal %+.4f m, lateral %+.4f m, heading %+.3f deg\n",
               r.longitudinal_error, r.lateral_error, RadToDeg(r.heading_error));
@@ -319,7 +319,7 @@ int Simulate(const CommandLine& flags) {
                                                                        : kExitFailure;
   }
   PrintReport(options, r);
-  int status = r.final_state == "docked" ? kExitOk : kExitFailure;
+  int status = r.docked() ? kExitOk : kExitFailure;
   if (plot_file) {
     if (Status s = WriteDockingPlot(*plot_file, recorder.Finish(options, r)); !s.ok()) {
       std::fprintf(stderr, "palletctl dock: --plot: %s\n", s.message().c_str());

@@ -19,6 +19,7 @@
 #include "core/sim/scene_appearance.h"
 #include "core/sim/tricycle_forklift_model.h"
 #include "proto/convert/calibration_adapter.h"
+#include "proto/convert/docking_adapter.h"
 #include "proto/convert/json_io.h"
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
@@ -28,23 +29,6 @@ namespace palletdock::palletctl {
 namespace {
 
 constexpr double kPhysicsStep = 0.005;  // s
-
-std::string StateName(v1::DockState state) {
-  switch (state) {
-    case v1::DOCK_STATE_LOCALIZING:
-      return "localizing";
-    case v1::DOCK_STATE_FOLLOWING:
-      return "following";
-    case v1::DOCK_STATE_FINAL_APPROACH:
-      return "final_approach";
-    case v1::DOCK_STATE_DOCKED:
-      return "docked";
-    case v1::DOCK_STATE_ABORTED:
-      return "aborted";
-    default:
-      return "unspecified";
-  }
-}
 
 std::unique_ptr<VehicleModel> MakeVehicle(const SimulatedTruckOptions& options) {
   const Posture start;
@@ -228,7 +212,8 @@ void TruckRun::HandleLocalization(const v1::DockLocalization& l) {
 void TruckRun::Handle(const v1::DockResponse& r) {
   if (options_.observer) options_.observer(r);
   if (r.has_state()) {
-    result_.final_state = StateName(r.state().state());
+    result_.final_state = DockStateFromProto(r.state().state());
+    result_.cause = DockEndCauseFromProto(r.state().cause());
     result_.reason = r.state().reason();
   } else if (r.has_localization()) {
     HandleLocalization(r.localization());
@@ -426,7 +411,7 @@ SimulatedTruckResult TruckRun::Run() {
   for (;; ++tick) {
     const double t = static_cast<double>(tick) * dt_;
     if (t > options_.max_time) break;
-    if (result_.final_state == "docked" || result_.final_state == "aborted") break;
+    if (result_.final_state && IsFinal(*result_.final_state)) break;
     if (stream_over_ && downlink_.empty()) break;
     if (options_.keep_trajectory) result_.trajectory.push_back(vehicle_->truth().pose());
     sent_this_tick_ = 0;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "client/lib/resumable_dock_stream.h"
 #include "client/palletctl/network_emulation.h"
 #include "core/geometry/pose2d.h"
+#include "core/planning/docking_state.h"
 #include "core/sim/docking_simulation.h"
 #include "core/sim/scene.h"
 
@@ -75,8 +77,14 @@ struct SimulatedTruckOptions {
 
 struct SimulatedTruckResult {
   grpc::Status status;      // of the stream
-  std::string final_state;  // "docked", "aborted", ... ("" if none came)
+  // The last state the server sent (none if none came), and, once it
+  // ended, why as a code; `reason` says it for people.
+  std::optional<DockingState> final_state;
+  DockEndCause cause = DockEndCause::kNone;
   std::string reason;
+  bool docked() const { return final_state == DockingState::kDocked; }
+  // DockingStateName of final_state, "" when none came.
+  std::string final_state_name() const { return final_state ? DockingStateName(*final_state) : ""; }
   // True final posture against the docking goal of the true pallet (the
   // server's default standoff), in the goal's frame.
   double longitudinal_error = 0.0;

@@ -10,20 +10,20 @@
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
 #include "core/localize/localizer.h"
+#include "core/planning/docking_state.h"
 #include "core/planning/path.h"
 #include "core/planning/posture.h"
 #include "core/planning/velocity_profile.h"
 
 namespace palletdock {
 
-// Where a docking is (docs/api.md's Dock protocol): localizing the pallet
-// from the standing truck, following the planned path, on the straight final
-// approach, and its two ends.
-enum class DockingSessionState { kLocalizing, kFollowing, kFinalApproach, kDocked, kAborted };
-
-// The session entered `state` (or, with a reason, stayed in it and says why).
+// The session entered `state` (or, on a resume, repeats it).
 struct DockingStateChange {
-  DockingSessionState state = DockingSessionState::kLocalizing;
+  DockingState state = DockingState::kLocalizing;
+  // Set when the docking ended (docked or aborted): why, as a code.
+  DockEndCause cause = DockEndCause::kNone;
+  // For people: the end's details ("pallet not found after 3 localizations:
+  // ..."), "resumed" on a resume; never parsed.
   std::string reason;
   double stamp = 0.0;  // odometry clock
 };
@@ -66,7 +66,7 @@ struct DockingCommand {
   double lateral_error = 0.0;
   double heading_error = 0.0;
   double remaining = 0.0;  // m of path left
-  DockingSessionState state = DockingSessionState::kLocalizing;
+  DockingState state = DockingState::kLocalizing;
   std::uint64_t path_id = 0;  // 0 while there is no path
 };
 

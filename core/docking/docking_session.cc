@@ -21,34 +21,9 @@ constexpr double kRelocalizeAngle = 0.25;   // rad
 // instead (what an unstamped scan gets).
 constexpr double kMaxScanClockSkew = 1.0;  // s
 
-OdometryFusionOptions FusionOptions(const DockingSessionOptions& options) {
-  OdometryFusionOptions fusion;
-  fusion.position_gain = options.fix_gain;
-  fusion.heading_gain = options.heading_fix_gain;
-  fusion.drift_gain = options.drift_gain;
-  fusion.max_position_jump = options.max_fix_position_jump;
-  fusion.max_heading_jump = options.max_fix_heading_jump;
-  return fusion;
-}
-
 Pose2d PoseOf(const Posture& p) { return {p.x, p.y, p.theta}; }
 
 Posture WithPose(const Pose2d& pose, double kappa) { return {pose.x, pose.y, pose.theta, kappa}; }
-
-// The session's state of a controller state.
-DockingSessionState SessionStateOf(DockingState state) {
-  switch (state) {
-    case DockingState::kFollowing:
-      return DockingSessionState::kFollowing;
-    case DockingState::kFinalApproach:
-      return DockingSessionState::kFinalApproach;
-    case DockingState::kDocked:
-      return DockingSessionState::kDocked;
-    case DockingState::kAborted:
-      return DockingSessionState::kAborted;
-  }
-  return DockingSessionState::kAborted;
-}
 
 }  // namespace
 
@@ -70,16 +45,20 @@ DockingSession::DockingSession(const DockingSessionOptions& options, DockingSess
         solver.limits = params_.limits;
         return solver;
       }()),
-      fusion_(FusionOptions(options)) {}
+      fusion_(options.fusion) {}
 
 Posture DockingSession::Estimate() const { return WithPose(fusion_.Estimate(), odometry_.kappa); }
 
-void DockingSession::SetState(DockingSessionState state, const std::string& reason, double stamp,
-                              std::vector<DockingEvent>* out) {
+void DockingSession::SetState(DockingState state, DockEndCause cause, const std::string& reason,
+                              double stamp, std::vector<DockingEvent>* out) {
   if (state == state_ && reason.empty()) return;
   state_ = state;
-  if (finished()) final_reason_ = reason;
-  out->push_back(DockingStateChange{state, reason, stamp});
+  if (finished()) {
+    end_cause_ = cause;
+    final_reason_ = reason;
+  }
+  out->push_back(
+      DockingStateChange{state, finished() ? cause : DockEndCause::kNone, reason, stamp});
 }
 
 void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint64_t sequence,
@@ -111,8 +90,7 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
     command.lateral_error = c.lateral_error;
     command.heading_error = c.heading_error;
     command.remaining = c.remaining;
-    const DockingSessionState next = SessionStateOf(c.state);
-    if (next != state_) SetState(next, c.reason, stamp, out);
+    if (c.state != state_) SetState(c.state, c.cause, c.reason, stamp, out);
   }
   command.state = state_;
   command.path_id = path_id();
@@ -129,7 +107,7 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
   job.scan_stamp = stamp;
   job.scan_stamped = scan_stamp.has_value() && has_odometry_ &&
                      std::abs(stamp - odometry_stamp_) <= kMaxScanClockSkew;
-  if (state_ == DockingSessionState::kLocalizing) {
+  if (state_ == DockingState::kLocalizing) {
     // The truck stands until the first fit: its scans are averaged.
     initial_scans_.push_back(std::move(scan));
     if (static_cast<int>(initial_scans_.size()) < options_.initial_scans) return std::nullopt;
@@ -194,7 +172,7 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
       const std::string reason = result.ok() ? result->reason : result.status().message();
       out->push_back(std::move(report));
       if (failed_initial_attempts_ >= options_.max_localize_attempts) {
-        SetState(DockingSessionState::kAborted,
+        SetState(DockingState::kAborted, DockEndCause::kPalletNotFound,
                  "pallet not found after " + std::to_string(failed_initial_attempts_) +
                      " localizations: " + reason,
                  odometry_stamp_, out);
@@ -226,14 +204,15 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
 void DockingSession::StartFollowing(double stamp, std::vector<DockingEvent>* out) {
   StatusOr<DockingGoal> goal = ComputeDockingGoal(*pallet_, options_.goal);
   if (!goal.ok()) {
-    SetState(DockingSessionState::kAborted, "docking goal: " + goal.status().message(), stamp, out);
+    SetState(DockingState::kAborted, DockEndCause::kNoPath,
+             "docking goal: " + goal.status().message(), stamp, out);
     return;
   }
   const Posture start = Estimate();
   StatusOr<Path> path = PlanDockingPath(solver_, start, *goal);
   if (!path.ok()) {
-    SetState(DockingSessionState::kAborted, "no path to the pallet: " + path.status().message(),
-             stamp, out);
+    SetState(DockingState::kAborted, DockEndCause::kNoPath,
+             "no path to the pallet: " + path.status().message(), stamp, out);
     return;
   }
   PcSlidingOptions controller = options_.controller;
@@ -242,8 +221,8 @@ void DockingSession::StartFollowing(double stamp, std::vector<DockingEvent>* out
   if (params_.stopping_lag) controller.stopping_lead_time = *params_.stopping_lag;
   StatusOr<PcSlidingController> created = PcSlidingController::Create(*path, controller);
   if (!created.ok()) {
-    SetState(DockingSessionState::kAborted, "controller: " + created.status().message(), stamp,
-             out);
+    SetState(DockingState::kAborted, DockEndCause::kNoPath,
+             "controller: " + created.status().message(), stamp, out);
     return;
   }
   controller_.emplace(std::move(created).value());
@@ -254,18 +233,19 @@ void DockingSession::StartFollowing(double stamp, std::vector<DockingEvent>* out
   planned->profile = controller_->velocity_profile();
   path_ = std::move(planned);
   out->push_back(DockingPathAnnouncement{path_});
-  SetState(DockingSessionState::kFollowing, "", stamp, out);
+  SetState(DockingState::kFollowing, DockEndCause::kNone, "", stamp, out);
 }
 
 void DockingSession::Resumed(std::vector<DockingEvent>* out) const {
-  out->push_back(
-      DockingStateChange{state_, finished() ? final_reason_ : "resumed", odometry_stamp_});
+  out->push_back(DockingStateChange{state_, end_cause_, finished() ? final_reason_ : "resumed",
+                                    odometry_stamp_});
   if (path_) out->push_back(DockingPathAnnouncement{path_});
 }
 
-void DockingSession::Cancel(const std::string& reason, std::vector<DockingEvent>* out) {
+void DockingSession::Cancel(DockEndCause cause, const std::string& reason,
+                            std::vector<DockingEvent>* out) {
   if (finished()) return;
-  SetState(DockingSessionState::kAborted, "cancelled: " + reason, odometry_stamp_, out);
+  SetState(DockingState::kAborted, cause, "cancelled: " + reason, odometry_stamp_, out);
 }
 
 }  // namespace palletdock

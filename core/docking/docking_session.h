@@ -78,8 +78,10 @@ class DockingSession {
   // the next due scan tries again.
   void OnLocalizationRefused();
 
-  // The truck cancelled or went away.
-  void Cancel(const std::string& reason, std::vector<DockingEvent>* out);
+  // Ends the docking from outside (`cause` one of IsCancellation's: the
+  // truck cancelled or went away, bad input, the idle timeout); `reason`
+  // says it to people.
+  void Cancel(DockEndCause cause, const std::string& reason, std::vector<DockingEvent>* out);
 
   // A new stream took the session over: what the truck needs to go on where
   // it was (the current state, and the current path with its id).
@@ -89,15 +91,15 @@ class DockingSession {
   std::uint64_t path_id() const { return path_ ? path_->id : 0; }
 
   // Docked or aborted: nothing more will be sent.
-  bool finished() const {
-    return state_ == DockingSessionState::kDocked || state_ == DockingSessionState::kAborted;
-  }
-  DockingSessionState state() const { return state_; }
+  bool finished() const { return IsFinal(state_); }
+  DockingState state() const { return state_; }
+  // Why it ended (kNone before), and that said for people.
+  DockEndCause end_cause() const { return end_cause_; }
   const std::string& final_reason() const { return final_reason_; }
   const DockingSessionParams& params() const { return params_; }
 
  private:
-  void SetState(DockingSessionState state, const std::string& reason, double stamp,
+  void SetState(DockingState state, DockEndCause cause, const std::string& reason, double stamp,
                 std::vector<DockingEvent>* out);
   // Plans from the current estimate to the pallet and starts the controller.
   void StartFollowing(double stamp, std::vector<DockingEvent>* out);
@@ -113,7 +115,8 @@ class DockingSession {
   const DockingSessionParams params_;
   PathSolver solver_;
 
-  DockingSessionState state_ = DockingSessionState::kLocalizing;
+  DockingState state_ = DockingState::kLocalizing;
+  DockEndCause end_cause_ = DockEndCause::kNone;
   std::string final_reason_;
   bool localization_running_ = false;
   int failed_initial_attempts_ = 0;

@@ -9,4 +9,5 @@ target_sources(palletdock_core PRIVATE
   docking_goal.cc
   path_projector.cc
   pc_sliding_controller.cc
+  docking_state.cc
 )

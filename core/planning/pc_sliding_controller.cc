@@ -18,20 +18,6 @@ std::string Format(const char* format, double a, double b) {
 
 }  // namespace
 
-const char* DockingStateName(DockingState state) {
-  switch (state) {
-    case DockingState::kFollowing:
-      return "following";
-    case DockingState::kFinalApproach:
-      return "final_approach";
-    case DockingState::kDocked:
-      return "docked";
-    case DockingState::kAborted:
-      return "aborted";
-  }
-  return "unknown";
-}
-
 bool PcSlidingOptions::IsValid(std::string* error) const {
   if (!IsPositiveFinite(lookahead))
     return OptionError(error, "controller.lookahead: must be positive");
@@ -80,11 +66,13 @@ PcSlidingController::PcSlidingController(const Path& reference, const PcSlidingO
       solver_(options.replan),
       profile_(std::move(profile)) {}
 
-ControlCommand PcSlidingController::Finish(DockingState state, std::string reason,
-                                           ControlCommand command) {
+ControlCommand PcSlidingController::Finish(DockingState state, DockEndCause cause,
+                                           std::string reason, ControlCommand command) {
   state_ = state;
+  final_cause_ = cause;
   final_reason_ = std::move(reason);
   command.state = state_;
+  command.cause = final_cause_;
   command.reason = final_reason_;
   command.speed = 0.0;
   return command;
@@ -94,6 +82,7 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   ControlCommand command;
   if (state_ == DockingState::kDocked || state_ == DockingState::kAborted) {
     command.state = state_;
+    command.cause = final_cause_;
     command.reason = final_reason_;
     command.curvature = std::isfinite(estimate.kappa) ? estimate.kappa : 0.0;
     command.s = last_s_;
@@ -101,7 +90,8 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
     return command;
   }
   if (!estimate.IsFinite() || !std::isfinite(time))
-    return Finish(DockingState::kAborted, "estimate or time is not finite", command);
+    return Finish(DockingState::kAborted, DockEndCause::kInvalidEstimate,
+                  "estimate or time is not finite", command);
   if (!started_) {
     started_ = true;
     start_time_ = time;
@@ -117,12 +107,13 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   command.remaining = reference().Length() - projection.s;
   command.curvature = estimate.kappa;
 
-  if (std::string failure = TrackingFailure(projection, time); !failure.empty())
-    return Finish(DockingState::kAborted, std::move(failure), command);
+  DockEndCause failure_cause = DockEndCause::kNone;
+  if (std::string failure = TrackingFailure(projection, time, &failure_cause); !failure.empty())
+    return Finish(DockingState::kAborted, failure_cause, std::move(failure), command);
   const double roll = modelled_speed_ * options_.stopping_lead_time;
   if (command.remaining <=
       std::max(options_.dock_tolerance, roll + 0.5 * modelled_speed_ * cycle_period_))
-    return Finish(DockingState::kDocked, "reached the goal", command);
+    return Finish(DockingState::kDocked, DockEndCause::kDocked, "reached the goal", command);
   state_ = command.remaining <= options_.final_approach_distance ? DockingState::kFinalApproach
                                                                  : DockingState::kFollowing;
   command.state = state_;
@@ -142,17 +133,20 @@ void PcSlidingController::ModelDrive(double time) {
   cycle_period_ = cycle_period_ == 0.0 ? elapsed : 0.9 * cycle_period_ + 0.1 * elapsed;
 }
 
-std::string PcSlidingController::TrackingFailure(const PathProjection& projection,
-                                                 double time) const {
+std::string PcSlidingController::TrackingFailure(const PathProjection& projection, double time,
+                                                 DockEndCause* cause) const {
+  *cause = DockEndCause::kTimeout;
   if (time - start_time_ > options_.timeout)
     return Format("timeout: not docked after %.1f s (controller.timeout %.1f s)",
                   time - start_time_, options_.timeout);
+  *cause = DockEndCause::kTrackingError;
   if (std::abs(projection.lateral_error) > options_.max_lateral_error)
     return Format("tracking error: lateral %.3f m exceeds max_lateral_error %.3f m",
                   projection.lateral_error, options_.max_lateral_error);
   if (std::abs(projection.heading_error) > options_.max_heading_error)
     return Format("tracking error: heading %.3f rad exceeds max_heading_error %.3f rad",
                   projection.heading_error, options_.max_heading_error);
+  *cause = DockEndCause::kNone;
   return "";
 }
 
@@ -185,7 +179,7 @@ ControlCommand PcSlidingController::Replan(const Posture& estimate,
     return command;
   }
   if (++replan_failures_ > options_.max_consecutive_replan_failures)
-    return Finish(DockingState::kAborted,
+    return Finish(DockingState::kAborted, DockEndCause::kReplanFailed,
                   "infeasible re-plan " + std::to_string(replan_failures_) +
                       " cycles in a row: " + replan.status().message(),
                   command);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/common/status.h"
+#include "core/planning/docking_state.h"
 #include "core/planning/path.h"
 #include "core/planning/path_projector.h"
 #include "core/planning/path_solver.h"
@@ -11,16 +12,6 @@
 #include "core/planning/velocity_profile.h"
 
 namespace palletdock {
-
-enum class DockingState {
-  kFollowing,      // tracking the reference path
-  kFinalApproach,  // within final_approach_distance of the goal
-  kDocked,         // reached the goal; commands are zero from now on
-  kAborted,        // stopped for the reason in ControlCommand::reason
-};
-
-// "following", "final_approach", "docked", "aborted".
-const char* DockingStateName(DockingState state);
 
 // Re-plans correct deviations the reference path never had, starting from
 // whatever curvature the (lagging) steering has now, so they get the
@@ -82,8 +73,13 @@ struct PcSlidingOptions {
 };
 
 // What to do until the next cycle.
+// The controller's states are following, final approach (within
+// final_approach_distance of the goal), docked (commands are zero from then
+// on) and aborted (stopped for `cause`, said in `reason`).
 struct ControlCommand {
   DockingState state = DockingState::kFollowing;
+  // Set once docked or aborted.
+  DockEndCause cause = DockEndCause::kNone;
   double curvature = 0.0;  // 1/m
   double speed = 0.0;      // m/s
   // Following errors of the estimate the cycle was given.
@@ -120,13 +116,15 @@ class PcSlidingController {
  private:
   PcSlidingController(const Path& reference, const PcSlidingOptions& options,
                       VelocityProfile profile);
-  ControlCommand Finish(DockingState state, std::string reason, ControlCommand command);
+  ControlCommand Finish(DockingState state, DockEndCause cause, std::string reason,
+                        ControlCommand command);
   // Update's steps: the drive's modelled speed since the last update (the
   // last command through its lag); the abort reason when the tracking
   // limits or the timeout are exceeded (empty otherwise); and the command's
   // curvature from a re-plan to the posture a lookahead ahead.
   void ModelDrive(double time);
-  std::string TrackingFailure(const PathProjection& projection, double time) const;
+  std::string TrackingFailure(const PathProjection& projection, double time,
+                              DockEndCause* cause) const;
   ControlCommand Replan(const Posture& estimate, const PathProjection& projection,
                         ControlCommand command);
 
@@ -136,6 +134,7 @@ class PcSlidingController {
   VelocityProfile profile_;
   DockingState state_ = DockingState::kFollowing;
   std::string final_reason_;
+  DockEndCause final_cause_ = DockEndCause::kNone;
   bool started_ = false;
   double start_time_ = 0.0;
   double last_s_ = 0.0;

@@ -1,5 +1,7 @@
 #include "proto/convert/docking_adapter.h"
 
+#include <utility>
+
 #include "proto/convert/diagnostics_adapter.h"
 #include "proto/convert/localize_adapter.h"
 #include "proto/convert/path_adapter.h"
@@ -16,6 +18,7 @@ struct ToResponse {
   void operator()(const DockingStateChange& change) const {
     v1::DockStateChange* out = response->mutable_state();
     out->set_state(DockStateToProto(change.state));
+    out->set_cause(DockEndCauseToProto(change.cause));
     out->set_reason(change.reason);
     out->set_stamp(change.stamp);
   }
@@ -61,20 +64,69 @@ struct ToResponse {
 
 }  // namespace
 
-v1::DockState DockStateToProto(DockingSessionState state) {
+v1::DockState DockStateToProto(DockingState state) {
   switch (state) {
-    case DockingSessionState::kLocalizing:
+    case DockingState::kLocalizing:
       return v1::DOCK_STATE_LOCALIZING;
-    case DockingSessionState::kFollowing:
+    case DockingState::kFollowing:
       return v1::DOCK_STATE_FOLLOWING;
-    case DockingSessionState::kFinalApproach:
+    case DockingState::kFinalApproach:
       return v1::DOCK_STATE_FINAL_APPROACH;
-    case DockingSessionState::kDocked:
+    case DockingState::kDocked:
       return v1::DOCK_STATE_DOCKED;
-    case DockingSessionState::kAborted:
+    case DockingState::kAborted:
       return v1::DOCK_STATE_ABORTED;
   }
   return v1::DOCK_STATE_ABORTED;
+}
+
+std::optional<DockingState> DockStateFromProto(v1::DockState state) {
+  switch (state) {
+    case v1::DOCK_STATE_LOCALIZING:
+      return DockingState::kLocalizing;
+    case v1::DOCK_STATE_FOLLOWING:
+      return DockingState::kFollowing;
+    case v1::DOCK_STATE_FINAL_APPROACH:
+      return DockingState::kFinalApproach;
+    case v1::DOCK_STATE_DOCKED:
+      return DockingState::kDocked;
+    case v1::DOCK_STATE_ABORTED:
+      return DockingState::kAborted;
+    default:
+      return std::nullopt;
+  }
+}
+
+namespace {
+
+// One table for both directions of the end causes.
+constexpr std::pair<DockEndCause, v1::DockEndCause> kEndCauses[] = {
+    {DockEndCause::kDocked, v1::DOCK_END_CAUSE_DOCKED},
+    {DockEndCause::kPalletNotFound, v1::DOCK_END_CAUSE_PALLET_NOT_FOUND},
+    {DockEndCause::kNoPath, v1::DOCK_END_CAUSE_NO_PATH},
+    {DockEndCause::kTimeout, v1::DOCK_END_CAUSE_TIMEOUT},
+    {DockEndCause::kTrackingError, v1::DOCK_END_CAUSE_TRACKING_ERROR},
+    {DockEndCause::kReplanFailed, v1::DOCK_END_CAUSE_REPLAN_FAILED},
+    {DockEndCause::kInvalidEstimate, v1::DOCK_END_CAUSE_INVALID_ESTIMATE},
+    {DockEndCause::kCancelledByTruck, v1::DOCK_END_CAUSE_CANCELLED},
+    {DockEndCause::kStreamEnded, v1::DOCK_END_CAUSE_STREAM_ENDED},
+    {DockEndCause::kBadInput, v1::DOCK_END_CAUSE_BAD_INPUT},
+    {DockEndCause::kRateLimited, v1::DOCK_END_CAUSE_RATE_LIMITED},
+    {DockEndCause::kIdleTimeout, v1::DOCK_END_CAUSE_IDLE_TIMEOUT},
+};
+
+}  // namespace
+
+v1::DockEndCause DockEndCauseToProto(DockEndCause cause) {
+  for (const auto& [core, proto] : kEndCauses)
+    if (core == cause) return proto;
+  return v1::DOCK_END_CAUSE_UNSPECIFIED;
+}
+
+DockEndCause DockEndCauseFromProto(v1::DockEndCause cause) {
+  for (const auto& [core, proto] : kEndCauses)
+    if (proto == cause) return core;
+  return DockEndCause::kNone;
 }
 
 v1::DockResponse DockingEventToProto(const DockingEvent& event) {

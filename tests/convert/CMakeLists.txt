@@ -4,6 +4,7 @@ palletdock_add_test(convert_test
   calibration_adapter_test.cc
   call_model_test.cc
   colour_model_adapter_test.cc
+  docking_adapter_test.cc
   encoded_image_size_test.cc
   image_decoding_test.cc
   json_io_test.cc

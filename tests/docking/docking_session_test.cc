@@ -91,10 +91,10 @@ TEST_F(DockingSessionTest, LocalizingTheStandingTruckCommandsStandstill) {
   const std::vector<DockingCommand> commands = All<DockingCommand>(Odometry({}, 0.0));
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_EQ(commands[0].sequence, 1u);
-  EXPECT_EQ(commands[0].state, DockingSessionState::kLocalizing);
+  EXPECT_EQ(commands[0].state, DockingState::kLocalizing);
   EXPECT_EQ(commands[0].speed, 0.0);
   EXPECT_EQ(commands[0].path_id, 0u);
-  EXPECT_EQ(session_.state(), DockingSessionState::kLocalizing);
+  EXPECT_EQ(session_.state(), DockingState::kLocalizing);
 }
 
 TEST_F(DockingSessionTest, TheFirstLocalizationAveragesTheInitialScansAroundThePrior) {
@@ -140,14 +140,14 @@ TEST_F(DockingSessionTest, TheFirstFitPlansAPathToTheDockingGoalAndFollowsIt) {
 
   const std::vector<DockingStateChange> changes = All<DockingStateChange>(events);
   ASSERT_EQ(changes.size(), 1u);
-  EXPECT_EQ(changes[0].state, DockingSessionState::kFollowing);
+  EXPECT_EQ(changes[0].state, DockingState::kFollowing);
   EXPECT_EQ(session_.path_id(), path.id);
 
   // Commands now steer along that path.
   const std::vector<DockingCommand> commands = All<DockingCommand>(Odometry({}, 0.02));
   ASSERT_EQ(commands.size(), 1u);
   EXPECT_EQ(commands[0].path_id, path.id);
-  EXPECT_EQ(commands[0].state, DockingSessionState::kFollowing);
+  EXPECT_EQ(commands[0].state, DockingState::kFollowing);
   EXPECT_GT(commands[0].remaining, 1.0);
 }
 
@@ -163,7 +163,8 @@ TEST_F(DockingSessionTest, FailedFirstFitsAbortAfterTheAttemptsNamingTheReason) 
     EXPECT_EQ(All<DockingLocalization>(events).size(), 1u);
     EXPECT_EQ(session_.finished(), attempt == options_.max_localize_attempts);
   }
-  EXPECT_EQ(session_.state(), DockingSessionState::kAborted);
+  EXPECT_EQ(session_.state(), DockingState::kAborted);
+  EXPECT_EQ(session_.end_cause(), DockEndCause::kPalletNotFound);
   EXPECT_EQ(session_.final_reason(),
             "pallet not found after 3 localizations: no pallet in the window");
 }
@@ -191,11 +192,11 @@ TEST_F(DockingSessionTest, AReLocalizationPullsTheEstimateTowardsTheFix) {
   ASSERT_EQ(fixes.size(), 1u);
   EXPECT_TRUE(fixes[0].applied);
 
-  // A constant-gain blend: the estimate moves fix_gain of the way.
+  // A constant-gain blend: the estimate moves fusion.position_gain of the way.
   const std::vector<DockingCommand> commands =
       All<DockingCommand>(Odometry(odometry, stamp + 0.02));
   ASSERT_EQ(commands.size(), 1u);
-  EXPECT_NEAR(commands[0].estimate.y, options_.fix_gain * truth.y, 1e-6);
+  EXPECT_NEAR(commands[0].estimate.y, options_.fusion.position_gain * truth.y, 1e-6);
   EXPECT_NEAR(commands[0].estimate.x, 1.0, 1e-6);
 }
 
@@ -208,18 +209,27 @@ TEST_F(DockingSessionTest, ACancelledSessionAbortsAndAResumeRepeatsItsStateAndPa
   events.clear();
   session_.Resumed(&events);
   ASSERT_EQ(events.size(), 2u);
-  EXPECT_EQ(std::get<DockingStateChange>(events[0]).state, DockingSessionState::kFollowing);
+  EXPECT_EQ(std::get<DockingStateChange>(events[0]).state, DockingState::kFollowing);
   EXPECT_EQ(std::get<DockingStateChange>(events[0]).reason, "resumed");
+  EXPECT_EQ(std::get<DockingStateChange>(events[0]).cause, DockEndCause::kNone);
   EXPECT_EQ(std::get<DockingPathAnnouncement>(events[1]).path->id, path_id);
 
   events.clear();
-  session_.Cancel("by the truck", &events);
+  session_.Cancel(DockEndCause::kCancelledByTruck, "by the truck", &events);
   EXPECT_TRUE(session_.finished());
+  EXPECT_EQ(session_.end_cause(), DockEndCause::kCancelledByTruck);
+  ASSERT_EQ(All<DockingStateChange>(events).size(), 1u);
+  EXPECT_EQ(All<DockingStateChange>(events)[0].cause, DockEndCause::kCancelledByTruck);
+  // A resume of the ended session repeats its end with its cause.
+  events.clear();
+  session_.Resumed(&events);
+  EXPECT_EQ(std::get<DockingStateChange>(events[0]).state, DockingState::kAborted);
+  EXPECT_EQ(std::get<DockingStateChange>(events[0]).cause, DockEndCause::kCancelledByTruck);
   EXPECT_EQ(session_.final_reason(), "cancelled: by the truck");
   const std::vector<DockingCommand> after = All<DockingCommand>(Odometry({}, 0.5));
   ASSERT_EQ(after.size(), 1u);
   EXPECT_EQ(after[0].speed, 0.0);
-  EXPECT_EQ(after[0].state, DockingSessionState::kAborted);
+  EXPECT_EQ(after[0].state, DockingState::kAborted);
 }
 
 }  // namespace

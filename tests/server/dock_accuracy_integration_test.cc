@@ -91,7 +91,7 @@ class DockAccuracyTest : public ::testing::Test {
       }
       for (auto& [o, future] : runs) {
         const palletctl::SimulatedTruckResult r = future.get();
-        const bool ok = r.status.ok() && r.final_state == "docked";
+        const bool ok = r.status.ok() && r.docked();
         const bool in = ok && std::abs(r.longitudinal_error) <= kMaxLongitudinal &&
                         std::abs(r.lateral_error) <= kMaxLateral &&
                         std::abs(r.heading_error) <= kMaxHeading;
@@ -101,7 +101,7 @@ class DockAccuracyTest : public ::testing::Test {
             "seed %2llu pallet (%.2f, %+.2f, %+.2f): %s, longitudinal %+6.1f mm, lateral %+5.1f "
             "mm, heading %+.2f deg, %d re-localizations applied, %ld lost%s\n",
             static_cast<unsigned long long>(o.seed), o.pallet.x, o.pallet.y, o.pallet.theta,
-            r.status.ok() ? r.final_state.c_str() : r.status.error_message().c_str(),
+            r.status.ok() ? r.final_state_name().c_str() : r.status.error_message().c_str(),
             1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error),
             r.relocalizations_applied, r.network_lost, in ? "" : "  (outside the bounds)");
       }

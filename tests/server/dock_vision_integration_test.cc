@@ -51,7 +51,7 @@ TEST_F(DockVisionTest, DockingWithImagesReachesDockedAndVisionRemovesTheBoxBesid
   options.boxes = {box};
   const palletctl::SimulatedTruckResult r = palletctl::RunSimulatedTruck(client, options);
   ASSERT_TRUE(r.status.ok()) << client::DescribeStatus(r.status);
-  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  EXPECT_TRUE(r.docked()) << r.final_state_name() << ": " << r.reason;
   EXPECT_GT(r.images_sent, 10);
   // The box's returns are laser points on something not pallet-coloured.
   EXPECT_GT(r.max_points_removed_by_vision, 5);

@@ -181,7 +181,7 @@ TEST(LinkFaultTest, ServerKilledMidStreamAndRestartedTheTruckDocksAfterRelocaliz
 
   const palletctl::SimulatedTruckResult r = truck.result.get();
   ASSERT_TRUE(r.status.ok()) << client::DescribeStatus(r.status);
-  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  EXPECT_TRUE(r.docked()) << r.final_state_name() << ": " << r.reason;
   // The new server did not know the session: the truck started over,
   // standing, from a new localization, and drove only the new path.
   EXPECT_GE(r.link_breaks, 1);
@@ -219,7 +219,7 @@ TEST(LinkFaultTest, NetworkBreakResumesTheSameSessionAndPath) {
 
   const palletctl::SimulatedTruckResult r = truck.result.get();
   ASSERT_TRUE(r.status.ok()) << client::DescribeStatus(r.status);
-  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  EXPECT_TRUE(r.docked()) << r.final_state_name() << ": " << r.reason;
   EXPECT_EQ(r.link_breaks, 1);
   EXPECT_EQ(r.resumes, 1);
   EXPECT_EQ(r.restarts, 0);

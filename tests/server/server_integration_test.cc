@@ -629,7 +629,7 @@ TEST_F(ServerTest, TwoTrucksAtOnceDockIndependentlyAndOneStreamPerTruck) {
   for (auto* f : {&fa, &fb}) {
     const palletctl::SimulatedTruckResult r = f->get();
     ASSERT_TRUE(r.status.ok()) << r.status.error_message();
-    EXPECT_EQ(r.final_state, "docked") << r.reason;
+    EXPECT_TRUE(r.docked()) << r.final_state_name() << ": " << r.reason;
     EXPECT_LT(std::abs(r.lateral_error), 0.02);
     EXPECT_LT(std::abs(r.longitudinal_error), 0.03);
     EXPECT_EQ(r.commands_received, r.odometry_sent);
@@ -802,7 +802,7 @@ TEST(ServerShutdownTest, SigtermDrainsInFlightCallsAndStreams) {
   EXPECT_TRUE(unary.get().ok());
   const palletctl::SimulatedTruckResult r = docking.get();
   EXPECT_TRUE(r.status.ok()) << r.status.error_message();
-  EXPECT_EQ(r.final_state, "docked") << r.reason;
+  EXPECT_TRUE(r.docked()) << r.final_state_name() << ": " << r.reason;
   EXPECT_EQ(server.Wait(20.0), 0);
   const std::string log = server.Log();
   EXPECT_NE(log.find("event=draining"), std::string::npos);
