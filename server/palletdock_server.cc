@@ -55,8 +55,8 @@ PalletdockServer::PalletdockServer(const ServerOptions& options)
       metrics_(PROJECT_VERSION),
       pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_,
             {options_.expensive_lane.threads, options_.expensive_lane.queue_capacity}),
-      sessions_(options_.limits.max_streams, options_.docking.resume_grace,
-                options_.docking.idle_timeout, &metrics_),
+      sessions_(options_.limits.max_streams, options_.dock_streams.resume_grace,
+                options_.dock_streams.idle_timeout, &metrics_),
       truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
       service_(&options_, &pool_, &sessions_, &truck_limits_, &metrics_) {}
 

@@ -188,14 +188,15 @@ const Setting kSettings[] = {
      "m of path left from which docking.near_relocalize_period applies",
      PALLETDOCK_FIELD(docking.near_distance)},
     {Section::kGeneral, "", "docking.fix_gain", "",
-     "share in (0, 1] of a re-localization in the position", PALLETDOCK_FIELD(docking.fix_gain)},
+     "share in (0, 1] of a re-localization in the position",
+     PALLETDOCK_FIELD(docking.fusion.position_gain)},
     {Section::kGeneral, "", "docking.heading_fix_gain", "",
      "share in (0, 1] of a re-localization in the heading",
-     PALLETDOCK_FIELD(docking.heading_fix_gain)},
+     PALLETDOCK_FIELD(docking.fusion.heading_gain)},
     {Section::kGeneral, "", "docking.drift_gain", "",
      "share of a re-localization in the odometry's heading drift rate (0: off; below "
      "docking.heading_fix_gain)",
-     PALLETDOCK_FIELD(docking.drift_gain)},
+     PALLETDOCK_FIELD(docking.fusion.drift_gain)},
     {Section::kGeneral, "", "docking.stopping_lag", "",
      "s the drive lags a stop, when the truck's start.vehicle.stopping_lag is unset",
      PALLETDOCK_FIELD(docking.controller.stopping_lead_time)},
@@ -211,10 +212,10 @@ const Setting kSettings[] = {
     {Section::kGeneral, "dock-idle-timeout", "docking.idle_timeout", "S",
      "seconds a Dock stream may be silent (nothing read, or a write blocked) before it is "
      "cancelled and its docking aborted",
-     PALLETDOCK_FIELD(docking.idle_timeout)},
+     PALLETDOCK_FIELD(dock_streams.idle_timeout)},
     {Section::kGeneral, "dock-resume-grace", "docking.resume_grace", "S",
      "seconds a Dock session whose stream broke is kept for the truck to resume it",
-     PALLETDOCK_FIELD(docking.resume_grace)},
+     PALLETDOCK_FIELD(dock_streams.resume_grace)},
     {Section::kGeneral, "", "vision.colour_model_file", "",
      "colour model JSON (docs/formats.md) for calls that send images but no colour_model",
      PALLETDOCK_FIELD(colour_model_file), "the shipped default model"},
@@ -561,7 +562,16 @@ bool ServerOptions::IsValid(std::string* error) const {
   if (!limits.IsValid(error)) return false;
   if (!localizer.IsValid(&sub)) return OptionError(error, "localizer." + sub);
   if (!planner.IsValid(&sub)) return OptionError(error, "planner." + sub);
+  if (!dock_streams.IsValid(error)) return false;
   return docking.IsValid(error);
+}
+
+bool DockStreamOptions::IsValid(std::string* error) const {
+  if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
+    return OptionError(error, "docking.resume_grace: must be in [0, 3600] seconds");
+  if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
+    return OptionError(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
+  return true;
 }
 
 StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string>& args) {
@@ -583,7 +593,7 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
   options.docking.planner = options.planner;
   for (const std::string& file : flags->Values("config")) {
     v1::ServerConfig config;
-    if (Status s = ReadJsonFile(file, &config); !s.ok()) return s;
+    PALLETDOCK_RETURN_IF_ERROR(ReadJsonFile(file, &config));
     ApplyConfig(config, &options);
     if (config.vision().has_colour_model_file()) {
       StatusOr<ColourModel> colour = ReadColourModelFile(options.colour_model_file);
@@ -594,7 +604,7 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
   }
   for (const cli::Flag& flag : ServerFlags()) {
     if (!flags->Has(flag.name)) continue;
-    if (Status s = ApplyFlag(*flags, flag.name, &options); !s.ok()) return s;
+    PALLETDOCK_RETURN_IF_ERROR(ApplyFlag(*flags, flag.name, &options));
   }
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   return result;

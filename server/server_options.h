@@ -86,6 +86,21 @@ struct ExpensiveLaneOptions {
   int queue_capacity = 2;
 };
 
+// The Dock streams' transport: how long a broken stream's session is kept,
+// and how long a silent stream is. The docking itself is
+// DockingSessionOptions; config keys docking.resume_grace, docking.idle_timeout.
+struct DockStreamOptions {
+  // A session whose stream broke (network, or the call cancelled) is kept
+  // this long for the truck to resume it (seconds).
+  double resume_grace = 15.0;
+  // A stream from which nothing arrived, or whose answer could not be
+  // written, for this long is cancelled and its session aborted and freed
+  // (seconds): a stalled or non-reading truck holds nothing for longer.
+  double idle_timeout = 10.0;
+
+  bool IsValid(std::string* error) const;
+};
+
 // Everything palletdockd can be told; the defaults run a server with no
 // configuration at all.
 struct ServerOptions {
@@ -106,6 +121,7 @@ struct ServerOptions {
   LocalizerOptions localizer;
   PathSolverOptions planner;
   DockingSessionOptions docking;
+  DockStreamOptions dock_streams;
   // The vision filter's colour model for calls that send none: the file of
   // config key vision.colour_model_file (read at start), else the default.
   std::string colour_model_file;

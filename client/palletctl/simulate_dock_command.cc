@@ -28,12 +28,15 @@ CommandSpec SimulateDockSpec() {
           "usage: palletctl simulate-dock --local (--pallet x,y,theta | --goal x,y,theta,kappa)\n"
           "                               [--start x,y,theta,kappa] [--vehicle forklift|diff]\n"
           "                               [--slip 0.02] [--odometry-noise 0.01] [--seed N]\n"
-          "                               [--localization-period S] [--json]\n"
+          "                               [--localization-period S] [--localizer noise|lidar]\n"
+          "                               [--json]\n"
           "                               [--plot FILE.png] [--trajectory FILE.csv]\n"
           "\n"
-          "Plans to the pallet's fork-entry posture (or to a goal posture) and drives a\n"
-          "simulated vehicle there with the PC-Sliding controller; prints the true final\n"
-          "longitudinal, lateral and heading errors and the largest following error.\n"
+          "Docks a simulated vehicle to the pallet through the server's docking session\n"
+          "(first fit, plan, PC-Sliding on odometry corrected by re-localizations), or\n"
+          "follows a path to a goal posture with the PC-Sliding controller alone; prints\n"
+          "the true final longitudinal, lateral and heading errors and the largest\n"
+          "following error.\n"
           "Metres, 1/m; angles in radians, or degrees with a deg suffix (0.15 or 8.6deg).\n"
           "Through a server: palletctl dock --server HOST:PORT --simulate.\n"
           "\n",
@@ -47,7 +50,13 @@ CommandSpec SimulateDockSpec() {
               {"slip", "S", "mean wheel slip ratio", "0.02"},
               {"odometry-noise", "N", "relative encoder noise per reading", "0.01"},
               {"localization-period", "S",
-               "seconds between pallet re-localisation fixes (0: odometry only)", "0.1"},
+               "seconds between re-localizations while driving (0: the first fit only, then "
+               "odometry); default the server's docking.relocalize_period, 0.5, and "
+               "docking.near_relocalize_period, 0.1, over the last docking.near_distance"},
+              {"localizer", "NAME",
+               "noise (the truth plus the paper's fit noise) or lidar (simulated scans through "
+               "the real localizer)",
+               "noise"},
               {"seed", "N", "seed of the disturbances", "1"},
               {"json", "", "print the run as one line of JSON"},
               {"plot", "FILE.png",
@@ -128,25 +137,36 @@ Status ParseVehicleAndDisturbances(const CommandLine& flags, SimulateDockRun* ru
     return Status::InvalidArgument("--vehicle: '" + run->vehicle + "' is not forklift or diff");
   }
   for (auto [flag, target] : {std::pair{"slip", &options.disturbance.slip},
-                              std::pair{"odometry-noise", &options.disturbance.odometry_noise},
-                              std::pair{"localization-period", &options.localization_period}}) {
+                              std::pair{"odometry-noise", &options.disturbance.odometry_noise}}) {
     const StatusOr<double> v = flags.Double(flag, *target);
     if (!v.ok()) return v.status();
+    // The flags' own ranges (VehicleDisturbanceOptions'), named by flag.
+    if (!(std::isfinite(*v) && *v >= 0.0 && *v < 0.5))
+      return Status::InvalidArgument(std::string("--") + flag + ": must be in [0, 0.5)");
     *target = *v;
+  }
+  if (flags.Has("localization-period")) {
+    const StatusOr<double> period = flags.Double("localization-period", 0.0);
+    if (!period.ok()) return period.status();
+    if (!(std::isfinite(*period) && *period >= 0.0 && *period <= 60.0))
+      return Status::InvalidArgument("--localization-period: must be in [0, 60] s");
+    options.relocalize = *period > 0.0;
+    if (options.relocalize)
+      options.session.relocalize_period = options.session.near_relocalize_period = *period;
+  }
+  const std::string localizer = flags.Value("localizer").value_or("noise");
+  if (localizer == "noise") {
+    options.localizer = SimulatedLocalizer::kNoiseModel;
+  } else if (localizer == "lidar") {
+    options.localizer = SimulatedLocalizer::kLidar;
+  } else {
+    return Status::InvalidArgument("--localizer: '" + localizer + "' is not noise or lidar");
   }
   const StatusOr<long long> seed = flags.Integer("seed", 1);
   if (!seed.ok()) return seed.status();
   if (*seed < 0) return Status::InvalidArgument("--seed: must be >= 0");
   options.seed = static_cast<std::uint64_t>(*seed);
-  std::string error;
-  if (!options.IsValid(&error)) {
-    // Name the flag the option came from.
-    if (error.rfind("slip", 0) == 0) error = "--slip: " + error.substr(6);
-    if (error.rfind("odometry_noise", 0) == 0) error = "--odometry-noise: " + error.substr(16);
-    if (error.rfind("localization_period", 0) == 0)
-      error = "--localization-period: " + error.substr(21);
-    return Status::InvalidArgument(error);
-  }
+  if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
   return Status::Ok();
 }
 
@@ -157,7 +177,7 @@ StatusOr<SimulateDockRun> ParseRun(const CommandLine& flags) {
   if (flags.Has("goal") == flags.Has("pallet"))
     return Status::InvalidArgument("give exactly one of --pallet and --goal");
   SimulateDockRun run;
-  if (Status s = ParseVehicleAndDisturbances(flags, &run); !s.ok()) return s;
+  PALLETDOCK_RETURN_IF_ERROR(ParseVehicleAndDisturbances(flags, &run));
   if (flags.Has("start")) {
     const StatusOr<Posture> s = PostureFlag(flags, "start");
     if (!s.ok()) return s.status();
@@ -179,7 +199,7 @@ StatusOr<SimulateDockRun> ParseRun(const CommandLine& flags) {
 
 StatusOr<DockingSimulationResult> Simulate(const SimulateDockRun& run) {
   if (run.pallet) return SimulateDocking(run.start, *run.pallet, run.options);
-  const StatusOr<Path> plan = PathSolver(run.options.planner).Solve(run.start, run.goal);
+  const StatusOr<Path> plan = PathSolver(run.options.session.planner).Solve(run.start, run.goal);
   if (!plan.ok()) return plan.status();
   return SimulatePathFollowing(*plan, run.options);
 }
@@ -190,6 +210,9 @@ void PrintSummary(const SimulateDockRun& run, const DockingSimulationResult& r) 
               run.options.disturbance.slip, run.options.disturbance.odometry_noise);
   std::printf("state              %s%s%s\n", DockingStateName(r.final_state),
               r.reason.empty() ? "" : ": ", r.reason.c_str());
+  if (run.pallet)
+    std::printf("localizations      %d (%d re-localizations applied)\n", r.localizations,
+                r.relocalizations_applied);
   std::printf("planned path       %.3f m in %zu segment(s); %.1f s driven\n", r.plan.Length(),
               r.plan.segments().size(), r.duration);
   std::printf("final longitudinal %+.1f mm\n", 1000.0 * r.final_longitudinal_error);

@@ -22,21 +22,18 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
   if (!(std::isfinite(controller.stopping_lead_time) && controller.stopping_lead_time >= 0.0 &&
         controller.stopping_lead_time <= 2.0))
     return OptionError(error, "docking.stopping_lag: must be in [0, 2] seconds");
-  if (!(fix_gain > 0.0 && fix_gain <= 1.0))
+  if (!(fusion.position_gain > 0.0 && fusion.position_gain <= 1.0))
     return OptionError(error, "docking.fix_gain: must be in (0, 1]");
-  if (!(heading_fix_gain > 0.0 && heading_fix_gain <= 1.0))
+  if (!(fusion.heading_gain > 0.0 && fusion.heading_gain <= 1.0))
     return OptionError(error, "docking.heading_fix_gain: must be in (0, 1]");
-  if (!(drift_gain >= 0.0 && drift_gain < heading_fix_gain))
+  if (!(fusion.drift_gain >= 0.0 && fusion.drift_gain < fusion.heading_gain))
     return OptionError(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
-  if (!IsPositiveFinite(max_fix_position_jump))
+  if (!IsPositiveFinite(fusion.max_position_jump))
     return OptionError(error, "docking.max_fix_position_jump: must be positive");
-  if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
-    return OptionError(error, "docking.resume_grace: must be in [0, 3600] seconds");
-  if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
-    return OptionError(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
-  if (!IsPositiveFinite(max_fix_heading_jump))
+  if (!IsPositiveFinite(fusion.max_heading_jump))
     return OptionError(error, "docking.max_fix_heading_jump: must be positive");
   std::string sub;
+  if (!fusion.IsValid(&sub)) return OptionError(error, "docking." + sub);
   if (!goal.IsValid(&sub)) return OptionError(error, "docking.goal: " + sub);
   if (!planner.IsValid(&sub)) return OptionError(error, "planner: " + sub);
   if (!controller.IsValid(&sub)) return OptionError(error, "docking." + sub);

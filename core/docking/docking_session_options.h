@@ -3,13 +3,16 @@
 
 #include <string>
 
+#include "core/docking/odometry_fusion.h"
 #include "core/planning/docking_goal.h"
 #include "core/planning/path_solver.h"
 #include "core/planning/pc_sliding_controller.h"
 
 namespace palletdock {
 
-// How one truck's Dock stream localizes, plans and controls.
+// How one docking localizes, plans and controls: a Dock stream's session and
+// the in-process simulation of one (core/sim/docking_simulation) alike. The
+// stream's transport (resume grace, idle timeout) is the server's.
 struct DockingSessionOptions {
   // Scans (from the standing truck) averaged for the first localization.
   int initial_scans = 5;
@@ -27,27 +30,15 @@ struct DockingSessionOptions {
   // 0.1 core per truck for the few seconds of the approach).
   double near_relocalize_period = 0.1;
   double near_distance = 1.5;  // m of path left
-  // Share of a re-localization in the correction of the odometry's position
-  // and heading (a constant-gain complementary filter, as the docking
-  // simulation fuses its fixes): re-localizations are few and noisy, odometry
-  // drifts slowly, so each fix moves the estimate only part of the way.
-  double fix_gain = 0.3;
-  double heading_fix_gain = 0.15;
-  // Share of a re-localization's heading innovation in the estimated rate
-  // at which the odometry's heading drifts (an alpha-beta filter, as the
-  // docking simulation's; 0 turns the rate off).
-  double drift_gain = 0.0;
-  // A re-localization whose pose differs from the prediction by more than
-  // these is taken as a wrong match and ignored.
-  double max_fix_position_jump = 0.15;  // m
-  double max_fix_heading_jump = 0.15;   // rad
-  // A session whose stream broke (network, or the call cancelled) is kept
-  // this long for the truck to resume it (seconds).
-  double resume_grace = 15.0;
-  // A stream from which nothing arrived, or whose answer could not be
-  // written, for this long is cancelled and its session aborted and freed
-  // (seconds): a stalled or non-reading truck holds nothing for longer.
-  double idle_timeout = 10.0;
+  // How re-localizations correct the odometry (the one filter of the
+  // session and the simulation; its defaults are the session's): each fix
+  // moves the estimate only part of the way (0.3 of the position error,
+  // 0.15 of the heading error), since re-localizations are few and noisy and
+  // odometry drifts slowly; a fix more than 0.15 m or 0.15 rad from the
+  // prediction is taken as a wrong match and ignored. Config keys
+  // docking.fix_gain, heading_fix_gain, drift_gain, max_fix_position_jump,
+  // max_fix_heading_jump.
+  OdometryFusionOptions fusion;
   DockingGoalOptions goal;
   PathSolverOptions planner;
   PcSlidingOptions controller;

@@ -10,7 +10,9 @@
 
 namespace palletdock {
 
-// How OdometryFusion blends fixes into odometry.
+// How OdometryFusion blends fixes into odometry: declared once, here, with
+// the docking session's defaults; DockingSessionOptions embeds it (and the
+// docking simulation the session's options).
 struct OdometryFusionOptions {
   // Share of each fix in the estimate's position (a constant-gain
   // complementary filter: fixes are noisy, odometry drifts slowly, so each
@@ -19,13 +21,18 @@ struct OdometryFusionOptions {
   // Heading is fused by an alpha-beta filter: the fix's share in the heading
   // and in an estimated odometry heading drift rate. Wheels slipping
   // differently make the odometry heading drift steadily (a constant rate),
-  // which a plain blend would leave as a bias; 0 turns the rate off.
+  // which a plain blend would leave as a bias; 0 turns the rate off. 0.01
+  // (the docking simulation's value since it had the filter) docks the
+  // differential-drive mockup within 10 mm / 0.5 deg in 95 % of 500 seeded
+  // runs through the session against 76 % with the rate off (the forklift,
+  // steering by an encoded wheel, 99.2 % either way): docs/accuracy.md.
   double heading_gain = 0.15;
-  double drift_gain = 0.0;
+  double drift_gain = 0.01;
   // A fix whose pose differs from the prediction by more than these is taken
-  // as a wrong match and ignored.
-  double max_position_jump = std::numeric_limits<double>::infinity();  // m
-  double max_heading_jump = std::numeric_limits<double>::infinity();   // rad
+  // as a wrong match and ignored (a re-localization in its +-0.25 m window
+  // locked onto something else: odometry drifts by centimetres between fixes).
+  double max_position_jump = 0.15;  // m
+  double max_heading_jump = 0.15;   // rad
   // Odometry kept for fixes that arrive late (the fit of a scan takes time,
   // a network delays it): a fix older than this is refused (seconds).
   double history = 5.0;

@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/docking/docking_session_options.h"
 #include "core/geometry/pose2d.h"
-#include "core/planning/docking_goal.h"
+#include "core/localize/localizer_options.h"
+#include "core/planning/docking_state.h"
 #include "core/planning/path.h"
-#include "core/planning/path_solver.h"
-#include "core/planning/pc_sliding_controller.h"
 #include "core/sim/differential_drive_model.h"
 #include "core/sim/tricycle_forklift_model.h"
 
@@ -18,53 +18,66 @@ namespace palletdock {
 
 enum class VehicleKind { kForklift, kDifferentialDrive };
 
-// Closed-loop docking in simulation: plan to the pallet, then PC-Sliding on
-// the posture estimate while a vehicle model drives.
-//
-// The estimate is odometry corrected by periodic absolute fixes of the
-// vehicle relative to the pallet (what re-localising the pallet in each new
-// LIDAR scan gives during the approach), fused by a constant-gain
-// complementary filter (alpha-beta for the heading). Dead reckoning alone cannot dock to a
-// centimetre: wheels slipping differently by 2 % bend the driven path by about a degree per metre
-// and the encoders never see it. Set localization_period to 0 to run on odometry only.
+// What answers the docking session's localizations in a simulation.
+enum class SimulatedLocalizer {
+  // The pallet where it truly is in the sensor frame at the scan, plus noise
+  // drawn in the pallet frame with the standard uncertainties the paper
+  // measured for its pallet localization: fast, for thousands of runs.
+  kNoiseModel,
+  // The LIDAR simulator's scans of the pallet from the true pose, fitted by
+  // the real Localizer, as the server does.
+  kLidar,
+};
+
+// A docking in simulation through the one docking loop: DockingSession (the
+// server's, with its options) is fed the odometry of a simulated vehicle and
+// the scans of its LIDAR, its localizations are answered by a simulated
+// localizer, and its commands drive the vehicle. Dead reckoning alone cannot
+// dock to a centimetre: wheels slipping differently by 2 % bend the driven
+// path by about a degree per metre and the encoders never see it; the
+// session's re-localizations correct it.
 struct DockingSimulationOptions {
   VehicleKind vehicle = VehicleKind::kForklift;
   VehicleDisturbanceOptions disturbance;  // replaces the vehicle options' own
   DifferentialDriveOptions differential_drive;
   TricycleForkliftOptions forklift;
 
-  // Fix noise is drawn in the pallet frame with the standard uncertainties
-  // the paper measured for its pallet localisation (its uncertainty evaluation): 5 mm along the
-  // pallet axis, 1 mm across it, 0.4 deg in heading.
-  double localization_period = 0.1;                // s; 0 disables the fixes
+  // The docking: the server's session options and defaults (fusion, goal,
+  // planner, controller, re-localization periods).
+  DockingSessionOptions session;
+  // Re-localize while driving (the session's periods); false: the first fit
+  // only, then odometry alone.
+  bool relocalize = true;
+
+  SimulatedLocalizer localizer = SimulatedLocalizer::kNoiseModel;
+  // kNoiseModel's noise, in the pallet frame: 5 mm along its axis, 1 mm
+  // across it, 0.4 deg in heading.
   double localization_longitudinal_sigma = 0.005;  // m
   double localization_lateral_sigma = 0.001;       // m
   double localization_heading_sigma = 0.007;       // rad
-  // Share of each fix in the estimate's position.
-  double localization_gain = 0.3;
-  // Heading is fused by an alpha-beta filter: the fix's share in the heading
-  // and in an estimated odometry heading drift rate. Wheels slipping
-  // differently make the odometry heading drift steadily (a constant rate),
-  // which a plain blend would leave as a bias; a low alpha averages the
-  // 0.4 deg fix noise.
-  double localization_heading_gain = 0.15;
-  double localization_drift_gain = 0.01;
+  // kLidar's localizer.
+  LocalizerOptions localizer_options;
+  // From a scan to its localization's answer (the fit and the work queue),
+  // s: the session applies each fix at its scan's stamp meanwhile.
+  double localization_latency = 0.01;
+
+  // The prior of the start message: the true pallet moved this much along
+  // the truck's x and turned (the session searches its default window).
+  double prior_position_error = 0.10;  // m
+  double prior_heading_error = 0.05;   // rad
 
   double physics_step = 0.005;  // s
-  // Control cycles come every control_period, each one randomly up to
-  // control_jitter of it early or late: the controller must not rely on a
-  // fixed rate.
-  double control_period = 0.05;  // s
+  // Odometry updates (each answered by one command) come every
+  // control_period, each one randomly up to control_jitter of it early or
+  // late: the controller must not rely on a fixed rate.
+  double control_period = 0.02;  // s (50 Hz, as the simulated truck's)
   double control_jitter = 0.2;
-  double max_time = 180.0;  // s of simulated time
+  double scan_period = 0.04;  // s (25 Hz)
+  double max_time = 180.0;    // s of simulated time
   std::uint64_t seed = 1;
-
-  DockingGoalOptions docking;
-  PathSolverOptions planner;
-  PcSlidingOptions controller;
   // Time the stop by the simulated vehicle's own drive lag (forklift
   // drive_lag, differential drive wheel_lag), as a truck declares it in its
-  // Dock start, instead of controller.stopping_lead_time.
+  // Dock start, instead of session.controller.stopping_lead_time.
   bool stopping_lag_from_vehicle = true;
 
   bool IsValid(std::string* error) const;
@@ -85,14 +98,17 @@ struct DockingTrace {
 };
 
 struct DockingSimulationResult {
+  // The session's plan (its odometry frame, which starts at the true start:
+  // the world frame but for the odometry's drift). Empty when it planned none.
   Path plan;
-  // The posture the run must end in: the docking goal's entry posture, or
-  // the end of a given path.
+  // The posture the run must end in: the entry posture of the true pallet's
+  // docking goal, or the end of a given path.
   Posture goal;
   DockingState final_state = DockingState::kFollowing;
+  DockEndCause cause = DockEndCause::kNone;
   std::string reason;
   // True final posture relative to `goal`, in its frame: x along its
-  // heading (positive past the goal), y left of it.
+  // heading (positive past the goal), y left of it; measured at rest.
   double final_longitudinal_error = 0.0;  // m
   double final_lateral_error = 0.0;       // m
   double final_heading_error = 0.0;       // rad
@@ -100,19 +116,24 @@ struct DockingSimulationResult {
   double max_tracking_error = 0.0;
   double max_tracking_error_s = 0.0;
   double duration = 0.0;  // s until docked (or aborted)
+  int localizations = 0;  // the session's, initial ones included
+  int relocalizations_applied = 0;
   std::vector<DockingTrace> trace;
 };
 
-// Runs one docking from the true start posture to the pallet (both in one
-// world frame). Errors: InvalidArgument for bad input or options; the plan's
-// infeasibility as PathSolver reports it. A run that aborts is a result, not
-// an error.
+// Runs one docking of the vehicle from the true `start` to the `pallet`
+// (both in one world frame) through DockingSession. Errors: InvalidArgument
+// for bad input or options. A run that aborts (no path, pallet not found,
+// the controller's limits) is a result with its cause, not an error.
 StatusOr<DockingSimulationResult> SimulateDocking(const Posture& start, const Pose2d& pallet,
                                                   const DockingSimulationOptions& options);
 
-// Runs the controller along a given reference path (the vehicle starts at
-// its start) to its end posture; the fixes' noise frame is the end heading.
-// Errors: InvalidArgument for bad options or an empty path.
+// The PC-Sliding controller alone along a given reference path (the vehicle
+// starts at its start) to its end posture, for the paper's Fig. 11 and 12 on
+// any path: no docking goal, so no session; the estimate is odometry fused
+// (the session's filter and options) with kNoiseModel fixes every
+// session.near_relocalize_period (none with relocalize false). Errors:
+// InvalidArgument for bad options or an empty path.
 StatusOr<DockingSimulationResult> SimulatePathFollowing(const Path& plan,
                                                         const DockingSimulationOptions& options);
 

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "core/common/random.h"
 #include "core/geometry/angle.h"
@@ -11,14 +14,17 @@
 namespace palletdock {
 namespace {
 
-// 500 seeded dockings per vehicle model, 2 % slip, 1 % encoder noise: the
-// truck starts 2-5 m before the fork-entry posture, up to a tenth of that
-// distance off the pallet axis, turned up to 15 deg, steering up to
+// 500 seeded dockings per vehicle model through the docking session (the
+// server's loop: first fit, plan, PC-Sliding on odometry fused with
+// re-localizations), 2 % slip, 1 % encoder noise, fits with the paper's
+// noise: the truck starts 2-5 m before the fork-entry posture, up to a tenth
+// of that distance off the pallet axis, turned up to 15 deg, steering up to
 // 0.05 1/m; the pallet anywhere in the world. Final errors are the true
-// vehicle's against the entry posture.
-void ExpectDocksPrecisely(VehicleKind vehicle) {
+// vehicle's at rest against the true pallet's entry posture.
+void ExpectDocksPrecisely(VehicleKind vehicle, double min_precise_share) {
   constexpr int kRuns = 500;
-  int precise = 0, docked = 0;
+  int precise = 0, docked = 0, no_path = 0;
+  std::vector<double> lateral, longitudinal, heading;
   for (int run = 0; run < kRuns; ++run) {
     Rng rng(Rng::Derive(2007, run));
     const Pose2d pallet{rng.Uniform(-10, 10), rng.Uniform(-10, 10), rng.Uniform(-kPi, kPi)};
@@ -28,29 +34,55 @@ void ExpectDocksPrecisely(VehicleKind vehicle) {
     options.disturbance.slip = 0.02;
     options.disturbance.odometry_noise = 0.01;
     const double distance = rng.Uniform(2.0, 5.0);
-    const double back = options.docking.standoff + distance;
+    const double back = options.session.goal.standoff + distance;
     const Pose2d local{-back, rng.Uniform(-0.1, 0.1) * distance, DegToRad(rng.Uniform(-15, 15))};
     const Pose2d start_pose = Compose(pallet, local);
     const Posture start{start_pose.x, start_pose.y, start_pose.theta, rng.Uniform(-0.05, 0.05)};
     const StatusOr<DockingSimulationResult> r = SimulateDocking(start, pallet, options);
-    if (!r.ok()) {
-      EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition) << r.status().ToString();
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    // A start from which no path reaches the goal is an abort with its cause.
+    if (r->cause == DockEndCause::kNoPath) {
+      ++no_path;
       continue;
     }
-    docked += r->final_state == DockingState::kDocked;
-    precise += r->final_state == DockingState::kDocked &&
-               std::abs(r->final_lateral_error) <= 0.010 &&
+    const bool ok = r->final_state == DockingState::kDocked;
+    docked += ok;
+    precise += ok && std::abs(r->final_lateral_error) <= 0.010 &&
                std::abs(r->final_heading_error) <= DegToRad(0.5);
+    if (ok) {
+      lateral.push_back(std::abs(r->final_lateral_error));
+      longitudinal.push_back(std::abs(r->final_longitudinal_error));
+      heading.push_back(std::abs(r->final_heading_error));
+    }
   }
-  EXPECT_GE(precise, kRuns * 99 / 100) << docked << " docked";
+  // The figures of docs/accuracy.md: median and 99th percentile of the
+  // docked runs' |errors|.
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+  };
+  std::printf(
+      "%s: %d of %d docked, %d within 10 mm / 0.5 deg, %d without a path; |longitudinal| median "
+      "%.1f mm p99 %.1f mm, |lateral| median %.2f mm p99 %.2f mm, |heading| median %.3f deg p99 "
+      "%.3f deg\n",
+      vehicle == VehicleKind::kForklift ? "forklift" : "diff", docked, kRuns, precise, no_path,
+      1e3 * quantile(longitudinal, 0.5), 1e3 * quantile(longitudinal, 0.99),
+      1e3 * quantile(lateral, 0.5), 1e3 * quantile(lateral, 0.99), RadToDeg(quantile(heading, 0.5)),
+      RadToDeg(quantile(heading, 0.99)));
+  EXPECT_GE(precise, min_precise_share * (kRuns - no_path)) << docked << " docked";
+  EXPECT_LE(no_path, kRuns / 100);
 }
 
 TEST(DockingSimulationTest, ForkliftDocksPrecisely) {
-  ExpectDocksPrecisely(VehicleKind::kForklift);
+  // 99.2 % measured (docs/accuracy.md).
+  ExpectDocksPrecisely(VehicleKind::kForklift, 0.985);
 }
 
 TEST(DockingSimulationTest, DifferentialDriveDocksPrecisely) {
-  ExpectDocksPrecisely(VehicleKind::kDifferentialDrive);
+  // 95.2 % measured: the 1.1 m mockup's heading drifts faster than the
+  // forklift's between the session's fixes (docs/accuracy.md).
+  ExpectDocksPrecisely(VehicleKind::kDifferentialDrive, 0.93);
 }
 
 // The paper's Fig. 11 case on its differential-drive mockup.
@@ -71,12 +103,16 @@ TEST(DockingSimulationTest, PaperFigure11ClosedLoop) {
   EXPECT_NEAR(r->trace.back().truth.x, 4.41, 0.05);
 }
 
-// Without fixes the estimate is dead reckoning: slip-free, noise-free
-// odometry still docks exactly; with slip the truck ends where odometry
-// thought the goal was, which the test measures as the honest error.
+// Without re-localizations the estimate after the first fit is dead
+// reckoning: slip-free, noise-free odometry after an exact fit still docks
+// exactly; with slip the truck ends where odometry thought the goal was,
+// which the test measures as the honest error.
 TEST(DockingSimulationTest, OdometryOnlyDriftsWithSlip) {
   DockingSimulationOptions options;
-  options.localization_period = 0.0;
+  options.relocalize = false;
+  options.localization_longitudinal_sigma = 0.0;
+  options.localization_lateral_sigma = 0.0;
+  options.localization_heading_sigma = 0.0;
   options.disturbance.slip = 0.0;
   options.disturbance.odometry_noise = 0.0;
   options.disturbance.steering_encoder_noise = 0.0;
@@ -100,9 +136,22 @@ TEST(DockingSimulationTest, BadInput) {
   EXPECT_NE(r.status().message().find("control_period"), std::string::npos);
   r = SimulateDocking({0, 0, NAN, 0}, {3, 0, 0}, DockingSimulationOptions{});
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  // The approach start would lie behind the truck.
+  r = SimulateDocking({0, 0, 0, 0}, {3, NAN, 0}, DockingSimulationOptions{});
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+  // The approach start would lie behind the truck: the session aborts, no path.
   r = SimulateDocking({0, 0, 0, 0}, {0.5, 0, 0}, DockingSimulationOptions{});
-  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->final_state, DockingState::kAborted);
+  EXPECT_EQ(r->cause, DockEndCause::kNoPath) << r->reason;
+  // A pallet outside the prior's search window (+-1 m) is not found: the
+  // session aborts after its attempts, with that cause.
+  DockingSimulationOptions off;
+  off.prior_position_error = 1.5;
+  r = SimulateDocking({0, 0, 0, 0}, {3, 0, 0}, off);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->final_state, DockingState::kAborted);
+  EXPECT_EQ(r->cause, DockEndCause::kPalletNotFound) << r->reason;
+  EXPECT_EQ(r->localizations, off.session.max_localize_attempts);
 }
 
 }  // namespace

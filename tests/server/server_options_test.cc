@@ -81,7 +81,7 @@ TEST(ServerOptionsTableTest, ConfigKeysLandInTheirOptions) {
   // Untouched keys keep their defaults.
   const ServerOptions defaults;
   EXPECT_EQ(o.limits.max_scans_per_request, defaults.limits.max_scans_per_request);
-  EXPECT_DOUBLE_EQ(o.docking.fix_gain, defaults.docking.fix_gain);
+  EXPECT_DOUBLE_EQ(o.docking.fusion.position_gain, defaults.docking.fusion.position_gain);
 }
 
 TEST(ServerOptionsTableTest, FlagsOverrideTheConfigFile) {
@@ -92,7 +92,7 @@ TEST(ServerOptionsTableTest, FlagsOverrideTheConfigFile) {
        "--allow-insecure-plaintext", "--listen", "0.0.0.0:0"});
   ASSERT_TRUE(parsed.ok()) << parsed.status().message();
   EXPECT_EQ(parsed->options.workers, 5);
-  EXPECT_DOUBLE_EQ(parsed->options.docking.idle_timeout, 4.0);
+  EXPECT_DOUBLE_EQ(parsed->options.dock_streams.idle_timeout, 4.0);
   EXPECT_DOUBLE_EQ(parsed->options.connections.keepalive_time, 7.5);
   EXPECT_TRUE(parsed->options.allow_insecure_plaintext);
   EXPECT_EQ(parsed->options.listen, "0.0.0.0:0");

@@ -12,6 +12,9 @@ v1::DockingSimulationSummary DockingSummaryToProto(const DockingSimulationResult
   out.set_seed(seed);
   out.set_state(DockingStateName(result.final_state));
   out.set_reason(result.reason);
+  out.set_cause(DockEndCauseName(result.cause));
+  out.set_localizations(result.localizations);
+  out.set_relocalizations_applied(result.relocalizations_applied);
   out.set_final_longitudinal_error(result.final_longitudinal_error);
   out.set_final_lateral_error(result.final_lateral_error);
   out.set_final_heading_error(result.final_heading_error);
