@@ -21,13 +21,13 @@ struct OdometryFusionOptions {
   // Heading is fused by an alpha-beta filter: the fix's share in the heading
   // and in an estimated odometry heading drift rate. Wheels slipping
   // differently make the odometry heading drift steadily (a constant rate),
-  // which a plain blend would leave as a bias; 0 turns the rate off. 0.01
-  // (the docking simulation's value since it had the filter) docks the
-  // differential-drive mockup within 10 mm / 0.5 deg in 95 % of 500 seeded
-  // runs through the session against 76 % with the rate off (the forklift,
-  // steering by an encoded wheel, 99.2 % either way): docs/accuracy.md.
+  // which a plain blend would leave as a bias; 0 turns the rate off, the
+  // default: over the Dock stream the forklift docked as well or better
+  // without it, while a differential-drive truck whose heading drifts
+  // faster gains from it (0.01: 95 % of the simulated mockup's dockings
+  // within 10 mm / 0.5 deg against 76 % without; docs/accuracy.md).
   double heading_gain = 0.15;
-  double drift_gain = 0.01;
+  double drift_gain = 0.0;
   // A fix whose pose differs from the prediction by more than these is taken
   // as a wrong match and ignored (a re-localization in its +-0.25 m window
   // locked onto something else: odometry drifts by centimetres between fixes).

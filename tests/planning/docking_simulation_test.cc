@@ -21,7 +21,7 @@ namespace {
 // of that distance off the pallet axis, turned up to 15 deg, steering up to
 // 0.05 1/m; the pallet anywhere in the world. Final errors are the true
 // vehicle's at rest against the true pallet's entry posture.
-void ExpectDocksPrecisely(VehicleKind vehicle, double min_precise_share) {
+void ExpectDocksPrecisely(VehicleKind vehicle, double drift_gain, double min_precise_share) {
   constexpr int kRuns = 500;
   int precise = 0, docked = 0, no_path = 0;
   std::vector<double> lateral, longitudinal, heading;
@@ -33,6 +33,7 @@ void ExpectDocksPrecisely(VehicleKind vehicle, double min_precise_share) {
     options.seed = run + 1;
     options.disturbance.slip = 0.02;
     options.disturbance.odometry_noise = 0.01;
+    options.session.fusion.drift_gain = drift_gain;
     const double distance = rng.Uniform(2.0, 5.0);
     const double back = options.session.goal.standoff + distance;
     const Pose2d local{-back, rng.Uniform(-0.1, 0.1) * distance, DegToRad(rng.Uniform(-15, 15))};
@@ -75,14 +76,15 @@ void ExpectDocksPrecisely(VehicleKind vehicle, double min_precise_share) {
 }
 
 TEST(DockingSimulationTest, ForkliftDocksPrecisely) {
-  // 99.2 % measured (docs/accuracy.md).
-  ExpectDocksPrecisely(VehicleKind::kForklift, 0.985);
+  // The server's defaults: 99.2 % measured (docs/accuracy.md).
+  ExpectDocksPrecisely(VehicleKind::kForklift, DockingSessionOptions().fusion.drift_gain, 0.985);
 }
 
 TEST(DockingSimulationTest, DifferentialDriveDocksPrecisely) {
-  // 95.2 % measured: the 1.1 m mockup's heading drifts faster than the
-  // forklift's between the session's fixes (docs/accuracy.md).
-  ExpectDocksPrecisely(VehicleKind::kDifferentialDrive, 0.93);
+  // The 1.1 m mockup's heading drifts faster than the forklift's between the
+  // session's fixes: configured with docking.drift_gain 0.01, 95.2 % measured
+  // (76 % with the default 0, docs/accuracy.md).
+  ExpectDocksPrecisely(VehicleKind::kDifferentialDrive, 0.01, 0.93);
 }
 
 // The paper's Fig. 11 case on its differential-drive mockup.
