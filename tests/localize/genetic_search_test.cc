@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/geometry/angle.h"
 #include "tests/localize/energy_fixture.h"
@@ -49,12 +50,19 @@ TEST(GeneticSearchTest, FindsTheTruePoseInTheWindow) {
     const Pose2d best = summary.population.front().pose;
     found += std::hypot(best.x - truth.x, best.y - truth.y) <= 0.03 &&
              std::abs(AngleDifference(best.theta, truth.theta)) <= DegToRad(2.0);
-    // Sorted best first; every member inside the region.
-    for (size_t i = 1; i < summary.population.size(); ++i) {
-      EXPECT_LE(summary.population[i - 1].energy, summary.population[i].energy);
-      EXPECT_TRUE(region.Contains(summary.population[i].pose));
+    // Sorted best first; every member inside the region (to rounding: a
+    // pose clamped onto the rim may land a few ulps beyond it).
+    for (size_t i = 0; i < summary.population.size(); ++i) {
+      const Pose2d& p = summary.population[i].pose;
+      if (i > 0) {
+        EXPECT_LE(summary.population[i - 1].energy, summary.population[i].energy);
+      }
+      EXPECT_LE(std::hypot(p.x - region.center.x, p.y - region.center.y), region.radius + 1e-9);
+      EXPECT_LE(std::abs(AngleDifference(p.theta, region.center.theta)), region.angle + 1e-9);
     }
   }
+  std::printf("genetic search: %d of %d best individuals within 3 cm / 2 deg of the truth\n", found,
+              kRuns);
   EXPECT_GE(found, kRuns - 1);
 }
 
