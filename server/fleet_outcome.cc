@@ -10,34 +10,23 @@ bool StartsWith(const std::string& text, const std::string& prefix) {
   return text.rfind(prefix, 0) == 0;
 }
 
-// The abort reasons core/docking/docking_session.cc writes (its SetState
-// and Cancel calls) and the cancel reasons server/dock_handler.cc gives,
-// most specific first.
-const std::vector<std::pair<const char*, const char*>>& AbortPrefixes() {
-  static const std::vector<std::pair<const char*, const char*>> kPrefixes = {
-      {"pallet not found", "pallet_not_found"},
-      {"docking goal:", "no_docking_goal"},
-      {"no path to the pallet", "no_path"},
-      {"controller:", "controller_failed"},
-      {"cancelled: idle timeout", "idle_timeout"},
-      {"cancelled: rate limited", "rate_limited"},
-      {"cancelled: bad input", "bad_input"},
-      {"cancelled: stream ended by the truck", "stream_closed"},
-      {"cancelled: stream ended", "stream_closed"},
-      {"cancelled:", "cancelled_by_truck"},
-  };
-  return kPrefixes;
+// The page's code for a docking's end cause (DockEndCause's name, as the
+// session reports it): the page keeps one set of words per outcome.
+std::string OutcomeOfCause(const std::string& cause) {
+  if (cause == "cancelled") return "cancelled_by_truck";
+  if (cause == "stream_ended") return "stream_closed";
+  if (cause == "timeout" || cause == "tracking_error" || cause == "invalid_estimate")
+    return "controller_failed";
+  if (cause == "replan_failed") return "no_path";
+  return cause;  // docked, pallet_not_found, no_path, bad_input, rate_limited, idle_timeout
 }
 
 }  // namespace
 
 std::string FleetOutcome(const TruckView& truck) {
+  if (!truck.cause.empty()) return OutcomeOfCause(truck.cause);
   if (truck.state == "docked") return "docked";
-  if (truck.state == "aborted") {
-    for (const auto& [prefix, code] : AbortPrefixes())
-      if (StartsWith(truck.reason, prefix)) return code;
-    return "aborted";
-  }
+  if (truck.state == "aborted") return "aborted";
   // Dropped by the registry before an end of its own.
   if (truck.ended) {
     if (StartsWith(truck.ended_why, "the truck started")) return "replaced";

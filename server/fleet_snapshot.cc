@@ -192,6 +192,8 @@ void Truck(Json& j, const TruckView& t) {
   j.String(t.state);
   j.Key("outcome");
   j.String(FleetOutcome(t));
+  j.Key("cause");
+  j.String(t.cause);
   j.Key("reason");
   j.String(t.reason);
   j.Key("parked");

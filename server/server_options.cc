@@ -189,14 +189,15 @@ const Setting kSettings[] = {
      "m of path left from which docking.near_relocalize_period applies",
      PALLETDOCK_FIELD(docking.near_distance)},
     {Section::kGeneral, "", "docking.fix_gain", "",
-     "share in (0, 1] of a re-localization in the position", PALLETDOCK_FIELD(docking.fix_gain)},
+     "share in (0, 1] of a re-localization in the position",
+     PALLETDOCK_FIELD(docking.fusion.position_gain)},
     {Section::kGeneral, "", "docking.heading_fix_gain", "",
      "share in (0, 1] of a re-localization in the heading",
-     PALLETDOCK_FIELD(docking.heading_fix_gain)},
+     PALLETDOCK_FIELD(docking.fusion.heading_gain)},
     {Section::kGeneral, "", "docking.drift_gain", "",
      "share of a re-localization in the odometry's heading drift rate (0: off; below "
      "docking.heading_fix_gain)",
-     PALLETDOCK_FIELD(docking.drift_gain)},
+     PALLETDOCK_FIELD(docking.fusion.drift_gain)},
     {Section::kGeneral, "", "docking.stopping_lag", "",
      "s the drive lags a stop, when the truck's start.vehicle.stopping_lag is unset",
      PALLETDOCK_FIELD(docking.controller.stopping_lead_time)},
@@ -212,10 +213,10 @@ const Setting kSettings[] = {
     {Section::kGeneral, "dock-idle-timeout", "docking.idle_timeout", "S",
      "seconds a Dock stream may be silent (nothing read, or a write blocked) before it is "
      "cancelled and its docking aborted",
-     PALLETDOCK_FIELD(docking.idle_timeout)},
+     PALLETDOCK_FIELD(dock_streams.idle_timeout)},
     {Section::kGeneral, "dock-resume-grace", "docking.resume_grace", "S",
      "seconds a Dock session whose stream broke is kept for the truck to resume it",
-     PALLETDOCK_FIELD(docking.resume_grace)},
+     PALLETDOCK_FIELD(dock_streams.resume_grace)},
     {Section::kGeneral, "", "vision.colour_model_file", "",
      "colour model JSON (docs/formats.md) for calls that send images but no colour_model",
      PALLETDOCK_FIELD(colour_model_file), "the shipped default model"},
@@ -569,7 +570,16 @@ bool ServerOptions::IsValid(std::string* error) const {
   if (!limits.IsValid(error)) return false;
   if (!localizer.IsValid(&sub)) return OptionError(error, "localizer." + sub);
   if (!planner.IsValid(&sub)) return OptionError(error, "planner." + sub);
+  if (!dock_streams.IsValid(error)) return false;
   return docking.IsValid(error);
+}
+
+bool DockStreamOptions::IsValid(std::string* error) const {
+  if (!(std::isfinite(resume_grace) && resume_grace >= 0.0 && resume_grace <= 3600.0))
+    return OptionError(error, "docking.resume_grace: must be in [0, 3600] seconds");
+  if (!(std::isfinite(idle_timeout) && idle_timeout >= 0.1 && idle_timeout <= 3600.0))
+    return OptionError(error, "docking.idle_timeout: must be in [0.1, 3600] seconds");
+  return true;
 }
 
 StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string>& args) {
@@ -617,7 +627,7 @@ StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string
   }
   for (const cli::Flag& flag : ServerFlags()) {
     if (!flags->Has(flag.name)) continue;
-    if (Status s = ApplyFlag(*flags, flag.name, &options); !s.ok()) return s;
+    PALLETDOCK_RETURN_IF_ERROR(ApplyFlag(*flags, flag.name, &options));
   }
   for (const std::string& path : flags->Values("model-file")) {
     if (Status s = AddSiteModel(path, &options.site_models); !s.ok())

@@ -10,4 +10,5 @@ target_sources(palletdock_core PRIVATE
   approach_corridor.cc
   path_projector.cc
   pc_sliding_controller.cc
+  docking_state.cc
 )
