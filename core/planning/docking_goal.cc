@@ -33,12 +33,32 @@ StatusOr<DockingGoal> ComputeDockingGoal(const Pose2d& pallet, const DockingGoal
 StatusOr<Path> PlanDockingPath(const PathSolver& solver, const Posture& start,
                                const DockingGoal& goal) {
   if (!(goal.final_approach_length > 0.0)) return solver.Solve(start, goal.entry);
-  StatusOr<Path> path = solver.Solve(start, goal.approach_start);
-  if (!path.ok()) return path.status().WithContext("approach start");
-  CurvatureSegment straight;
-  straight.length = goal.final_approach_length;
-  path->Append(straight);
-  return path;
+  // A truck that starts close to the pallet (a docking restarted where the
+  // truck stood when its server died), or standing on a curve with its
+  // steering turned, may have too little room to unwind its curvature before
+  // the full straight: the cubic to the approach start then needs a
+  // curvature rate no steering has. The straight is shortened then, in
+  // quarters, down to none: the longest one that leaves a feasible path. The
+  // path still ends at the entry on the pallet axis, heading along it.
+  StatusOr<Path> full = Status::Internal("not planned");
+  for (double share : {1.0, 0.75, 0.5, 0.25, 0.0}) {
+    const double straight_length = share * goal.final_approach_length;
+    const Posture approach_start = {goal.entry.x - straight_length * std::cos(goal.entry.theta),
+                                    goal.entry.y - straight_length * std::sin(goal.entry.theta),
+                                    goal.entry.theta, goal.entry.kappa};
+    StatusOr<Path> path = solver.Solve(start, approach_start);
+    if (path.ok()) {
+      if (straight_length > 0.0) {
+        CurvatureSegment straight;
+        straight.length = straight_length;
+        path->Append(straight);
+      }
+      return path;
+    }
+    if (share == 1.0) full = std::move(path);
+  }
+  // None: the reason of the full approach (bad input stays bad with any).
+  return full.status().WithContext("approach start");
 }
 
 }  // namespace palletdock

@@ -100,8 +100,8 @@ TEST(DockingSimulationTest, BadInput) {
   EXPECT_NE(r.status().message().find("control_period"), std::string::npos);
   r = SimulateDocking({0, 0, NAN, 0}, {3, 0, 0}, DockingSimulationOptions{});
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  // The approach start would lie behind the truck.
-  r = SimulateDocking({0, 0, 0, 0}, {0.5, 0, 0}, DockingSimulationOptions{});
+  // The entry lies behind the truck: no forward path.
+  r = SimulateDocking({0, 0, 0, 0}, {0.2, 0, 0}, DockingSimulationOptions{});
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
 }
 
