@@ -13,6 +13,7 @@ packages=(
   python3 python3-yaml yamllint
   python3-grpcio python3-protobuf  # the Python client (client/python) and its test
   chromium chromium-driver  # the fleet page's browser test (tests/client/fleet_page_browser_test.py)
+  haproxy  # deploy/haproxy and tests/server/replica_failover_integration_test (three replicas behind it)
   clang-14 libclang-rt-14-dev
 )
 

@@ -206,10 +206,9 @@ grpc::Status PalletdockClient::PlanPath(const v1::PlanPathCall& call, v1::PlanPa
   return stub_->PlanPath(&context, call, reply);
 }
 
-std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>>
-PalletdockClient::StartLocalize(grpc::ClientContext* context, const v1::LocalizeCall& call,
-                                v1::LocalizeReply* reply, grpc::Status* status,
-                                grpc::CompletionQueue* queue, void* tag) {
+std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> PalletdockClient::StartLocalize(
+    grpc::ClientContext* context, const v1::LocalizeCall& call, v1::LocalizeReply* reply,
+    grpc::Status* status, grpc::CompletionQueue* queue, void* tag) {
   std::unique_ptr<grpc::ClientAsyncResponseReader<v1::LocalizeReply>> reader =
       stub_->AsyncLocalize(context, call, queue);
   reader->Finish(reply, status, tag);
@@ -230,10 +229,24 @@ grpc::Status PalletdockClient::OpenDockWith(const v1::DockRequest& opening,
                                             v1::DockResponse* first) {
   if (std::string error; !backoff.IsValid(&error))
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, error);
+  // The truck id as routing metadata, for load balancers that pin a
+  // truck's streams to the replica holding its session; ids that are not
+  // printable ASCII (gRPC metadata's alphabet) or longer than any the
+  // server takes go without (the server names the bad field).
+  std::string truck_id =
+      opening.has_start() ? opening.start().truck_id() : opening.resume().truck_id();
+  if (truck_id.size() > 256) truck_id.clear();
+  for (char c : truck_id) {
+    if (c < 0x20 || c > 0x7e) {
+      truck_id.clear();
+      break;
+    }
+  }
   double wait = backoff.initial_seconds;
   grpc::Status status;
   for (int attempt = 1;; ++attempt) {
     std::unique_ptr<DockStream> s(new DockStream());
+    if (!truck_id.empty()) s->context_.AddMetadata(kTruckIdMetadata, truck_id);
     s->stream_ = stub_->Dock(&s->context_);
     v1::DockResponse response;
     if (s->Send(opening) && s->Read(&response) && response.has_session()) {

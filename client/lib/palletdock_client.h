@@ -81,6 +81,11 @@ class DockStream {
   v1::DockSession session_;
 };
 
+// The gRPC metadata key of a Dock stream's truck id, sent with every
+// OpenDock and resume: a load balancer hashes on it to keep a truck on the
+// replica that holds its session (deploy/haproxy/haproxy.cfg).
+inline constexpr char kTruckIdMetadata[] = "palletdock-truck-id";
+
 // Whether a client's calls may travel on a TCP connection it shares with
 // the other clients of the same target and settings in this process
 // (gRPC's default), or on its own: a load test's callers each on their own

@@ -103,3 +103,13 @@ palletdock_add_test(dock_accuracy_integration_test
 target_compile_definitions(dock_accuracy_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_accuracy_integration_test palletdockd)
+# Issue 26: three replicas behind a real haproxy (deploy/haproxy/haproxy.cfg),
+# simulated trucks docking in real time, one replica killed mid-docking.
+palletdock_add_test(replica_failover_integration_test
+  replica_failover_integration_test.cc
+  LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
+target_compile_definitions(replica_failover_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
+  HEALTH_PROBE_DIR="$<TARGET_FILE_DIR:palletdock_health_probe>"
+  PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(replica_failover_integration_test palletdockd palletdock_health_probe)
