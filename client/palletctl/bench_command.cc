@@ -421,7 +421,7 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
   std::vector<double> latencies;
   std::map<std::string, int> outcomes;
   long odometry_sent = 0, commands = 0, scans = 0;
-  std::vector<double> lateral_errors;
+  std::vector<double> lateral_errors, heading_errors, longitudinal_errors, fixes_applied;
   std::atomic<long> done{0};
   std::fprintf(stderr, "%d simulated trucks:\n", trucks);
   const auto start = std::chrono::steady_clock::now();
@@ -452,7 +452,12 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
               ? "unfinished at the end of the run"
               : r.final_state;
       ++outcomes[outcome];
-      if (r.final_state == "docked") lateral_errors.push_back(std::abs(r.lateral_error));
+      if (r.final_state == "docked") {
+        lateral_errors.push_back(std::abs(r.lateral_error));
+        heading_errors.push_back(std::abs(r.heading_error));
+        longitudinal_errors.push_back(std::abs(r.longitudinal_error));
+        fixes_applied.push_back(r.relocalizations_applied);
+      }
     }
   });
   std::printf(
@@ -463,9 +468,18 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
               1e3 * Percentile(latencies, 0.5), 1e3 * Percentile(latencies, 0.9),
               1e3 * Percentile(latencies, 0.99), 1e3 * Percentile(latencies, 1.0));
   for (const auto& [outcome, n] : outcomes) std::printf("dockings %s: %d\n", outcome.c_str(), n);
-  if (!lateral_errors.empty())
+  if (!lateral_errors.empty()) {
     std::printf("docked: |lateral error| p50 %.4f m, max %.4f m\n", Percentile(lateral_errors, 0.5),
                 Percentile(lateral_errors, 1.0));
+    std::printf(
+        "docked: |heading error| p50 %.3f deg, max %.3f deg; |longitudinal error| p50 %.4f m, "
+        "max %.4f m\n",
+        Percentile(heading_errors, 0.5) * 180.0 / M_PI,
+        Percentile(heading_errors, 1.0) * 180.0 / M_PI, Percentile(longitudinal_errors, 0.5),
+        Percentile(longitudinal_errors, 1.0));
+    std::printf("docked: re-localizations applied per docking p10 %.0f, p50 %.0f\n",
+                Percentile(fixes_applied, 0.1), Percentile(fixes_applied, 0.5));
+  }
   return odometry_sent == commands ? kExitOk : kExitFailure;
 }
 

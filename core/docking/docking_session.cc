@@ -1,5 +1,6 @@
 #include "core/docking/docking_session.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <random>
@@ -20,6 +21,8 @@ constexpr double kRelocalizeAngle = 0.25;   // rad
 // to be on another clock: its fix is applied at the odometry of its arrival
 // instead (what an unstamped scan gets).
 constexpr double kMaxScanClockSkew = 1.0;  // s
+// The most fixes one late or lone re-localization stands for.
+constexpr double kMaxFixWeight = 4.0;
 
 OdometryFusionOptions FusionOptions(const DockingSessionOptions& options) {
   OdometryFusionOptions fusion;
@@ -103,6 +106,7 @@ void DockingSession::OnOdometry(const Posture& odometry, double stamp, std::uint
     // driven on with the commands before it: steer from where it will be.
     const Posture predicted =
         command_delay_ > 0.0 ? PredictAlongArc(estimate, last_speed_ * command_delay_) : estimate;
+    controller_->set_speed_limit(NearSpeedLimit());
     const ControlCommand c = controller_->Update(predicted, stamp + command_delay_);
     last_speed_ = c.speed;
     remaining_ = c.remaining;
@@ -152,6 +156,30 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
   last_relocalization_stamp_ = stamp;
   localization_running_ = true;
   return job;
+}
+
+double DockingSession::FixWeight(double fix_stamp) const {
+  // A server short of CPU refuses or delays fits: a fix after k of the
+  // schedule's periods stands for the k - 1 that did not come (at most
+  // kMaxFixWeight, so one bad fit moves the estimate at most that much).
+  const double period = remaining_ <= options_.near_distance ? options_.near_relocalize_period
+                                                             : options_.relocalize_period;
+  if (!last_fix_stamp_ || !(period > 0.0)) return 1.0;
+  return std::clamp((fix_stamp - *last_fix_stamp_) / period, 1.0, kMaxFixWeight);
+}
+
+double DockingSession::NearSpeedLimit() const {
+  if (!controller_ || remaining_ > options_.near_distance || !last_fix_odometry_) return HUGE_VAL;
+  // Straight-line travel: near the pallet the path is nearly straight, and
+  // an under-estimate only slows the truck later.
+  const double travel =
+      std::hypot(odometry_.x - last_fix_odometry_->x, odometry_.y - last_fix_odometry_->y);
+  const Path& path = controller_->reference();
+  const double speed = controller_->velocity_profile().SpeedAt(path.Length() - remaining_);
+  const double limit = std::max(speed, options_.controller.min_speed) * options_.near_max_fix_age;
+  if (travel <= 0.5 * limit) return HUGE_VAL;
+  const double share = std::clamp((limit - travel) / (0.5 * limit), 0.0, 1.0);
+  return options_.controller.min_speed + share * (speed - options_.controller.min_speed);
 }
 
 void DockingSession::OnLocalizationRefused() { localization_running_ = false; }
@@ -207,6 +235,8 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
     pallet_ = Compose(Compose(vehicle, params_.sensor_mounting), result->pallets.front().pose);
     report.applied = true;
     report.pallet_in_odometry = *pallet_;
+    last_fix_odometry_ = vehicle;
+    last_fix_stamp_ = fix_stamp;
     out->push_back(std::move(report));
     StartFollowing(odometry_stamp_, out);
     return true;
@@ -217,7 +247,11 @@ bool DockingSession::ApplyLocalized(const SessionLocalization& job,
     // where the first fit put it; the fix is the vehicle's pose at the scan.
     const Pose2d fix = Compose(Compose(*pallet_, result->pallets.front().pose.Inverse()),
                                params_.sensor_mounting.Inverse());
-    report.applied = fusion_.ApplyFix(fix_stamp, fix).applied();
+    report.applied = fusion_.ApplyFix(fix_stamp, fix, FixWeight(fix_stamp)).applied();
+    if (report.applied) {
+      last_fix_odometry_ = *odometry_vehicle;
+      last_fix_stamp_ = fix_stamp;
+    }
   }
   out->push_back(std::move(report));
   return true;

@@ -102,6 +102,10 @@ class DockingSession {
   // Plans from the current estimate to the pallet and starts the controller.
   void StartFollowing(double stamp, std::vector<DockingEvent>* out);
   Posture Estimate() const;
+  // The speed cap of near_max_fix_age (infinity when it does not act).
+  double NearSpeedLimit() const;
+  // How many scheduled fixes a fix at `fix_stamp` stands for (OdometryFusion::ApplyFix).
+  double FixWeight(double fix_stamp) const;
   // Applies a localization answer; false when it must wait for the
   // odometry of its scan's stamp (the scan came before that update).
   bool ApplyLocalized(const SessionLocalization& job, const StatusOr<LocalizeResult>& result,
@@ -134,7 +138,11 @@ class DockingSession {
   // last commanded speed, which the truck drives during that delay.
   double command_delay_ = 0.0;
   double last_speed_ = 0.0;
-  double remaining_ = 1e9;                   // path left at the last command
+  double remaining_ = 1e9;  // path left at the last command
+  // The odometry at the scan of the last applied fix (the first fit's
+  // included), for near_max_fix_age.
+  std::optional<Pose2d> last_fix_odometry_;
+  std::optional<double> last_fix_stamp_;
   std::shared_ptr<const DockingPath> path_;  // the current path, as announced
 };
 

@@ -19,6 +19,8 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
     return OptionError(error, "docking.near_relocalize_period: must be >= 0 seconds");
   if (!(std::isfinite(near_distance) && near_distance >= 0.0))
     return OptionError(error, "docking.near_distance: must be >= 0 m");
+  if (!IsPositiveFinite(near_max_fix_age))
+    return OptionError(error, "docking.near_max_fix_age: must be positive");
   if (!(std::isfinite(controller.stopping_lead_time) && controller.stopping_lead_time >= 0.0 &&
         controller.stopping_lead_time <= 2.0))
     return OptionError(error, "docking.stopping_lag: must be in [0, 2] seconds");

@@ -27,6 +27,14 @@ struct DockingSessionOptions {
   // 0.1 core per truck for the few seconds of the approach).
   double near_relocalize_period = 0.1;
   double near_distance = 1.5;  // m of path left
+  // Within near_distance the truck drives on odometry alone at most as far
+  // as its velocity profile takes it in this time: once the travel since the
+  // scan of the last applied fix passes half of that, the speed falls
+  // linearly, to controller.min_speed at the whole, until the next fix is
+  // applied. A server short of CPU (its work queue full, fits refused or
+  // late) so docks its trucks slower, not worse; at the full fix rate (one
+  // per near_relocalize_period, tens of milliseconds late) it never acts.
+  double near_max_fix_age = 0.2;  // s
   // Share of a re-localization in the correction of the odometry's position
   // and heading (a constant-gain complementary filter, as the docking
   // simulation fuses its fixes): re-localizations are few and noisy, odometry

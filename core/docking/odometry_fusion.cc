@@ -89,7 +89,7 @@ Pose2d OdometryFusion::Estimate() const {
   return Compose(correction_, history_.back().odometry);
 }
 
-FixOutcome OdometryFusion::ApplyFix(double stamp, const Pose2d& fix) {
+FixOutcome OdometryFusion::ApplyFix(double stamp, const Pose2d& fix, double weight) {
   FixOutcome outcome;
   const std::optional<Pose2d> predicted = EstimateAt(stamp);
   if (!predicted || !fix.IsFinite()) {
@@ -104,9 +104,12 @@ FixOutcome OdometryFusion::ApplyFix(double stamp, const Pose2d& fix) {
     outcome.kind = FixOutcome::Kind::kRejectedJump;
     return outcome;
   }
-  const Pose2d corrected{predicted->x + options_.position_gain * outcome.dx,
-                         predicted->y + options_.position_gain * outcome.dy,
-                         NormalizeAngle(predicted->theta + options_.heading_gain * outcome.dtheta)};
+  const double w = std::isfinite(weight) ? std::max(1.0, weight) : 1.0;
+  const double position_gain = 1.0 - std::pow(1.0 - options_.position_gain, w);
+  const double heading_gain = 1.0 - std::pow(1.0 - options_.heading_gain, w);
+  const Pose2d corrected{predicted->x + position_gain * outcome.dx,
+                         predicted->y + position_gain * outcome.dy,
+                         NormalizeAngle(predicted->theta + heading_gain * outcome.dtheta)};
   // The rigid move of the estimate at the stamp, applied to the estimated
   // trajectory from the stamp on (so the odometry since carries it forward).
   const Pose2d move = Compose(corrected, predicted->Inverse());

@@ -64,7 +64,11 @@ class OdometryFusion {
   void AddOdometry(double stamp, const Pose2d& odometry);
 
   // A fix: the vehicle's true pose (in the estimate's frame) at `stamp`.
-  FixOutcome ApplyFix(double stamp, const Pose2d& fix);
+  // `weight` >= 1 stands for that many fixes in one (the caller expected
+  // them and all but this one were lost): each gain g becomes
+  // 1 - (1 - g)^weight, what as many equal fixes would have moved the
+  // estimate, so sparse fixes converge as a full rate of them would.
+  FixOutcome ApplyFix(double stamp, const Pose2d& fix, double weight = 1.0);
 
   // The estimate at the latest odometry reading (the origin before any).
   Pose2d Estimate() const;

@@ -126,7 +126,8 @@ ControlCommand PcSlidingController::Update(const Posture& estimate, double time)
   state_ = command.remaining <= options_.final_approach_distance ? DockingState::kFinalApproach
                                                                  : DockingState::kFollowing;
   command.state = state_;
-  command.speed = std::max(options_.min_speed, profile_.SpeedAt(projection.s));
+  command.speed =
+      std::max(options_.min_speed, std::min(speed_limit_, profile_.SpeedAt(projection.s)));
   last_speed_command_ = command.speed;
   return Replan(estimate, projection, command);
 }

@@ -1,6 +1,7 @@
 #ifndef PALLETDOCK_CORE_PLANNING_PC_SLIDING_CONTROLLER_H_
 #define PALLETDOCK_CORE_PLANNING_PC_SLIDING_CONTROLLER_H_
 
+#include <cmath>
 #include <string>
 
 #include "core/common/status.h"
@@ -111,6 +112,11 @@ class PcSlidingController {
   // or aborting, every call returns the same final state with zero speed.
   ControlCommand Update(const Posture& estimate, double time);
 
+  // Caps the speed of the following updates (never below min_speed; infinity
+  // lifts it): the docking session slows a truck whose position fixes are
+  // late. The cap goes through the drive model, so the stop stays timed.
+  void set_speed_limit(double speed) { speed_limit_ = speed; }
+
   DockingState state() const { return state_; }
   const Path& reference() const { return projector_.path(); }
   const VelocityProfile& velocity_profile() const { return profile_; }
@@ -146,6 +152,7 @@ class PcSlidingController {
   double modelled_speed_ = 0.0;
   double last_time_ = 0.0;
   double cycle_period_ = 0.0;  // mean interval between updates (0: unknown)
+  double speed_limit_ = HUGE_VAL;
 };
 
 }  // namespace palletdock

@@ -191,12 +191,29 @@ TEST_F(DockingSessionTest, AReLocalizationPullsTheEstimateTowardsTheFix) {
   ASSERT_EQ(fixes.size(), 1u);
   EXPECT_TRUE(fixes[0].applied);
 
-  // A constant-gain blend: the estimate moves fix_gain of the way.
+  // A constant-gain blend: the estimate moves fix_gain of the way for each
+  // fix the schedule expected since the first fit (two periods of 0.5 s:
+  // this one and one that never came), as two equal fixes would have.
   const std::vector<DockingCommand> commands =
       All<DockingCommand>(Odometry(odometry, stamp + 0.02));
   ASSERT_EQ(commands.size(), 1u);
-  EXPECT_NEAR(commands[0].estimate.y, options_.fix_gain * truth.y, 1e-6);
+  ASSERT_EQ(options_.relocalize_period, 0.5);
+  const double two_fixes = options_.fix_gain + (1.0 - options_.fix_gain) * options_.fix_gain;
+  EXPECT_NEAR(commands[0].estimate.y, two_fixes * truth.y, 1e-6);
   EXPECT_NEAR(commands[0].estimate.x, 1.0, 1e-6);
+
+  // The next one, one period later, moves it fix_gain of what is left.
+  const double next = stamp + options_.relocalize_period;
+  Odometry(odometry, next);
+  job = session_.OnScan(AnyScan(), next);
+  ASSERT_TRUE(job);
+  events.clear();
+  session_.OnLocalized(*job, Found(seen), &events);
+  ASSERT_TRUE(All<DockingLocalization>(events).at(0).applied);
+  const std::vector<DockingCommand> after = All<DockingCommand>(Odometry(odometry, next + 0.02));
+  ASSERT_EQ(after.size(), 1u);
+  const double left = (1.0 - two_fixes) * truth.y;
+  EXPECT_NEAR(after[0].estimate.y, truth.y - (1.0 - options_.fix_gain) * left, 1e-6);
 }
 
 TEST_F(DockingSessionTest, ACancelledSessionAbortsAndAResumeRepeatsItsStateAndPath) {
