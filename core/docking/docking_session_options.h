@@ -40,7 +40,7 @@ struct DockingSessionOptions {
   // simulation fuses its fixes): re-localizations are few and noisy, odometry
   // drifts slowly, so each fix moves the estimate only part of the way.
   double fix_gain = 0.3;
-  double heading_fix_gain = 0.15;
+  double heading_fix_gain = 0.25;
   // Share of a re-localization's heading innovation in the estimated rate
   // at which the odometry's heading drifts (an alpha-beta filter, as the
   // docking simulation's; 0 turns the rate off).
