@@ -8,7 +8,7 @@
 // stand, with none lost or stuck.
 //
 // The truck count is PALLETDOCK_FAILOVER_TRUCKS (default 30), so that the
-// same test runs larger by hand (tests/server/run-replica-failover.sh).
+// same test runs larger by hand.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
