@@ -30,10 +30,18 @@ struct DockingSessionOptions {
   // 0.1 core per truck for the few seconds of the approach).
   double near_relocalize_period = 0.1;
   double near_distance = 1.5;  // m of path left
+  // Within near_distance the truck drives on odometry alone at most as far
+  // as its velocity profile takes it in this time: once the travel since the
+  // scan of the last applied fix passes half of that, the speed falls
+  // linearly, to controller.min_speed at the whole, until the next fix is
+  // applied. A server short of CPU (its work queue full, fits refused or
+  // late) so docks its trucks slower, not worse; at the full fix rate (one
+  // per near_relocalize_period, tens of milliseconds late) it never acts.
+  double near_max_fix_age = 0.2;  // s
   // How re-localizations correct the odometry (the one filter of the
   // session and the simulation; its defaults are the session's): each fix
   // moves the estimate only part of the way (0.3 of the position error,
-  // 0.15 of the heading error), since re-localizations are few and noisy and
+  // 0.25 of the heading error), since re-localizations are few and noisy and
   // odometry drifts slowly; a fix more than 0.15 m or 0.15 rad from the
   // prediction is taken as a wrong match and ignored. Config keys
   // docking.fix_gain, heading_fix_gain, drift_gain, max_fix_position_jump,

@@ -26,7 +26,7 @@ struct OdometryFusionOptions {
   // without it, while a differential-drive truck whose heading drifts
   // faster gains from it (0.01: 95 % of the simulated mockup's dockings
   // within 10 mm / 0.5 deg against 76 % without; docs/accuracy.md).
-  double heading_gain = 0.15;
+  double heading_gain = 0.25;
   double drift_gain = 0.0;
   // A fix whose pose differs from the prediction by more than these is taken
   // as a wrong match and ignored (a re-localization in its +-0.25 m window
@@ -71,7 +71,11 @@ class OdometryFusion {
   void AddOdometry(double stamp, const Pose2d& odometry);
 
   // A fix: the vehicle's true pose (in the estimate's frame) at `stamp`.
-  FixOutcome ApplyFix(double stamp, const Pose2d& fix);
+  // `weight` >= 1 stands for that many fixes in one (the caller expected
+  // them and all but this one were lost): each gain g becomes
+  // 1 - (1 - g)^weight, what as many equal fixes would have moved the
+  // estimate, so sparse fixes converge as a full rate of them would.
+  FixOutcome ApplyFix(double stamp, const Pose2d& fix, double weight = 1.0);
 
   // The estimate at the latest odometry reading (the origin before any).
   Pose2d Estimate() const;

@@ -141,7 +141,7 @@ TEST(DockingSimulationTest, BadInput) {
   r = SimulateDocking({0, 0, 0, 0}, {3, NAN, 0}, DockingSimulationOptions{});
   EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
   // The approach start would lie behind the truck: the session aborts, no path.
-  r = SimulateDocking({0, 0, 0, 0}, {0.5, 0, 0}, DockingSimulationOptions{});
+  r = SimulateDocking({0, 0, 0, 0}, {0.2, 0, 0}, DockingSimulationOptions{});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->final_state, DockingState::kAborted);
   EXPECT_EQ(r->cause, DockEndCause::kNoPath) << r->reason;
