@@ -214,7 +214,7 @@ TEST_F(DockingSessionTest, AReLocalizationPullsTheEstimateTowardsTheFix) {
   const std::vector<DockingCommand> after = All<DockingCommand>(Odometry(odometry, next + 0.02));
   ASSERT_EQ(after.size(), 1u);
   const double left = (1.0 - two_fixes) * truth.y;
-  EXPECT_NEAR(after[0].estimate.y, truth.y - (1.0 - options_.fix_gain) * left, 1e-6);
+  EXPECT_NEAR(after[0].estimate.y, truth.y - (1.0 - options_.fusion.position_gain) * left, 1e-6);
 }
 
 TEST_F(DockingSessionTest, ACancelledSessionAbortsAndAResumeRepeatsItsStateAndPath) {
