@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libceres-dev libopencv-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   openssl  # tests/server/tls_integration_test makes its certificates with it
-  prometheus-cpp-dev libcivetweb-dev prometheus
+  prometheus-cpp-dev libmicrohttpd-dev prometheus
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-yaml yamllint
   python3-grpcio python3-protobuf  # the Python client (client/python) and its test

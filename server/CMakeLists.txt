@@ -9,6 +9,7 @@ add_library(palletdock_server STATIC
   grpc_status.cc
   health_service.cc
   http_endpoint.cc
+  listening_socket.cc
   localization_metrics.cc
   localize_handler.cc
   log.cc
@@ -24,6 +25,7 @@ add_library(palletdock_server STATIC
   server_options.cc
   session_registry.cc
   session_trace.cc
+  start_banner.cc
   tls_credentials.cc
   tls_identity.cc
   work_pool.cc
@@ -44,7 +46,7 @@ target_sources(palletdock_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fleet_page_
 target_include_directories(palletdock_server PRIVATE ${CMAKE_BINARY_DIR})
 target_link_libraries(palletdock_server PUBLIC
   palletdock_core palletdock_cli palletdock_proto palletdock_grpc
-  gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core civetweb::civetweb Threads::Threads)
+  gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::core PkgConfig::MICROHTTPD Threads::Threads)
 
 add_executable(palletdockd main.cc)
 target_link_libraries(palletdockd PRIVATE palletdock_server)

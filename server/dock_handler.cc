@@ -4,9 +4,11 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <tuple>
 #include <utility>
 
 #include "core/geometry/angle.h"
@@ -25,8 +27,9 @@
 #include "proto/convert/vehicle_adapter.h"
 #include "server/grpc_status.h"
 #include "server/localization_metrics.h"
-#include "server/request_checks.h"
+#include "server/log.h"
 #include "server/malformed_request.h"
+#include "server/request_checks.h"
 #include "server/tls_identity.h"
 
 namespace palletdock::server {
@@ -97,6 +100,45 @@ const StampedImage* NearestImage(const std::deque<StampedImage>& images, double 
       best = &image;
   }
   return best;
+}
+
+// Odometry postures and the LIDAR's mounting in bounds a real truck keeps:
+// finite but huge values (x = 1e62) are no posture and would go on into the
+// controller, the logs and the fleet page.
+constexpr double kMaxOdometryCoordinate = 1e6;  // m: 1000 km from the odometry origin
+constexpr double kMaxOdometryHeading = 1e4;     // rad: an unwrapped heading of ~1600 turns
+constexpr double kMaxCurvature = 1e3;           // 1/m: a 1 mm turning radius
+constexpr double kMaxMountingOffset = 10.0;     // m from the truck's reference point
+
+std::string Number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", v);
+  return text;
+}
+
+Status CheckBound(double value, double bound, const std::string& field, const char* unit) {
+  if (std::abs(value) <= bound) return Status::Ok();
+  return Status::InvalidArgument(field + ": " + Number(value) + " is outside [-" + Number(bound) +
+                                 ", " + Number(bound) + "] " + unit);
+}
+
+Status CheckOdometryPosture(const Posture& p) {
+  for (const auto& [value, bound, field, unit] :
+       {std::tuple{p.x, kMaxOdometryCoordinate, "odometry.posture.x", "m"},
+        std::tuple{p.y, kMaxOdometryCoordinate, "odometry.posture.y", "m"},
+        std::tuple{p.theta, kMaxOdometryHeading, "odometry.posture.theta", "rad"},
+        std::tuple{p.kappa, kMaxCurvature, "odometry.posture.kappa", "1/m"}})
+    if (Status s = CheckBound(value, bound, field, unit); !s.ok()) return s;
+  return Status::Ok();
+}
+
+Status CheckMounting(const Pose2d& m) {
+  for (const auto& [value, bound, field, unit] :
+       {std::tuple{m.x, kMaxMountingOffset, "start.sensor_mounting.x", "m"},
+        std::tuple{m.y, kMaxMountingOffset, "start.sensor_mounting.y", "m"},
+        std::tuple{m.theta, 2.0 * M_PI, "start.sensor_mounting.theta", "rad"}})
+    if (Status s = CheckBound(value, bound, field, unit); !s.ok()) return s;
+  return Status::Ok();
 }
 
 Status ValidateTruckId(const std::string& truck_id, const std::string& field) {
@@ -192,6 +234,7 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
     StatusOr<Pose2d> mounting = PoseFromProto(start.sensor_mounting());
     if (!mounting.ok()) return mounting.status().WithPrefix("start.sensor_mounting.");
     if (!mounting->IsFinite()) return Status::InvalidArgument("start.sensor_mounting: not finite");
+    if (Status s = CheckMounting(*mounting); !s.ok()) return s;
     params.session.sensor_mounting = *mounting;
   }
   if (!start.has_pallet_prior()) return Status::InvalidArgument("start.pallet_prior: missing");
@@ -253,6 +296,7 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
   StatusOr<Posture> posture = PostureFromProto(odometry.posture());
   if (!posture.ok()) return posture.status().WithPrefix("odometry.posture.");
   if (!posture->IsFinite()) return Status::InvalidArgument("odometry.posture.x: not finite");
+  if (Status s = CheckOdometryPosture(*posture); !s.ok()) return s;
   if (odometry.has_command_delay() &&
       !(std::isfinite(odometry.command_delay()) && odometry.command_delay() >= 0.0 &&
         odometry.command_delay() <= 1.0))
@@ -390,8 +434,7 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
 // the stream with it.
 class DockHandler::Stream {
  public:
-  Stream(const DockHandler* handler, grpc::ServerContext* context,
-         ParsingDockStream* stream,
+  Stream(const DockHandler* handler, grpc::ServerContext* context, ParsingDockStream* stream,
          std::shared_ptr<DockSessionSlot> slot, std::vector<v1::DockResponse> first)
       : handler_(*handler),
         context_(context),
@@ -517,7 +560,10 @@ class DockHandler::Stream {
   }
 
   grpc::Status OnCancel(const v1::DockCancel& cancel) {
-    session_.Cancel(cancel.reason().empty() ? "by the truck" : cancel.reason(), &events_);
+    // Kept for the fleet page and logged: cut as error texts are.
+    session_.Cancel(cancel.reason().empty() ? "by the truck"
+                                            : CappedText(cancel.reason(), kMaxErrorMessageBytes),
+                    &events_);
     Send();
     return grpc::Status::OK;
   }
@@ -564,34 +610,35 @@ class DockHandler::Stream {
     if (const StampedImage* nearest = NearestImage(slot_->images, job.scan_stamp))
       image = nearest->bgr;
     auto shared_job = std::make_shared<SessionLocalization>(std::move(job));
-    return handler_.pool_->TrySubmit([shared_job, image, calibration = slot_->calibration,
-                                      colour = slot_->colour_model, mailbox = slot_->mailbox,
-                                      ended = slot_->ended, model = slot_->model,
-                                      localizer_options = handler_.options_->localizer] {
-      StatusOr<LocalizeResult> result = Status::Internal("not run");
-      Status filter_status;
-      std::shared_ptr<const ColourPointFilter> vision;
-      if (image) {
-        StatusOr<std::shared_ptr<ColourPointFilter>> filter =
-            ColourPointFilter::Create(*calibration, *image, *colour, ColourFilterOptions(), *model,
-                                      shared_job->request.prior, shared_job->request.search);
-        if (filter.ok())
-          vision = std::move(filter).value();
-        else
-          filter_status = filter.status().WithContext("vision");
-      }
-      if (filter_status.ok())
-        result = LocalizeWithVision(Localizer(localizer_options), shared_job->request, *model,
-                                    vision, {}, [&ended](long) {
-                                      // The worker's own calls' events.
-                                      WorkPool::HandleEventsWhileBusy();
-                                      return ended->load();
-                                    });
-      else
-        result = filter_status;
-      std::lock_guard<std::mutex> lock(mailbox->mutex);
-      mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
-    }, WorkClass{"truck:" + truck_});
+    return handler_.pool_->TrySubmit(
+        [shared_job, image, calibration = slot_->calibration, colour = slot_->colour_model,
+         mailbox = slot_->mailbox, ended = slot_->ended, model = slot_->model,
+         localizer_options = handler_.options_->localizer] {
+          StatusOr<LocalizeResult> result = Status::Internal("not run");
+          Status filter_status;
+          std::shared_ptr<const ColourPointFilter> vision;
+          if (image) {
+            StatusOr<std::shared_ptr<ColourPointFilter>> filter = ColourPointFilter::Create(
+                *calibration, *image, *colour, ColourFilterOptions(), *model,
+                shared_job->request.prior, shared_job->request.search);
+            if (filter.ok())
+              vision = std::move(filter).value();
+            else
+              filter_status = filter.status().WithContext("vision");
+          }
+          if (filter_status.ok())
+            result = LocalizeWithVision(Localizer(localizer_options), shared_job->request, *model,
+                                        vision, {}, [&ended](long) {
+                                          // The worker's own calls' events.
+                                          WorkPool::HandleEventsWhileBusy();
+                                          return ended->load();
+                                        });
+          else
+            result = filter_status;
+          std::lock_guard<std::mutex> lock(mailbox->mutex);
+          mailbox->done.emplace_back(std::move(*shared_job), std::move(result));
+        },
+        WorkClass{"truck:" + truck_});
   }
 
   // A stream that broke (the network, or the call cancelled) leaves the

@@ -34,8 +34,16 @@ class Json {
       return;
     }
     char text[64];  // to_chars: a few times faster than printf, and locale-free
-    const std::to_chars_result end =
+    std::to_chars_result end =
         std::to_chars(text, text + sizeof(text), v, std::chars_format::fixed, decimals);
+    // A value too long for fixed notation in the buffer (|v| > ~1e55) is
+    // written in the shortest form that reads back exactly (1e+62), which
+    // always fits: never the buffer's unwritten bytes.
+    if (end.ec != std::errc()) end = std::to_chars(text, text + sizeof(text), v);
+    if (end.ec != std::errc()) {
+      out_ += "null";
+      return;
+    }
     out_.append(text, end.ptr);
   }
   void Int(long long v) {

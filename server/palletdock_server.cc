@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/localize/distance_field_cache.h"
+#include "server/listening_socket.h"
 #include "server/log.h"
 #include "server/metrics_page.h"
 #include "server/tls_credentials.h"
@@ -65,9 +66,20 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
       MakeServerCredentials(options.tls);
   if (!credentials.ok()) return credentials.status();
+  // A busy port is one clear line, before gRPC's own log lines about it.
+  if (Status s = CheckCanListen(options.listen, "listen (--listen)", "--listen"); !s.ok()) return s;
   std::unique_ptr<PalletdockServer> server(new PalletdockServer(options));
   if (!options.metrics.empty()) {
-    StatusOr<std::unique_ptr<HttpEndpoint>> http = HttpEndpoint::Start(options.metrics, 2);
+    HttpEndpointOptions http_options;
+    for (size_t at = 0; at <= options.metrics_hosts.size();) {
+      const size_t comma =
+          std::min(options.metrics_hosts.find(',', at), options.metrics_hosts.size());
+      if (comma > at)
+        http_options.allowed_hosts.push_back(options.metrics_hosts.substr(at, comma - at));
+      at = comma + 1;
+    }
+    StatusOr<std::unique_ptr<HttpEndpoint>> http =
+        HttpEndpoint::Start(options.metrics, http_options);
     if (!http.ok()) return http.status();
     server->http_ = std::move(http).value();
     server->http_->AddPage("/metrics",

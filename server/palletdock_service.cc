@@ -177,8 +177,8 @@ void PalletdockService::ServeParsedLocalize(LocalizeCall* call) {
       [call](const grpc::Status& status) { call->Finish(status); });
 }
 
-grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context,
-                                         const v1::PlanPathCall* call, v1::PlanPathReply* reply) {
+grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context, const v1::PlanPathCall* call,
+                                         v1::PlanPathReply* reply) {
   // The answer, from whichever thread knows it; shared because that thread
   // may still be leaving `finish` when this one returns.
   struct Answer {
@@ -204,7 +204,8 @@ grpc::Status PalletdockService::PlanPath(grpc::ServerContext* context,
   // waits for a worker, a cancelled call is dropped within one look.
   constexpr std::chrono::milliseconds kCancelLookInterval{10};
   std::unique_lock<std::mutex> lock(answer->mutex);
-  while (!answer->known.wait_for(lock, kCancelLookInterval, [&] { return answer->status.has_value(); })) {
+  while (!answer->known.wait_for(lock, kCancelLookInterval,
+                                 [&] { return answer->status.has_value(); })) {
     if (context->IsCancelled()) cancelled->store(true);
   }
   return *answer->status;

@@ -65,6 +65,10 @@ const Setting kSettings[] = {
      "the live fleet page on the metrics listener, http://HOST:PORT/, and its JSON, /fleet.json: "
      "true or false (false turns both off)",
      PALLETDOCK_FIELD(fleet_page)},
+    {Section::kGeneral, "metrics-hosts", "metrics_hosts", "NAMES",
+     "host names, comma-separated, that the metrics listener answers besides IP addresses and "
+     "localhost (a request whose Host header names another gets 421: DNS rebinding)",
+     PALLETDOCK_FIELD(metrics_hosts), "none"},
     {Section::kGeneral, "config", "", "FILE", "JSON config file, keys below; flags override it",
      std::monostate()},
     {Section::kGeneral, "workers", "workers", "N",
@@ -388,7 +392,8 @@ Status ApplyFlag(const cli::CommandLine& flags, const std::string& flag, ServerO
             else if (text == "true" || text == "false")
               target = text == "true";  // --fleet-page=false
             else
-              status = Status::InvalidArgument("--" + flag + ": '" + text + "' is not true or false");
+              status =
+                  Status::InvalidArgument("--" + flag + ": '" + text + "' is not true or false");
           } else if constexpr (std::is_same_v<T, double>) {
             const StatusOr<double> v = flags.Double(flag, target);
             if (v.ok())

@@ -93,8 +93,11 @@ struct ServerOptions {
   std::string metrics = "127.0.0.1:9464";  // "" = no /metrics
   // The fleet page (/, /fleet.json) beside /metrics (docs/operations.md).
   bool fleet_page = true;
-  int workers = 0;                         // 0 = one per core
-  int queue_capacity = -1;                 // -1 = 4 per worker
+  // Host names (comma-separated) the metrics listener answers besides IP
+  // literals and localhost; other Host headers get 421 (DNS rebinding).
+  std::string metrics_hosts;
+  int workers = 0;          // 0 = one per core
+  int queue_capacity = -1;  // -1 = 4 per worker
   double drain_seconds = 10.0;
   TlsOptions tls;
   // Plaintext gRPC on an address other than loopback (refused by default).

@@ -1,21 +1,26 @@
 #include "server/tls_credentials.h"
 
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "proto/convert/json_io.h"
 
 namespace palletdock::server {
 namespace {
 
+// A certificate chain or CA bundle of a few hundred certificates fits; a
+// device (/dev/zero) or a FIFO is refused before it is opened, so that start
+// neither reads without end nor hangs.
+constexpr size_t kMaxPemFileBytes = 1 << 20;
+
 StatusOr<std::string> ReadPem(const std::string& key, const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Status::InvalidArgument(key + ": cannot read '" + file + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
+  StatusOr<std::string> text = ReadTextFile(file, kMaxPemFileBytes);
+  if (!text.ok())
+    return Status::InvalidArgument(key + ": cannot read '" + file + "': " +
+                                   text.status().message());
   // gRPC would only say that the handshaker could not be created.
-  if (text.str().find("-----BEGIN ") == std::string::npos)
+  if (text->find("-----BEGIN ") == std::string::npos)
     return Status::InvalidArgument(key + ": '" + file + "' holds no PEM block");
-  return text.str();
+  return text;
 }
 
 }  // namespace

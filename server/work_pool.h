@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "server/metrics_sink.h"
 #include "server/fair_queue.h"
+#include "server/metrics_sink.h"
 
 namespace palletdock::server {
 

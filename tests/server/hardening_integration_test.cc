@@ -132,20 +132,20 @@ TEST(HardeningTest, MetricsListenerAnswersEveryPathAndJunkAndStaysUp) {
   ASSERT_TRUE(server.Start({}, &error)) << error;
   const int port = server.metrics_port();
   // A browser's first two requests killed the server (SIGSEGV). "/" is now the
-  // fleet page (docs/operations.md), and so is "/%00" (civetweb decodes it to
-  // "/" and a NUL, which ends the path).
-  for (const char* path : {"/", "/%00"}) {
+  // fleet page (docs/operations.md); "/%00" is refused (issue 26, see
+  // fault_table_integration_test.cc).
+  for (const char* path : {"/"}) {
     const std::string answer =
-        HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n");
+        HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     EXPECT_EQ(answer.rfind("HTTP/1.1 200", 0), 0u) << path << ": " << answer;
     EXPECT_NE(answer.find("text/html"), std::string::npos) << path << ": " << answer;
   }
   for (const char* path : {"/favicon.ico", "/metrics/extra", "/../../etc/passwd"}) {
     const std::string answer =
-        HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: x\r\n\r\n");
+        HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     EXPECT_EQ(answer.rfind("HTTP/1.1 404", 0), 0u) << path << ": " << answer;
   }
-  EXPECT_EQ(HttpExchange(port, "POST /metrics HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n")
+  EXPECT_EQ(HttpExchange(port, "POST /metrics HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n")
                 .rfind("HTTP/1.1 405", 0),
             0u);
   // Junk: refused or closed, never a crash.
