@@ -4,6 +4,7 @@ add_library(palletdock_server STATIC
   allocator_tuning.cc
   dock_handler.cc
   fair_queue.cc
+  fd_limit_watch.cc
   fleet_page.cc
   fleet_snapshot.cc
   grpc_status.cc

@@ -397,8 +397,11 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
     created->trace = std::make_shared<SessionTrace>(
         truck, created->model_name, created->calibration.has_value(), created->model);
   created->session = std::make_unique<DockingSession>(options_->docking, params->session);
-  switch (sessions_->Register(created, context, request.start().replaces_token(),
-                              options_->tls.mutual())) {
+  // Without mutual TLS nothing says who a client is: one connection may hold
+  // only so many sessions (a truck needs one).
+  switch (sessions_->Register(
+      created, context, request.start().replaces_token(), options_->tls.mutual(),
+      options_->tls.mutual() ? 0 : options_->limits.max_streams_per_connection)) {
     case SessionRegistry::Outcome::kRegistered:
       break;
     case SessionRegistry::Outcome::kParked:
@@ -416,6 +419,15 @@ grpc::Status DockHandler::Attach(grpc::ServerContext* context, const v1::DockReq
       return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                           "too many Dock streams (limits.max_streams = " +
                               std::to_string(options_->limits.max_streams) + ")");
+    case SessionRegistry::Outcome::kConnectionFull:
+      metrics_->Increment("palletdock_rate_limited_total",
+                          {{"rpc", "Dock"}, {"limit", "streams_per_connection"}});
+      return grpc::Status(
+          grpc::StatusCode::RESOURCE_EXHAUSTED,
+          "too many Dock streams on this connection (limits.max_streams_per_connection = " +
+              std::to_string(options_->limits.max_streams_per_connection) +
+              " without mutual TLS); a truck needs one, a gateway for many trucks mutual TLS "
+              "or a higher limit");
   }
   LogEvent("dock_start", {{"truck", truck},
                           {"model", created->model_name},

@@ -106,15 +106,28 @@ StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
     }
     StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
     if (!calibration.ok()) return calibration.status().WithPrefix("calibration.");
-    StatusOr<cv::Mat> image = DecodeImage(call.image(), ImageLimitsOf(options.limits));
-    if (!image.ok()) return image.status();
-    StatusOr<std::shared_ptr<ColourPointFilter>> filter =
-        ColourPointFilter::Create(*calibration, *image, colour, ColourFilterOptions(), *job.model,
-                                  job.request.prior, job.request.search);
-    if (!filter.ok()) return filter.status();
-    job.vision_filter = std::move(filter).value();
+    job.image_limits = ImageLimitsOf(options.limits);
+    StatusOr<int64_t> pixels = ImagePixels(call.image(), job.image_limits);
+    if (!pixels.ok()) return pixels.status();
+    job.image_pixels = *pixels;
+    job.image = std::make_shared<const v1::Image>(call.image());
+    job.calibration = std::move(calibration).value();
+    job.colour_model = std::move(colour);
   }
   return job;
+}
+
+Status PrepareVision(LocalizeJob* job) {
+  if (!job->image || job->vision_filter) return Status::Ok();
+  StatusOr<cv::Mat> image = DecodeImage(*job->image, job->image_limits);
+  if (!image.ok()) return image.status();
+  StatusOr<std::shared_ptr<ColourPointFilter>> filter =
+      ColourPointFilter::Create(*job->calibration, *image, job->colour_model, ColourFilterOptions(),
+                                *job->model, job->request.prior, job->request.search);
+  if (!filter.ok()) return filter.status();
+  job->vision_filter = std::move(filter).value();
+  job->image.reset();  // the encoded bytes are not needed any more
+  return Status::Ok();
 }
 
 double LocalizeWorkUnits(const LocalizeJob& job) {
@@ -122,6 +135,10 @@ double LocalizeWorkUnits(const LocalizeJob& job) {
   // ~2 us per beam of its scans, a distance-field build ~15 ns per cell and
   // face, so one beam evaluation is worth ~100 cell-face distances.
   constexpr double kFaceCellsPerBeam = 100.0;
+  // Decoding a PNG or JPEG takes 30-70 ns per pixel here (4096 x 4096: 0.5
+  // to 1.2 s, measured with OpenCV's imdecode), the colour filter's pass
+  // over the whole image a little more: ~50 pixels per beam evaluation.
+  constexpr double kPixelsPerBeam = 50.0;
   double beams = 0.0;
   for (const LaserScan& scan : job.request.scans) beams += static_cast<double>(scan.ranges.size());
   const UncertaintyOptions& u = job.options.uncertainty;
@@ -130,6 +147,7 @@ double LocalizeWorkUnits(const LocalizeJob& job) {
     const double cells = static_cast<double>(DistanceFieldBytes(*job.model)) / (4 * sizeof(float));
     units += cells * static_cast<double>(job.model->segments().size()) / kFaceCellsPerBeam;
   }
+  units += static_cast<double>(job.image_pixels) / kPixelsPerBeam;
   return units;
 }
 
@@ -151,11 +169,14 @@ void LocalizeHandler::Start(const std::string& client, const v1::LocalizeCall& c
   LogFields log = {{"model", CappedText(job->model_name, 128)},
                    {"scans", std::to_string(job->request.scans.size())}};
   if (work_class.expensive) log.emplace_back("lane", "expensive");
-  auto shared_job = std::make_shared<const LocalizeJob>(std::move(job).value());
+  auto shared_job = std::make_shared<LocalizeJob>(std::move(job).value());
   using Outcome = PoolOutcome<StatusOr<LocalizeResult>>;
   RunOnPoolThen<StatusOr<LocalizeResult>>(
       pool_, std::move(cancelled),
-      [shared_job](const std::function<bool()>& abandoned) {
+      [shared_job](const std::function<bool()>& abandoned) -> StatusOr<LocalizeResult> {
+        // Here, on the lane the estimate chose, not on the thread that took
+        // the call from gRPC.
+        if (Status s = PrepareVision(shared_job.get()); !s.ok()) return s;
         return LocalizeWithVision(Localizer(shared_job->options), shared_job->request,
                                   *shared_job->model, shared_job->vision_filter, {},
                                   [&abandoned](long) { return abandoned(); });

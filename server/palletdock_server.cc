@@ -1,6 +1,7 @@
 #include "server/palletdock_server.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/resource_quota.h>
 
 #include <chrono>
 #include <exception>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "core/localize/distance_field_cache.h"
+#include "server/fd_limit_watch.h"
 #include "server/listening_socket.h"
 #include "server/log.h"
 #include "server/metrics_page.h"
@@ -32,6 +34,10 @@ std::string HostOf(const std::string& address) {
   return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
+int MaxGrpcThreads(const ServerOptions& options) {
+  return options.limits.max_streams + 4 * options.EffectiveWorkers() + 16;
+}
+
 int Milliseconds(double seconds) { return static_cast<int>(seconds * 1000.0 + 0.5); }
 
 // Max connection age and keepalive (ConnectionOptions).
@@ -47,6 +53,9 @@ void SetConnectionArguments(const ConnectionOptions& c, grpc::ServerBuilder* bui
   // waiting for its next docking), without being told "too many pings".
   builder->AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   builder->AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  // gRPC's default gives a connection that never sends its preface 120 s.
+  builder->AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+                              Milliseconds(c.handshake_timeout));
 }
 
 }  // namespace
@@ -117,6 +126,13 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   builder.RegisterService(&server->service_);
   builder.RegisterService(&server->health_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
+  // Dock and PlanPath calls each hold a gRPC thread (the synchronous API):
+  // bounded, so that streams that never send a first message cannot make
+  // thousands (beyond it gRPC answers RESOURCE_EXHAUSTED). Room for every
+  // Dock stream allowed, PlanPath calls and gRPC's pollers.
+  grpc::ResourceQuota quota("palletdockd");
+  quota.SetMaxThreads(MaxGrpcThreads(options));
+  builder.SetResourceQuota(quota);
   // The workers' completion queue (see WorkPool).
   std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
   server->server_ = builder.BuildAndStart();
@@ -140,6 +156,7 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
                                  "its key)"
                                : ""));
   server->address_ = HostOf(options.listen) + ":" + std::to_string(port);
+  server->fd_watch_ = std::make_unique<FdLimitWatch>();
   server->health_.SetServing(true);
   LogEvent("start",
            {{"listen", server->address_},

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/common/status.h"
+#include "server/fd_limit_watch.h"
 #include "server/fleet_page.h"
 #include "server/health_service.h"
 #include "server/http_endpoint.h"
@@ -59,6 +60,7 @@ class PalletdockServer {
   std::unique_ptr<FleetPage> fleet_page_;
   std::unique_ptr<HttpEndpoint> http_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<FdLimitWatch> fd_watch_;
   std::string address_;
   int metrics_port_ = 0;
   bool shut_down_ = false;

@@ -131,6 +131,10 @@ const Setting kSettings[] = {
     {Section::kConnections, "keepalive-timeout", "connections.keepalive_timeout", "S",
      "seconds without a ping answer before the connection is closed (>= 1)",
      PALLETDOCK_FIELD(connections.keepalive_timeout)},
+    {Section::kConnections, "", "connections.handshake_timeout", "S",
+     "seconds a new connection has to complete its TLS handshake and send the HTTP/2 preface; "
+     "one that does not is closed",
+     PALLETDOCK_FIELD(connections.handshake_timeout)},
     {Section::kGeneral, "", "limits.max_message_bytes", "", "largest request message, bytes",
      PALLETDOCK_FIELD(limits.max_message_bytes)},
     {Section::kGeneral, "", "limits.max_scans_per_request", "", "scans in one Localize call",
@@ -141,6 +145,11 @@ const Setting kSettings[] = {
      PALLETDOCK_FIELD(limits.max_monte_carlo_samples)},
     {Section::kGeneral, "", "limits.max_streams", "", "simultaneous Dock streams",
      PALLETDOCK_FIELD(limits.max_streams)},
+    {Section::kGeneral, "", "limits.max_streams_per_connection", "",
+     "Dock sessions (streaming or parked) that one client connection may hold when the server "
+     "does not use mutual TLS, so that one anonymous client cannot take every slot (0: no "
+     "limit; raise it behind a proxy that carries many trucks on one HTTP/2 connection)",
+     PALLETDOCK_FIELD(limits.max_streams_per_connection)},
     {Section::kGeneral, "", "limits.max_image_bytes", "", "image data in one Localize call, bytes",
      PALLETDOCK_FIELD(limits.max_image_bytes)},
     {Section::kGeneral, "", "limits.max_image_pixels", "", "decoded image width x height, pixels",
@@ -428,6 +437,8 @@ bool RequestLimits::IsValid(std::string* error) const {
   if (max_monte_carlo_samples < 2)
     return OptionError(error, "limits.max_monte_carlo_samples: must be >= 2");
   if (max_streams < 1) return OptionError(error, "limits.max_streams: must be >= 1");
+  if (max_streams_per_connection < 0)
+    return OptionError(error, "limits.max_streams_per_connection: must be >= 0");
   if (max_image_bytes < 1) return OptionError(error, "limits.max_image_bytes: must be >= 1");
   if (max_image_pixels < 1) return OptionError(error, "limits.max_image_pixels: must be >= 1");
   if (max_model_blocks < 1 || max_model_blocks > 10000)
@@ -555,11 +566,14 @@ bool ServerOptions::IsValid(std::string* error) const {
        {std::pair<const char*, double>{"max_connection_age", connections.max_connection_age},
         {"max_connection_age_grace", connections.max_connection_age_grace},
         {"keepalive_time", connections.keepalive_time},
-        {"keepalive_timeout", connections.keepalive_timeout}}) {
+        {"keepalive_timeout", connections.keepalive_timeout},
+        {"handshake_timeout", connections.handshake_timeout}}) {
     // gRPC takes milliseconds in an int.
     if (!(std::isfinite(seconds) && seconds >= 0.0 && seconds <= 2e6))
       return OptionError(error, std::string("connections.") + name + ": must be in [0, 2000000] s");
   }
+  if (connections.handshake_timeout < 0.1)
+    return OptionError(error, "connections.handshake_timeout: must be >= 0.1 s");
   if (connections.keepalive_time < 1.0 || connections.keepalive_timeout < 1.0)
     return OptionError(error, "connections.keepalive_time, keepalive_timeout: must be >= 1 s");
   std::string sub;

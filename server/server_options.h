@@ -22,6 +22,8 @@ struct RequestLimits {
   int max_beams_per_scan = 10000;
   int max_monte_carlo_samples = 1000;
   int max_streams = 200;
+  // Dock sessions one connection may hold without mutual TLS (0: no limit).
+  int max_streams_per_connection = 32;
   int max_image_bytes = 8 << 20;
   int max_image_pixels = 16 << 20;
   // Client models (model_definition): checked before any work, so that no
@@ -75,6 +77,9 @@ struct ConnectionOptions {
   double max_connection_age_grace = 120.0;  // s, longer than a docking
   double keepalive_time = 60.0;             // s between server pings on idle connections
   double keepalive_timeout = 20.0;          // s without a ping answer before closing
+  // s a new connection has to finish its handshake: TLS and the HTTP/2
+  // preface and settings (a connection that sends nothing is closed then).
+  double handshake_timeout = 10.0;
 };
 
 // Expensive Localize calls (WorkPool's expensive lane, docs/operations.md):

@@ -50,8 +50,9 @@ SessionRegistry::~SessionRegistry() {
 SessionRegistry::Outcome SessionRegistry::Register(std::shared_ptr<DockSessionSlot> slot,
                                                    grpc::ServerContext* context,
                                                    const std::string& replaces_token,
-                                                   bool truck_verified) {
+                                                   bool truck_verified, int max_per_connection) {
   std::lock_guard<std::mutex> lock(mutex_);
+  const std::string peer = context != nullptr ? context->peer() : "";
   auto it = entries_.find(slot->truck_id);
   if (it != entries_.end()) {
     if (it->second.context != nullptr) return Outcome::kDuplicate;
@@ -61,9 +62,14 @@ SessionRegistry::Outcome SessionRegistry::Register(std::shared_ptr<DockSessionSl
     Erase(it, "the truck started a new docking");
   }
   if (static_cast<int>(entries_.size()) >= max_sessions_) return Outcome::kFull;
+  if (max_per_connection > 0 && !peer.empty()) {
+    int on_connection = 0;
+    for (const auto& [truck, entry] : entries_) on_connection += entry.peer == peer ? 1 : 0;
+    if (on_connection >= max_per_connection) return Outcome::kConnectionFull;
+  }
   slot->Touch();
   const std::string truck = slot->truck_id;
-  entries_[truck] = Entry{std::move(slot), context, {}};
+  entries_[truck] = Entry{std::move(slot), context, peer, {}};
   metrics_->AddToGauge("palletdock_trucks_active", {}, 1.0);
   return Outcome::kRegistered;
 }
@@ -89,6 +95,7 @@ SessionRegistry::ResumeOutcome SessionRegistry::Resume(const std::string& truck_
   }
   Entry& entry = entries_[truck_id];
   entry.context = context;
+  entry.peer = context != nullptr ? context->peer() : "";
   entry.slot->idle_expired = false;
   entry.slot->Touch();
   *slot = entry.slot;

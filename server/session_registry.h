@@ -40,15 +40,19 @@ class SessionRegistry {
   SessionRegistry(const SessionRegistry&) = delete;
   SessionRegistry& operator=(const SessionRegistry&) = delete;
 
-  enum class Outcome { kRegistered, kDuplicate, kParked, kFull };
+  enum class Outcome { kRegistered, kDuplicate, kParked, kFull, kConnectionFull };
 
   // A new docking for slot->truck_id, attached to `context`. A parked
   // session of the same truck is dropped (the truck started over) only when
   // the caller proved to be that truck: `replaces_token` is the session's
   // token, or `truck_verified` (its certificate names the truck); else
-  // kParked and nothing changes.
+  // kParked and nothing changes. `max_per_connection` > 0: kConnectionFull
+  // when that many sessions (attached or parked) were opened or last
+  // resumed on the caller's connection (its gRPC peer, address and port),
+  // so that one anonymous client cannot take every slot.
   Outcome Register(std::shared_ptr<DockSessionSlot> slot, grpc::ServerContext* context,
-                   const std::string& replaces_token = "", bool truck_verified = false);
+                   const std::string& replaces_token = "", bool truck_verified = false,
+                   int max_per_connection = 0);
 
   // Raises the ended flag of every session (their running localizations
   // stop): the server is stopping.
@@ -88,6 +92,7 @@ class SessionRegistry {
   struct Entry {
     std::shared_ptr<DockSessionSlot> slot;
     grpc::ServerContext* context = nullptr;  // the attached stream; null when parked
+    std::string peer;                        // the connection that opened or last resumed it
     std::chrono::steady_clock::time_point parked_at;
   };
 

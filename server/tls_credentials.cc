@@ -15,8 +15,8 @@ constexpr size_t kMaxPemFileBytes = 1 << 20;
 StatusOr<std::string> ReadPem(const std::string& key, const std::string& file) {
   StatusOr<std::string> text = ReadTextFile(file, kMaxPemFileBytes);
   if (!text.ok())
-    return Status::InvalidArgument(key + ": cannot read '" + file + "': " +
-                                   text.status().message());
+    return Status::InvalidArgument(key + ": cannot read '" + file +
+                                   "': " + text.status().message());
   // gRPC would only say that the handshaker could not be created.
   if (text->find("-----BEGIN ") == std::string::npos)
     return Status::InvalidArgument(key + ": '" + file + "' holds no PEM block");

@@ -7,6 +7,39 @@
 #include "proto/convert/encoded_image_size.h"
 
 namespace palletdock {
+StatusOr<int64_t> ImagePixels(const v1::Image& image, const ImageLimits& limits) {
+  const std::string& data = image.data();
+  if (data.empty()) return Status::InvalidArgument("image.data: empty");
+  if (data.size() > static_cast<size_t>(limits.max_bytes))
+    return Status::InvalidArgument("image.data: " + std::to_string(data.size()) +
+                                   " bytes, more than the limit of " +
+                                   std::to_string(limits.max_bytes));
+  const std::string& encoding = image.encoding();
+  if (encoding.empty()) {
+    StatusOr<ImageSize> size = EncodedImageSize(data);
+    if (!size.ok()) return size.status().WithPrefix("image.data: ");
+    // Divided, not multiplied: two 32-bit PNG dimensions overflow a product.
+    if (size->width > limits.max_pixels / size->height)
+      return Status::InvalidArgument(
+          "image.data: " + std::to_string(size->width) + " x " + std::to_string(size->height) +
+          " pixels, more than the limit of " + std::to_string(limits.max_pixels));
+    return static_cast<int64_t>(size->width) * size->height;
+  }
+  const int channels = encoding == "mono8" ? 1 : (encoding == "bgr8" || encoding == "rgb8") ? 3 : 0;
+  if (channels == 0)
+    return Status::InvalidArgument("image.encoding: '" + encoding +
+                                   "' is not \"\", bgr8, rgb8 or mono8");
+  if (image.width() <= 0 || image.height() <= 0)
+    return Status::InvalidArgument("image.width: raw pixels need a positive width and height");
+  if (static_cast<long long>(image.width()) * image.height() > limits.max_pixels)
+    return Status::InvalidArgument("image.width: more pixels than the limit of " +
+                                   std::to_string(limits.max_pixels));
+  if (data.size() != static_cast<size_t>(image.width()) * image.height() * channels)
+    return Status::InvalidArgument("image.data: " + std::to_string(data.size()) +
+                                   " bytes, expected width x height x " + std::to_string(channels));
+  return static_cast<int64_t>(image.width()) * image.height();
+}
+
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const ImageLimits& limits) {
   const std::string& data = image.data();
   if (data.empty()) return Status::InvalidArgument("image.data: empty");

@@ -21,6 +21,10 @@ struct ImageLimits {
 // encoded image's size is read from its header before it is decoded.
 StatusOr<cv::Mat> DecodeImage(const v1::Image& image, const ImageLimits& limits);
 
+// Every check DecodeImage makes before it decodes (sizes, encoding, the
+// header of a PNG or JPEG), and the pixels the image will have; cheap.
+StatusOr<int64_t> ImagePixels(const v1::Image& image, const ImageLimits& limits);
+
 }  // namespace palletdock
 
 #endif  // PALLETDOCK_PROTO_CONVERT_IMAGE_DECODING_H_

@@ -65,6 +65,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::ExpectRejection(job.status());
     return 0;
   }
+  // The image is decoded on the pool thread the call runs on (PrepareVision).
+  if (Status s = server::PrepareVision(&*job); !s.ok()) {
+    fuzz::ExpectRejection(s);
+    return 0;
+  }
   fuzz::Require(job->vision_filter != nullptr, "an accepted image gives a colour filter");
   return 0;
 }

@@ -103,3 +103,12 @@ palletdock_add_test(dock_accuracy_integration_test
 target_compile_definitions(dock_accuracy_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_accuracy_integration_test palletdockd)
+
+# Issue 26's fault table (rows 1-12) and issue 29's start and stop rows,
+# each against the built palletdockd (PALLETDOCKD_UNDER_TEST=PATH: another).
+palletdock_add_test(fault_table_integration_test
+  fault_table_integration_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(fault_table_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(fault_table_integration_test palletdockd palletctl)
