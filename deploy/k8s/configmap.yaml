@@ -27,6 +27,7 @@ data:
     {
       "listen": "0.0.0.0:50051",
       "metrics": "0.0.0.0:9464",
+      "metrics_hosts": "palletdock,palletdock.palletdock,palletdock.palletdock.svc,palletdock.palletdock.svc.cluster.local",
       "workers": 2,
       "queue_capacity": 8,
       "drain_seconds": 20,

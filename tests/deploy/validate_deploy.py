@@ -427,7 +427,7 @@ def check_probe(palletdockd, probe):
 def check_runtime_packages(palletdockd, probe):
     """deploy/runtime-packages.sh, which decides what the runtime image
     installs, names installed packages that include the owners of the gRPC,
-    protobuf and prometheus-cpp libraries the server loads, and refuses a file
+    protobuf, prometheus-cpp and libmicrohttpd libraries the server loads, and refuses a file
     that is no dynamic executable."""
     script = path("deploy", "runtime-packages.sh")
     result = run(["bash", script, palletdockd, probe])
@@ -437,7 +437,7 @@ def check_runtime_packages(palletdockd, probe):
     installed = run(["dpkg-query", "-W", "-f", "${Package}\\n"] + packages)
     check(installed.returncode == 0, f"runtime-packages.sh named packages that are not installed: {installed.stderr}")
     ldd = run(["ldd", palletdockd]).stdout
-    for library in ("libgrpc++.so", "libprotobuf.so", "libprometheus-cpp-core.so", "libcivetweb.so"):
+    for library in ("libgrpc++.so", "libprotobuf.so", "libprometheus-cpp-core.so", "libmicrohttpd.so"):
         line = next((l for l in ldd.splitlines() if library in l), None)
         if not check(line is not None, f"palletdockd does not load {library}"):
             continue
