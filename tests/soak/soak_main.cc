@@ -13,10 +13,19 @@
 //             PASS when loaded p99 <= 3x idle median and health max <= 100 ms
 //   faults    HTTP junk on /metrics, malformed protobuf, SIGTERM with calls in
 //             flight (exit status)
+//   probes    issue 26's probes, P rounds (--probe-rounds): WebSocket
+//             upgrades, idle / half-sent / non-reading HTTP connections with
+//             a timed scrape, a foreign Host, odometry x = 1e62, an 8 MB
+//             DockCancel reason, a PNG decoding to 4096 x 4096, 40 Dock
+//             streams on one connection, connections without an HTTP/2
+//             preface; health checked every 50 ms throughout. PASS when the
+//             server lived, every probe got its answer, /fleet.json parsed,
+//             health max <= 100 ms and RSS stayed under --rss-limit-mb
 // In the latency phase the other truck, the expensive client and the health
 // checker each have a connection of their own, as separate trucks do.
 //
-// Usage: palletdock_soak [--phases idle,models,images,latency,faults]
+// Usage: palletdock_soak [--phases idle,models,images,latency,faults,probes]
+//                        [--probe-rounds P]
 //                        [--models N] [--streams S] [--images K]
 //                        [--calls N] [--expensive-seconds T]
 //                        [--expensive-callers C] [--expensive-scans N]
@@ -25,8 +34,14 @@
 //                        [--palletdockd PATH (another build, to compare)]
 // The latency bar alone, as the lead reruns it on a quiet machine:
 //   palletdock_soak --phases latency --rounds 3
+#include <arpa/inet.h>
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/impl/codegen/client_unary_call.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -46,6 +61,7 @@
 #include <thread>
 #include <vector>
 
+#include "client/lib/metrics_scrape.h"
 #include "client/lib/palletdock_client.h"
 #include "core/common/random.h"
 #include "core/geometry/angle.h"
@@ -123,6 +139,7 @@ struct Args {
   int expensive_callers = 2;
   int expensive_scans = 100;
   int rounds = 1;
+  int probe_rounds = 10;
   double rss_limit_mb = 1024.0;
   std::string config;
   std::string palletdockd;  // another binary than the built one
@@ -285,6 +302,200 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
   return latency_ok && health_ok;
 }
 
+// Raw loopback sockets for the probes.
+int ConnectTo(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+std::string Exchange(int port, const std::string& request) {
+  const int fd = ConnectTo(port);
+  if (fd < 0) return "";
+  timeval timeout{5, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  (void)!send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  std::string answer;
+  char buffer[65536];
+  for (ssize_t n; (n = read(fd, buffer, sizeof(buffer))) > 0;) answer.append(buffer, n);
+  close(fd);
+  return answer;
+}
+
+v1::DockStart ProbeStart(const std::string& truck) {
+  v1::DockStart start;
+  start.set_truck_id(truck);
+  *start.mutable_pallet_prior() = PoseToProto({3.0, 0.4, 0.1});
+  return start;
+}
+
+// Issue 26's probes in `args.probe_rounds` rounds (see the comment at the top).
+bool ProbeRounds(const Args& args, const testing::ServerProcess& server, bool* within) {
+  const pid_t pid = server.pid();
+  const int http = server.metrics_port();
+  const int grpc_port = std::atoi(server.address().substr(server.address().rfind(':') + 1).c_str());
+  client::BackoffOptions once;
+  once.max_attempts = 1;
+  std::atomic<bool> stop{false};
+  std::vector<double> health;
+  int health_failed = 0;
+  std::thread health_thread([&] {
+    client::PalletdockClient checker(server.address(), {}, client::Connection::kOwn);
+    checker.WaitForConnected(5.0);
+    while (!stop) {
+      bool serving = false;
+      const auto t = Clock::now();
+      if (checker.CheckHealth(&serving, 5.0).ok() && serving)
+        health.push_back(Since(t));
+      else
+        ++health_failed;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  std::vector<uchar> png;
+  cv::imencode(".png", cv::Mat(4096, 4096, CV_8UC3, cv::Scalar(40, 80, 120)), png);
+  CameraCalibration camera;
+  camera.image_width = 4096;
+  camera.image_height = 4096;
+  camera.camera_matrix << 2048.0, 0.0, 2048.0, 0.0, 2048.0, 2048.0, 0.0, 0.0, 1.0;
+  v1::LocalizeCall image_call = SceneCall(0);
+  image_call.mutable_image()->set_data(std::string(png.begin(), png.end()));
+  *image_call.mutable_calibration() = CalibrationToProto(camera);
+  const std::string upgrade =
+      "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\r\n";
+  bool ok = true;
+  double scrape_max = 0.0, rss_first = 0.0, rss_max = 0.0;
+  const auto started = Clock::now();
+  auto fail = [&](int round, const std::string& what) {
+    std::printf("  round %d: FAIL %s\n", round, what.c_str());
+    ok = false;
+  };
+  for (int round = 0; round < args.probe_rounds && ok; ++round) {
+    std::vector<int> held;
+    for (int i = 0; i < 3; ++i) held.push_back(ConnectTo(http));  // idle
+    for (int i = 0; i < 2; ++i) {                                 // half a header
+      held.push_back(ConnectTo(http));
+      (void)!send(held.back(), "GET /metrics HTTP/1.1\r\nHo", 25, MSG_NOSIGNAL);
+    }
+    for (int i = 0; i < 2; ++i) {  // asks and never reads
+      held.push_back(ConnectTo(http));
+      const std::string ask = "GET /fleet.js HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+      (void)!send(held.back(), ask.data(), ask.size(), MSG_NOSIGNAL);
+    }
+    for (int i = 0; i < 20; ++i) held.push_back(ConnectTo(grpc_port));  // no HTTP/2 preface
+    if (Exchange(http, upgrade).rfind("HTTP/1.1 400", 0) != 0) fail(round, "WebSocket upgrade");
+    if (Exchange(http, "GET /fleet.json HTTP/1.1\r\nHost: attacker.example\r\n\r\n")
+            .rfind("HTTP/1.1 421", 0) != 0)
+      fail(round, "foreign Host");
+    const auto scrape_start = Clock::now();
+    std::string text, error;
+    if (!client::ScrapeMetrics("127.0.0.1:" + std::to_string(http), &text, &error, 10.0))
+      fail(round, "scrape: " + error);
+    const double scrape = Since(scrape_start);
+    scrape_max = std::max(scrape_max, scrape);
+    client::PalletdockClient truck(server.address(), {}, client::Connection::kOwn);
+    {
+      std::unique_ptr<client::DockStream> stream;
+      v1::DockResponse first;
+      if (truck.OpenDock(ProbeStart("probe-huge"), once, &stream, &first).ok()) {
+        v1::DockRequest odometry;
+        odometry.mutable_odometry()->set_stamp(1.0);
+        v1::Posture* p = odometry.mutable_odometry()->mutable_posture();
+        p->set_x(1e62);
+        p->set_y(0.0);
+        p->set_theta(0.0);
+        p->set_kappa(0.0);
+        stream->Send(odometry);
+        v1::DockResponse response;
+        while (stream->Read(&response)) {
+        }
+        if (stream->Finish().error_code() != grpc::StatusCode::INVALID_ARGUMENT)
+          fail(round, "odometry x = 1e62 not refused");
+      } else {
+        fail(round, "Dock start");
+      }
+    }
+    {
+      std::unique_ptr<client::DockStream> stream;
+      v1::DockResponse first;
+      if (truck.OpenDock(ProbeStart("probe-cancel"), once, &stream, &first).ok()) {
+        v1::DockRequest cancel;
+        cancel.mutable_cancel()->set_reason(std::string(8 << 20, 'r'));
+        stream->Send(cancel);
+        stream->CloseSend();
+        v1::DockResponse response;
+        while (stream->Read(&response)) {
+        }
+        stream->Finish();
+      }
+    }
+    {
+      v1::LocalizeReply reply;
+      const grpc::Status status = truck.Localize(image_call, &reply, 60.0);
+      if (!status.ok() && status.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED)
+        fail(round, "large image: " + status.error_message());
+    }
+    {
+      client::PalletdockClient squatter(server.address(), {}, client::Connection::kOwn);
+      std::vector<std::unique_ptr<client::DockStream>> streams;
+      int refused = 0;
+      for (int i = 0; i < 40; ++i) {
+        std::unique_ptr<client::DockStream> stream;
+        v1::DockResponse first;
+        if (squatter.OpenDock(ProbeStart("squat-" + std::to_string(i)), once, &stream, &first).ok())
+          streams.push_back(std::move(stream));
+        else
+          ++refused;
+      }
+      if (refused == 0) fail(round, "one connection took 40 Dock slots");
+      for (auto& stream : streams) {
+        v1::DockRequest cancel;
+        cancel.mutable_cancel()->set_reason("probe over");
+        stream->Send(cancel);
+        stream->CloseSend();
+        v1::DockResponse response;
+        while (stream->Read(&response)) {
+        }
+        stream->Finish();
+      }
+    }
+    const std::string fleet =
+        Exchange(http, "GET /fleet.json HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    const size_t body = fleet.find("\r\n\r\n");
+    google::protobuf::Struct parsed;
+    if (body == std::string::npos ||
+        !google::protobuf::util::JsonStringToMessage(fleet.substr(body + 4), &parsed).ok())
+      fail(round, "/fleet.json does not parse");
+    for (int fd : held)
+      if (fd >= 0) close(fd);
+    if (kill(pid, 0) != 0) fail(round, "the server died");
+    const double rss = MemoryMib(pid, "VmRSS:");
+    if (round == 0) rss_first = rss;
+    rss_max = std::max(rss_max, rss);
+    if (rss > args.rss_limit_mb) *within = false;
+    std::printf("  round %3d  %6.1f s  RSS %7.1f MiB  scrape %6.1f ms  fleet.json %zu B\n", round,
+                Since(started), rss, 1e3 * scrape, fleet.size());
+  }
+  stop = true;
+  health_thread.join();
+  const double health_max = Percentile(health, 1.0);
+  const bool health_ok = !health.empty() && health_max <= 0.100 && health_failed == 0;
+  std::printf(
+      "probes     %d rounds in %.0f s: RSS first %.1f MiB, max %.1f MiB, last %.1f MiB; "
+      "slowest scrape %.1f ms; health %zu checks, max %.1f ms, p99 %.1f ms, %d failed: %s\n",
+      args.probe_rounds, Since(started), rss_first, rss_max, MemoryMib(pid, "VmRSS:"),
+      1e3 * scrape_max, health.size(), 1e3 * health_max, 1e3 * Percentile(health, 0.99),
+      health_failed, ok && health_ok ? "PASS" : "FAIL");
+  return ok && health_ok;
+}
+
 int Run(const Args& args) {
   testing::ServerProcess server;
   std::string error;
@@ -420,6 +631,9 @@ int Run(const Args& args) {
                 MemoryMib(pid, "VmHWM:"));
   }
 
+  bool probes = true;
+  if (args.Has("probes")) probes = ProbeRounds(args, server, &within);
+
   int exit_status = 0;
   if (args.Has("faults")) {
     client::PalletdockClient& truck = client;
@@ -462,7 +676,8 @@ int Run(const Args& args) {
   std::printf("RSS within %.0f MiB: %s\n", args.rss_limit_mb, within ? "yes" : "NO");
   if (args.Has("latency"))
     std::printf("latency bars (every round): %s\n", latency ? "PASS" : "FAIL");
-  return within && latency && exit_status == 0 ? 0 : 1;
+  if (args.Has("probes")) std::printf("probes (every round): %s\n", probes ? "PASS" : "FAIL");
+  return within && latency && probes && exit_status == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -490,15 +705,17 @@ int main(int argc, char** argv) {
       args.expensive_scans = std::atoi(value);
     else if (flag == "--rounds")
       args.rounds = std::atoi(value);
+    else if (flag == "--probe-rounds")
+      args.probe_rounds = std::atoi(value);
     else if (flag == "--phases") {
       args.phases.clear();
       std::stringstream list(value);
       for (std::string phase; std::getline(list, phase, ',');) {
         if (phase != "idle" && phase != "models" && phase != "images" && phase != "latency" &&
-            phase != "faults") {
+            phase != "faults" && phase != "probes") {
           std::fprintf(stderr,
                        "palletdock_soak: --phases: unknown phase '%s' (idle, models, images, "
-                       "latency, faults)\n",
+                       "latency, faults, probes)\n",
                        phase.c_str());
           return 2;
         }
@@ -525,5 +742,6 @@ int main(int argc, char** argv) {
   args.expensive_callers = std::clamp(args.expensive_callers, 1, 16);
   args.expensive_scans = std::clamp(args.expensive_scans, 1, 100);
   args.rounds = std::clamp(args.rounds, 1, 20);
+  args.probe_rounds = std::clamp(args.probe_rounds, 1, 1000);
   return palletdock::Run(args);
 }
