@@ -112,3 +112,17 @@ palletdock_add_test(fault_table_integration_test
 target_compile_definitions(fault_table_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(fault_table_integration_test palletdockd palletctl)
+
+# Issue 26, row 1, in headless Chromium: a page's new WebSocket(...) to the
+# metrics port is refused and the server lives.
+find_program(PALLETDOCK_CHROMIUM chromium)
+find_program(PALLETDOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(PALLETDOCK_CHROMIUM AND PALLETDOCK_PYTHON3)
+  add_test(NAME server.websocket_browser
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/websocket_browser_test.py
+                   $<TARGET_FILE:palletdockd>)
+else()
+  add_test(NAME server.websocket_browser
+           COMMAND sh -c "echo 'chromium not found: run deploy/install-deps.sh' >&2; exit 1")
+endif()
+set_tests_properties(server.websocket_browser PROPERTIES TIMEOUT 180)

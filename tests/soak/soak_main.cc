@@ -25,7 +25,9 @@
 // checker each have a connection of their own, as separate trucks do.
 //
 // Usage: palletdock_soak [--phases idle,models,images,latency,faults,probes]
-//                        [--probe-rounds P]
+//                        [--probe-rounds P] [--expensive-images yes: in the
+//                        latency phase the expensive client sends small PNGs
+//                        that decode to 4096 x 4096 instead of huge scans]
 //                        [--models N] [--streams S] [--images K]
 //                        [--calls N] [--expensive-seconds T]
 //                        [--expensive-callers C] [--expensive-scans N]
@@ -140,6 +142,7 @@ struct Args {
   int expensive_scans = 100;
   int rounds = 1;
   int probe_rounds = 10;
+  bool expensive_images = false;  // the expensive client sends LargeImageCall
   double rss_limit_mb = 1024.0;
   std::string config;
   std::string palletdockd;  // another binary than the built one
@@ -182,6 +185,20 @@ v1::LocalizeCall ExpensiveCall(int scans) {
   *call.mutable_request() = RequestToProto(r, "euro");
   call.mutable_request()->clear_model();
   call.set_monte_carlo_samples(1000);
+  return call;
+}
+
+// A cheap scan with a small PNG that decodes to 4096 x 4096 (issue 26, row 5).
+v1::LocalizeCall LargeImageCall() {
+  std::vector<uchar> png;
+  cv::imencode(".png", cv::Mat(4096, 4096, CV_8UC3, cv::Scalar(40, 80, 120)), png);
+  CameraCalibration camera;
+  camera.image_width = 4096;
+  camera.image_height = 4096;
+  camera.camera_matrix << 2048.0, 0.0, 2048.0, 0.0, 2048.0, 2048.0, 0.0, 0.0, 1.0;
+  v1::LocalizeCall call = SceneCall(0);
+  call.mutable_image()->set_data(std::string(png.begin(), png.end()));
+  *call.mutable_calibration() = CalibrationToProto(camera);
   return call;
 }
 
@@ -228,9 +245,11 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
   std::vector<std::thread> expensive;
   for (int c = 0; c < args.expensive_callers; ++c) {
     expensive.emplace_back([&] {
-      v1::LocalizeCall call = ExpensiveCall(args.expensive_scans);
+      v1::LocalizeCall call =
+          args.expensive_images ? LargeImageCall() : ExpensiveCall(args.expensive_scans);
       while (!stop) {
-        *call.mutable_model_definition() = ClientModel(expensive_variant++, 64);
+        if (!args.expensive_images)
+          *call.mutable_model_definition() = ClientModel(expensive_variant++, 64);
         v1::LocalizeReply reply;
         const grpc::Status status = attacker.Localize(call, &reply, 10.0);
         (status.ok() ? expensive_ok : expensive_other)++;
@@ -287,7 +306,8 @@ bool LatencyRound(const Args& args, int round, const testing::ServerProcess& ser
       "(%d failed)\n",
       loaded.size(), 1e3 * p50, 1e3 * p99, 1e3 * Percentile(loaded, 1.0), loaded_failed);
   std::printf(
-      "  expensive client      %d concurrent calls (%d x 10000 beams, 1000 samples) for "
+      "  expensive client      %d concurrent calls (%d x 10000 beams, 1000 samples, or a "
+      "4096 x 4096 image with --expensive-images) for "
       "%.0f s: %d OK, %d not OK (deadline 10 s); %.0f sent to the expensive lane, %.0f "
       "refused\n",
       args.expensive_callers, args.expensive_scans, args.expensive_seconds, expensive_ok.load(),
@@ -705,6 +725,8 @@ int main(int argc, char** argv) {
       args.expensive_scans = std::atoi(value);
     else if (flag == "--rounds")
       args.rounds = std::atoi(value);
+    else if (flag == "--expensive-images")
+      args.expensive_images = std::string(value) == "yes";
     else if (flag == "--probe-rounds")
       args.probe_rounds = std::atoi(value);
     else if (flag == "--phases") {
