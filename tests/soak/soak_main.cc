@@ -366,16 +366,19 @@ bool ProbeRounds(const Args& args, const testing::ServerProcess& server, bool* w
   std::atomic<bool> stop{false};
   std::vector<double> health;
   int health_failed = 0;
+  std::atomic<double> round_health_max{0.0};
   std::thread health_thread([&] {
     client::PalletdockClient checker(server.address(), {}, client::Connection::kOwn);
     checker.WaitForConnected(5.0);
     while (!stop) {
       bool serving = false;
       const auto t = Clock::now();
-      if (checker.CheckHealth(&serving, 5.0).ok() && serving)
+      if (checker.CheckHealth(&serving, 5.0).ok() && serving) {
         health.push_back(Since(t));
-      else
+        round_health_max = std::max(round_health_max.load(), health.back());
+      } else {
         ++health_failed;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   });
@@ -500,8 +503,11 @@ bool ProbeRounds(const Args& args, const testing::ServerProcess& server, bool* w
     if (round == 0) rss_first = rss;
     rss_max = std::max(rss_max, rss);
     if (rss > args.rss_limit_mb) *within = false;
-    std::printf("  round %3d  %6.1f s  RSS %7.1f MiB  scrape %6.1f ms  fleet.json %zu B\n", round,
-                Since(started), rss, 1e3 * scrape, fleet.size());
+    std::printf(
+        "  round %3d  %6.1f s  RSS %7.1f MiB  scrape %6.1f ms  fleet.json %zu B  health max "
+        "%6.1f ms  load %s\n",
+        round, Since(started), rss, 1e3 * scrape, fleet.size(),
+        1e3 * round_health_max.exchange(0.0), LoadAverage().c_str());
   }
   stop = true;
   health_thread.join();
@@ -573,7 +579,12 @@ int Run(const Args& args) {
   }
 
   if (args.Has("images")) {
-    client::PalletdockClient& trucks_client = client;
+    // One connection per 25 streams: trucks each have their own, and
+    // limits.max_streams_per_connection (32) refuses more on one.
+    std::vector<std::unique_ptr<client::PalletdockClient>> truck_clients;
+    for (int c = 0; c < (args.streams + 24) / 25; ++c)
+      truck_clients.push_back(std::make_unique<client::PalletdockClient>(
+          server.address(), client::TlsOptions{}, client::Connection::kOwn));
     // images: the largest calibration a session may keep one image of
     // (limits.max_session_image_bytes 32 MiB: 3840 x 2912 x 3 bytes) and PNGs
     // just under limits.max_stream_image_bytes (1 MiB), noise in one corner.
@@ -617,7 +628,7 @@ int Run(const Args& args) {
         v1::DockResponse first;
         client::BackoffOptions once;
         once.max_attempts = 1;
-        if (!trucks_client.OpenDock(start, once, &stream, &first).ok()) return;
+        if (!truck_clients[s / 25]->OpenDock(start, once, &stream, &first).ok()) return;
         ++opened;
         for (int k = 0; k < args.images; ++k) {
           v1::DockRequest request = image;
