@@ -379,7 +379,9 @@ TEST(FaultTableTest, OneConnectionCannotTakeEveryDockSlot) {
 
 // Row 7: stdout and stderr pipes whose reader went away: the next log line
 // killed the server by SIGPIPE (exit 141) and its call with it.
-TEST(FaultTableTest, ALogReaderThatGoesAwayDoesNotKillTheServer) {
+// (civetweb, the former metrics listener, happened to ignore SIGPIPE for
+// the whole process: the server died so with --metrics '' only.)
+void CheckSurvivesLogReaderGone(const std::string& metrics) {
   int out[2], err[2];
   ASSERT_EQ(pipe(out), 0);
   ASSERT_EQ(pipe(err), 0);
@@ -391,9 +393,10 @@ TEST(FaultTableTest, ALogReaderThatGoesAwayDoesNotKillTheServer) {
     close(out[0]);
     close(err[0]);
     std::string listen = "127.0.0.1:0";
-    std::string metrics = "127.0.0.1:0";
+    std::string metrics_value = metrics;
     std::string l = "--listen", m = "--metrics";
-    char* argv[] = {binary.data(), l.data(), listen.data(), m.data(), metrics.data(), nullptr};
+    char* argv[] = {binary.data(),        l.data(), listen.data(), m.data(),
+                    metrics_value.data(), nullptr};
     execv(argv[0], argv);
     _exit(127);
   }
@@ -404,7 +407,9 @@ TEST(FaultTableTest, ALogReaderThatGoesAwayDoesNotKillTheServer) {
   while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
   const size_t at = line.find("listening on ");
   ASSERT_NE(at, std::string::npos) << line;
-  const std::string address = line.substr(at + 13, line.find(',', at) - at - 13);
+  const size_t comma = line.find(',', at);
+  const std::string address =
+      line.substr(at + 13, comma == std::string::npos ? std::string::npos : comma - at - 13);
   // The log shipper goes away.
   close(out[0]);
   close(err[0]);
@@ -428,6 +433,11 @@ TEST(FaultTableTest, ALogReaderThatGoesAwayDoesNotKillTheServer) {
     waitpid(pid, &status, 0);
   }
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+TEST(FaultTableTest, ALogReaderThatGoesAwayDoesNotKillTheServer) {
+  CheckSurvivesLogReaderGone("127.0.0.1:0");
+  CheckSurvivesLogReaderGone("");
 }
 
 // Row 8: SIGHUP killed the server at once (exit 129); it drains like SIGTERM.
