@@ -23,6 +23,8 @@ struct RequestLimits {
   int max_beams_per_scan = 10000;
   int max_monte_carlo_samples = 1000;
   int max_streams = 200;
+  // Dock sessions one connection may hold without mutual TLS (0: no limit).
+  int max_streams_per_connection = 32;
   int max_image_bytes = 8 << 20;
   int max_image_pixels = 16 << 20;
   // Client models (model_definition): checked before any work, so that no
@@ -76,6 +78,9 @@ struct ConnectionOptions {
   double max_connection_age_grace = 120.0;  // s, longer than a docking
   double keepalive_time = 60.0;             // s between server pings on idle connections
   double keepalive_timeout = 20.0;          // s without a ping answer before closing
+  // s a new connection has to finish its handshake: TLS and the HTTP/2
+  // preface and settings (a connection that sends nothing is closed then).
+  double handshake_timeout = 10.0;
 };
 
 // Expensive Localize calls (WorkPool's expensive lane, docs/operations.md):
@@ -109,8 +114,11 @@ struct ServerOptions {
   std::string metrics = "127.0.0.1:9464";  // "" = no /metrics
   // The fleet page (/, /fleet.json) beside /metrics (docs/operations.md).
   bool fleet_page = true;
-  int workers = 0;                         // 0 = one per core
-  int queue_capacity = -1;                 // -1 = 4 per worker
+  // Host names (comma-separated) the metrics listener answers besides IP
+  // literals and localhost; other Host headers get 421 (DNS rebinding).
+  std::string metrics_hosts;
+  int workers = 0;          // 0 = one per core
+  int queue_capacity = -1;  // -1 = 4 per worker
   double drain_seconds = 10.0;
   TlsOptions tls;
   // Plaintext gRPC on an address other than loopback (refused by default).

@@ -113,3 +113,26 @@ target_compile_definitions(replica_failover_integration_test PRIVATE
   HEALTH_PROBE_DIR="$<TARGET_FILE_DIR:palletdock_health_probe>"
   PALLETDOCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(replica_failover_integration_test palletdockd palletdock_health_probe)
+
+# Issue 26's fault table (rows 1-12) and issue 29's start and stop rows,
+# each against the built palletdockd (PALLETDOCKD_UNDER_TEST=PATH: another).
+palletdock_add_test(fault_table_integration_test
+  fault_table_integration_test.cc
+  LIBS palletdock_server_process palletdock_client palletdock_proto)
+target_compile_definitions(fault_table_integration_test PRIVATE
+  PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
+add_dependencies(fault_table_integration_test palletdockd palletctl)
+
+# Issue 26, row 1, in headless Chromium: a page's new WebSocket(...) to the
+# metrics port is refused and the server lives.
+find_program(PALLETDOCK_CHROMIUM chromium)
+find_program(PALLETDOCK_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(PALLETDOCK_CHROMIUM AND PALLETDOCK_PYTHON3)
+  add_test(NAME server.websocket_browser
+           COMMAND ${PALLETDOCK_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/websocket_browser_test.py
+                   $<TARGET_FILE:palletdockd>)
+else()
+  add_test(NAME server.websocket_browser
+           COMMAND sh -c "echo 'chromium not found: run deploy/install-deps.sh' >&2; exit 1")
+endif()
+set_tests_properties(server.websocket_browser PROPERTIES TIMEOUT 180)
