@@ -36,3 +36,4 @@ target_compile_definitions(palletctl PRIVATE PALLETDOCK_VERSION="${PROJECT_VERSI
 install(TARGETS palletctl RUNTIME DESTINATION bin)
 
 add_subdirectory(python)
+add_subdirectory(vda5050)

@@ -14,6 +14,7 @@ packages=(
   python3-grpcio python3-protobuf  # the Python client (client/python) and its test
   chromium chromium-driver  # the fleet page's browser test (tests/client/fleet_page_browser_test.py)
   clang-14 libclang-rt-14-dev
+  libpaho-mqttpp-dev libpaho-mqtt-dev mosquitto  # the VDA 5050 agent (client/vda5050) and its broker test
 )
 
 missing=()
