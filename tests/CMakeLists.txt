@@ -46,7 +46,7 @@ if(PALLETDOCK_SANITIZE)
   return()
 endif()
 # palletctl, palletdockd and the deployment, as their users run them.
-foreach(dir client server deploy soak fuzz)
+foreach(dir client server deploy soak fuzz vda5050)
   add_subdirectory(${dir})
 endforeach()
 

@@ -95,7 +95,7 @@ void Agent::Stop() {
   if (publisher_.joinable()) publisher_.join();
   if (mqtt_ && mqtt_->is_connected()) {
     try {
-      Publish("connection", ConnectionJson("OFFLINE"), 1, true);
+      Publish("connection", ConnectionJson("OFFLINE", 2 * online_session_ + 1), 1, true);
       mqtt_->disconnect()->wait_for(std::chrono::seconds(2));
     } catch (const std::exception&) {
     }
@@ -111,12 +111,9 @@ void Agent::Publish(const std::string& leaf, const std::string& json, int qos, b
   }
 }
 
-std::string Agent::ConnectionJson(const std::string& state) {
+std::string Agent::ConnectionJson(const std::string& state, std::uint32_t header_id) {
   Connection c;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    FillHeader(&c, header_ids_["connection"]++, options_);
-  }
+  FillHeader(&c, header_id, options_);
   c.set_connection_state(state);
   return ToJson(c);
 }
@@ -216,7 +213,9 @@ void Agent::OnConnected() {
   } catch (const std::exception&) {
     return;  // the link broke again; the next connect retries
   }
-  Publish("connection", ConnectionJson("ONLINE"), 1, true);
+  const std::uint32_t session = connection_session_++;
+  online_session_ = session;
+  Publish("connection", ConnectionJson("ONLINE", 2 * session), 1, true);
   Publish("factsheet", FactsheetJson(), 1, true);
   PublishState();
 }
@@ -638,7 +637,7 @@ void Agent::PublisherLoop() {
         if (!options_.tls_key_file.empty()) ssl.set_private_key(options_.tls_key_file);
         connect.set_ssl(ssl);
       }
-      const std::string will = ConnectionJson("CONNECTIONBROKEN");
+      const std::string will = ConnectionJson("CONNECTIONBROKEN", 2 * connection_session_ + 1);
       connect.set_will(mqtt::will_options(Topic("connection"), will.data(), will.size(), 1, true));
       try {
         mqtt_->connect(connect)->wait_for(std::chrono::seconds(3));

@@ -80,7 +80,10 @@ class Agent {
   void InstantLocked(const Action& action);
   void PublishState();
   void Publish(const std::string& leaf, const std::string& json, int qos, bool retained);
-  std::string ConnectionJson(const std::string& state);
+  // The connection message; each broker session's ONLINE has headerId 2s,
+  // its last will and its OFFLINE 2s + 1, so that the headerId of the
+  // connection topic increases although the will is written before ONLINE.
+  std::string ConnectionJson(const std::string& state, std::uint32_t header_id);
   std::string FactsheetJson();
   State BuildStateLocked();
   ActionState* FindActionLocked(const std::string& action_id);
@@ -103,7 +106,9 @@ class Agent {
 
   std::mutex mutex_;  // guards everything below
   std::condition_variable wake_;
-  std::map<std::string, std::uint32_t> header_ids_;  // per topic
+  std::map<std::string, std::uint32_t> header_ids_;   // per topic
+  std::atomic<std::uint32_t> connection_session_{0};  // of the next connect
+  std::atomic<std::uint32_t> online_session_{0};      // of the last ONLINE
   // The current order: every node and edge still to traverse (base and
   // horizon); nodes_[next_node_] is the next one to reach.
   std::string order_id_;

@@ -117,6 +117,10 @@ PalletDocking::StreamEnd PalletDocking::RunStream(const std::string& model, cons
   v1::DockState state = v1::DOCK_STATE_LOCALIZING;
   std::string reason;
   std::optional<v1::Pose2D> pallet_in_odometry;
+  // The server's estimate of the control point (odometry corrected by the
+  // re-localizations), the pallet's partner in the odometry frame.
+  std::optional<v1::Posture> estimate;
+  Pose2d odometry_at_estimate;
   // Notes what a response says; true at the docking's end.
   auto handle = [&](const v1::DockResponse& r) {
     if (r.has_state()) {
@@ -149,10 +153,10 @@ PalletDocking::StreamEnd PalletDocking::RunStream(const std::string& model, cons
       cancel("cancelled by master control");
       return StreamEnd::kCancelled;
     }
-    if (what == Vehicle::Drive::kHold) {
-      cancel("paused by master control");
-      return StreamEnd::kPaused;
-    }
+    // Paused: the truck stands (zero applied whatever the server commands)
+    // while the stream goes on, scans and odometry included, so that the
+    // docking resumes from where it stands when the pause ends.
+    const bool hold = what == Vehicle::Drive::kHold;
     if (odometry.stamp > deadline) {
       cancel("docking took too long");
       report->outcome = {
@@ -186,6 +190,10 @@ PalletDocking::StreamEnd PalletDocking::RunStream(const std::string& model, cons
         answered = true;
         speed = response.command().speed();
         curvature = response.command().curvature();
+        if (response.command().has_estimate()) {
+          estimate = response.command().estimate();
+          odometry_at_estimate = odometry.posture.pose();
+        }
       }
     }
     if (over) break;
@@ -206,7 +214,16 @@ PalletDocking::StreamEnd PalletDocking::RunStream(const std::string& model, cons
       odometry = vehicle_->CurrentOdometry();
       continue;
     }
-    odometry = vehicle_->Cycle(speed, curvature);
+    // Standing, the steering keeps its curvature: the plan goes on from it.
+    odometry = vehicle_->Cycle(hold ? 0.0 : speed, curvature);
+  }
+  // A docking the server ended during a pause (its timeout) starts over
+  // once the pause is over.
+  if (state == v1::DOCK_STATE_ABORTED && control() == Vehicle::Drive::kHold) {
+    stream->CloseSend();
+    for (int k = 0; k < 100000 && stream->Read(&response); ++k) handle(response);
+    stream->Finish();
+    return StreamEnd::kPaused;
   }
   BrakeToStand();
   stream->CloseSend();
@@ -214,9 +231,14 @@ PalletDocking::StreamEnd PalletDocking::RunStream(const std::string& model, cons
   stream->Finish();
   report->outcome = DockingEndOutcome(state, reason);
   if (pallet_in_odometry) {
-    const Vehicle::Odometry now = vehicle_->CurrentOdometry();
-    report->pallet_in_vehicle =
-        Compose(now.posture.pose().Inverse(), FromProto(*pallet_in_odometry));
+    // Where the server put the truck at its last command, moved on by what
+    // odometry saw since (the drive rolls on after the stop), or else where
+    // odometry alone puts it.
+    const Pose2d now = vehicle_->CurrentOdometry().posture.pose();
+    const Pose2d truck = estimate ? Compose(Pose2d{estimate->x(), estimate->y(), estimate->theta()},
+                                            Compose(odometry_at_estimate.Inverse(), now))
+                                  : now;
+    report->pallet_in_vehicle = Compose(truck.Inverse(), FromProto(*pallet_in_odometry));
   }
   return StreamEnd::kEnded;
 }

@@ -42,9 +42,10 @@ struct DockingReport {
 // localization (Localize, no prior: the localizer detects what is in front
 // of the truck), then a Dock stream fed with the vehicle's scans and
 // odometry, whose commands drive it. `control` is asked every cycle: kHold
-// (a pause) brakes, cancels the stream and waits, then starts over from a
-// new localization where the truck stands; kStop (cancelOrder) brakes,
-// cancels the stream and fails the step "cancelled".
+// (a pause) stands the truck while the stream goes on (scans and odometry
+// still flow, so the docking resumes from there; one the server ends during
+// the pause starts over with a new localization after it); kStop
+// (cancelOrder) brakes, cancels the stream and fails the step "cancelled".
 class PalletDocking {
  public:
   PalletDocking(client::PalletdockClient* client, Vehicle* vehicle, PalletDockingOptions options)

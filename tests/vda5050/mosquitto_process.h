@@ -1,0 +1,38 @@
+#ifndef PALLETDOCK_TESTS_VDA5050_MOSQUITTO_PROCESS_H_
+#define PALLETDOCK_TESTS_VDA5050_MOSQUITTO_PROCESS_H_
+
+#include <sys/types.h>
+
+#include <string>
+
+namespace palletdock::testing {
+
+// A real MQTT broker (Debian's mosquitto) on a free loopback port, started
+// and stopped by a test; Restart brings it back on the same port, as a
+// fleet's broker comes back after maintenance.
+class MosquittoProcess {
+ public:
+  ~MosquittoProcess();
+
+  // Picks a free port and starts the broker; false (and `error`) when it
+  // does not come up within a few seconds.
+  bool Start(std::string* error);
+  // Stops it (SIGTERM, then SIGKILL), waiting for the exit.
+  void Stop();
+  // Start again on the same port.
+  bool Restart(std::string* error);
+
+  int port() const { return port_; }
+  std::string uri() const { return "tcp://127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  bool Launch(std::string* error);
+
+  pid_t pid_ = -1;
+  int port_ = 0;
+  std::string dir_;
+};
+
+}  // namespace palletdock::testing
+
+#endif  // PALLETDOCK_TESTS_VDA5050_MOSQUITTO_PROCESS_H_
