@@ -2,6 +2,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -15,13 +16,31 @@ bool IsOneOf(const std::string& value, std::initializer_list<const char*> allowe
   return false;
 }
 
+// The parser names fields as the .proto does ("(nodes[0].sequence_id)");
+// the sender knows them by their JSON names ("sequenceId").
+std::string JsonFieldNames(const std::string& message) {
+  std::string out;
+  bool in_name = false;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    const char c = message[i];
+    if (c == '(') in_name = true;
+    if (c == ')') in_name = false;
+    if (in_name && c == '_' && i + 1 < message.size() && std::islower(message[i + 1])) {
+      out += static_cast<char>(std::toupper(message[++i]));
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
 template <typename Message>
 bool ParseJson(const std::string& json, Message* message, std::string* error) {
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = true;
   const auto status = google::protobuf::util::JsonStringToMessage(json, message, options);
   if (!status.ok()) {
-    *error = "not a valid message: " + std::string(status.message());
+    *error = "not a valid message: " + JsonFieldNames(std::string(status.message()));
     return false;
   }
   return true;

@@ -4,3 +4,7 @@ palletdock_add_test(vda5050_end_to_end_test
   vda5050_end_to_end_test.cc mosquitto_process.cc master_control.cc spec_rules.cc
   LIBS palletdock_vda5050 palletdock_server_process palletdock_client palletdock_proto)
 add_dependencies(vda5050_end_to_end_test palletdockd)
+
+# Order and instant-action validation and the verdict / docking-end mapping, in process.
+palletdock_add_test(vda5050_validation_test vda5050_validation_test.cc spec_rules.cc
+  LIBS palletdock_vda5050 palletdock_proto)
