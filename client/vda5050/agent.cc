@@ -77,7 +77,14 @@ bool Agent::Start(std::string* error) {
     *error = "broker " + options_.broker_uri + ": " + e.what();
     return false;
   }
-  mqtt_->set_connected_handler([this](const std::string&) { OnConnected(); });
+  mqtt_->set_connected_handler([this](const std::string&) {
+    Log("connected to " + options_.broker_uri);
+    OnConnected();
+  });
+  mqtt_->set_connection_lost_handler([this](const std::string& cause) {
+    Log("connection to " + options_.broker_uri + " lost" + (cause.empty() ? "" : ": " + cause) +
+        "; reconnecting");
+  });
   mqtt_->set_message_callback(
       [this](mqtt::const_message_ptr m) { OnMessage(m->get_topic(), m->get_payload_str()); });
   worker_ = std::thread([this] { WorkerLoop(); });
@@ -235,16 +242,19 @@ void Agent::HandleOrder(const std::string& payload) {
   auto report = [&](const Error& e) {
     if (errors_.size() >= kMaxErrors) errors_.erase(errors_.begin());
     errors_.push_back(e);
+    if (e.error_type() != "validationError") Log(e.error_type() + ": " + e.error_description());
   };
   Order order;
   std::string problem;
   if (!ParseOrder(payload, &order, &problem)) {
     report(MakeError("validationError", "order: " + problem, {{"topic", "order"}}));
+    Log("order rejected: " + problem);
     return;
   }
   const std::vector<Error> errors = ValidateOrder(order, identity_, capabilities_);
   if (!errors.empty()) {
     for (const Error& e : errors) report(e);
+    Log("order " + order.order_id() + " rejected: " + errors.front().error_description());
     return;
   }
   const bool active = next_node_ < nodes_.size() || busy_;
@@ -330,6 +340,8 @@ void Agent::AcceptOrderLocked(const Order& order, bool update) {
   order_id_ = order.order_id();
   order_update_id_ = order.order_update_id();
   zone_set_id_ = order.zone_set_id();
+  Log("order " + order_id_ + " update " + std::to_string(order_update_id_) + " accepted (" +
+      std::to_string(order.nodes_size()) + " nodes)");
 }
 
 ActionState* Agent::FindActionLocked(const std::string& action_id) {
@@ -499,6 +511,8 @@ void Agent::RunAction(const Action& action, bool instant) {
       description = "pallet at " + where + ", entry face " + report.entry_face;
     }
   }
+  Log(type + " " + id + ": " +
+      (outcome.ok ? "FINISHED, " + description : "FAILED, " + outcome.result_description));
   {
     std::lock_guard<std::mutex> lock(mutex_);
     running_action_id_.clear();
@@ -639,11 +653,17 @@ void Agent::PublisherLoop() {
       }
       const std::string will = ConnectionJson("CONNECTIONBROKEN", 2 * connection_session_ + 1);
       connect.set_will(mqtt::will_options(Topic("connection"), will.data(), will.size(), 1, true));
+      std::string failure;
       try {
-        mqtt_->connect(connect)->wait_for(std::chrono::seconds(3));
-      } catch (const std::exception&) {
-        // Not up yet (or gone): tried again shortly.
+        if (!mqtt_->connect(connect)->wait_for(std::chrono::seconds(3)))
+          failure = "no answer within 3 s";
+      } catch (const std::exception& e) {
+        failure = e.what();  // not up yet, or refused: tried again shortly
       }
+      if (!failure.empty() && failure != last_connect_error_)
+        Log("broker " + options_.broker_uri + ": cannot connect (" + failure +
+            "); retrying every 0.5 s");
+      last_connect_error_ = failure;
     }
     bool standing_pauses = false;
     {

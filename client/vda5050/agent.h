@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -46,6 +47,9 @@ struct AgentOptions {
   // Stated in the factsheet: seconds a pick takes after docking.
   double pick_time = 2.0;
   PalletDockingOptions docking;
+  // Where the agent says what it does in words (connections, orders taken
+  // or rejected, actions' ends); unset: nowhere.
+  std::function<void(const std::string&)> log;
 };
 
 // The onboard VDA 5050 agent: connection (with a last will), factsheet and
@@ -95,6 +99,9 @@ class Agent {
   void RunAction(const Action& action, bool instant);
   Vehicle::Drive Control(bool order_step);
   void FinishCancelLocked();
+  void Log(const std::string& line) const {
+    if (options_.log) options_.log(line);
+  }
 
   const AgentOptions options_;
   client::PalletdockClient* palletdock_;
@@ -103,6 +110,7 @@ class Agent {
   Capabilities capabilities_;
   std::unique_ptr<mqtt::async_client> mqtt_;
   std::atomic<bool> stopping_{false};
+  std::string last_connect_error_;  // the publisher thread's: logged once per change
 
   std::mutex mutex_;  // guards everything below
   std::condition_variable wake_;

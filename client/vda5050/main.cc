@@ -164,6 +164,9 @@ int main(int argc, char** argv) {
                  vehicle.status().message().c_str());
     return 2;
   }
+  options.log = [](const std::string& line) {
+    std::fprintf(stderr, "palletdock-vda5050: %s\n", line.c_str());
+  };
   client::PalletdockClient palletdock(server, tls);
   vda5050::Agent agent(options, &palletdock, vehicle->get());
   std::string error;

@@ -17,7 +17,8 @@ MasterControl::~MasterControl() {
   }
 }
 
-bool MasterControl::Connect(const std::string& uri, const std::string& prefix, std::string* error) {
+bool MasterControl::Connect(const std::string& uri, const std::string& prefix, std::string* error,
+                            const std::string& user, const std::string& password) {
   prefix_ = prefix;
   client_ = std::make_unique<mqtt::async_client>(uri, "master-control-" + prefix,
                                                  static_cast<mqtt::iclient_persistence*>(nullptr));
@@ -38,6 +39,10 @@ bool MasterControl::Connect(const std::string& uri, const std::string& prefix, s
   options.set_clean_session(true);
   options.set_keep_alive_interval(5);
   options.set_automatic_reconnect(1, 2);
+  if (!user.empty()) {
+    options.set_user_name(user);
+    options.set_password(password);
+  }
   try {
     client_->connect(options)->wait_for(std::chrono::seconds(5));
   } catch (const std::exception& e) {

@@ -29,7 +29,8 @@ class MasterControl {
   MasterControl();
   ~MasterControl();
   // `prefix` is interface/major/manufacturer/serial (no trailing slash).
-  bool Connect(const std::string& uri, const std::string& prefix, std::string* error);
+  bool Connect(const std::string& uri, const std::string& prefix, std::string* error,
+               const std::string& user = "", const std::string& password = "");
   bool Send(const std::string& leaf, const std::string& json);
 
   std::vector<Message> Messages();

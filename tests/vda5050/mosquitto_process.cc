@@ -72,6 +72,28 @@ bool MosquittoProcess::Start(std::string* error) {
   return false;
 }
 
+bool MosquittoProcess::StartWithPassword(const std::string& user, const std::string& password,
+                                         std::string* error) {
+  char pattern[] = "/tmp/palletdock-mosquitto-XXXXXX";
+  if (mkdtemp(pattern) == nullptr) {
+    *error = "mkdtemp failed";
+    return false;
+  }
+  dir_ = pattern;
+  const std::string command = "mosquitto_passwd -c -b '" + dir_ + "/passwd' '" + user + "' '" +
+                              password + "' >/dev/null 2>&1";
+  if (std::system(command.c_str()) != 0) {
+    *error = "mosquitto_passwd failed: " + command;
+    return false;
+  }
+  password_file_ = true;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    port_ = FreePort();
+    if (port_ != 0 && Launch(error)) return true;
+  }
+  return false;
+}
+
 bool MosquittoProcess::Restart(std::string* error) {
   Stop();
   // The old socket may linger a moment before the port is free again.
@@ -87,7 +109,8 @@ bool MosquittoProcess::Launch(std::string* error) {
   {
     std::ofstream out(config);
     out << "listener " << port_ << " 127.0.0.1\n"
-        << "allow_anonymous true\n"
+        << (password_file_ ? "allow_anonymous false\npassword_file " + dir_ + "/passwd\n"
+                           : std::string("allow_anonymous true\n"))
         << "persistence false\n"
         << "log_type error\nlog_dest stderr\n";
     // Keep the test's user (a broker started as root would drop to user

@@ -15,8 +15,10 @@ class MosquittoProcess {
   ~MosquittoProcess();
 
   // Picks a free port and starts the broker; false (and `error`) when it
-  // does not come up within a few seconds.
+  // does not come up within a few seconds. With a user, the broker admits
+  // only that user with that password (a mosquitto_passwd file).
   bool Start(std::string* error);
+  bool StartWithPassword(const std::string& user, const std::string& password, std::string* error);
   // Stops it (SIGTERM, then SIGKILL), waiting for the exit.
   void Stop();
   // Start again on the same port.
@@ -31,6 +33,7 @@ class MosquittoProcess {
   pid_t pid_ = -1;
   int port_ = 0;
   std::string dir_;
+  bool password_file_ = false;
 };
 
 }  // namespace palletdock::testing

@@ -492,6 +492,54 @@ TEST_F(Vda5050EndToEndTest, OrderUpdateReleasesTheHorizonAndAStaleUpdateIsReject
   ExpectMessagesFollowTheSpecification();
 }
 
+TEST_F(Vda5050EndToEndTest, InstantFinePositioningDocksToTheForkEntry) {
+  StartAgent({3.4, -0.1, 0.06});
+  ASSERT_TRUE(master_.Send("instantActions", InstantJson(1, "finePositioning", "fine-1")));
+  const int done = WaitForAction("fine-1", {"FINISHED", "FAILED"}, 40.0);
+  ASSERT_GE(done, 0);
+  const vda5050::State state = StateAt(done);
+  ASSERT_NE(ActionOf(state, "fine-1"), nullptr);
+  EXPECT_EQ(ActionOf(state, "fine-1")->action_status(), "FINISHED")
+      << ActionOf(state, "fine-1")->result_description();
+  ExpectDockedWithinBars();
+  EXPECT_TRUE(state.loads().empty());  // positioned, not picked
+  EXPECT_EQ(vehicle_->ForkHeight(), 0.0);
+  ExpectMessagesFollowTheSpecification();
+}
+
+// A broker that admits only known users: the agent's credentials get it in,
+// wrong ones do not.
+TEST(Vda5050BrokerCredentials, TheAgentConnectsWithItsCredentialsOnly) {
+  MosquittoProcess broker;
+  std::string error;
+  ASSERT_TRUE(broker.StartWithPassword("truck", "s3cret", &error)) << error;
+  MasterControl master;
+  ASSERT_TRUE(master.Connect(broker.uri(), kPrefix, &error, "truck", "s3cret")) << error;
+  client::PalletdockClient palletdock("127.0.0.1:1");  // never called here
+  StatusOr<std::unique_ptr<vda5050::SimulatedVehicle>> vehicle =
+      vda5050::SimulatedVehicle::Create({});
+  ASSERT_TRUE(vehicle.ok());
+  auto online = [](const std::string& j) { return j.find("\"ONLINE\"") != std::string::npos; };
+  vda5050::AgentOptions options;
+  options.broker_uri = broker.uri();
+  options.serial_number = kSerial;
+  options.username = "truck";
+  {
+    options.password = "wrong";
+    vda5050::Agent agent(options, &palletdock, vehicle->get());
+    ASSERT_TRUE(agent.Start(&error)) << error;
+    EXPECT_LT(master.WaitFor("connection", online, 3.0), 0) << "in with a wrong password";
+    EXPECT_FALSE(agent.connected());
+  }
+  options.password = "s3cret";
+  vda5050::Agent agent(options, &palletdock, vehicle->get());
+  ASSERT_TRUE(agent.Start(&error)) << error;
+  EXPECT_GE(master.WaitFor("connection", online, 10.0), 0);
+  EXPECT_GE(master.WaitFor(
+                "factsheet", [](const std::string&) { return true; }, 5.0),
+            0);
+}
+
 TEST_F(Vda5050EndToEndTest, BadInputIsReportedAsTheSpecificationSaysAndNothingCrashes) {
   StartAgent({3.2, 0.1, 0.05});
   auto wait_error = [&](const std::string& type, const std::string& key, const std::string& value) {
