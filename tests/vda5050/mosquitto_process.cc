@@ -94,6 +94,26 @@ bool MosquittoProcess::StartWithPassword(const std::string& user, const std::str
   return false;
 }
 
+bool MosquittoProcess::StartWithTls(const std::string& ca_file, const std::string& cert_file,
+                                    const std::string& key_file, std::string* error) {
+  char pattern[] = "/tmp/palletdock-mosquitto-XXXXXX";
+  if (mkdtemp(pattern) == nullptr) {
+    *error = "mkdtemp failed";
+    return false;
+  }
+  dir_ = pattern;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    port_ = FreePort();
+    tls_port_ = FreePort();
+    if (port_ == 0 || tls_port_ == 0 || port_ == tls_port_) continue;
+    tls_listener_ = "listener " + std::to_string(tls_port_) + " 127.0.0.1\ncafile " + ca_file +
+                    "\ncertfile " + cert_file + "\nkeyfile " + key_file +
+                    "\nrequire_certificate true\n";
+    if (Launch(error)) return true;
+  }
+  return false;
+}
+
 bool MosquittoProcess::Restart(std::string* error) {
   Stop();
   // The old socket may linger a moment before the port is free again.
@@ -111,7 +131,7 @@ bool MosquittoProcess::Launch(std::string* error) {
     out << "listener " << port_ << " 127.0.0.1\n"
         << (password_file_ ? "allow_anonymous false\npassword_file " + dir_ + "/passwd\n"
                            : std::string("allow_anonymous true\n"))
-        << "persistence false\n"
+        << tls_listener_ << "persistence false\n"
         << "log_type error\nlog_dest stderr\n";
     // Keep the test's user (a broker started as root would drop to user
     // mosquitto, which also drops the parent-death signal below).

@@ -21,6 +21,13 @@ class MosquittoProcess {
   bool StartWithPassword(const std::string& user, const std::string& password, std::string* error);
   // Stops it (SIGTERM, then SIGKILL), waiting for the exit.
   void Stop();
+  // A plaintext listener (port()) and a TLS one (tls_port()) requiring a
+  // client certificate signed by `ca_file`, the broker's own being
+  // `cert_file` and `key_file` (PEM files).
+  bool StartWithTls(const std::string& ca_file, const std::string& cert_file,
+                    const std::string& key_file, std::string* error);
+  int tls_port() const { return tls_port_; }
+
   // Start again on the same port.
   bool Restart(std::string* error);
 
@@ -34,6 +41,8 @@ class MosquittoProcess {
   int port_ = 0;
   std::string dir_;
   bool password_file_ = false;
+  int tls_port_ = 0;
+  std::string tls_listener_;  // its configuration lines
 };
 
 }  // namespace palletdock::testing

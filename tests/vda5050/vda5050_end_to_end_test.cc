@@ -7,6 +7,8 @@
 // (spec_rules.h).
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -492,6 +494,22 @@ TEST_F(Vda5050EndToEndTest, OrderUpdateReleasesTheHorizonAndAStaleUpdateIsReject
   ExpectMessagesFollowTheSpecification();
 }
 
+TEST_F(Vda5050EndToEndTest, PalletdockdDownFailsThePickWithAnError) {
+  StartAgent({3.3, 0.0, 0.0});
+  ASSERT_EQ(server_.Stop(SIGTERM, 10.0), 0);
+  ASSERT_TRUE(master_.Send(
+      "order", OrderJson(1, "order-d", 0, {{"n1", 0, true, {0, 0, 0}, PickAction("pick-d")}})));
+  const int done = WaitForAction("pick-d", {"FINISHED", "FAILED"}, 40.0);
+  ASSERT_GE(done, 0);
+  const vda5050::State state = StateAt(done);
+  EXPECT_EQ(StatusOf(state, "pick-d"), "FAILED");
+  EXPECT_EQ(ActionOf(state, "pick-d")->result_description().rfind("palletdockd: ", 0), 0u)
+      << ActionOf(state, "pick-d")->result_description();
+  EXPECT_TRUE(HasError(state, "palletdockError", "actionId", "pick-d"));
+  EXPECT_LT(std::hypot(vehicle_->Truth().x, vehicle_->Truth().y), 1e-3);
+  ExpectMessagesFollowTheSpecification();
+}
+
 TEST_F(Vda5050EndToEndTest, InstantFinePositioningDocksToTheForkEntry) {
   StartAgent({3.4, -0.1, 0.06});
   ASSERT_TRUE(master_.Send("instantActions", InstantJson(1, "finePositioning", "fine-1")));
@@ -538,6 +556,61 @@ TEST(Vda5050BrokerCredentials, TheAgentConnectsWithItsCredentialsOnly) {
   EXPECT_GE(master.WaitFor(
                 "factsheet", [](const std::string&) { return true; }, 5.0),
             0);
+}
+
+// A broker that takes TLS with client certificates only: the agent with the
+// fleet's CA and its certificate comes online; without its certificate it
+// stays out.
+TEST(Vda5050BrokerTls, TheAgentConnectsOverMutualTls) {
+  char pattern[] = "/tmp/palletdock-vda5050-pki-XXXXXX";
+  ASSERT_NE(mkdtemp(pattern), nullptr);
+  const std::string dir = pattern;
+  const std::string key = "-newkey ec -pkeyopt ec_paramgen_curve:prime256v1 -nodes";
+  std::string out;
+  const std::string make =
+      "cd '" + dir + "' && openssl req -x509 " + key +
+      " -days 2 -subj /CN=fleet-ca -keyout ca.key -out ca.pem && "
+      "printf 'subjectAltName=DNS:localhost,IP:127.0.0.1\\n' > server.ext && "
+      "openssl req " +
+      key +
+      " -subj /CN=localhost -keyout server.key -out server.csr && "
+      "openssl x509 -req -days 2 -in server.csr -CA ca.pem -CAkey ca.key -CAcreateserial "
+      "-out server.pem -extfile server.ext && "
+      "openssl req " +
+      key +
+      " -subj /CN=truck-sim-1 -keyout truck.key -out truck.csr && "
+      "openssl x509 -req -days 2 -in truck.csr -CA ca.pem -CAkey ca.key -CAcreateserial "
+      "-out truck.pem && chmod a+r *.key";
+  ASSERT_EQ(testing::RunCommand(make + " 2>&1", &out), 0) << out;
+  MosquittoProcess broker;
+  std::string error;
+  ASSERT_TRUE(
+      broker.StartWithTls(dir + "/ca.pem", dir + "/server.pem", dir + "/server.key", &error))
+      << error;
+  MasterControl master;  // on the plaintext listener
+  ASSERT_TRUE(master.Connect(broker.uri(), kPrefix, &error)) << error;
+  client::PalletdockClient palletdock("127.0.0.1:1");  // never called here
+  StatusOr<std::unique_ptr<vda5050::SimulatedVehicle>> vehicle =
+      vda5050::SimulatedVehicle::Create({});
+  ASSERT_TRUE(vehicle.ok());
+  auto online = [](const std::string& j) { return j.find("\"ONLINE\"") != std::string::npos; };
+  vda5050::AgentOptions options;
+  options.broker_uri = "ssl://127.0.0.1:" + std::to_string(broker.tls_port());
+  options.serial_number = kSerial;
+  options.tls_ca_file = dir + "/ca.pem";
+  {
+    vda5050::Agent agent(options, &palletdock, vehicle->get());  // no client certificate
+    ASSERT_TRUE(agent.Start(&error)) << error;
+    EXPECT_LT(master.WaitFor("connection", online, 3.0), 0) << "in without a certificate";
+  }
+  options.tls_cert_file = dir + "/truck.pem";
+  options.tls_key_file = dir + "/truck.key";
+  vda5050::Agent agent(options, &palletdock, vehicle->get());
+  ASSERT_TRUE(agent.Start(&error)) << error;
+  EXPECT_GE(master.WaitFor("connection", online, 10.0), 0);
+  EXPECT_TRUE(agent.connected());
+  agent.Stop();
+  testing::RunCommand("rm -rf '" + dir + "'", &out);
 }
 
 TEST_F(Vda5050EndToEndTest, BadInputIsReportedAsTheSpecificationSaysAndNothingCrashes) {
