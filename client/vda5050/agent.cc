@@ -59,7 +59,10 @@ Agent::Agent(AgentOptions options, client::PalletdockClient* palletdock, Vehicle
                                    "stateRequest", "detectObject", "finePositioning"};
 }
 
-Agent::~Agent() { Stop(); }
+Agent::~Agent() {
+  Stop();
+  mqtt_.reset();  // first, while everything its callbacks touch is still there
+}
 
 std::string Agent::Topic(const std::string& leaf) const {
   return options_.interface_name + "/" + options_.major_version + "/" + options_.manufacturer +
@@ -100,12 +103,21 @@ void Agent::Stop() {
   }
   if (worker_.joinable()) worker_.join();
   if (publisher_.joinable()) publisher_.join();
-  if (mqtt_ && mqtt_->is_connected()) {
+  if (!mqtt_) return;
+  if (mqtt_->is_connected()) {
     try {
-      Publish("connection", ConnectionJson("OFFLINE", 2 * online_session_ + 1), 1, true);
+      const std::string offline = ConnectionJson("OFFLINE", 2 * online_session_ + 1);
+      mqtt_->publish(Topic("connection"), offline.data(), offline.size(), 1, true)
+          ->wait_for(std::chrono::seconds(2));
       mqtt_->disconnect()->wait_for(std::chrono::seconds(2));
     } catch (const std::exception&) {
     }
+  }
+  // A connect still under way must not call into an agent being destroyed.
+  try {
+    mqtt_->disable_callbacks();
+  } catch (const std::exception&) {
+    // Paho refuses when it has nothing to disable.
   }
 }
 
@@ -211,6 +223,7 @@ std::string Agent::FactsheetJson() {
 }
 
 void Agent::OnConnected() {
+  if (stopping_) return;
   // A clean session each time: subscriptions are made again, and the
   // connection, factsheet and state are sent again (what the master control
   // missed while the broker was away).
@@ -228,6 +241,7 @@ void Agent::OnConnected() {
 }
 
 void Agent::OnMessage(const std::string& topic, const std::string& payload) {
+  if (stopping_) return;
   if (topic == Topic("order"))
     HandleOrder(payload);
   else if (topic == Topic("instantActions"))
