@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -611,6 +613,52 @@ TEST(Vda5050BrokerTls, TheAgentConnectsOverMutualTls) {
   EXPECT_TRUE(agent.connected());
   agent.Stop();
   testing::RunCommand("rm -rf '" + dir + "'", &out);
+}
+
+// The program as a user runs it: ONLINE, OFFLINE at SIGTERM, and the last
+// will CONNECTIONBROKEN from the broker when it dies without a word.
+TEST(Vda5050Program, PublishesOnlineOfflineAndItsLastWill) {
+  MosquittoProcess broker;
+  std::string error;
+  ASSERT_TRUE(broker.Start(&error)) << error;
+  MasterControl master;
+  ASSERT_TRUE(master.Connect(broker.uri(), kPrefix, &error)) << error;
+  auto run = [&]() {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string uri = broker.uri();
+      execl(PALLETDOCK_VDA5050_PATH, PALLETDOCK_VDA5050_PATH, "--simulate", "--broker", uri.c_str(),
+            "--server", "127.0.0.1:1", "--serial", kSerial, static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    return pid;
+  };
+  auto with_state = [](const std::string& state) {
+    return
+        [state](const std::string& j) { return j.find("\"" + state + "\"") != std::string::npos; };
+  };
+  pid_t pid = run();
+  ASSERT_GT(pid, 0);
+  int online = master.WaitFor("connection", with_state("ONLINE"), 10.0);
+  ASSERT_GE(online, 0);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_GE(master.WaitFor("connection", with_state("OFFLINE"), 5.0, online), 0);
+  pid = run();
+  ASSERT_GT(pid, 0);
+  online = master.WaitFor("connection", with_state("ONLINE"), 10.0, online + 1);
+  ASSERT_GE(online, 0);
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  const int broken = master.WaitFor("connection", with_state("CONNECTIONBROKEN"), 10.0, online);
+  ASSERT_GE(broken, 0);
+  for (const std::string& p : testing::ConnectionProblems(master.Messages()[broken].payload))
+    ADD_FAILURE() << p;
+  EXPECT_TRUE(master.Messages()[broken].retained ||
+              master.Messages()[broken].payload.find("\"headerId\":1") != std::string::npos)
+      << master.Messages()[broken].payload;  // the will: 2 x session 0 + 1
 }
 
 TEST_F(Vda5050EndToEndTest, BadInputIsReportedAsTheSpecificationSaysAndNothingCrashes) {
