@@ -18,5 +18,5 @@ target_link_libraries(palletdock_vda5050 PUBLIC
   PahoMqttCpp::paho-mqttpp3)
 
 add_executable(palletdock-vda5050 main.cc)
-target_link_libraries(palletdock-vda5050 PRIVATE palletdock_vda5050 palletdock_core)
+target_link_libraries(palletdock-vda5050 PRIVATE palletdock_vda5050 palletdock_cli palletdock_core)
 install(TARGETS palletdock-vda5050 RUNTIME DESTINATION bin)
