@@ -198,6 +198,8 @@ class Vda5050EndToEndTest : public ::testing::Test {
 
   void ExpectDockedWithinBars() {
     const Pose2d e = DockingError();
+    std::printf("docking error: longitudinal %+.1f mm, lateral %+.1f mm, heading %+.3f deg\n",
+                1e3 * e.x, 1e3 * e.y, RadToDeg(e.theta));
     EXPECT_LE(std::abs(e.x), kMaxLongitudinal) << "longitudinal " << e.x;
     EXPECT_LE(std::abs(e.y), kMaxLateral) << "lateral " << e.y;
     EXPECT_LE(std::abs(e.theta), kMaxHeading) << "heading " << RadToDeg(e.theta) << " deg";
@@ -329,6 +331,7 @@ TEST_F(Vda5050EndToEndTest, BlockedPalletFailsThePickWithItsReason) {
   const vda5050::ActionState* pick = ActionOf(state, "pick-b");
   ASSERT_NE(pick, nullptr);
   EXPECT_EQ(pick->action_status(), "FAILED");
+  std::printf("blocked pick: %s\n", pick->result_description().c_str());
   // The localizer's reason, in words, whichever verdict names it.
   EXPECT_GT(pick->result_description().size(), 20u) << pick->result_description();
   EXPECT_NE(pick->result_description(), "cancelled");
