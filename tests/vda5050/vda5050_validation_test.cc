@@ -56,14 +56,14 @@ bool Has(const std::vector<Error>& errors, const std::string& type, const std::s
   return false;
 }
 
-TEST(OrderValidation, AWellFormedOrderHasNoErrors) {
+TEST(Vda5050OrderValidation, AWellFormedOrderHasNoErrors) {
   Order order;
   std::string error;
   ASSERT_TRUE(ParseOrder(kGoodOrder, &order, &error)) << error;
   EXPECT_TRUE(ValidateOrder(order, kIdentity, kCapabilities).empty());
 }
 
-TEST(OrderValidation, MalformedJsonAndWrongTypesNameTheProblem) {
+TEST(Vda5050OrderValidation, MalformedJsonAndWrongTypesNameTheProblem) {
   Order order;
   std::string error;
   EXPECT_FALSE(ParseOrder("{\"nodes\": [", &order, &error));
@@ -73,7 +73,7 @@ TEST(OrderValidation, MalformedJsonAndWrongTypesNameTheProblem) {
   EXPECT_NE(error.find("orderUpdateId"), std::string::npos) << error;
 }
 
-TEST(OrderValidation, MissingRequiredFieldsAreValidationErrors) {
+TEST(Vda5050OrderValidation, MissingRequiredFieldsAreValidationErrors) {
   EXPECT_TRUE(Has(ErrorsWith("\"headerId\": 3, ", ""), "validationError", "field", "headerId"));
   EXPECT_TRUE(Has(ErrorsWith("\"orderId\": \"o1\", ", ""), "validationError", "field", "orderId"));
   EXPECT_TRUE(Has(ErrorsWith("\"timestamp\": \"2026-12-22T08:00:00Z\", ", ""), "validationError",
@@ -82,13 +82,13 @@ TEST(OrderValidation, MissingRequiredFieldsAreValidationErrors) {
   EXPECT_FALSE(ErrorsWith("\"mapId\": \"m\"}}]", "\"mapDescription\": \"\"}}]").empty());
 }
 
-TEST(OrderValidation, AnotherVehiclesOrderIsRefused) {
+TEST(Vda5050OrderValidation, AnotherVehiclesOrderIsRefused) {
   EXPECT_TRUE(Has(ErrorsWith("\"serialNumber\": \"sim-1\"", "\"serialNumber\": \"sim-2\""),
                   "validationError", "serialNumber", "sim-2"));
   EXPECT_FALSE(ErrorsWith("\"version\": \"2.0.0\"", "\"version\": \"1.1.0\"").empty());
 }
 
-TEST(OrderValidation, SequenceIdsEdgesAndReleaseMustChain) {
+TEST(Vda5050OrderValidation, SequenceIdsEdgesAndReleaseMustChain) {
   EXPECT_FALSE(ErrorsWith("\"sequenceId\": 2,", "\"sequenceId\": 3,").empty());
   EXPECT_FALSE(ErrorsWith("\"startNodeId\": \"b\"", "\"startNodeId\": \"a\"").empty());
   // A released node after a horizon node.
@@ -102,7 +102,7 @@ TEST(OrderValidation, SequenceIdsEdgesAndReleaseMustChain) {
                    .empty());
 }
 
-TEST(OrderValidation, UnknownActionsAndBadParametersAreOrderErrors) {
+TEST(Vda5050OrderValidation, UnknownActionsAndBadParametersAreOrderErrors) {
   EXPECT_TRUE(Has(ErrorsWith("\"actionType\": \"pick\"", "\"actionType\": \"juggle\""),
                   "orderError", "actionId", "p"));
   EXPECT_TRUE(
@@ -112,7 +112,7 @@ TEST(OrderValidation, UnknownActionsAndBadParametersAreOrderErrors) {
   EXPECT_FALSE(ErrorsWith("{\"x\": 1,", "{\"x\": \"NaN\",").empty());
 }
 
-TEST(InstantActionValidation, UnknownTypesAndMalformedActionsAreNamed) {
+TEST(Vda5050InstantActionValidation, UnknownTypesAndMalformedActionsAreNamed) {
   Action action;
   action.set_action_type("selfDestruct");
   action.set_action_id("x");
@@ -127,7 +127,7 @@ TEST(InstantActionValidation, UnknownTypesAndMalformedActionsAreNamed) {
   EXPECT_EQ(error.error_type(), "validationError");
 }
 
-TEST(Timestamps, AreIso8601Utc) {
+TEST(Vda5050Timestamps, AreIso8601Utc) {
   EXPECT_TRUE(testing::IsIso8601Utc(Iso8601Now())) << Iso8601Now();
   EXPECT_FALSE(testing::IsIso8601Utc("2026-12-22 08:00:00"));
 }
@@ -144,7 +144,7 @@ v1::LocalizeResult Result(v1::LocalizeVerdict verdict, bool pallet, v1::Rejectio
   return r;
 }
 
-TEST(LocalizationOutcome, VerdictsBecomeResults) {
+TEST(Vda5050LocalizationOutcome, VerdictsBecomeResults) {
   EXPECT_TRUE(LocalizationOutcome(
                   Result(v1::LOCALIZE_VERDICT_PICKABLE, true, v1::REJECTION_CODE_UNSPECIFIED))
                   .ok);
@@ -173,7 +173,7 @@ TEST(LocalizationOutcome, VerdictsBecomeResults) {
   EXPECT_TRUE(LocalizationOutcome(old).ok);
 }
 
-TEST(DockingEndOutcome, DockedOrAbortedWithTheServersReason) {
+TEST(Vda5050DockingEndOutcome, DockedOrAbortedWithTheServersReason) {
   EXPECT_TRUE(DockingEndOutcome(v1::DOCK_STATE_DOCKED, "docked").ok);
   const ActionOutcome aborted = DockingEndOutcome(v1::DOCK_STATE_ABORTED, "lateral error 0.4 m");
   EXPECT_FALSE(aborted.ok);
