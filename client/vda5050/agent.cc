@@ -144,21 +144,22 @@ std::string Agent::FactsheetJson() {
     FillHeader(&f, header_ids_["factsheet"]++, options_);
   }
   TypeSpecification* t = f.mutable_type_specification();
-  t->set_series_name("palletdock agent");
+  const TruckDescription& truck = options_.truck;
+  t->set_series_name(truck.series_name);
   t->set_series_description("a forklift docking pallets with palletdock");
-  t->set_agv_kinematic("THREEWHEEL");
+  t->set_agv_kinematic(truck.agv_kinematic);
   t->set_agv_class("FORKLIFT");
-  t->set_max_load_mass(1000.0);
+  t->set_max_load_mass(truck.max_load_mass);
   t->add_localization_types("NATURAL");
   t->add_navigation_types("AUTONOMOUS");
   PhysicalParameters* p = f.mutable_physical_parameters();
-  p->set_speed_min(0.03);
-  p->set_speed_max(1.0);
-  p->set_acceleration_max(0.5);
-  p->set_deceleration_max(0.5);
-  p->set_height_max(2.0);
-  p->set_width(1.0);
-  p->set_length(2.0);
+  p->set_speed_min(truck.speed_min);
+  p->set_speed_max(truck.speed_max);
+  p->set_acceleration_max(truck.acceleration_max);
+  p->set_deceleration_max(truck.deceleration_max);
+  p->set_height_max(truck.height_max);
+  p->set_width(truck.width);
+  p->set_length(truck.length);
   f.mutable_protocol_limits()->mutable_max_string_lens();
   f.mutable_protocol_limits()->mutable_max_array_lens();
   f.mutable_protocol_limits()->mutable_timing()->set_min_order_interval(0.1);
@@ -215,7 +216,7 @@ std::string Agent::FactsheetJson() {
     s->mutable_load_dimensions()->set_length(length);
     s->mutable_load_dimensions()->set_width(width);
     s->mutable_load_dimensions()->set_height(0.144);
-    s->set_max_load_handling_height(2.0);
+    s->set_max_load_handling_height(truck.height_max);
     s->set_pick_time(options_.pick_time);
     s->set_description("palletdock model " + model);
   }

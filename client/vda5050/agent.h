@@ -25,6 +25,18 @@ class async_client;
 
 namespace palletdock::vda5050 {
 
+// What the factsheet says of the truck: the integrator's figures (the
+// defaults are the simulated tricycle forklift's).
+struct TruckDescription {
+  std::string series_name = "palletdock simulated forklift";
+  std::string agv_kinematic = "THREEWHEEL";               // DIFF, OMNI or THREEWHEEL
+  double max_load_mass = 1000.0;                          // kg
+  double speed_min = 0.03, speed_max = 1.2;               // m/s
+  double acceleration_max = 0.6, deceleration_max = 0.6;  // m/s^2
+  double height_max = 2.0;                                // m, forks
+  double width = 1.0, length = 2.0;                       // m
+};
+
 struct AgentOptions {
   // The fleet's broker: tcp://HOST:PORT, or ssl://HOST:PORT with the TLS files.
   std::string broker_uri = "tcp://127.0.0.1:1883";
@@ -46,6 +58,7 @@ struct AgentOptions {
   double lift_height = 0.1;
   // Stated in the factsheet: seconds a pick takes after docking.
   double pick_time = 2.0;
+  TruckDescription truck;
   PalletDockingOptions docking;
   // Where the agent says what it does in words (connections, orders taken
   // or rejected, actions' ends); unset: nowhere.
