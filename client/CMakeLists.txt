@@ -67,3 +67,4 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/palletdockConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/palletdockConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/palletdockConfigVersion.cmake
         DESTINATION ${palletdock_cmake_dir})
+add_subdirectory(vda5050)

@@ -15,6 +15,7 @@ packages=(
   chromium chromium-driver  # the fleet page's browser test (tests/client/fleet_page_browser_test.py)
   haproxy  # deploy/haproxy and tests/server/replica_failover_integration_test (three replicas behind it)
   clang-14 libclang-rt-14-dev
+  libpaho-mqttpp-dev libpaho-mqtt-dev mosquitto  # the VDA 5050 agent (client/vda5050) and its broker test
 )
 
 missing=()
