@@ -453,7 +453,8 @@ LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
   const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
   PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
   const PalletModel row_model = RowModel(deviation);
-  const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry);
+  const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry,
+                                  &options_.deviation, &deviation);
   c.fit = refinement.Fit(remaining_, start);
   c.pose = c.fit.points_fitted > 0 ? c.fit.pose : start;
   c.acceptance = TestAcceptance(seen_model, c.pose, scan_, options_.acceptance);
@@ -560,7 +561,8 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
     Rng mc_rng(Rng::Derive(options_.seed, 1000 + result_.pallets.size()));
     std::function<bool()> stop = [&] { return Stopped(e); };
     const PalletModel row_model = RowModel(deviation);
-    const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry);
+    const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry,
+                                  &options_.deviation, &deviation);
     pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
         remaining_, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
     if (!pallet.monte_carlo_covariance) return Cancellation(Evaluations(e));

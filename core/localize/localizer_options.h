@@ -67,6 +67,15 @@ struct RefinementOptions {
   // background. Held to the gap alone, the front row's six face ends fixed
   // the heading of single real frames 2-3 deg apart.
   double face_end_sigma = 0.006;
+  // The reported covariance marginalises the pallet's geometry deviations
+  // (docs/method.md section 6): the width scale and the row offsets with
+  // priors uniform over DeviationOptions' bounds, each block behind the
+  // front row with block_position_sigma, shared by every observation of
+  // that block. The fit that gave the pose holds them as estimated, so on a
+  // worn pallet the covariance held to the sensor alone was 15 times too
+  // small in variance (mean NEES 214 on simulated worn pallets). False:
+  // the covariance of the pose with the model taken as exact.
+  bool marginalize_deviations = true;
 
   bool IsValid(std::string* error) const;
 };

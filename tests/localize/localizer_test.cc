@@ -148,6 +148,11 @@ TEST(LocalizerUncertaintyTest, MonteCarloAgreesWithAnalyticCovariance) {
   LocalizerOptions options;
   options.uncertainty.monte_carlo = true;
   options.uncertainty.monte_carlo_samples = 200;
+  // The Monte Carlo propagation draws the measurement's inputs (ranges,
+  // face ends' bearings, corners' wear), not the geometry's priors: it is
+  // compared with the analytic covariance of the same inputs, the model
+  // taken as exact.
+  options.refinement.marginalize_deviations = false;
   const Localizer localizer(options);
   const PalletModel euro = *BuiltinModel("euro");
   for (std::uint64_t seed = 21; seed <= 25; ++seed) {
