@@ -55,7 +55,8 @@ DockingReport PalletDocking::Localize(const std::string& model,
     *pallet_in_lidar = result.pallets(0).pose();
     report.entry_face = result.pallets(0).entry_face();
     report.match_ratio = result.pallets(0).match_ratio();
-  } else if (result.has_best_rejected() && result.verdict() != v1::LOCALIZE_VERDICT_NOTHING_FOUND &&
+  } else if (result.has_best_rejected() &&
+             result.verdict_code() != v1::LOCALIZE_VERDICT_NOTHING_FOUND &&
              result.best_rejected().has_pose()) {
     report.pallet_seen = true;  // a pallet, though not one to pick
     *pallet_in_lidar = result.best_rejected().pose();

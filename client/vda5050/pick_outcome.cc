@@ -13,7 +13,7 @@ std::string WhyNot(const v1::LocalizeResult& result) {
 }  // namespace
 
 ActionOutcome LocalizationOutcome(const v1::LocalizeResult& result) {
-  v1::LocalizeVerdict verdict = result.verdict();
+  v1::LocalizeVerdict verdict = result.verdict_code();
   if (verdict == v1::LOCALIZE_VERDICT_UNSPECIFIED) {
     verdict = result.accepted() && result.pallets_size() > 0 ? v1::LOCALIZE_VERDICT_PICKABLE
               : result.has_best_rejected()                   ? v1::LOCALIZE_VERDICT_UNSPECIFIED

@@ -80,6 +80,9 @@ def figures(root):
     inc['convert'] = includes(root, 'proto/convert')
     inc['core'] = includes(root, 'core', exclude=('core/sim',))
     inc['palletctl'] = includes(root, 'client/palletctl')
+    # The VDA 5050 agent's simulated forklift (client/vda5050/simulated_vehicle.*) stands in for a
+    # real truck's sensors and drive, as palletctl's simulated truck does.
+    inc['vda_sim'] = {'core/sim': includes(root, 'client/vda5050').get('core/sim', 0)}
     f['inc'] = inc
     return f
 
@@ -98,8 +101,9 @@ def violations(f):
         ('server/ includes core/sim', inc['server'].get('core/sim', 0)),
         ('server/ includes client/', inc['server'].get('client/lib', 0) +
          inc['server'].get('client', 0)),
-        ('client/ outside palletctl includes core/sim',
-         inc['client'].get('core/sim', 0) - inc['palletctl'].get('core/sim', 0)),
+        ('client/ outside palletctl and the VDA 5050 simulated vehicle includes core/sim',
+         inc['client'].get('core/sim', 0) - inc['palletctl'].get('core/sim', 0)
+         - inc['vda_sim']['core/sim']),
     ]
     return [f'{rule}: {n} #include lines' for rule, n in rules if n]
 
@@ -110,7 +114,7 @@ def picture(f):
     return '\n'.join([
         f' floor 4   deploy/ ({f["deploy"]} lines) ──{inc["deploy"].get("client/lib", 0)}──► client/lib',
         f' floor 3   server/ ({k(f["server"])} lines)                     client/ ({k(f["client"])} lines: palletctl/, lib/, python/)',
-        f'              │ {s.get("proto/convert", 0):<2}           │ {s.get("core", 0):<2}                     │ {c.get("proto/convert", 0):<2}          │ {c.get("core", 0)} (+{c.get("core/sim", 0)} into core/sim, palletctl only)',
+        f'              │ {s.get("proto/convert", 0):<2}           │ {s.get("core", 0):<2}                     │ {c.get("proto/convert", 0):<2}          │ {c.get("core", 0)} (+{c.get("core/sim", 0)} into core/sim: palletctl, vda5050 sim)',
         '              ▼              │                        ▼             │',
         f' floor 2   proto/ ({k(f["proto"])} lines: convert/ {k(f["convert"])}, palletdock/v1 *.proto) ◄─┘ no include of server/ from client/',
         f'              │ {inc["convert"].get("core", 0):<2}           │                                      │',

@@ -295,7 +295,7 @@ TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
       continue;
     }
     const palletctl::SimulatedTruckResult r = runs[i].get();
-    const bool ok = r.status.ok() && r.final_state == "docked";
+    const bool ok = r.status.ok() && r.docked();
     const bool in = ok && std::abs(r.longitudinal_error) <= kMaxLongitudinal &&
                     std::abs(r.lateral_error) <= kMaxLateral &&
                     std::abs(r.heading_error) <= kMaxHeading;
@@ -326,7 +326,7 @@ TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
         "truck %2d pallet (%.2f, %+.2f, %+.2f): %s, longitudinal %+5.1f mm, lateral %+4.1f mm, "
         "heading %+.2f deg, %d breaks, %d resumes, %d restarts%s%s\n",
         i, options[i].pallet.x, options[i].pallet.y, options[i].pallet.theta,
-        r.status.ok() ? r.final_state.c_str() : r.status.error_message().c_str(),
+        r.status.ok() ? r.final_state_name().c_str() : r.status.error_message().c_str(),
         1e3 * r.longitudinal_error, 1e3 * r.lateral_error, RadToDeg(r.heading_error), r.link_breaks,
         r.resumes, r.restarts,
         r.link_breaks > 0 ? (", path again after " + std::to_string(recovery) + " s").c_str() : "",

@@ -134,7 +134,7 @@ TEST(Vda5050Timestamps, AreIso8601Utc) {
 
 v1::LocalizeResult Result(v1::LocalizeVerdict verdict, bool pallet, v1::RejectionCode code) {
   v1::LocalizeResult r;
-  r.set_verdict(verdict);
+  r.set_verdict_code(verdict);
   r.set_accepted(verdict == v1::LOCALIZE_VERDICT_PICKABLE);
   if (pallet) r.add_pallets()->mutable_pose()->set_x(3.0);
   if (code != v1::REJECTION_CODE_UNSPECIFIED) {
