@@ -129,7 +129,6 @@ std::optional<SessionLocalization> DockingSession::OnScan(LaserScan scan,
     const Pose2d sensor = Compose(PoseOf(Estimate()), params_.sensor_mounting);
     job.request.scans = {std::move(scan)};
     job.request.prior = Compose(sensor.Inverse(), *pallet_);
-    job.request.prior_face = pallet_face_;
     job.request.only_face = pallet_face_;
     job.request.search = {kRelocalizeRadius, kRelocalizeAngle};
   }

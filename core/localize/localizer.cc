@@ -563,7 +563,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
     std::function<bool()> stop = [&] { return Stopped(e); };
     const PalletModel row_model = RowModel(deviation);
     const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry,
-                                  &options_.deviation, &deviation);
+                                    &options_.deviation, &deviation);
     pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
         remaining_, fit, options_.uncertainty.monte_carlo_samples, mc_rng, stop);
     if (!pallet.monte_carlo_covariance) return Cancellation(Evaluations(e));
@@ -707,15 +707,6 @@ void LocalizeRun::Answer() {
   }
 }
 
-// How far from square-on the sensor sees the entry face of `pose` (an entry
-// pose: the face's centre, x into the pallet), radians in [0, pi].
-double EntryIncidence(const Pose2d& pose) {
-  const Eigen::Vector2d centre = pose.Translation();
-  if (centre.norm() == 0.0) return 0.0;
-  const Eigen::Vector2d outward(-std::cos(pose.theta), -std::sin(pose.theta));
-  return std::acos(std::clamp(outward.dot(-centre) / centre.norm(), -1.0, 1.0));
-}
-
 // One entry face's localization of a pallet: the model drawn in that face's
 // frame (PalletModel::FaceView), so the pose is the face's entry pose.
 struct FaceLocalization {
@@ -731,24 +722,6 @@ Pose2d ModelPose(const Pose2d& entry_pose, const Pose2d& frame) {
   return Compose(entry_pose, frame.Inverse());
 }
 
-// Of two faces' reports of one pallet, the one a truck should enter: with a
-// prior the face whose heading is nearer the prior's (a docking keeps the
-// face it set out for; a WMS names the heading it expects), in detection the
-// face the sensor sees more squarely.
-bool FacePreferred(const PalletModel& model, const std::optional<Pose2d>& prior,
-                   const LocalizedPallet& a, const LocalizedPallet& b) {
-  if (prior) {
-    auto turn = [&](const Pose2d& p) {
-      return std::min(std::abs(AngleDifference(p.theta, prior->theta)),
-                      model.symmetric_half_turn()
-                          ? std::abs(AngleDifference(p.theta + kPi, prior->theta))
-                          : kPi);
-    };
-    return turn(a.pose) < turn(b.pose);
-  }
-  return EntryIncidence(a.pose) < EntryIncidence(b.pose);
-}
-
 // How much a rejected candidate says about the scene: a pallet that is there
 // (blocked, then no entry in view) over one that is not, then the match.
 int RejectionRank(const RejectedCandidate& c) {
@@ -762,8 +735,10 @@ int RejectionRank(const RejectedCandidate& c) {
   }
 }
 
-// The faces' answers as one: every pallet once, at the face a truck should
-// enter; with none, the most telling rejected candidate.
+// The faces' answers as one: every pallet once, at the first of its faces
+// (in the order the model declares them) that passed the acceptance test, so
+// a site orders a model's entry_faces as it prefers them; with none, the
+// most telling rejected candidate.
 LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization>& faces) {
   const std::optional<Pose2d>& prior = faces.front().prior;
   LocalizeResult merged;
@@ -774,12 +749,10 @@ LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization
       const Pose2d in_model = ModelPose(pallet.pose, f.frame);
       size_t k = 0;
       while (k < model_poses.size() && !Overlaps(model, model_poses[k], in_model)) ++k;
+      // A pallet already reported at an earlier face keeps it.
       if (k == model_poses.size()) {
         merged.pallets.push_back(std::move(pallet));
         model_poses.push_back(in_model);
-      } else if (FacePreferred(model, f.prior, pallet, merged.pallets[k])) {
-        merged.pallets[k] = std::move(pallet);
-        model_poses[k] = in_model;
       }
     }
     if (f.result.best_rejected) {
@@ -797,7 +770,9 @@ LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization
     const LocalizeDiagnostics& fd = f.result.diagnostics;
     d.attempts += fd.attempts;
     d.generations += fd.generations;
-    d.energy_evaluations += fd.energy_evaluations;
+    // Each face's search counts on from the one before (the cancel check
+    // sees one rising count): the last is the total.
+    d.energy_evaluations = std::max(d.energy_evaluations, fd.energy_evaluations);
     d.candidates_tested += fd.candidates_tested;
   }
   if (prior) {
@@ -902,16 +877,13 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   std::vector<EntryFace> searched;
   for (const EntryFace face : model.entry_faces())
     if (!request.only_face || face == *request.only_face) searched.push_back(face);
-  // The request each face is searched with: the prior as that face's entry
-  // pose, the points around it.
-  auto face_request = [&](EntryFace face) {
+  // The request each face is searched with: a prior is the expected entry
+  // pose, of whichever face the caller expects, so each face is looked for
+  // around it; the points around it.
+  auto face_request = [&](EntryFace) {
     LocalizeRequest r;
     r.prior = request.prior;
     r.search = request.search;
-    r.prior_face = face;
-    if (r.prior)
-      r.prior = Compose(Compose(*request.prior, model.EntryFrame(request.prior_face).Inverse()),
-                        model.EntryFrame(face));
     return r;
   };
   auto region_points = [&](const LocalizeRequest& r) {
@@ -959,6 +931,9 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                  : std::function<bool()>());
     if (!field) return Cancellation(0);
     f.result.diagnostics = diag;
+    for (const FaceLocalization& before : faces)
+      f.result.diagnostics.energy_evaluations = std::max(
+          f.result.diagnostics.energy_evaluations, before.result.diagnostics.energy_evaluations);
     LocalizeRun run(options_, face_requests[i], view, scan, *field, cancelled,
                     std::move(face_points[i]), &f.result);
     if (Status s = run.Run(); !s.ok()) return s;

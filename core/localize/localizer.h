@@ -29,13 +29,10 @@ struct SearchWindow {
 struct LocalizeRequest {
   // One or more scans from a standing truck, averaged beam by beam.
   std::vector<LaserScan> scans;
-  // The expected pallet pose in the LIDAR frame. Without it: detection.
+  // The expected pallet pose in the LIDAR frame: the entry pose (docs/formats.md)
+  // of the face the caller expects to enter, any of the model's. Without it: detection.
   std::optional<Pose2d> prior;
   SearchWindow search;
-  // The face whose entry pose `prior` is: the short face (the model frame of
-  // a model drawn as docs/formats.md says) unless a caller that knows the
-  // face says so (a docking re-localizing the face it set out for).
-  EntryFace prior_face = EntryFace::kShort;
   // When set, only this entry face is searched for; it must be one of the model's.
   std::optional<EntryFace> only_face;
   // Optional: removes returns that are not the pallet's (vision, docs/method.md).

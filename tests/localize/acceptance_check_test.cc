@@ -340,7 +340,7 @@ TEST(AcceptanceTest, AnObstacleInFrontOfTheOpeningsRejectsThePose) {
     unchecked.approach_depth = 0.0;
     const bool passes_the_rest = TestAcceptance(euro, truth, box, unchecked).accepted;
     unchecked_accepted += passes_the_rest;
-    blocked += passes_the_rest && r.reason.find("forks cannot enter") != std::string::npos;
+    blocked += passes_the_rest && r.code == RejectionCode::kApproachBlocked;
     AveragedScan strap = clear;
     PutObstacleInFront(euro, truth, 0.3, 0.1, 0.03, &strap);
     narrow_accepted += TestAcceptance(euro, truth, strap, {}).accepted;
@@ -404,8 +404,7 @@ TEST(AcceptanceTest, AnObjectSlantingTowardTheFaceIsMeasuredWhole) {
     if (TestAcceptance(euro, truth, slanting, unchecked).accepted) {
       ++passes_the_rest;
       const AcceptanceResult r = TestAcceptance(euro, truth, slanting, {});
-      rejected_as_obstacle +=
-          !r.accepted && r.reason.find("forks cannot enter") != std::string::npos;
+      rejected_as_obstacle += !r.accepted && r.code == RejectionCode::kApproachBlocked;
     }
     AveragedScan lying = clear;
     PutSegmentInFront(euro, truth, {x0 - 0.045, -0.20}, {x0 - 0.07, -0.05}, &lying);

@@ -40,8 +40,8 @@ TEST(DeviationEstimatorTest, FindsTheRowsAndSpacingOfAPalletOffItsDrawing) {
   const Pose2d poses[] = {{1.5, 0.2, 0.2}, {2.4, -0.5, -0.4}, {1.0, 0.4, 0.5}};
   for (std::uint64_t k = 0; k < std::size(poses); ++k) {
     const AveragedScan scan = ScanOf(OnePallet(site, poses[k]), 10 + k);
-    const ModelDeviation d = EstimateDeviation(Euro(), poses[k], ToPoints(scan, 0.01), 0.03,
-                                               DeviationOptions{});
+    const ModelDeviation d =
+        EstimateDeviation(Euro(), poses[k], ToPoints(scan, 0.01), 0.03, DeviationOptions{});
     ASSERT_EQ(d.row_offsets.size(), 3u);
     EXPECT_EQ(d.row_offsets[0], 0.0);
     EXPECT_NEAR(d.row_offsets[1], truth.row_offsets[1], 0.012) << "pose " << k;
@@ -87,7 +87,8 @@ TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBoun
   EXPECT_NEAR(d.width_scale, 0.0, 0.01);
 
   // Rear row 25 cm deeper: farther than any real pallet, beyond the bound.
-  const PalletModel far = *WithDeviation(Euro(), ModelDeviation{{0.0, 0.0, 0.25}, 0.0, 0.0, {}, {}});
+  const PalletModel far =
+      *WithDeviation(Euro(), ModelDeviation{{0.0, 0.0, 0.25}, 0.0, 0.0, {}, {}});
   const DeviationOptions options;
   const ModelDeviation bounded = EstimateDeviation(
       Euro(), pose, ToPoints(ScanOf(OnePallet(far, pose), 4), 0.01), 0.03, options);
@@ -95,8 +96,8 @@ TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBoun
 
   DeviationOptions off;
   off.enabled = false;
-  const ModelDeviation none = EstimateDeviation(
-      Euro(), pose, ToPoints(ScanOf(OnePallet(far, pose), 4), 0.01), 0.03, off);
+  const ModelDeviation none =
+      EstimateDeviation(Euro(), pose, ToPoints(ScanOf(OnePallet(far, pose), 4), 0.01), 0.03, off);
   EXPECT_EQ(none.row_offsets, std::vector<double>(3, 0.0));
 }
 
@@ -104,10 +105,10 @@ TEST(DeviationEstimatorTest, ANominalPalletStaysNominalAndOffsetsStayInTheirBoun
 // each is found where it stands, within its bound, and a block of the
 // front row never moves (the pose is defined by it).
 TEST(DeviationEstimatorTest, FindsSingleBlocksOffTheirRow) {
-  ModelDeviation truth{{0.0, 0.04, 0.07}, 0.0, 0.0, std::vector<double>(9, 0.0),
-                       std::vector<double>(9, 0.0)};
-  truth.block_dx[4] = 0.015;   // middle row, centre block: deeper
-  truth.block_dy[6] = 0.015;   // rear row, outer block: seen only on its front face
+  ModelDeviation truth{
+      {0.0, 0.04, 0.07}, 0.0, 0.0, std::vector<double>(9, 0.0), std::vector<double>(9, 0.0)};
+  truth.block_dx[4] = 0.015;  // middle row, centre block: deeper
+  truth.block_dy[6] = 0.015;  // rear row, outer block: seen only on its front face
   const StatusOr<PalletModel> moved = WithDeviation(Euro(), truth);
   ASSERT_TRUE(moved.ok()) << moved.status().message();
   const PalletModel& site = *moved;

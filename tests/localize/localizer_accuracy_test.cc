@@ -27,6 +27,9 @@ struct CaseStats {
 
   double CorrectRate() const { return static_cast<double>(correct) / scenes; }
   double AcceptedRate() const { return static_cast<double>(accepted) / scenes; }
+  // Accepted at the short face: the face a blocked scene blocks.
+  int accepted_short = 0;
+  double AcceptedShortRate() const { return static_cast<double>(accepted_short) / scenes; }
   double MeanNees() const { return sum_nees / correct; }
 };
 
@@ -43,12 +46,14 @@ CaseStats RunCase(SceneKind kind, int scenes, std::uint64_t first_seed,
   for (int k = 0; k < scenes; ++k) {
     const std::uint64_t seed = first_seed + k;
     const GeneratedScene scene = *GenerateScene(kind, seed, options);
-    const StatusOr<LocalizeResult> r = localizer.Localize(SimulatedRequest(scene, options, seed), euro);
+    const StatusOr<LocalizeResult> r =
+        localizer.Localize(SimulatedRequest(scene, options, seed), euro);
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     if (!r.ok()) continue;
     ++stats.scenes;
     if (!r->accepted) continue;
     ++stats.accepted;
+    stats.accepted_short += r->pallets[0].entry_face == EntryFace::kShort;
     if (!scene.target) continue;
     const LocalizedPallet& p = r->pallets[0];
     const Eigen::Vector3d e(p.pose.x - scene.target->x, p.pose.y - scene.target->y,
@@ -61,7 +66,8 @@ CaseStats RunCase(SceneKind kind, int scenes, std::uint64_t first_seed,
     stats.sum_sq_theta += e.z() * e.z();
     stats.sum_nees += e.dot(p.covariance.inverse() * e);
   }
-  std::printf("%s/%s/%s%s: %d scenes, %d accepted, %d correct (%.1f %%)", model_name.c_str(), scanner.c_str(), SceneKindName(kind), give_prior ? "" : " (detection)", stats.scenes,
+  std::printf("%s/%s/%s%s: %d scenes, %d accepted, %d correct (%.1f %%)", model_name.c_str(),
+              scanner.c_str(), SceneKindName(kind), give_prior ? "" : " (detection)", stats.scenes,
               stats.accepted, stats.correct, 100.0 * stats.CorrectRate());
   if (stats.correct > 0) {
     std::printf(", RMS x %.2f mm y %.2f mm theta %.3f deg, mean NEES %.2f",
@@ -160,9 +166,12 @@ TEST(LocalizerAccuracyTest, TwoWayPalletsSideOnAreNotPickable) {
 // front that prevents forking; a pallet with a pipe or a box in front of its
 // fork openings is not reported, with a prior or in detection
 // (SceneKind::kBlocked).
+// A four-way pallet whose short face is blocked may still be entered at its
+// long face where that is in view and free (entry_face_accuracy_test); at
+// the blocked face it is never reported.
 TEST(LocalizerAccuracyTest, BlockedPalletsAreNotReported) {
-  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1010000).AcceptedRate(), 0.005);
-  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1020000, "euro", "s3000", false).AcceptedRate(),
+  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1010000).AcceptedShortRate(), 0.005);
+  EXPECT_LE(RunCase(SceneKind::kBlocked, 200, 1020000, "euro", "s3000", false).AcceptedShortRate(),
             0.005);
 }
 
@@ -172,20 +181,20 @@ TEST(LocalizerAccuracyTest, BlockedPalletsAreNotReported) {
 // at the scenes' farthest range (4.5 m).
 TEST(LocalizerAccuracyTest, FieldScannerErrors) {
   const ScannerSpec field = *ScannerByName("s3000-field");
-  const double tolerance = kPositionTolerance + std::abs(field.range_offset) +
-                           4.5 * std::abs(field.range_scale_error);
-  EXPECT_GE(RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance)
-                .CorrectRate(),
-            0.98);
+  const double tolerance =
+      kPositionTolerance + std::abs(field.range_offset) + 4.5 * std::abs(field.range_scale_error);
+  EXPECT_GE(
+      RunCase(SceneKind::kClean, 200, 920000, "euro", "s3000-field", true, tolerance).CorrectRate(),
+      0.98);
   // Worn pallets seen by the field scanner (with the column boards, which
   // real scans showed), the 98 %: 98.0 % today, most of the misses
   // pallets 3-4 m off whose rows behind the front a beam or two reach.
   EXPECT_GE(
       RunCase(SceneKind::kWorn, 200, 930000, "euro", "s3000-field", true, tolerance).CorrectRate(),
       0.98);
-  EXPECT_GE(RunCase(SceneKind::kBoxes, 200, 940000, "euro", "s3000-field", true, tolerance)
-                .CorrectRate(),
-            0.95);
+  EXPECT_GE(
+      RunCase(SceneKind::kBoxes, 200, 940000, "euro", "s3000-field", true, tolerance).CorrectRate(),
+      0.95);
 }
 
 TEST(LocalizerAccuracyTest, FieldScannerNoPalletFalsePositives) {
