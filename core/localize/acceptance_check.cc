@@ -587,33 +587,12 @@ Rejection Verdict(const PalletModel& model, const Pose2d& pose, const AveragedSc
                   const AcceptanceResult& result, const AcceptanceOptions& options) {
   const int blocks_needed =
       std::min<int>(options.min_blocks_seen, static_cast<int>(model.blocks().size()));
-  if (const double incidence = FrontFaceIncidence(model, pose);
-      incidence > options.max_front_incidence_deg) {
-    char buffer[200];
-    std::snprintf(buffer, sizeof(buffer),
-                  "the front face would be seen %.0f deg from its normal (at most %.0f): the "
-                  "face the forks enter is not in view",
-                  incidence, options.max_front_incidence_deg);
-    return {RejectionCode::kEntryFaceNotInView, buffer};
-  }
   if (options.whole_front_row) {
     if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, false); b >= 0)
       return {RejectionCode::kEntryBlockUnmatched,
               "block " + std::to_string(b) +
                   " of the front row is in view but matched nothing: a pallet's front row "
                   "shows every block the beams reach"};
-    if (options.front_row_unhidden) {
-      if (const int b = FrontBlockOutOfView(model, pose, rows, scan.geometry); b >= 0)
-        return {RejectionCode::kEntryFaceOutOfView,
-                "block " + std::to_string(b) +
-                    " of the front row is outside the scanner's field of view: the face the "
-                    "forks enter must be seen whole"};
-      if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, true); b >= 0)
-        return {RejectionCode::kEntryFaceHidden,
-                "block " + std::to_string(b) +
-                    " of the front row is hidden behind nearer returns: the face the forks "
-                    "enter must be seen whole"};
-    }
   }
   // Far off and obliquely a pallet's own front row hides the rows behind it
   // (the fork openings then pass a beam or two): the rule holds where the
@@ -661,6 +640,29 @@ Rejection Verdict(const PalletModel& model, const Pose2d& pose, const AveragedSc
       options.max_see_through_ratio * static_cast<double>(result.simulated_points)) {
     return {RejectionCode::kSeeThrough,
             std::to_string(result.see_through) + " beams pass through where the model has a block"};
+  }
+  // The pallet's shape passed: now whether its face can be entered (the
+  // verdict then says a pallet is there, docs/method.md "Verdicts").
+  if (const double incidence = FrontFaceIncidence(model, pose);
+      incidence > options.max_front_incidence_deg) {
+    char buffer[200];
+    std::snprintf(buffer, sizeof(buffer),
+                  "the front face would be seen %.0f deg from its normal (at most %.0f): the "
+                  "face the forks enter is not in view",
+                  incidence, options.max_front_incidence_deg);
+    return {RejectionCode::kEntryFaceNotInView, buffer};
+  }
+  if (options.whole_front_row && options.front_row_unhidden) {
+    if (const int b = FrontBlockOutOfView(model, pose, rows, scan.geometry); b >= 0)
+      return {RejectionCode::kEntryFaceOutOfView,
+              "block " + std::to_string(b) +
+                  " of the front row is outside the scanner's field of view: the face the "
+                  "forks enter must be seen whole"};
+    if (const int b = UnmatchedFrontBlock(model, pose, rows, tally, result, true); b >= 0)
+      return {RejectionCode::kEntryFaceHidden,
+              "block " + std::to_string(b) +
+                  " of the front row is hidden behind nearer returns: the face the forks "
+                  "enter must be seen whole"};
   }
   if (result.obstruction && result.obstruction->width > options.max_approach_obstacle) {
     char buffer[240];
