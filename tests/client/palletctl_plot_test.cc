@@ -92,12 +92,13 @@ TEST(LocalizePlotText, VerdictWrapsAtSpacesWithinTheWidth) {
   EXPECT_EQ(joined, verdict);
 }
 
-// A pallet with a box before its fork openings: rejected. Its verdict stays
-// inside the picture, the rejected candidate (red) and its unmatched
+// A scene of clutter and no pallet: rejected, the best candidate far from
+// matching (a blocked pallet's candidate matches almost every point, so it
+// shows few unmatched ones). Its verdict stays inside the picture, the rejected candidate (red) and its unmatched
 // simulated points (black crosses) are told apart, and the inset says there
 // is no covariance.
 TEST_F(PalletctlPlotTest, RejectedSceneIsReadable) {
-  const cv::Mat image = LocalizePlot("blocked", 2, "localize-plot-rejected.png");
+  const cv::Mat image = LocalizePlot("empty", 2, "localize-plot-rejected.png");
   ASSERT_FALSE(image.empty());
   ASSERT_EQ(image.cols, kPlot);
   ASSERT_EQ(image.rows, kHeader + kPlot + 150);

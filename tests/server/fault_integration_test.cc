@@ -176,8 +176,8 @@ TEST(FaultTest, StalledAndNonReadingClientsAreCutOffByTheIdleTimeout) {
   // start again, and nothing is held.
   for (const char* truck : {"stalled", "deaf"}) {
     // The client may see its stream end a moment before the server logs it.
-    const std::string line = std::string("event=dock_state truck=") + truck +
-                             " state=aborted reason=\"cancelled: idle timeout";
+    const std::string line =
+        std::string("event=dock_state truck=") + truck + " state=aborted cause=idle_timeout";
     for (int i = 0; i < 200 && server.Log().find(line) == std::string::npos; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     EXPECT_NE(server.Log().find(line), std::string::npos) << truck << "\n" << server.Log();

@@ -141,35 +141,40 @@ TEST(SessionTraceTest, JsonHasNoNanAndEscapesStrings) {
 namespace palletdock::server {
 namespace {
 
-// The outcome codes of the fleet page, from a session's reports as
-// core/docking/docking_session.cc and server/dock_handler.cc word them (the
-// browser test sees pallet_not_found and docked from a real server).
+// The outcome codes of the fleet page, from the end cause a session reports
+// (DockStateChange.cause), never from the reason's words: the same reason
+// with another cause gives the cause's code.
 TEST(FleetOutcomeTest, EachEndHasItsCode) {
-  const std::vector<std::pair<std::string, std::string>> aborts = {
-      {"pallet not found after 3 localizations: no pallet accepted", "pallet_not_found"},
-      {"no path to the pallet: infeasible", "no_path"},
-      {"docking goal: the pallet is too close", "no_docking_goal"},
-      {"controller: bad path", "controller_failed"},
-      {"cancelled: idle timeout: nothing read from or written to the truck for 10 s",
-       "idle_timeout"},
-      {"cancelled: rate limited: truck t1 over 1000 messages/s", "rate_limited"},
-      {"cancelled: bad input: odometry.posture.x: missing", "bad_input"},
-      {"cancelled: stream ended by the truck", "stream_closed"},
-      {"cancelled: by the truck", "cancelled_by_truck"},
-      {"cancelled: operator pressed stop", "cancelled_by_truck"},
-      {"something new", "aborted"},
+  const std::vector<std::pair<v1::DockEndCause, std::string>> aborts = {
+      {v1::DOCK_END_CAUSE_PALLET_NOT_FOUND, "pallet_not_found"},
+      {v1::DOCK_END_CAUSE_NO_PATH, "no_path"},
+      {v1::DOCK_END_CAUSE_REPLAN_FAILED, "no_path"},
+      {v1::DOCK_END_CAUSE_TIMEOUT, "controller_failed"},
+      {v1::DOCK_END_CAUSE_TRACKING_ERROR, "controller_failed"},
+      {v1::DOCK_END_CAUSE_INVALID_ESTIMATE, "controller_failed"},
+      {v1::DOCK_END_CAUSE_IDLE_TIMEOUT, "idle_timeout"},
+      {v1::DOCK_END_CAUSE_RATE_LIMITED, "rate_limited"},
+      {v1::DOCK_END_CAUSE_BAD_INPUT, "bad_input"},
+      {v1::DOCK_END_CAUSE_STREAM_ENDED, "stream_closed"},
+      {v1::DOCK_END_CAUSE_CANCELLED, "cancelled_by_truck"},
   };
-  for (const auto& [reason, code] : aborts) {
+  for (const auto& [cause, code] : aborts) {
     SessionTrace trace("t1", "euro", false, Euro());
     trace.Record({State(v1::DOCK_STATE_FOLLOWING, ""), Command(1.0)});
     EXPECT_EQ(FleetOutcome(trace.View()), "docking");
-    trace.Record({State(v1::DOCK_STATE_ABORTED, reason)});
+    v1::DockResponse aborted = State(v1::DOCK_STATE_ABORTED, "pallet not found: words only");
+    aborted.mutable_state()->set_cause(cause);
+    trace.Record({aborted});
     const TruckView view = trace.View();
-    EXPECT_EQ(FleetOutcome(view), code) << reason;
+    EXPECT_EQ(FleetOutcome(view), code) << code;
     EXPECT_TRUE(IsEndOutcome(FleetOutcome(view)));
     // The last command drove at 0.25 m/s; aborted, the truck stands.
-    EXPECT_EQ(view.speed, 0.0) << reason;
+    EXPECT_EQ(view.speed, 0.0) << code;
   }
+  // An abort from a server older than the cause field: the plain "aborted".
+  SessionTrace old("t1", "euro", false, Euro());
+  old.Record({State(v1::DOCK_STATE_ABORTED, "pallet not found after 3 localizations")});
+  EXPECT_EQ(FleetOutcome(old.View()), "aborted");
 }
 
 TEST(FleetOutcomeTest, LiveParkedAndDroppedSessions) {

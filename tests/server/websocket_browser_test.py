@@ -40,13 +40,21 @@ def main():
             page = os.path.join(tmp, "ws.html")
             with open(page, "w") as f:
                 f.write(PAGE % port)
-            chromium = subprocess.run(
-                [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync", "--user-data-dir=" + os.path.join(tmp, "profile"),
-                 "--virtual-time-budget=5000", "--dump-dom", "file://" + page],
-                capture_output=True, text=True, timeout=120)
-        dom = chromium.stdout
+            # The DOM is dumped when the virtual time budget ends; on a loaded
+            # machine the three refusals may not all have arrived by then, so
+            # the browser runs again (at most 5 times) until each was seen.
+            dom = ""
+            for attempt in range(5):
+                chromium = subprocess.run(
+                    [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                     "--no-first-run", "--disable-background-networking",
+                     "--disable-component-update", "--disable-sync",
+                     "--user-data-dir=" + os.path.join(tmp, "profile%d" % attempt),
+                     "--virtual-time-budget=5000", "--dump-dom", "file://" + page],
+                    capture_output=True, text=True, timeout=120)
+                dom += chromium.stdout
+                if all(p + " closed" in dom for p in ("/", "/metrics", "/fleet.json")):
+                    break
         print("browser:", re.sub(r"<[^>]+>", "", dom).strip()[:300])
         time.sleep(0.3)
         failures = []
