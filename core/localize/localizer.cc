@@ -877,28 +877,13 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   std::vector<EntryFace> searched;
   for (const EntryFace face : model.entry_faces())
     if (!request.only_face || face == *request.only_face) searched.push_back(face);
-  // The request each face is searched with: a prior is the expected entry
-  // pose, of whichever face the caller expects, so each face is looked for
-  // around it; the points around it.
-  auto face_request = [&](EntryFace) {
-    LocalizeRequest r;
-    r.prior = request.prior;
-    r.search = request.search;
-    return r;
-  };
-  auto region_points = [&](const LocalizeRequest& r) {
-    return r.prior ? CropToCircle(all_points, r.prior->Translation(),
-                                  r.search.radius + model.BoundingRadius())
-                   : CropToRange(all_points, options_.max_detection_range);
-  };
-  std::vector<LocalizeRequest> face_requests;
-  std::vector<std::vector<ScanPoint>> face_points;
-  for (const EntryFace face : searched) {
-    face_requests.push_back(face_request(face));
-    face_points.push_back(region_points(face_requests.back()));
-    diag.points_in_region =
-        std::max(diag.points_in_region, static_cast<int>(face_points.back().size()));
-  }
+  // A prior is the expected entry pose, of whichever face the caller
+  // expects: every face is searched around it, in the same points.
+  const std::vector<ScanPoint> points =
+      request.prior ? CropToCircle(all_points, request.prior->Translation(),
+                                   request.search.radius + model.BoundingRadius())
+                    : CropToRange(all_points, options_.max_detection_range);
+  diag.points_in_region = static_cast<int>(points.size());
 
   auto finish = [&]() {
     diag.elapsed_seconds =
@@ -918,12 +903,11 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
   // Each face a fork may enter is searched for with the model drawn in its
   // frame; the answers are merged, every pallet reported at one face.
   std::vector<FaceLocalization> faces;
-  for (size_t i = 0; i < searched.size(); ++i) {
+  for (const EntryFace face : searched) {
     FaceLocalization& f = faces.emplace_back();
-    f.face = searched[i];
+    f.face = face;
     f.frame = model.EntryFrame(f.face);
-    f.prior = face_requests[i].prior;
-    if (static_cast<int>(face_points[i].size()) < options_.acceptance.min_visible_points) continue;
+    f.prior = request.prior;
     f.view = model.FaceView(f.face);
     const PalletModel& view = *f.view;
     const std::shared_ptr<const ModelDistanceField> field =
@@ -934,9 +918,8 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     for (const FaceLocalization& before : faces)
       f.result.diagnostics.energy_evaluations = std::max(
           f.result.diagnostics.energy_evaluations, before.result.diagnostics.energy_evaluations);
-    LocalizeRun run(options_, face_requests[i], view, scan, *field, cancelled,
-                    std::move(face_points[i]), &f.result);
-    if (Status s = run.Run(); !s.ok()) return s;
+    LocalizeRun run(options_, request, view, scan, *field, cancelled, points, &f.result);
+    PALLETDOCK_RETURN_IF_ERROR(run.Run());
   }
   LocalizeResult merged = MergeFaces(model, faces);
   result.pallets = std::move(merged.pallets);
