@@ -475,8 +475,17 @@ void LocalizeRun::TryTurnedStarts(FittedCandidate* candidate) const {
   }
 }
 
+// Only a rejection by a measure that a pose a centimetre or two off moves
+// continuously (the share of predicted returns found, a return at the
+// corridor's edge) is worth the refits, each a full fit. A block or a row
+// that matched nothing, or a face seen from the wrong side, is what the
+// pallet (or the clutter taken for one) is, not where it was put.
+bool RefitCanChange(RejectionCode code) {
+  return code == RejectionCode::kLowMatchRatio || code == RejectionCode::kApproachBlocked;
+}
+
 bool LocalizeRun::NearMiss(const FittedCandidate& candidate) const {
-  return !candidate.acceptance.accepted &&
+  return !candidate.acceptance.accepted && RefitCanChange(candidate.acceptance.code) &&
          candidate.acceptance.match_ratio >= kNearMissRatio * options_.acceptance.min_match_ratio &&
          options_.deviation.enabled;
 }
@@ -901,8 +910,12 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     return finish();
   }
   // Each face a fork may enter is searched for with the model drawn in its
-  // frame; the answers are merged, every pallet reported at one face.
+  // frame; the answers are merged, every pallet reported at one face. A
+  // pallet one face has found cleanly is reported at that face whatever the
+  // later faces find, so its points are explained away before the next
+  // face's search: the later faces look only at what is left.
   std::vector<FaceLocalization> faces;
+  std::vector<ScanPoint> face_points = points;
   for (const EntryFace face : searched) {
     FaceLocalization& f = faces.emplace_back();
     f.face = face;
@@ -918,8 +931,12 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     for (const FaceLocalization& before : faces)
       f.result.diagnostics.energy_evaluations = std::max(
           f.result.diagnostics.energy_evaluations, before.result.diagnostics.energy_evaluations);
-    LocalizeRun run(options_, request, view, scan, *field, cancelled, points, &f.result);
+    LocalizeRun run(options_, request, view, scan, *field, cancelled, face_points, &f.result);
     PALLETDOCK_RETURN_IF_ERROR(run.Run());
+    std::vector<LocalizedPallet> clean;
+    for (const LocalizedPallet& p : f.result.pallets)
+      if (p.variance_factor <= options_.acceptance.max_variance_factor) clean.push_back(p);
+    if (!clean.empty()) face_points = UnexplainedPoints(face_points, clean, *field);
   }
   LocalizeResult merged = MergeFaces(model, faces);
   result.pallets = std::move(merged.pallets);

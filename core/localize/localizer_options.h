@@ -217,9 +217,9 @@ struct LocalizerOptions {
   // Detection mode (no prior): search the scan out to this range.
   double max_detection_range = 5.0;
   // Search rounds (each a fresh genetic search) before giving up.
-  int max_attempts = 3;
+  int max_attempts = 2;
   // Distinct optima kept from each search and tested for acceptance.
-  int max_candidates = 6;
+  int max_candidates = 4;
   // Poses proposed per search round by the model's front-row pattern in the
   // scan (see FrontRowHypotheses), tested beside the search's optima.
   int max_hypotheses = 8;
