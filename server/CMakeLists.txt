@@ -25,6 +25,7 @@ add_library(palletdock_server STATIC
   rate_limiter.cc
   request_checks.cc
   server_options.cc
+  server_settings.cc
   session_registry.cc
   session_trace.cc
   start_banner.cc

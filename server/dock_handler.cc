@@ -218,7 +218,7 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   DockStartParams params;
   params.truck_id = start.truck_id();
   PALLETDOCK_RETURN_IF_ERROR(ValidateTruckId(params.truck_id, "start.truck_id"));
-  params.session.limits = options.planner.limits;
+  params.session.limits = options.docking.planner.limits;
   params.session.velocity = options.docking.controller.velocity;
   PALLETDOCK_RETURN_IF_ERROR(ApplyVehicleParameters(
       start.vehicle(), "start.vehicle", &params.session.limits, &params.session.velocity));

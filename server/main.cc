@@ -9,6 +9,7 @@
 #include "server/log.h"
 #include "server/palletdock_server.h"
 #include "server/server_options.h"
+#include "server/server_settings.h"
 #include "server/start_banner.h"
 
 int main(int argc, char** argv) {
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
   }
   if (parsed->help) {
     std::fputs(ServerUsage().c_str(), stdout);
+    return 0;
+  }
+  if (parsed->print_config_table) {
+    std::fputs(ServerConfigTable().c_str(), stdout);
     return 0;
   }
   TuneAllocatorForServing();

@@ -17,7 +17,7 @@ namespace palletdock::server {
 
 StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptions& options) {
   PlanJob job;
-  job.solver = options.planner;
+  job.solver = options.docking.planner;
   job.velocity = options.docking.controller.velocity;
   job.docking = options.docking.goal;
   if (!call.has_start()) return Status::InvalidArgument("start: missing");

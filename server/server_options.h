@@ -43,8 +43,6 @@ struct RequestLimits {
   int64_t max_image_memory_bytes = 256 << 20;
   // Model names and error messages echoed back are cut to this many bytes.
   int max_model_name_length = 128;
-
-  bool IsValid(std::string* error) const;
 };
 
 // TLS on the gRPC port (PEM files). With a client CA, mutual TLS: clients
@@ -103,8 +101,6 @@ struct DockStreamOptions {
   // written, for this long is cancelled and its session aborted and freed
   // (seconds): a stalled or non-reading truck holds nothing for longer.
   double idle_timeout = 10.0;
-
-  bool IsValid(std::string* error) const;
 };
 
 // Everything palletdockd can be told; the defaults run a server with no
@@ -128,7 +124,8 @@ struct ServerOptions {
   RequestLimits limits;
   ExpensiveLaneOptions expensive_lane;
   LocalizerOptions localizer;
-  PathSolverOptions planner;
+  // The Dock streams' dockings. Its planner is PlanPath's too (config keys
+  // planner.*): one set of path limits for both RPCs, not a copy.
   DockingSessionOptions docking;
   DockStreamOptions dock_streams;
   // The vision filter's colour model for calls that send none: the file of
@@ -144,6 +141,8 @@ struct ServerOptions {
   int EffectiveWorkers() const;
   int EffectiveQueueCapacity() const;
 
+  // Every setting in its range (the settings table, server_settings.cc),
+  // then the relations between settings and the core's own checks.
   bool IsValid(std::string* error) const;
 };
 
@@ -161,23 +160,14 @@ bool IsLoopbackAddress(const std::string& listen);
 struct ServerCommandLine {
   ServerOptions options;
   bool help = false;
+  bool print_config_table = false;  // --print-config-table
 };
 
 // The defaults, then the config file of --config (JSON, message
 // palletdock.v1.ServerConfig), then the other flags. Errors name the flag or
-// the config key ("config.json: limits.max_scans_per_request: ...").
+// the config key ("config.json: limits.max_scans_per_request: ..."); a value
+// of the wrong type or out of its range is an error (server_settings.h).
 StatusOr<ServerCommandLine> ParseServerCommandLine(const std::vector<std::string>& args);
-
-// `palletdockd --help`: every flag and config key with its default.
-std::string ServerUsage();
-
-// Every config key palletdockd reads ("limits.max_streams"), in --help's
-// order: the table ServerUsage and ParseServerCommandLine are generated from.
-std::vector<std::string> ServerConfigKeys();
-
-// The default of config key `key` as --help shows it ("100", "4 per
-// worker"); "" for none or an unknown key.
-std::string ServerConfigDefault(const std::string& key);
 
 }  // namespace palletdock::server
 

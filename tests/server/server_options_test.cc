@@ -1,6 +1,9 @@
 // palletdockd's command line and config file, generated from one table
-// (server_options.cc): every ServerConfig field is read, each lands in the
-// option it names, flags override the file, and the docs list every key.
+// (server_settings.cc): every ServerConfig field is read, each lands in the
+// option it names, flags override the file, values of the wrong type or out
+// of range are errors naming the key, and docs/operations.md shows the table.
+#include "server/server_options.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -11,7 +14,7 @@
 
 #include "google/protobuf/descriptor.h"
 #include "palletdock/v1/server_config.pb.h"
-#include "server/server_options.h"
+#include "server/server_settings.h"
 #include "tests/support/temp_dir.h"
 
 namespace palletdock::server {
@@ -63,12 +66,10 @@ TEST(ServerOptionsTableTest, ConfigKeysLandInTheirOptions) {
   EXPECT_EQ(o.limits.distance_field_cache_bytes, 1048576);
   EXPECT_EQ(o.localizer.seed, 7u);
   EXPECT_DOUBLE_EQ(o.localizer.range_sigma, 0.02);
-  EXPECT_DOUBLE_EQ(o.planner.limits.max_curvature, 2.5);
-  // The Dock stream's plans use the planner's limits.
+  // One planner for PlanPath and the Dock stream's plans.
   EXPECT_DOUBLE_EQ(o.docking.planner.limits.max_curvature, 2.5);
-  // One key, two options: the goal's approach and the controller's.
+  // The goal's approach (the session gives its controller the same length).
   EXPECT_DOUBLE_EQ(o.docking.goal.final_approach_length, 0.7);
-  EXPECT_DOUBLE_EQ(o.docking.controller.final_approach_distance, 0.7);
   EXPECT_DOUBLE_EQ(o.docking.controller.stopping_lead_time, 0.2);
   EXPECT_DOUBLE_EQ(o.docking.controller.lookahead, 0.5);
   EXPECT_EQ(o.tls.cert_file, "a.pem");
@@ -109,7 +110,7 @@ TEST(ServerOptionsTableTest, BadFlagsAreNamed) {
   EXPECT_NE(message({"--drain-seconds", "nan"}).find("--drain-seconds"), std::string::npos);
   EXPECT_NE(message({"--listen"}).find("--listen needs a value"), std::string::npos);
   EXPECT_NE(message({"stray"}).find("unexpected argument 'stray'"), std::string::npos);
-  EXPECT_NE(message({"--workers", "300"}).find("workers: must be in [0, 256]"), std::string::npos);
+  EXPECT_EQ(message({"--workers", "300"}), "workers (--workers): must be in [0, 256], not 300");
   // --help (or -h) ends the command line: what follows is not looked at.
   for (const char* help : {"--help", "-h"}) {
     const StatusOr<ServerCommandLine> parsed = ParseServerCommandLine({help, "--bogus"});
@@ -126,34 +127,112 @@ TEST(ServerOptionsTableTest, HelpShowsTheDefaultsOfServerOptions) {
   EXPECT_NE(usage.find("(default 0.45)"), std::string::npos);      // docking.lookahead
 }
 
-TEST(ServerOptionsTableTest, OperationsDocListsEveryKey) {
+// The message of parsing `args`, "ok" when they parse.
+std::string ParseMessage(const std::vector<std::string>& args) {
+  const StatusOr<ServerCommandLine> parsed = ParseServerCommandLine(args);
+  return parsed.ok() ? std::string("ok") : parsed.status().message();
+}
+
+// The message of a config file holding `json`, its directory left out
+// ("typed.json: workers: ...").
+std::string ConfigMessage(const std::string& json) {
+  const std::string path = WriteFile("typed.json", json);
+  std::string message = ParseMessage({"--config", path});
+  if (message.rfind(path, 0) == 0) message.replace(0, path.size(), "typed.json");
+  return message;
+}
+
+TEST(ServerOptionsTableTest, ConfigValuesOfTheWrongTypeAreErrorsNamingTheKey) {
+  // protobuf's JSON parser takes "yes", "no" and "1" for a bool: a quoted
+  // "no" must not be read as anything at all.
+  EXPECT_NE(ConfigMessage(R"({"allow_insecure_plaintext": "yes", "listen": "0.0.0.0:0"})")
+                .find("typed.json: allow_insecure_plaintext: must be true or false"),
+            std::string::npos);
+  EXPECT_NE(ConfigMessage(R"({"fleet_page": "no"})").find("typed.json: fleet_page: must be true"),
+            std::string::npos);
+  // The lowerCamelCase spelling protobuf also accepts is checked alike.
+  EXPECT_NE(ConfigMessage(R"({"fleetPage": "1"})").find("fleet_page: must be true"),
+            std::string::npos);
+  // A bare string where the key is a list.
+  EXPECT_NE(ConfigMessage(R"({"models": {"files": "site.json"}})")
+                .find("typed.json: models.files: must be a list"),
+            std::string::npos);
+  // What protobuf itself refuses still names the key.
+  EXPECT_NE(ConfigMessage(R"({"workers": "two"})").find("typed.json: workers: "),
+            std::string::npos);
+  EXPECT_NE(ConfigMessage(R"({"tls": {"cert_file": 3}})").find("typed.json: tls.cert_file: "),
+            std::string::npos);
+  // Real bools, nulls and quoted numbers (protobuf's JSON mapping) still work.
+  EXPECT_EQ(ConfigMessage(R"({"fleet_page": false, "workers": "3", "limits": null})"), "ok");
+}
+
+TEST(ServerOptionsTableTest, OutOfRangeConfigValuesAreErrorsNamingTheKey) {
+  // Each of these started a server before (one overflowed the message size
+  // gRPC is given, the others asked for a billion streams or rounds).
+  EXPECT_EQ(ConfigMessage(R"({"limits": {"max_message_bytes": 2147483647}})"),
+            "typed.json: limits.max_message_bytes: must be in [1024, 1073741824] bytes, not "
+            "2147483647");
+  EXPECT_EQ(ConfigMessage(R"({"limits": {"max_streams": 1000000000}})"),
+            "typed.json: limits.max_streams: must be in [1, 100000], not 1000000000");
+  EXPECT_EQ(ConfigMessage(R"({"localizer": {"max_attempts": 2000000000}})"),
+            "typed.json: localizer.max_attempts: must be in [1, 1000], not 2000000000");
+  EXPECT_EQ(ConfigMessage(R"({"docking": {"fix_gain": 1.5}})"),
+            "typed.json: docking.fix_gain: must be in (0, 1], not 1.5");
+  EXPECT_EQ(ConfigMessage(R"({"drain_seconds": "Infinity"})"),
+            "typed.json: drain_seconds: must be >= 0 s, not Infinity");
+  EXPECT_EQ(ConfigMessage(R"({"connections": {"handshake_timeout": 0.05}})"),
+            "typed.json: connections.handshake_timeout: must be in [0.1, 2000000] s, not 0.05");
+  // The bounds themselves are in range.
+  EXPECT_EQ(ConfigMessage(R"({"limits": {"max_message_bytes": 1073741824, "max_streams": 1},
+                              "localizer": {"max_attempts": 1000}, "docking": {"fix_gain": 1}})"),
+            "ok");
+  // Flags are checked against the same ranges.
+  EXPECT_EQ(ParseMessage({"--keepalive-time", "0.5"}),
+            "connections.keepalive_time (--keepalive-time): must be in [1, 2000000] s, not 0.5");
+  EXPECT_EQ(ParseMessage({"--workers", "-1"}), "workers (--workers): must be in [0, 256], not -1");
+}
+
+TEST(ServerOptionsTableTest, RelationsBetweenSettingsAreChecked) {
+  EXPECT_NE(ConfigMessage(R"({"rate_limits": {"requests_burst": 0.5}})")
+                .find("rate_limits.requests_burst: must be >= 1"),
+            std::string::npos);
+  // A disabled bucket needs no burst.
+  EXPECT_EQ(ConfigMessage(R"({"rate_limits": {"requests_per_second": 0, "requests_burst": 0}})"),
+            "ok");
+  EXPECT_NE(ConfigMessage(R"({"limits": {"max_session_image_bytes": 1000,
+                                         "max_image_memory_bytes": 999}})")
+                .find("limits.max_image_memory_bytes: must be >= limits.max_session_image_bytes"),
+            std::string::npos);
+  EXPECT_NE(ConfigMessage(R"({"docking": {"drift_gain": 0.5, "heading_fix_gain": 0.2}})")
+                .find("docking.drift_gain"),
+            std::string::npos);
+}
+
+// The rows between the markers of docs/operations.md's settings table.
+std::string DocumentedTable() {
   std::ifstream file(std::string(PALLETDOCK_SOURCE_DIR) + "/docs/operations.md");
-  ASSERT_TRUE(file) << "docs/operations.md";
   std::stringstream text;
   text << file.rdbuf();
-  for (const std::string& key : ServerConfigKeys()) {
-    const std::string start = "| `" + key + "` |";
-    const size_t row = text.str().find(start);
-    ASSERT_NE(row, std::string::npos) << key;
-    // | key | flag | default | meaning |: a number the table shows as the
-    // default is the one palletdockd uses.
-    const std::string line = text.str().substr(row, text.str().find('\n', row) - row);
-    std::vector<std::string> cells;
-    std::stringstream split(line);
-    for (std::string cell; std::getline(split, cell, '|');) cells.push_back(cell);
-    ASSERT_GE(cells.size(), 4u) << line;
-    // The leading number ("16777216 (16 MiB)", "0 = one per core").
-    auto leading_number = [](const std::string& text) {
-      const size_t start = text.find_first_not_of(" `");
-      if (start == std::string::npos) return std::string();
-      const size_t end = text.find_first_not_of("0123456789.", start);
-      return text.substr(start, end == std::string::npos ? end : end - start);
-    };
-    const std::string actual = leading_number(ServerConfigDefault(key));
-    if (!actual.empty()) {
-      EXPECT_EQ(leading_number(cells[3]), actual) << key << ": " << line;
-    }
-  }
+  const std::string doc = text.str();
+  const std::string begin = "<!-- palletdockd --print-config-table -->\n";
+  const std::string end = "<!-- end of palletdockd --print-config-table -->";
+  const size_t from = doc.find(begin);
+  const size_t to = doc.find(end);
+  if (from == std::string::npos || to == std::string::npos || to < from) return "";
+  return doc.substr(from + begin.size(), to - from - begin.size());
+}
+
+TEST(ServerOptionsTableTest, OperationsDocShowsTheTable) {
+  EXPECT_EQ(DocumentedTable(), ServerConfigTable())
+      << "docs/operations.md's settings table differs from the one palletdockd declares: "
+         "replace the lines between its <!-- palletdockd --print-config-table --> markers with "
+         "the output of `build/server/palletdockd --print-config-table`";
+  // Every key has its row, with the default palletdockd uses.
+  for (const std::string& key : ServerConfigKeys())
+    EXPECT_NE(ServerConfigTable().find("| `" + key + "` |"), std::string::npos) << key;
+  EXPECT_NE(ServerConfigTable().find("| `limits.max_message_bytes` | | 16777216 (16 MiB) | "
+                                     "[1024, 1073741824] bytes |"),
+            std::string::npos);
 }
 
 }  // namespace
