@@ -6,8 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -220,6 +223,73 @@ std::string DocumentedTable() {
   const size_t to = doc.find(end);
   if (from == std::string::npos || to == std::string::npos || to < from) return "";
   return doc.substr(from + begin.size(), to - from - begin.size());
+}
+
+// A config file setting the dotted `key` to `value` (a JSON number), with
+// the settings a relation ties it to moved along, so that only the range of
+// `key` is tested.
+std::string ConfigSetting(const std::string& key, const std::string& value) {
+  const std::map<std::string, std::string> companions = {
+      // A burst is checked against 1 only while its rate is not 0.
+      {"rate_limits.requests_burst", "\"requests_per_second\": 0"},
+      {"rate_limits.stream_messages_burst", "\"stream_messages_per_second\": 0"},
+      // All streams' image memory holds at least one session's.
+      {"limits.max_session_image_bytes", "\"max_image_memory_bytes\": 1099511627776"},
+      {"limits.max_image_memory_bytes", "\"max_session_image_bytes\": 1"},
+      // The drift rate's gain stays below the heading's.
+      {"docking.drift_gain", "\"heading_fix_gain\": 1"},
+  };
+  const size_t dot = key.find('.');
+  std::string inner = "\"" + key.substr(dot + 1) + "\": " + value;
+  if (auto it = companions.find(key); it != companions.end()) inner += ", " + it->second;
+  if (dot == std::string::npos) return "{\"" + key + "\": " + value + "}";
+  return "{\"" + key.substr(0, dot) + "\": {" + inner + "}}";
+}
+
+TEST(ServerOptionsTableTest, EveryDocumentedRangeIsTheOneEnforced) {
+  // Read from the documentation (the users' contract), not the table: each
+  // closed bound is accepted, the values just outside the range are errors
+  // naming the key.
+  std::stringstream rows(DocumentedTable());
+  int checked = 0;
+  for (std::string line; std::getline(rows, line);) {
+    std::vector<std::string> cells;
+    std::stringstream split(line);
+    for (std::string cell; std::getline(split, cell, '|');) cells.push_back(cell);
+    if (cells.size() < 5 || cells[1].find('`') == std::string::npos) continue;
+    const std::string key =
+        cells[1].substr(cells[1].find('`') + 1, cells[1].rfind('`') - cells[1].find('`') - 1);
+    const std::string range = cells[4];
+    double min = 0.0, max = 0.0;
+    char open = 0, close = 0;
+    std::vector<std::pair<double, bool>> probes;  // value, accepted
+    if (std::sscanf(range.c_str(), " %c%lf, %lf%c", &open, &min, &max, &close) == 4 &&
+        (open == '[' || open == '(')) {
+      const double step = std::max(1.0, std::abs(max - min) * 1e-3);
+      probes = {{open == '[' ? min : min + step * 1e-3, true},
+                {close == ']' ? max : max - step * 1e-3, true},
+                {open == '[' ? min - step : min, false},
+                {close == ']' ? max + step : max, false}};
+    } else if (std::sscanf(range.c_str(), " >= %lf", &min) == 1) {
+      probes = {{min, true}, {min - 1.0, false}};
+    } else if (std::sscanf(range.c_str(), " > %lf", &min) == 1) {
+      probes = {{min + 0.5, true}, {min, false}};
+    } else {
+      continue;
+    }
+    ++checked;
+    for (const auto& [value, accepted] : probes) {
+      char text[64];
+      std::snprintf(text, sizeof(text), "%.17g", value);
+      const std::string message = ConfigMessage(ConfigSetting(key, text));
+      if (accepted)
+        EXPECT_EQ(message, "ok") << key << " = " << text << " (range " << range << ")";
+      else
+        EXPECT_NE(message.find("typed.json: " + key + ": "), std::string::npos)
+            << key << " = " << text << " (range " << range << "): " << message;
+    }
+  }
+  EXPECT_GE(checked, 45);
 }
 
 TEST(ServerOptionsTableTest, OperationsDocShowsTheTable) {
