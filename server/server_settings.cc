@@ -853,11 +853,4 @@ std::vector<std::string> ServerConfigKeys() {
   return keys;
 }
 
-std::string ServerConfigDefault(const std::string& key) {
-  for (const Setting& s : kSettings) {
-    if (key == s.key.path) return DefaultText(s);
-  }
-  return "";
-}
-
 }  // namespace palletdock::server

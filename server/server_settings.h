@@ -56,10 +56,6 @@ std::string ServerConfigTable();
 // order.
 std::vector<std::string> ServerConfigKeys();
 
-// The default of config key `key` as --help shows it ("100", "4 per
-// worker"); "" for none or an unknown key.
-std::string ServerConfigDefault(const std::string& key);
-
 }  // namespace palletdock::server
 
 #endif  // PALLETDOCK_SERVER_SERVER_SETTINGS_H_
