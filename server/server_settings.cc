@@ -590,19 +590,25 @@ std::string PlainText(const std::string& markdown) {
   return out;
 }
 
-// The help of `s` with its range: "threads doing ..., in [0, 256]".
-std::string HelpWithRange(const Setting& s) {
-  std::string help = PlainText(s.help);
+// The help of `s` as --help shows it, its range, unit and default in one
+// note: "threads doing localizations and plans (in [0, 256]; default 0: one
+// per core)".
+std::string HelpText(const Setting& s) {
+  std::vector<std::string> notes;
   if (IsNumeric(s) && !s.range.unbounded())
-    help += ", " + s.range.Text(s.unit);
+    notes.push_back(s.range.Text(s.unit));
   else if (IsNumeric(s) && *s.unit != '\0')
-    help += " (" + std::string(s.unit) + ")";
-  return help;
+    notes.push_back(s.unit);
+  if (const std::string d = DefaultText(s); !d.empty()) {
+    const std::string note = cli::DefaultNote(d);  // " (default 10)"
+    notes.push_back(note.substr(2, note.size() - 3));
+  }
+  std::string help = PlainText(s.help);
+  for (size_t i = 0; i < notes.size(); ++i) help += (i == 0 ? " (" : "; ") + notes[i];
+  return notes.empty() ? help : help + ")";
 }
 
-cli::Flag FlagOf(const Setting& s) {
-  return {s.flag, s.value_name, HelpWithRange(s), DefaultText(s)};
-}
+cli::Flag FlagOf(const Setting& s) { return {s.flag, s.value_name, HelpText(s)}; }
 
 const Setting* SettingOfFlag(const std::string& flag) {
   for (const Setting& s : kSettings) {
@@ -813,8 +819,7 @@ std::string ServerUsage() {
     if (*s.key.path == '\0') continue;
     std::string line = std::string("  ") + s.key.path;
     line += std::string(std::max<int>(2, kColumn - static_cast<int>(line.size())), ' ');
-    std::string help = *s.flag != '\0' ? std::string("as --") + s.flag : HelpWithRange(s);
-    if (*s.flag == '\0' && !DefaultText(s).empty()) help += cli::DefaultNote(DefaultText(s));
+    const std::string help = *s.flag != '\0' ? std::string("as --") + s.flag : HelpText(s);
     usage += line + cli::Wrap(help, static_cast<int>(line.size()), kColumn, 92) + "\n";
   }
   return usage + kExample;

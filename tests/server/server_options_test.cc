@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -123,11 +124,19 @@ TEST(ServerOptionsTableTest, BadFlagsAreNamed) {
 }
 
 TEST(ServerOptionsTableTest, HelpShowsTheDefaultsOfServerOptions) {
-  const std::string usage = ServerUsage();
+  // --help's lines wrapped back into one.
+  std::string usage;
+  for (const char c : ServerUsage()) {
+    const bool space = std::isspace(static_cast<unsigned char>(c));
+    if (!space || (!usage.empty() && usage.back() != ' ')) usage += space ? ' ' : c;
+  }
   EXPECT_NE(usage.find("--listen HOST:PORT"), std::string::npos);
   EXPECT_NE(usage.find("(default 127.0.0.1:50051)"), std::string::npos);
-  EXPECT_NE(usage.find("(default 16777216)"), std::string::npos);  // limits.max_message_bytes
-  EXPECT_NE(usage.find("(default 0.45)"), std::string::npos);      // docking.lookahead
+  // limits.max_message_bytes, docking.lookahead, --workers: range, unit and
+  // default.
+  EXPECT_NE(usage.find("(in [1024, 1073741824] bytes; default 16777216)"), std::string::npos);
+  EXPECT_NE(usage.find("(> 0 m; default 0.45)"), std::string::npos);
+  EXPECT_NE(usage.find("(in [0, 256]; default 0: one per core)"), std::string::npos);
 }
 
 // The message of parsing `args`, "ok" when they parse.
