@@ -142,6 +142,23 @@ void Localization(Json& j, const LocalizationView& l) {
   j.Bool(l.initial);
   j.Key("accepted");
   j.Bool(l.accepted);
+  j.Key("verdict");
+  j.String(l.verdict);
+  j.Key("entry_face");
+  j.String(l.entry_face);
+  j.Key("obstruction");
+  if (l.obstruction) {
+    j.Open('{');
+    j.Key("distance");
+    j.Number(l.obstruction->distance, 3);
+    j.Key("width");
+    j.Number(l.obstruction->width, 3);
+    j.Key("lateral");
+    j.Number(l.obstruction->lateral, 3);
+    j.Close('}');
+  } else {
+    j.Null();
+  }
   j.Key("reason");
   j.String(l.reason);
   j.Key("match_ratio");

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <utility>
 
+#include "core/localize/localize_verdict.h"
 #include "core/localize/point_filter.h"
+#include "core/model/entry_face.h"
 #include "proto/convert/docking_adapter.h"
 
 namespace palletdock::server {
@@ -124,6 +126,13 @@ void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
   } else {
     const LocalizeResult& r = *result;
     l.accepted = r.accepted && !r.pallets.empty();
+    // As the Localize RPC reports it (ResultToProto): pickable exactly when
+    // a pallet was accepted.
+    const LocalizeVerdict verdict = l.accepted ? LocalizeVerdict::kPickable
+                                    : r.verdict == LocalizeVerdict::kPickable
+                                        ? LocalizeVerdict::kNothingFound
+                                        : r.verdict;
+    l.verdict = std::string(LocalizeVerdictName(verdict));
     l.reason = r.reason;
     l.vision = FilterUseName(r.diagnostics.filter_use);
     l.vision_fallback_reason = r.diagnostics.filter_fallback_reason;
@@ -131,12 +140,15 @@ void SessionTrace::Localized(bool initial, const LocalizeRequest& request,
     l.points_in_region = r.diagnostics.points_in_region;
     if (l.accepted) {
       l.pose = r.pallets.front().pose;
+      l.entry_face = std::string(EntryFaceName(r.pallets.front().entry_face));
       l.match_ratio = r.pallets.front().match_ratio;
       deviation = r.pallets.front().deviation;
       l.ellipse =
           PositionEllipse(r.pallets.front().covariance.topLeftCorner<2, 2>(), kEllipseSigmas);
     } else if (r.best_rejected) {
       l.pose = r.best_rejected->pose;
+      l.entry_face = std::string(EntryFaceName(r.best_rejected->entry_face));
+      l.obstruction = r.best_rejected->obstruction;
       l.match_ratio = r.best_rejected->match_ratio;
       deviation = r.best_rejected->deviation;
       if (l.reason.empty()) l.reason = r.best_rejected->reason;

@@ -11,6 +11,7 @@
 
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer.h"
 #include "core/model/model_deviation.h"
 #include "core/model/model_outline.h"
@@ -35,6 +36,13 @@ struct LocalizationView {
   double time = 0.0;  // s since the Unix epoch, when its answer came
   bool initial = false;
   bool accepted = false;
+  // The localizer's verdict (LocalizeVerdictName: "pickable", "blocked",
+  // "no_entry_in_view", "nothing_found"); "" when it gave no answer (reason
+  // says why).
+  std::string verdict;
+  std::string entry_face;  // of `pose` ("short", "long"); "" without one
+  // With "blocked": what stands in the approach corridor, in the entry frame.
+  std::optional<ApproachObstruction> obstruction;
   std::string reason;        // why not accepted
   double match_ratio = 0.0;  // of the pallet drawn (the best rejected when not accepted)
   std::string vision;        // "off", "applied" or "fallback"
@@ -55,14 +63,14 @@ struct LocalizationView {
 struct TruckView {
   std::string truck_id;
   std::string model;
-  bool camera = false;   // the truck streams images (vision filter)
-  std::string state;     // "localizing", "following", "final_approach", "docked", "aborted"
-  std::string cause;     // why it ended (DockEndCauseName), "" before
-  std::string reason;    // of the last state change
-  bool parked = false;   // its stream broke; kept for a resume
-  bool ended = false;    // over for good (kept for a while for the page)
+  bool camera = false;    // the truck streams images (vision filter)
+  std::string state;      // "localizing", "following", "final_approach", "docked", "aborted"
+  std::string cause;      // why it ended (DockEndCauseName), "" before
+  std::string reason;     // of the last state change
+  bool parked = false;    // its stream broke; kept for a resume
+  bool ended = false;     // over for good (kept for a while for the page)
   std::string ended_why;  // why the server dropped it ("" when it ended by itself)
-  double started = 0.0;  // s since the Unix epoch
+  double started = 0.0;   // s since the Unix epoch
   double updated = 0.0;
   // The estimate of the last command (odometry frame), with its speed and
   // following errors.

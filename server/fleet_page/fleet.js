@@ -142,7 +142,7 @@ const OUTCOME_WORDS = {
   docking: 'driving to the pallet',
   parked: 'link to the truck lost: waiting for it to reconnect',
   docked: 'docked: the forks are in',
-  pallet_not_found: 'aborted: no pallet found where it was expected',
+  pallet_not_found: 'aborted: no pickable pallet where it was expected',
   no_docking_goal: 'aborted: the pallet cannot be entered from where it stands',
   no_path: 'aborted: no drivable path to the pallet',
   controller_failed: 'aborted: the steering could not follow the path',
@@ -158,14 +158,27 @@ const OUTCOME_WORDS = {
 const GOOD_OUTCOMES = new Set(['docked']);
 const LIVE_OUTCOMES = new Set(['localizing', 'docking', 'parked']);
 
-// The localizer's verdict on the last localization (LocalizeVerdict), when
-// fleet.json carries one.
+// The localizer's verdict on the last localization (last_localization.verdict,
+// docs/api.md) in plain words; an unknown code is shown as it is.
 const VERDICT_WORDS = {
-  pickable: 'pallet pickable',
+  pickable: 'pallet pickable: its fork openings are in view and free',
   blocked: 'pallet blocked: something stands in front of its fork openings',
   no_entry_in_view: 'pallet seen, but no fork entry faces the truck',
   nothing_found: 'no pallet in view',
 };
+
+// "blocked" with what stands in the way: how far before the openings, how
+// wide, and to which side as the truck approaches (entry frame y: left).
+function verdictWords(l) {
+  if (!l || !l.verdict) return '';
+  const words = VERDICT_WORDS[l.verdict] || l.verdict;
+  const o = l.obstruction;
+  if (l.verdict !== 'blocked' || !o) return words;
+  const side = Math.abs(o.lateral) < 0.05 ? 'in the middle'
+      : `${fmt(Math.abs(o.lateral), 2, 'm')} ${o.lateral > 0 ? 'left' : 'right'} of the middle`;
+  return `pallet blocked: something ${fmt(o.width, 2, 'm')} wide stands ` +
+         `${fmt(o.distance, 2, 'm')} before its fork openings, ${side}`;
+}
 
 // The RPCs of the rates tile in words.
 const RPC_WORDS = {
@@ -195,10 +208,9 @@ function truckCard(t, now) {
   card.append(el('p', {class: 'outcome' + (good ? ' good' : live ? '' : ' bad')},
                  OUTCOME_WORDS[outcome] || outcome));
   const l = t.last_localization;
-  // The place for the localizer's verdict (empty, so hidden, until
-  // fleet.json carries last_localization.verdict).
-  const verdict = l && l.verdict ? (VERDICT_WORDS[l.verdict] || l.verdict) : '';
-  card.append(el('p', {class: 'verdict', 'data-verdict': (l && l.verdict) || ''}, verdict));
+  // What the localizer made of the last scan (empty, so hidden, before one).
+  card.append(el('p', {class: 'verdict' + (l && l.verdict && l.verdict !== 'pickable' ? ' bad' : ''),
+                       'data-verdict': (l && l.verdict) || ''}, verdictWords(l)));
   const facts = [
     ['speed', fmt(t.speed, 2, 'm/s')], ['path left', fmt(t.remaining, 2, 'm')],
     ['lateral error', fmt(t.lateral_error * 100, 1, 'cm')],

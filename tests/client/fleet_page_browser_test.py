@@ -38,6 +38,26 @@ TRUCK = "fleet-browser-1"
 TRUE_PALLET = (3.0, 0.4, 0.15)
 
 
+def in_entry_frame(x, y):
+    """A point of the truck's start frame in the true pallet's entry frame
+    (x into the pallet, y to the left as the truck approaches)."""
+    px, py, theta = TRUE_PALLET
+    dx, dy = x - px, y - py
+    return (math.cos(theta) * dx + math.sin(theta) * dy,
+            -math.sin(theta) * dx + math.cos(theta) * dy)
+
+
+# A 0.2 m square box (x, y, theta, size_x, size_y) turned as the pallet is,
+# 0.8 m before the entry face and 0.45 m to its right: inside the truck-wide
+# approach corridor (docs/method.md), outside the truck's view of the face.
+BLOCKING_BOX = (2.276, -0.165, 0.15, 0.2, 0.2)
+_centre = in_entry_frame(*BLOCKING_BOX[:2])
+# Its extent in the entry frame: nearest and farthest distance before the
+# face, rightmost and leftmost lateral offset.
+BLOCKING_BOX_IN_ENTRY_FRAME = (-_centre[0] - 0.1, -_centre[0] + 0.1, _centre[1] - 0.1,
+                               _centre[1] + 0.1)
+
+
 def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -178,6 +198,8 @@ return {
   speed: by((c) => fact(c, 'speed')),
   why: by((c) => (c.querySelector('details.why') || {textContent: ''}).textContent),
   verdict_slots: document.querySelectorAll('article.truck p.verdict').length,
+  verdicts: by((c) => [c.querySelector('p.verdict').dataset.verdict,
+                       c.querySelector('p.verdict').textContent]),
   count_docking: document.getElementById('count-docking').textContent,
   count_docked: document.getElementById('count-docked').textContent,
   count_aborted: document.getElementById('count-aborted').textContent,
@@ -285,8 +307,9 @@ class FleetPageBrowserTest(unittest.TestCase):
                                  ("state", "final_approach"), ("state", "docked")])
 
     def test_mixed_fleet_in_plain_words(self):
-        """A docking truck, one aborted (a box stands before its pallet's fork
-        openings) and one docked: the page names each outcome in plain words,
+        """A docking truck, one aborted (a box stands in the corridor before its
+        pallet's fork openings: the verdict is "blocked") and one docked: the
+        page names each outcome and each verdict in plain words,
         counts them, shows the ended ones standing, and is photographed for
         the docs (docs/images/fleet-page.png is this test's screenshot)."""
         server = Server()
@@ -299,8 +322,10 @@ class FleetPageBrowserTest(unittest.TestCase):
             self.assertTrue(browser.js("return document.getElementById('legend').open"),
                             "the legend is open")
             ended = {
-                # The box hides the rows behind the front face: not a pallet.
-                "blocked-1": ["--box", "2.55,0.4,0,0.25,0.9"],
+                # A 0.2 m box in the corridor the truck needs, 0.7-0.9 m before
+                # the openings, clear of the truck's view of the pallet:
+                # a pallet is there, but blocked.
+                "blocked-1": ["--box", ",".join(map(str, BLOCKING_BOX))],
                 "done-1": ["--pallet", "2.8,-0.3,-0.1"],
             }
             for truck, flags in ended.items():
@@ -315,7 +340,24 @@ class FleetPageBrowserTest(unittest.TestCase):
                 and c["trajectory"] else None)(browser.js(CARD, "live-1")), 60)
             page = browser.js(MIXED)
             self.assertEqual(page["outcomes"]["blocked-1"],
-                             ["pallet_not_found", "aborted: no pallet found where it was expected"],
+                             ["pallet_not_found", "aborted: no pickable pallet where it was expected"],
+                             page)
+            # The verdict in words: blocked, not "no pallet", with what stands
+            # where, against the box's placement.
+            verdict, words = page["verdicts"]["blocked-1"]
+            self.assertEqual(verdict, "blocked", page)
+            near, far, right, left = BLOCKING_BOX_IN_ENTRY_FRAME
+            match = re.fullmatch(r"pallet blocked: something (\d+\.\d\d) m wide stands "
+                                 r"(\d+\.\d\d) m before its fork openings, (\d+\.\d\d) m "
+                                 r"right of the middle", words)
+            self.assertTrue(match, words)
+            width, distance, offset = map(float, match.groups())
+            self.assertTrue(0.1 <= width <= 0.3, words)
+            self.assertTrue(near - 0.03 <= distance <= far + 0.03, words)
+            self.assertTrue(-left <= offset <= -right, words)
+            self.assertEqual(page["verdicts"]["done-1"][0], "pickable", page)
+            self.assertEqual(page["verdicts"]["live-1"],
+                             ["pickable", "pallet pickable: its fork openings are in view and free"],
                              page)
             self.assertEqual(page["outcomes"]["done-1"], ["docked", "docked: the forks are in"],
                              page)
@@ -332,6 +374,14 @@ class FleetPageBrowserTest(unittest.TestCase):
             fleet = json.loads(http_get(server.http + "/fleet.json")[2])
             by_id = {t["truck_id"]: t for t in fleet["trucks"]}
             self.assertEqual(by_id["blocked-1"]["speed"], 0.0)
+            blocked = by_id["blocked-1"]["last_localization"]
+            self.assertEqual((blocked["verdict"], blocked["accepted"], blocked["entry_face"]),
+                             ("blocked", False, "short"), blocked)
+            self.assertTrue(near - 0.03 <= blocked["obstruction"]["distance"] <= far + 0.03,
+                            blocked["obstruction"])
+            self.assertTrue(right <= blocked["obstruction"]["lateral"] <= left,
+                            blocked["obstruction"])
+            self.assertEqual(by_id["done-1"]["last_localization"]["obstruction"], None)
             self.assertEqual(fleet["dockings"]["docked"], 1)
             self.assertEqual(fleet["dockings"]["aborted"], 1)
             if ARTEFACTS:

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <memory>
 
-#include "server/metrics_sink.h"
 #include "core/model/builtin_models.h"
 #include "server/dock_session_slot.h"
 #include "server/fleet_outcome.h"
 #include "server/fleet_snapshot.h"
+#include "server/metrics_sink.h"
 #include "server/session_registry.h"
 
 namespace palletdock::server {
@@ -98,6 +98,42 @@ TEST(SessionTraceTest, DrawsTheFitAsLocalizePlotDoes) {
   const PalletBlock& b = euro.blocks()[0];
   const Eigen::Vector2d corner = pallet.pose.Transform({b.x - 0.5 * b.depth, b.y - 0.5 * b.width});
   EXPECT_NEAR((l.outline[0][0] - corner).norm(), 0.0, 1e-12);
+}
+
+// The verdict goes to the page as the Localize RPC reports it, with what
+// blocks the corridor; a failed localization has none.
+TEST(SessionTraceTest, CarriesTheVerdictAndTheObstruction) {
+  SessionTrace trace("t1", "euro", false, Euro());
+  LocalizeResult blocked;
+  blocked.verdict = LocalizeVerdict::kBlocked;
+  RejectedCandidate candidate;
+  candidate.pose = {2.0, 0.5, 0.3};
+  candidate.entry_face = EntryFace::kLong;
+  candidate.code = RejectionCode::kApproachBlocked;
+  candidate.obstruction = ApproachObstruction{0.8, 0.2, -0.45};
+  blocked.best_rejected = candidate;
+  LocalizeRequest request;
+  request.scans = {LaserScan{}};
+  trace.Localized(true, request, blocked);
+  LocalizationView l = *trace.View().last_localization;
+  EXPECT_EQ(l.verdict, "blocked");
+  EXPECT_EQ(l.entry_face, "long");
+  ASSERT_TRUE(l.obstruction);
+  EXPECT_DOUBLE_EQ(l.obstruction->distance, 0.8);
+  FleetSnapshot snapshot;
+  snapshot.trucks = {trace.View()};
+  const std::string json = FleetJson(snapshot);
+  EXPECT_NE(json.find(R"("verdict":"blocked","entry_face":"long",)"
+                      R"("obstruction":{"distance":0.800,"width":0.200,"lateral":-0.450})"),
+            std::string::npos)
+      << json;
+
+  trace.Localized(false, request, Status::Internal("vision: no image"));
+  l = *trace.View().last_localization;
+  EXPECT_EQ(l.verdict, "");
+  EXPECT_FALSE(l.obstruction);
+  snapshot.trucks = {trace.View()};
+  EXPECT_NE(FleetJson(snapshot).find(R"("obstruction":null)"), std::string::npos);
 }
 
 TEST(SessionTraceTest, RegistryListsLiveThenEndedTrucksEachOnce) {
