@@ -591,8 +591,8 @@ class DockHandler::Stream {
                                 {"cause", DockEndCauseName(change->cause)},
                                 {"reason", change->reason}});
     }
+    if (slot_->trace) slot_->trace->Record(events_);
     events_.clear();
-    if (slot_->trace) slot_->trace->Record(out_);
     for (v1::DockResponse& response : out_) {
       if (writable_ && !stream_->Write(response)) writable_ = false;
       if (writable_) {

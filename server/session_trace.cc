@@ -1,13 +1,14 @@
 #include "server/session_trace.h"
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <utility>
+#include <variant>
 
 #include "core/localize/localize_verdict.h"
 #include "core/localize/point_filter.h"
 #include "core/model/entry_face.h"
-#include "proto/convert/docking_adapter.h"
 
 namespace palletdock::server {
 namespace {
@@ -17,6 +18,8 @@ namespace {
 constexpr double kMinTrajectoryStep = 0.01;  // m
 // docs/api.md: "the 3-sigma position ellipse" (localize --plot draws the same).
 constexpr double kEllipseSigmas = 3.0;
+// The path's sample spacing, as DockResponse.path has it (docs/api.md).
+constexpr double kPathSampleStep = 0.05;  // m
 
 // Every `stride`-th element of `points`, so that at most `cap` remain
 // (the last one always kept).
@@ -65,52 +68,59 @@ void SessionTrace::AddEvent(const std::string& kind, const std::string& detail) 
   view_.events.push_back({view_.updated, truck_id_, kind, view_.state, detail});
 }
 
-void SessionTrace::Record(const std::vector<v1::DockResponse>& responses) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const v1::DockResponse& response : responses) {
-    if (response.has_state()) {
-      const std::optional<DockingState> code = DockStateFromProto(response.state().state());
-      if (!code) continue;
-      const std::string state = DockingStateName(*code);
-      const std::string& reason = response.state().reason();
-      const v1::DockEndCause cause = response.state().cause();
-      // A state repeated without an end (a resumed stream's) is no event.
-      if (state == view_.state && cause == v1::DOCK_END_CAUSE_UNSPECIFIED) continue;
-      view_.state = state;
-      view_.cause = DockEndCauseName(DockEndCauseFromProto(cause));
-      view_.reason = reason;
-      // Docked or aborted, the truck stands: the last command's speed is
-      // not what it does now.
-      if (state == "docked" || state == "aborted") view_.speed = 0.0;
-      AddEvent("state", reason);
-    } else if (response.has_path()) {
-      std::vector<Eigen::Vector2d> path;
-      for (const v1::PathSample& s : response.path().samples()) path.emplace_back(s.x(), s.y());
-      view_.path = Thinned(path, kMaxPathPoints);
-    } else if (response.has_command()) {
-      const v1::DockCommand& c = response.command();
-      const Pose2d estimate{c.estimate().x(), c.estimate().y(), c.estimate().theta()};
-      view_.estimate = estimate;
-      view_.speed = view_.state == "docked" || view_.state == "aborted" ? 0.0 : c.speed();
-      view_.remaining = c.remaining();
-      view_.lateral_error = c.lateral_error();
-      if (commands_++ % trajectory_stride_ != 0) continue;
-      std::vector<Eigen::Vector2d>& t = view_.trajectory;
-      if (!t.empty() && (t.back() - estimate.Translation()).norm() < kMinTrajectoryStep) continue;
-      if (t.size() >= kMaxTrajectoryPoints) {  // keep the whole drive, at half the density
-        std::vector<Eigen::Vector2d> half;
-        for (size_t i = 0; i < t.size(); i += 2) half.push_back(t[i]);
-        t.swap(half);
-        trajectory_stride_ *= 2;
-      }
-      t.push_back(estimate.Translation());
-    } else if (response.has_localization()) {
-      const v1::Pose2D& p = response.localization().pallet_in_odometry();
-      if (!response.localization().has_pallet_in_odometry()) continue;
-      view_.pallet = Pose2d{p.x(), p.y(), p.theta()};
-      view_.pallet_outline = ModelOutline(*model_, *view_.pallet);
-    }
+void SessionTrace::OnEvent(const DockingStateChange& change) {
+  // A state repeated without an end (a resumed stream's) is no event.
+  if (change.state == state_ && change.cause == DockEndCause::kNone) return;
+  state_ = change.state;
+  view_.state = DockingStateName(change.state);
+  view_.cause = DockEndCauseName(change.cause);
+  view_.reason = change.reason;
+  // Docked or aborted, the truck stands: the last command's speed is not
+  // what it does now.
+  if (IsFinal(state_)) view_.speed = 0.0;
+  AddEvent("state", change.reason);
+}
+
+void SessionTrace::OnEvent(const DockingLocalization& localization) {
+  if (!localization.pallet_in_odometry) return;
+  view_.pallet = *localization.pallet_in_odometry;
+  view_.pallet_outline = ModelOutline(*model_, *view_.pallet);
+}
+
+void SessionTrace::OnEvent(const DockingPathAnnouncement& announcement) {
+  if (!announcement.path) return;
+  const Path& path = announcement.path->path;
+  // Sampled as the truck is sent it (every 5 cm), but never more points
+  // than the drawing keeps.
+  const double step =
+      std::max(kPathSampleStep, path.Length() / static_cast<double>(kMaxPathPoints - 1));
+  std::vector<Eigen::Vector2d> points;
+  for (const PathSample& sample : path.Sample(step))
+    points.emplace_back(sample.posture.x, sample.posture.y);
+  view_.path = Thinned(points, kMaxPathPoints);
+}
+
+void SessionTrace::OnEvent(const DockingCommand& command) {
+  const Eigen::Vector2d position(command.estimate.x, command.estimate.y);
+  view_.estimate = command.estimate.pose();
+  view_.speed = IsFinal(state_) ? 0.0 : command.speed;
+  view_.remaining = command.remaining;
+  view_.lateral_error = command.lateral_error;
+  if (commands_++ % trajectory_stride_ != 0) return;
+  std::vector<Eigen::Vector2d>& t = view_.trajectory;
+  if (!t.empty() && (t.back() - position).norm() < kMinTrajectoryStep) return;
+  if (t.size() >= kMaxTrajectoryPoints) {  // keep the whole drive, at half the density
+    std::vector<Eigen::Vector2d> half;
+    for (size_t i = 0; i < t.size(); i += 2) half.push_back(t[i]);
+    t.swap(half);
+    trajectory_stride_ *= 2;
   }
+  t.push_back(position);
+}
+
+void SessionTrace::Record(const std::vector<DockingEvent>& events) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const DockingEvent& event : events) std::visit([this](const auto& e) { OnEvent(e); }, event);
 }
 
 void SessionTrace::Localized(bool initial, const LocalizeRequest& request,

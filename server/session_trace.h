@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/docking/docking_events.h"
 #include "core/geometry/pose2d.h"
 #include "core/localize/localize_verdict.h"
 #include "core/localize/localizer.h"
@@ -17,7 +18,6 @@
 #include "core/model/model_outline.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/laser_scan.h"
-#include "palletdock/v1/palletdock_service.pb.h"
 
 namespace palletdock::server {
 
@@ -89,8 +89,8 @@ struct TruckView {
 };
 
 // What one docking has done, kept for the fleet page beside the session.
-// The session's stream thread records its outputs here (the responses it
-// sends, the localizations it gets back); the page's threads copy a
+// The session's stream thread records its events here (the core's
+// DockingEvents, the localizations it gets back); the page's threads copy a
 // TruckView. Both hold only this trace's own lock, for a bounded copy, so a
 // page never waits on, or slows, the session (which stays single-threaded,
 // see DockSessionSlot). Every list is capped, so a page costs the same
@@ -107,9 +107,10 @@ class SessionTrace {
   SessionTrace(std::string truck_id, std::string model, bool camera,
                std::shared_ptr<const PalletModel> pallet_model);
 
-  // The responses the session produced (state changes, paths, commands,
-  // localization reports), in order.
-  void Record(const std::vector<v1::DockResponse>& responses);
+  // The session's events (state changes, paths, commands, localizations),
+  // in order, as the core reports them: the trace reads the codes and
+  // poses, never the protos they are written to.
+  void Record(const std::vector<DockingEvent>& events);
   // A localization answer of the session (`initial`: the first fit, on the
   // averaged scans of the standing truck), before the session applies it.
   void Localized(bool initial, const LocalizeRequest& request,
@@ -125,6 +126,11 @@ class SessionTrace {
 
  private:
   void AddEvent(const std::string& kind, const std::string& detail);  // mutex_ held
+  // One event of Record (mutex_ held).
+  void OnEvent(const DockingStateChange& change);
+  void OnEvent(const DockingLocalization& localization);
+  void OnEvent(const DockingPathAnnouncement& announcement);
+  void OnEvent(const DockingCommand& command);
   // Fills the drawing of view->last_localization from the raw answer (the
   // page's thread, outside the lock).
   void Draw(const LaserScan& scan, const ModelDeviation& deviation, TruckView* view) const;
@@ -133,6 +139,7 @@ class SessionTrace {
   const std::shared_ptr<const PalletModel> model_;
   mutable std::mutex mutex_;
   TruckView view_;
+  DockingState state_ = DockingState::kLocalizing;  // view_.state's code
   // The last localization's scan and the fit's deviation: drawn only when a
   // page asks (View), so that the session's thread only copies them.
   LaserScan last_scan_;

@@ -8,11 +8,11 @@
 #include <memory>
 #include <vector>
 
-#include "server/metrics_sink.h"
 #include "core/model/builtin_models.h"
 #include "server/dock_session_slot.h"
 #include "server/fleet_page.h"
 #include "server/fleet_snapshot.h"
+#include "server/metrics_sink.h"
 #include "server/prometheus_metrics.h"
 #include "server/session_registry.h"
 #include "server/session_trace.h"
@@ -52,34 +52,26 @@ StatusOr<LocalizeResult> Result() {
   return result;
 }
 
-v1::DockResponse Command(int i) {
-  v1::DockResponse response;
-  v1::DockCommand* c = response.mutable_command();
-  c->set_sequence(i);
-  c->set_speed(0.3);
-  c->mutable_estimate()->set_x(0.006 * i);
-  c->mutable_estimate()->set_y(0.001 * i);
-  return response;
+DockingCommand Command(int i) {
+  DockingCommand c;
+  c.sequence = i;
+  c.speed = 0.3;
+  c.estimate.x = 0.006 * i;
+  c.estimate.y = 0.001 * i;
+  return c;
 }
 
 // A trace as a docking of about 30 s leaves it: a path, 1500 commands, a
 // localization, a few state changes.
 std::shared_ptr<SessionTrace> FullTrace(const std::string& truck) {
   auto trace = std::make_shared<SessionTrace>(truck, "euro", false, Euro());
-  std::vector<v1::DockResponse> out(1);
-  v1::Path* path = out[0].mutable_path();
-  for (int i = 0; i < 60; ++i) {
-    v1::PathSample* s = path->add_samples();
-    s->set_s(0.05 * i);
-    s->set_x(0.05 * i);
-  }
-  trace->Record(out);
+  auto path = std::make_shared<DockingPath>();
+  path->id = 1;
+  path->path = Path(Posture{}, {CurvatureSegment{0.0, 0.0, 0.0, 0.0, 3.0}});
+  trace->Record({DockingPathAnnouncement{path}});
   for (int i = 0; i < 1500; ++i) trace->Record({Command(i)});
-  for (v1::DockState state : {v1::DOCK_STATE_FOLLOWING, v1::DOCK_STATE_FINAL_APPROACH}) {
-    out.assign(1, {});
-    out[0].mutable_state()->set_state(state);
-    trace->Record(out);
-  }
+  for (DockingState state : {DockingState::kFollowing, DockingState::kFinalApproach})
+    trace->Record({DockingStateChange{state, DockEndCause::kNone, "", 0.0}});
   trace->Localized(false, Request(), Result());
   return trace;
 }
@@ -109,10 +101,22 @@ BENCHMARK(BM_FleetJson)->Arg(1)->Arg(50)->Unit(benchmark::kMillisecond)->Measure
 // The stream thread's cost per command (one per odometry update, 50 Hz).
 void BM_TraceRecordCommand(benchmark::State& state) {
   SessionTrace trace("t", "euro", false, Euro());
-  const std::vector<v1::DockResponse> out = {Command(1)};
+  const std::vector<DockingEvent> out = {Command(1)};
   for (auto _ : state) trace.Record(out);
 }
 BENCHMARK(BM_TraceRecordCommand);
+
+// ... per path announced (the first plan and each re-plan: the trace samples
+// the core's path itself) ...
+void BM_TraceRecordPath(benchmark::State& state) {
+  SessionTrace trace("t", "euro", false, Euro());
+  auto path = std::make_shared<DockingPath>();
+  path->id = 1;
+  path->path = Path(Posture{}, {CurvatureSegment::FromKnotCurvatures(0.0, 0.3, -0.2, 0.0, 3.0)});
+  const std::vector<DockingEvent> out = {DockingPathAnnouncement{path}};
+  for (auto _ : state) trace.Record(out);
+}
+BENCHMARK(BM_TraceRecordPath);
 
 // ... and per localization (re-localizations every 0.1 to 0.5 s).
 void BM_TraceLocalized(benchmark::State& state) {

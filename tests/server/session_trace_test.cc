@@ -21,29 +21,34 @@ std::shared_ptr<const PalletModel> Euro() {
   return std::make_shared<const PalletModel>(*BuiltinModel("euro"));
 }
 
-v1::DockResponse Command(double x) {
-  v1::DockResponse r;
-  r.mutable_command()->mutable_estimate()->set_x(x);
-  r.mutable_command()->set_speed(0.25);
-  r.mutable_command()->set_remaining(10.0 - x);
-  return r;
+DockingCommand Command(double x) {
+  DockingCommand c;
+  c.estimate.x = x;
+  c.speed = 0.25;
+  c.remaining = 10.0 - x;
+  return c;
 }
 
-v1::DockResponse State(v1::DockState state, const std::string& reason) {
-  v1::DockResponse r;
-  r.mutable_state()->set_state(state);
-  r.mutable_state()->set_reason(reason);
-  return r;
+DockingStateChange State(DockingState state, const std::string& reason,
+                         DockEndCause cause = DockEndCause::kNone) {
+  return {state, cause, reason, 0.0};
+}
+
+// A straight path of `length` metres along x.
+DockingPathAnnouncement StraightPath(double length) {
+  auto path = std::make_shared<DockingPath>();
+  path->id = 1;
+  path->path = Path(Posture{}, {CurvatureSegment{0.0, 0.0, 0.0, 0.0, length}});
+  return {path};
 }
 
 TEST(SessionTraceTest, ListsStayBoundedOverALongDocking) {
   SessionTrace trace("t1", "euro", false, Euro());
   for (int i = 0; i <= 20000; ++i) trace.Record({Command(0.01 * i)});
   for (int i = 0; i < 40; ++i)
-    trace.Record({State(i % 2 ? v1::DOCK_STATE_FOLLOWING : v1::DOCK_STATE_FINAL_APPROACH, "")});
-  v1::DockResponse path;
-  for (int i = 0; i < 5000; ++i) path.mutable_path()->add_samples()->set_x(0.001 * i);
-  trace.Record({path});
+    trace.Record({State(i % 2 ? DockingState::kFollowing : DockingState::kFinalApproach, "")});
+  // 5 m sampled every 5 cm would be 101 points; 50 m would be 1001.
+  trace.Record({StraightPath(50.0)});
   LocalizeRequest request;
   LaserScan scan;
   scan.angle_min = -0.5;
@@ -65,7 +70,9 @@ TEST(SessionTraceTest, ListsStayBoundedOverALongDocking) {
   EXPECT_EQ(view.events.size(), SessionTrace::kMaxEvents);
   EXPECT_EQ(view.state, "following");  // the last of the 40
   EXPECT_LE(view.path.size(), SessionTrace::kMaxPathPoints);
-  EXPECT_NEAR(view.path.back().x(), 4.999, 1e-9);
+  EXPECT_GE(view.path.size(), SessionTrace::kMaxPathPoints / 2);
+  EXPECT_NEAR(view.path.front().x(), 0.0, 1e-9);
+  EXPECT_NEAR(view.path.back().x(), 50.0, 1e-6);
   ASSERT_TRUE(view.last_localization);
   EXPECT_LE(view.last_localization->points.size(), SessionTrace::kMaxScanPoints);
   EXPECT_GT(view.last_localization->points.size(), 100u);
@@ -178,45 +185,43 @@ namespace palletdock::server {
 namespace {
 
 // The outcome codes of the fleet page, from the end cause a session reports
-// (DockStateChange.cause), never from the reason's words: the same reason
+// (DockingStateChange::cause), never from the reason's words: the same reason
 // with another cause gives the cause's code.
 TEST(FleetOutcomeTest, EachEndHasItsCode) {
-  const std::vector<std::pair<v1::DockEndCause, std::string>> aborts = {
-      {v1::DOCK_END_CAUSE_PALLET_NOT_FOUND, "pallet_not_found"},
-      {v1::DOCK_END_CAUSE_NO_PATH, "no_path"},
-      {v1::DOCK_END_CAUSE_REPLAN_FAILED, "no_path"},
-      {v1::DOCK_END_CAUSE_TIMEOUT, "controller_failed"},
-      {v1::DOCK_END_CAUSE_TRACKING_ERROR, "controller_failed"},
-      {v1::DOCK_END_CAUSE_INVALID_ESTIMATE, "controller_failed"},
-      {v1::DOCK_END_CAUSE_IDLE_TIMEOUT, "idle_timeout"},
-      {v1::DOCK_END_CAUSE_RATE_LIMITED, "rate_limited"},
-      {v1::DOCK_END_CAUSE_BAD_INPUT, "bad_input"},
-      {v1::DOCK_END_CAUSE_STREAM_ENDED, "stream_closed"},
-      {v1::DOCK_END_CAUSE_CANCELLED, "cancelled_by_truck"},
+  const std::vector<std::pair<DockEndCause, std::string>> aborts = {
+      {DockEndCause::kPalletNotFound, "pallet_not_found"},
+      {DockEndCause::kNoPath, "no_path"},
+      {DockEndCause::kReplanFailed, "no_path"},
+      {DockEndCause::kTimeout, "controller_failed"},
+      {DockEndCause::kTrackingError, "controller_failed"},
+      {DockEndCause::kInvalidEstimate, "controller_failed"},
+      {DockEndCause::kIdleTimeout, "idle_timeout"},
+      {DockEndCause::kRateLimited, "rate_limited"},
+      {DockEndCause::kBadInput, "bad_input"},
+      {DockEndCause::kStreamEnded, "stream_closed"},
+      {DockEndCause::kCancelledByTruck, "cancelled_by_truck"},
   };
   for (const auto& [cause, code] : aborts) {
     SessionTrace trace("t1", "euro", false, Euro());
-    trace.Record({State(v1::DOCK_STATE_FOLLOWING, ""), Command(1.0)});
+    trace.Record({State(DockingState::kFollowing, ""), Command(1.0)});
     EXPECT_EQ(FleetOutcome(trace.View()), "docking");
-    v1::DockResponse aborted = State(v1::DOCK_STATE_ABORTED, "pallet not found: words only");
-    aborted.mutable_state()->set_cause(cause);
-    trace.Record({aborted});
+    trace.Record({State(DockingState::kAborted, "pallet not found: words only", cause)});
     const TruckView view = trace.View();
     EXPECT_EQ(FleetOutcome(view), code) << code;
     EXPECT_TRUE(IsEndOutcome(FleetOutcome(view)));
     // The last command drove at 0.25 m/s; aborted, the truck stands.
     EXPECT_EQ(view.speed, 0.0) << code;
   }
-  // An abort from a server older than the cause field: the plain "aborted".
+  // An abort without a cause (none the session reports today): the plain "aborted".
   SessionTrace old("t1", "euro", false, Euro());
-  old.Record({State(v1::DOCK_STATE_ABORTED, "pallet not found after 3 localizations")});
+  old.Record({State(DockingState::kAborted, "pallet not found after 3 localizations")});
   EXPECT_EQ(FleetOutcome(old.View()), "aborted");
 }
 
 TEST(FleetOutcomeTest, LiveParkedAndDroppedSessions) {
   SessionTrace trace("t1", "euro", false, Euro());
   EXPECT_EQ(FleetOutcome(trace.View()), "localizing");
-  trace.Record({State(v1::DOCK_STATE_FINAL_APPROACH, ""), Command(2.0)});
+  trace.Record({State(DockingState::kFinalApproach, ""), Command(2.0)});
   EXPECT_EQ(FleetOutcome(trace.View()), "docking");
   trace.Parked();
   EXPECT_EQ(FleetOutcome(trace.View()), "parked");
@@ -226,12 +231,12 @@ TEST(FleetOutcomeTest, LiveParkedAndDroppedSessions) {
   EXPECT_EQ(trace.View().speed, 0.0);
 
   SessionTrace replaced("t2", "euro", false, Euro());
-  replaced.Record({State(v1::DOCK_STATE_FOLLOWING, ""), Command(1.0)});
+  replaced.Record({State(DockingState::kFollowing, ""), Command(1.0)});
   replaced.Ended("the truck started a new docking");
   EXPECT_EQ(FleetOutcome(replaced.View()), "replaced");
 
   SessionTrace docked("t3", "euro", false, Euro());
-  docked.Record({State(v1::DOCK_STATE_DOCKED, "reached the goal")});
+  docked.Record({State(DockingState::kDocked, "reached the goal", DockEndCause::kDocked)});
   docked.Ended("");
   EXPECT_EQ(FleetOutcome(docked.View()), "docked");
 }
