@@ -45,6 +45,15 @@ StatusOr<PlanJob> PreparePlanJob(const v1::PlanPathCall& call, const ServerOptio
   }
   PALLETDOCK_RETURN_IF_ERROR(
       ApplyVehicleParameters(call.vehicle(), "vehicle", &job.solver.limits, &job.velocity));
+  // An infeasible answer names the limit where this call's value came from
+  // (docs/api.md): the request's field, else the server's config key.
+  VehicleLimits& limits = job.solver.limits;
+  limits.max_curvature_name = call.vehicle().has_max_curvature()
+                                  ? "the request's vehicle.max_curvature"
+                                  : "the server's planner.max_curvature";
+  limits.max_curvature_rate_name = call.vehicle().has_max_curvature_rate()
+                                       ? "the request's vehicle.max_curvature_rate"
+                                       : "the server's planner.max_curvature_rate";
   if (call.has_sample_step()) {
     if (!(std::isfinite(call.sample_step()) && call.sample_step() >= 0.001))
       return Status::InvalidArgument("sample_step: must be at least 0.001 m");

@@ -94,19 +94,24 @@ v1::PlanPathCall PlanCall(const Posture& start, const CommandLine& flags,
   return call;
 }
 
-// The planner's reasons name its limits as the code holds them
-// (limits.max_curvature); a user sets them as this command's flags and the
-// server's config keys, so those are named instead.
+// What a planner's reason calls each limit: this command's flag and the
+// server's config key (the core names limits by the names it is given).
+constexpr const char* kCurvatureLimitName =
+    "the curvature limit (--max-curvature; palletdockd config key planner.max_curvature)";
+constexpr const char* kCurvatureRateLimitName =
+    "the curvature rate limit (--max-curvature-rate; palletdockd config key "
+    "planner.max_curvature_rate)";
+
+// The server names a limit the request set by its field (docs/api.md,
+// PlanPathReply.reason); this command sets those fields from its flags, so
+// it names the flags instead.
 std::string WithFlagNames(std::string reason) {
   for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"limits.max_curvature_rate",
-                                            "the curvature rate limit (--max-curvature-rate; "
-                                            "palletdockd config key planner.max_curvature_rate)"},
-        {"limits.max_curvature",
-         "the curvature limit (--max-curvature; palletdockd config key "
-         "planner.max_curvature)"}}) {
+       {std::pair<std::string, std::string>{"the request's vehicle.max_curvature_rate",
+                                            kCurvatureRateLimitName},
+        {"the request's vehicle.max_curvature", kCurvatureLimitName}}) {
     for (size_t at = reason.find(from); at != std::string::npos; at = reason.find(from, at)) {
-      // limits.max_curvature is a prefix of limits.max_curvature_rate.
+      // ...max_curvature is a prefix of ...max_curvature_rate.
       if (reason.compare(at, from.size() + 1, from + "_") == 0) {
         at += from.size();
         continue;
@@ -149,6 +154,14 @@ StatusOr<PlanRequest> PlanRequestFromFlags(const CommandLine& flags) {
     if (!v.ok()) return v.status();
     *target = *v;
   }
+  for (const auto& [flag, value] :
+       {std::pair{"max-curvature", request.options.limits.max_curvature},
+        std::pair{"max-curvature-rate", request.options.limits.max_curvature_rate}}) {
+    if (!(std::isfinite(value) && value > 0.0))
+      return Status::InvalidArgument(std::string("--") + flag + ": must be a positive number");
+  }
+  request.options.limits.max_curvature_name = kCurvatureLimitName;
+  request.options.limits.max_curvature_rate_name = kCurvatureRateLimitName;
   std::string error;
   if (!request.options.IsValid(&error)) return Status::InvalidArgument(error);
   if (!(request.sample_step > 0.0))
@@ -285,8 +298,7 @@ int RunPlan(const std::vector<std::string>& args) {
                                                           : PlanLocally(flags, *request, &planned))
     return *done;
   if (!planned.path.ok()) {
-    std::fprintf(stderr, "palletctl plan: %s\n",
-                 WithFlagNames(planned.path.status().message()).c_str());
+    std::fprintf(stderr, "palletctl plan: %s\n", planned.path.status().message().c_str());
     return planned.path.status().code() == StatusCode::kInvalidArgument ? kExitBadInput
                                                                         : kExitFailure;
   }

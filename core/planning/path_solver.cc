@@ -26,6 +26,15 @@ std::string Format(const char* format, double a, double b) {
   return buffer;
 }
 
+// "infeasible: start.kappa 5 1/m exceeds limits.max_curvature 3 1/m", the
+// limit by its name in `limits`.
+std::string ExceedsCurvatureLimit(const char* posture, double kappa, const VehicleLimits& limits) {
+  char buffer[320];
+  std::snprintf(buffer, sizeof(buffer), "infeasible: %s.kappa %.4g 1/m exceeds %s %.4g 1/m",
+                posture, kappa, limits.max_curvature_name, limits.max_curvature);
+  return buffer;
+}
+
 // Infeasibility reasons by how much they tell the caller: a limit violated by
 // a converged root (relax that limit) over a detour over no convergence.
 enum ReasonRank { kNoConvergence = 1, kUnverified, kDetour, kLimit };
@@ -100,13 +109,9 @@ StatusOr<Path> PathSolver::SolveInternal(const Posture& start, const Posture& go
                options_.max_distance));
   const double max_kappa = options_.limits.max_curvature;
   if (std::abs(start.kappa) > max_kappa)
-    return Status::FailedPrecondition(
-        Format("infeasible: start.kappa %.4g 1/m exceeds limits.max_curvature %.4g 1/m",
-               start.kappa, max_kappa));
+    return Status::FailedPrecondition(ExceedsCurvatureLimit("start", start.kappa, options_.limits));
   if (std::abs(goal.kappa) > max_kappa)
-    return Status::FailedPrecondition(
-        Format("infeasible: goal.kappa %.4g 1/m exceeds limits.max_curvature %.4g 1/m", goal.kappa,
-               max_kappa));
+    return Status::FailedPrecondition(ExceedsCurvatureLimit("goal", goal.kappa, options_.limits));
 
   std::string reason;
   StatusOr<Path> single = SolveOneSegment(start, goal, warm_start, summary, &reason);

@@ -61,21 +61,23 @@ CurvatureExtrema FindCurvatureExtrema(const CurvatureSegment& seg) {
 
 Status CheckVehicleLimits(const Path& path, const VehicleLimits& limits) {
   double s0 = 0.0;
-  char buffer[192];
+  char buffer[320];  // the names are at most ~120 characters
   for (const CurvatureSegment& segment : path.segments()) {
     const CurvatureExtrema e = FindCurvatureExtrema(segment);
     if (!(e.max_abs_curvature <= limits.max_curvature)) {
       std::snprintf(buffer, sizeof(buffer),
                     "infeasible: |kappa| reaches %.4g 1/m at s = %.3f m, above "
-                    "limits.max_curvature %.4g 1/m",
-                    e.max_abs_curvature, s0 + e.curvature_at_s, limits.max_curvature);
+                    "%s %.4g 1/m",
+                    e.max_abs_curvature, s0 + e.curvature_at_s, limits.max_curvature_name,
+                    limits.max_curvature);
       return Status::FailedPrecondition(buffer);
     }
     if (!(e.max_abs_rate <= limits.max_curvature_rate)) {
       std::snprintf(buffer, sizeof(buffer),
                     "infeasible: |dkappa/ds| reaches %.4g 1/m^2 at s = %.3f m, above "
-                    "limits.max_curvature_rate %.4g 1/m^2",
-                    e.max_abs_rate, s0 + e.rate_at_s, limits.max_curvature_rate);
+                    "%s %.4g 1/m^2",
+                    e.max_abs_rate, s0 + e.rate_at_s, limits.max_curvature_rate_name,
+                    limits.max_curvature_rate);
       return Status::FailedPrecondition(buffer);
     }
     s0 += segment.length;

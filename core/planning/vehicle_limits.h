@@ -15,6 +15,12 @@ namespace palletdock {
 struct VehicleLimits {
   double max_curvature = 3.0;        // 1/m (turning radius 0.33 m)
   double max_curvature_rate = 10.0;  // 1/m^2
+  // How messages about an exceeded limit name it: where its user sets it (a
+  // command's flag, a server's config key, a request's field), so that the
+  // message is not rewritten afterwards. String literals: the struct stays a
+  // cheap value.
+  const char* max_curvature_name = "limits.max_curvature";
+  const char* max_curvature_rate_name = "limits.max_curvature_rate";
 
   bool IsValid(std::string* error) const;
 };

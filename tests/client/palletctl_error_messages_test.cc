@@ -85,6 +85,16 @@ TEST_F(PalletctlErrorMessagesTest, CurvatureLimitNamesTheFlagAndTheConfigKey) {
   EXPECT_EQ(run.err.find("limits.max_curvature"), std::string::npos) << run.err;
 }
 
+TEST_F(PalletctlErrorMessagesTest, ABadLimitFlagIsNamedAsTheFlag) {
+  for (const char* flag : {"--max-curvature", "--max-curvature-rate"}) {
+    const Outcome run = Palletctl(std::string("plan --local --goal 1,0,0,0 ") + flag + " -1");
+    EXPECT_EQ(run.exit_status, 2);
+    EXPECT_NE(run.err.find(std::string(flag) + ": must be a positive number"), std::string::npos)
+        << run.err;
+    EXPECT_EQ(run.err.find("limits."), std::string::npos) << run.err;
+  }
+}
+
 TEST_F(PalletctlErrorMessagesTest, PalletHeadingIsReportedInMinusPiToPi) {
   const Outcome run = Palletctl("plan --local --pallet 3,0,3.5 --json");
   ASSERT_EQ(run.exit_status, 0) << run.err;
@@ -134,6 +144,19 @@ TEST_F(PalletctlErrorMessagesTest, AgainstAServer) {
   std::string error;
   ASSERT_TRUE(server.Start({}, &error)) << error;
   const std::string metrics = "127.0.0.1:" + std::to_string(server.metrics_port());
+  // The server names the request's field; plan names its flag, as --local.
+  for (const auto& [flags, named] :
+       {std::pair<std::string, std::string>{"--goal 0.3,0.3,3.1,0",
+                                            "above the curvature limit (--max-curvature; "
+                                            "palletdockd config key planner.max_curvature) 3 1/m"},
+        {"--goal 3,0.8,0.4,0 --max-curvature-rate 0.01",
+         "above the curvature rate limit (--max-curvature-rate; palletdockd config key "
+         "planner.max_curvature_rate) 0.01 1/m^2"}}) {
+    const Outcome infeasible = Palletctl("plan --server " + server.address() + " " + flags);
+    EXPECT_EQ(infeasible.exit_status, 1) << infeasible.err;
+    EXPECT_NE(infeasible.err.find(named), std::string::npos) << infeasible.err;
+    EXPECT_EQ(infeasible.err.find("vehicle."), std::string::npos) << infeasible.err;
+  }
   const Outcome wrong =
       Palletctl("localize --server " + metrics + " '" + PalletRequest("r.json") + "'");
   EXPECT_EQ(wrong.exit_status, 1);

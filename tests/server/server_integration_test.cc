@@ -149,8 +149,8 @@ TEST_F(ServerTest, CallsInFlightOnOneQueueAnswerAsInProcess) {
     Call& c = *calls.back();
     c.scene = MakeScenario(seed);
     c.context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
-    c.reader = client.StartLocalize(&c.context, CallOf(c.scene.request), &c.reply, &c.status,
-                                    &queue, &c);
+    c.reader =
+        client.StartLocalize(&c.context, CallOf(c.scene.request), &c.reply, &c.status, &queue, &c);
   }
   for (size_t n = 0; n < calls.size(); ++n) {
     void* tag = nullptr;
@@ -312,6 +312,48 @@ TEST_F(ServerTest, PlanPathReachesTheGoalOrSaysWhyNot) {
   ASSERT_TRUE(client.PlanPath(call, &reply).ok());
   EXPECT_FALSE(reply.feasible());
   EXPECT_FALSE(reply.reason().empty());
+}
+
+// An infeasible answer names the limit as a gRPC client sets it: the
+// request's vehicle field, or else the server's config key (docs/api.md),
+// never the core's struct path (limits.max_curvature).
+TEST_F(ServerTest, PlanPathNamesTheLimitWhereItWasSet) {
+  client::PalletdockClient client = Client();
+  v1::PlanPathCall call;
+  *call.mutable_start() = PostureToProto({0, 0, 0, 0});
+  // A U-turn within 0.42 m: |kappa| reaches about 7.5 1/m (issue 29's example).
+  *call.mutable_goal() = PostureToProto({0.3, 0.3, 3.1, 0.0});
+  v1::PlanPathReply reply;
+  ASSERT_TRUE(client.PlanPath(call, &reply).ok());
+  ASSERT_FALSE(reply.feasible());
+  EXPECT_NE(reply.reason().find("above the server's planner.max_curvature 3 1/m"),
+            std::string::npos)
+      << reply.reason();
+  EXPECT_EQ(reply.reason().find("limits."), std::string::npos) << reply.reason();
+
+  call.mutable_vehicle()->set_max_curvature(2.0);
+  ASSERT_TRUE(client.PlanPath(call, &reply).ok());
+  ASSERT_FALSE(reply.feasible());
+  EXPECT_NE(reply.reason().find("above the request's vehicle.max_curvature 2 1/m"),
+            std::string::npos)
+      << reply.reason();
+
+  // A goal curvature beyond the limit is refused before any solving.
+  *call.mutable_goal() = PostureToProto({3.0, 0.0, 0.0, 2.5});
+  ASSERT_TRUE(client.PlanPath(call, &reply).ok());
+  ASSERT_FALSE(reply.feasible());
+  EXPECT_EQ(reply.reason(),
+            "infeasible: goal.kappa 2.5 1/m exceeds the request's vehicle.max_curvature 2 1/m");
+
+  // The rate limit likewise: a tiny rate allows only near-straight paths.
+  call.clear_vehicle();
+  call.mutable_vehicle()->set_max_curvature_rate(0.01);
+  *call.mutable_goal() = PostureToProto({3.0, 0.8, 0.4, 0.0});
+  ASSERT_TRUE(client.PlanPath(call, &reply).ok());
+  ASSERT_FALSE(reply.feasible());
+  EXPECT_NE(reply.reason().find("the request's vehicle.max_curvature_rate 0.01 1/m^2"),
+            std::string::npos)
+      << reply.reason();
 }
 
 struct BadCall {
