@@ -117,7 +117,7 @@ Row MakeRow(const std::string& file, const LocalizeResult& result) {
       row.reason += (row.reason.empty() ? "+" : "; +") + std::to_string(result.pallets.size() - 1) +
                     " more pallet(s)";
   } else {
-    row.accepted = result.verdict == LocalizeVerdict::kBlocked        ? "blocked"
+    row.accepted = result.verdict == LocalizeVerdict::kBlocked         ? "blocked"
                    : result.verdict == LocalizeVerdict::kNoEntryInView ? "no entry"
                                                                        : "no";
     row.x = row.y = row.theta_deg = row.match = "-";
@@ -422,8 +422,17 @@ Status ModelFromFlags(const CommandLine& flags, LocalizeSetup* setup) {
 // when asked and prints its JSON line, or adds its row to `rows`.
 Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vector<Row>* rows) {
   const CommandLine& flags = setup.flags;
-  StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
+  LocalizeFileOptions read;
+  read.model_given = !setup.model_name.empty();
+  read.site_models = setup.server.has_value();  // the file may name one of the server's
+  StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path, read);
   if (!file.ok()) return file.status();
+  if (file->site_model && (flags.Has("plot") || flags.Has("plot-dir")))
+    return Status::InvalidArgument("model: '" + file->model_name +
+                                   "' is not built in nor a model file here (a site model of the "
+                                   "server?): it has no blocks here to draw; name its file in "
+                                   "\"model\" or give it to --model for --plot")
+        .WithContext(path);
   for (const std::string& warning : file->warnings)
     std::fprintf(stderr, "palletctl localize: warning: %s: %s\n", path.c_str(), warning.c_str());
   if (!setup.model_name.empty()) {
@@ -448,7 +457,7 @@ Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vec
           ? LocalizeOnServer(*setup.server, *file, setup.options,
                              calibration ? &*calibration : nullptr, image_path,
                              flags.Has("colour-model") ? &setup.colour : nullptr,
-                             !setup.model_name.empty() && !setup.model)
+                             (!setup.model_name.empty() && !setup.model) || file->site_model)
           : LocalizeWithVision(*setup.localizer, file->request, file->model, vision_filter);
   if (!result.ok()) return result.status().WithContext(path);
   if (flags.Has("plot") || flags.Has("plot-dir")) {

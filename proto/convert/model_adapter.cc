@@ -81,6 +81,15 @@ v1::PalletModel ModelToProto(const PalletModel& model) {
   return proto;
 }
 
+bool IsUnknownModelName(const std::string& name_or_path, const std::string& base_directory) {
+  if (name_or_path.empty() || IsBuiltinName(name_or_path) || LooksLikePath(name_or_path))
+    return false;
+  std::filesystem::path path(name_or_path);
+  if (path.is_relative() && !base_directory.empty()) path = base_directory / path;
+  std::error_code error;
+  return !std::filesystem::exists(path, error);
+}
+
 StatusOr<PalletModel> ResolveModel(const std::string& name_or_path,
                                    const std::string& base_directory) {
   if (name_or_path.empty())

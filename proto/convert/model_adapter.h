@@ -24,6 +24,11 @@ v1::PalletModel ModelToProto(const PalletModel& model);
 StatusOr<PalletModel> ResolveModel(const std::string& name_or_path,
                                    const std::string& base_directory = "");
 
+// Whether `name_or_path` is a plain name that ResolveModel cannot resolve:
+// not built in, not written as a path (no '/', no .json ending) and no file
+// of that name in `base_directory`. Such a name may be a server's site model.
+bool IsUnknownModelName(const std::string& name_or_path, const std::string& base_directory = "");
+
 }  // namespace palletdock
 
 #endif  // PALLETDOCK_PROTO_CONVERT_MODEL_ADAPTER_H_

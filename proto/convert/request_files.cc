@@ -77,7 +77,8 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request) {
   return warnings;
 }
 
-StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
+StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path,
+                                               const LocalizeFileOptions& options) {
   v1::LocalizeRequest proto;
   StatusOr<std::string> text = ReadTextFile(path, kMaxJsonFileBytes);
   if (!text.ok()) return text.status().WithContext(path);
@@ -120,13 +121,25 @@ StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path) {
   std::string model_name = proto.has_model() ? proto.model() : kDefaultModelName;
   // A relative model path is taken relative to the request file, so a
   // directory of requests and models reads the same from anywhere.
-  StatusOr<PalletModel> model =
-      ResolveModel(model_name, std::filesystem::path(path).parent_path().string());
-  if (!model.ok()) return model.status().WithContext("model").WithContext(path);
+  const std::string directory = std::filesystem::path(path).parent_path().string();
+  const bool site_model =
+      !options.model_given && options.site_models && IsUnknownModelName(model_name, directory);
+  StatusOr<PalletModel> model = options.model_given || site_model
+                                    ? BuiltinModel(kDefaultModelName)
+                                    : ResolveModel(model_name, directory);
+  if (!model.ok()) {
+    Status s = model.status();
+    if (IsUnknownModelName(model_name, directory))
+      s = Status(s.code(),
+                 s.message() +
+                     "; a server's site model is known only when the request goes to that server "
+                     "(palletctl localize --server)");
+    return s.WithContext("model").WithContext(path);
+  }
   std::vector<std::string> warnings = UnitWarnings(*request);
   warnings.insert(warnings.begin(), notes.begin(), notes.end());
   return LocalizeFile{std::move(request).value(), std::move(model).value(), std::move(model_name),
-                      std::move(warnings)};
+                      site_model, std::move(warnings)};
 }
 
 std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::string& model) {

@@ -20,6 +20,9 @@ struct LocalizeFile {
   LocalizeRequest request;
   PalletModel model;
   std::string model_name;  // as the file gave it (built-in name or path), default "euro"
+  // model_name is left to a server to resolve (one of its site models, see
+  // LocalizeFileOptions): `model` is not it (it holds the default model).
+  bool site_model = false;
   // Likely mistakes in a valid file, for people ("scans[0].ranges: ... would
   // fit as millimetres"); see UnitWarnings.
   std::vector<std::string> warnings;
@@ -34,8 +37,20 @@ std::vector<std::string> UnitWarnings(const LocalizeRequest& request);
 // handful, and it bounds the work one file can cause.
 inline constexpr int kMaxScansPerRequest = 100;
 
+// How ReadLocalizeRequestFile takes the file's "model".
+struct LocalizeFileOptions {
+  // The caller uses a model of its own instead (palletctl localize --model):
+  // the file's is not read.
+  bool model_given = false;
+  // The request goes to a server: a plain name that is neither built in nor
+  // a file (IsUnknownModelName) is sent by name, for the server's site models
+  // (palletdockd --model-file), instead of being an error here.
+  bool site_models = false;
+};
+
 // Reads and validates a request JSON file (docs/formats.md); errors name the file and the field.
-StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path);
+StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path,
+                                               const LocalizeFileOptions& options = {});
 
 // Serialises a request for a file (scans, prior, search, model name or path).
 std::string LocalizeRequestToJson(const LocalizeRequest& request, const std::string& model);

@@ -30,13 +30,14 @@ class PalletctlSiteModelTest : public PalletctlTest {
  protected:
   // A request whose scan sees the ISO pallet at kTruth; the file itself names
   // the default model (euro), as a site's request files do.
-  std::string IsoRequest() {
+  std::string IsoRequest(const std::string& model = "euro",
+                         const std::string& name = "iso-scene.json") {
     const StatusOr<PalletModel> iso = ResolveModel(kIsoModelFile);
     EXPECT_TRUE(iso.ok()) << iso.status().message();
     LocalizeRequest request;
     request.scans = {CastScan(iso->SegmentsAt(kTruth), -kPi / 2, DegToRad(0.5), 361)};
     request.prior = Pose2d{kTruth.x - 0.1, kTruth.y + 0.1, kTruth.theta - 0.1};
-    return Write("iso-scene.json", LocalizeRequestToJson(request, "euro"));
+    return Write(name, LocalizeRequestToJson(request, model));
   }
 
   // The pose of the one JSON line of `out`, checked against kTruth.
@@ -91,6 +92,62 @@ TEST_F(PalletctlSiteModelTest, ServerSiteModelByNameFromTheConfigFile) {
   EXPECT_NE(unknown.err.find("nor a site model of this server (iso_1200x1000)"), std::string::npos)
       << unknown.err;
   server.Stop(SIGTERM, 30.0);
+}
+
+// The model named inside a request file, not by --model: a file beside the
+// request is read and sent inline; a plain name that is neither built in
+// nor a file goes to the server by name, for its site models.
+TEST_F(PalletctlSiteModelTest, ModelNamedInTheRequestFileReachesTheServer) {
+  std::filesystem::copy_file(kIsoModelFile, dir_ / "site-iso.json");
+  const std::string by_file = IsoRequest("site-iso.json", "by-file.json");
+  const std::string by_name = IsoRequest("iso_1200x1000", "by-name.json");
+  const std::string config =
+      Write("palletdockd.json", R"({"models": {"files": ["site-iso.json"]}})");
+  testing::ServerProcess with_site_models, without;
+  std::string error;
+  ASSERT_TRUE(with_site_models.Start({"--config", config}, &error)) << error;
+  ASSERT_TRUE(without.Start({}, &error)) << error;
+  for (testing::ServerProcess* server : {&with_site_models, &without}) {
+    const Outcome run =
+        Palletctl("localize --server " + server->address() + " --json '" + by_file + "'");
+    ASSERT_EQ(run.exit_status, 0) << run.err;
+    ExpectTruth(run.out);
+  }
+  const Outcome named =
+      Palletctl("localize --server " + with_site_models.address() + " --json '" + by_name + "'");
+  ASSERT_EQ(named.exit_status, 0) << named.err;
+  ExpectTruth(named.out);
+  // A server without it names the field and what it has.
+  const Outcome unknown =
+      Palletctl("localize --server " + without.address() + " '" + by_name + "'");
+  EXPECT_EQ(unknown.exit_status, 2);
+  EXPECT_NE(unknown.err.find(by_name + ": request.model: 'iso_1200x1000' is not a built-in model"),
+            std::string::npos)
+      << unknown.err;
+  EXPECT_NE(unknown.err.find("the server has no site models (models.files)"), std::string::npos)
+      << unknown.err;
+  // In process, the name is unknown, and the message says where it would be known.
+  const Outcome local = Palletctl("localize --local '" + by_name + "'");
+  EXPECT_EQ(local.exit_status, 2);
+  EXPECT_NE(local.err.find(by_name + ": model: unknown pallet model 'iso_1200x1000'"),
+            std::string::npos)
+      << local.err;
+  EXPECT_NE(local.err.find("known only when the request goes to that server"), std::string::npos)
+      << local.err;
+  // --plot needs the blocks: a name only the server knows cannot be drawn.
+  const Outcome plot = Palletctl("localize --server " + with_site_models.address() + " --plot '" +
+                                 (dir_ / "p.png").string() + "' '" + by_name + "'");
+  EXPECT_EQ(plot.exit_status, 2);
+  EXPECT_NE(plot.err.find(by_name + ": model: 'iso_1200x1000' is not built in nor a model file"),
+            std::string::npos)
+      << plot.err;
+  // --model overrides the file's model: the file's name is not even read.
+  const Outcome overridden =
+      Palletctl("localize --local --json --model '" + kIsoModelFile + "' '" + by_name + "'");
+  ASSERT_EQ(overridden.exit_status, 0) << overridden.err;
+  ExpectTruth(overridden.out);
+  with_site_models.Stop(SIGTERM, 30.0);
+  without.Stop(SIGTERM, 30.0);
 }
 
 TEST_F(PalletctlSiteModelTest, ServerWithoutSiteModelsSaysSo) {
