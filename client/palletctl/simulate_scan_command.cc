@@ -48,65 +48,68 @@ struct Settings {
 // defaults (those of Settings).
 CommandSpec SimulateScanSpec() {
   const Settings defaults;
-  return {"simulate-scan",
-          "usage: palletctl simulate-scan --kind KIND --out DIR [--seed N] [--count M] [--scans K]\n"
-          "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
-          "                               [--range-noise M] [--no-prior] [--image]\n"
-          "                               [--pallet-look LOOK] [--brightness B]\n"
-          "                               [--colour-temperature T] [--wood-boxes P]\n"
-          "\n"
-          "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
-          "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
-          "poses and what a localizer should answer), creating DIR.\n"
-          "\n",
-          {
-              {"kind", "KIND",
-               "clean, boxes, pipes, wall, adjacent, frontal, empty, worn, side-on, blocked, "
-               "long-side, closed-side, corridor-blocked or corridor-clear (worn: a pallet off "
-               "its drawing as real ones are: rows deeper, blocks narrower, now and then one "
-               "missing; side-on: a pallet seen along its side, its front edge-on; blocked: a "
-               "pallet with a pipe or box in front of its fork openings; long-side: a four-way "
-               "pallet (euro, half_euro) seen along its long side, to be entered there; "
-               "closed-side: a two-way pallet (--model gma_48x40) seen along its closed side; "
-               "corridor-blocked: a pipe or box 0.65 m or more before the openings, in the "
-               "corridor the truck sweeps on its final approach; corridor-clear: the same "
-               "obstacle beside that corridor. The truth file says what a localizer should "
-               "answer: its verdict, entry face and entry pose)"},
-              {"seed", "N",
-               "seed of the first scene, an integer >= 0; the same seed gives the same files",
-               "1"},
-              {"out", "DIR", "directory to write to"},
-              {"count", "M", "scenes to write, a count", std::to_string(defaults.count)},
-              {"scans", "K", "scans per request, averaged by the localizer, a count",
-               std::to_string(defaults.scans)},
-              {"scanner", "NAME",
-               "simulated scanner: s3000 (default), s3000-field (an S3000 as real warehouse "
-               "scans showed it: 2 cm range offset, 0.5 % scale error, more mixed pixels and "
-               "dropouts) or oem1000"},
-              {"model", "NAME", "built-in pallet model", kDefaultModelName},
-              {"range-noise", "M", "range noise standard deviation, metres",
-               "the scanner's, 0.01 for s3000, 0.012 for s3000-field"},
-              {"no-prior", "", "leave the prior out: the localizer then detects"},
-              {"image", "",
-               "also write DIR/scene-0001.png, what the simulated truck's camera sees, and "
-               "DIR/calib.json, its calibration"},
-              {"pallet-look", "LOOK",
-               "with --image: how the pallets look: simulated-wood (default), new-pine, brown, "
-               "grey-wood, blue, red or plastic"},
-              {"brightness", "B",
-               "with --image: light level, a factor, 1 nominal (0.3 .. 2 are a warehouse's range)",
-               cli::FormatNumber(defaults.lighting.brightness)},
-              {"colour-temperature", "T",
-               "with --image: -1 cold (about 9000 K) .. +1 warm (about 3500 K) light",
-               cli::FormatNumber(defaults.lighting.colour_temperature)},
-              {"wood-boxes", "P",
-               "with --image: chance in [0, 1] that a box is wood-coloured (kraft cardboard with "
-               "the other looks)",
-               cli::FormatNumber(defaults.appearance.wood_like_probability)},
-          },
-          "\n"
-          "Exit status: 0 when every file was written, 2 for bad options, 1 when a file\n"
-          "could not be written.\n"};
+  return {
+      "simulate-scan",
+      "usage: palletctl simulate-scan --kind KIND --out DIR [--seed N] [--count M] [--scans K]\n"
+      "                               [--scanner s3000|s3000-field|oem1000] [--model NAME]\n"
+      "                               [--range-noise M] [--no-prior] [--image]\n"
+      "                               [--pallet-look LOOK] [--brightness B]\n"
+      "                               [--colour-temperature T] [--wood-boxes P]\n"
+      "\n"
+      "Draws M scenes from seeds N, N+1, ... and writes each as DIR/scene-0001.json (a\n"
+      "localize request, docs/formats.md) and DIR/scene-0001.truth.json (the true pallet\n"
+      "poses and what a localizer should answer), creating DIR.\n"
+      "\n",
+      {
+          {"kind", "KIND",
+           "clean, boxes, pipes, wall, adjacent, frontal, empty, worn, side-on, blocked, "
+           "long-side, closed-side, corridor-blocked, corridor-clear or flush-boxes (worn: a "
+           "pallet off "
+           "its drawing as real ones are: rows deeper, blocks narrower, now and then one "
+           "missing; side-on: a pallet seen along its side, its front edge-on; blocked: a "
+           "pallet with a pipe or box in front of its fork openings; long-side: a four-way "
+           "pallet (euro, half_euro) seen along its long side, to be entered there; "
+           "closed-side: a two-way pallet (--model gma_48x40) seen along its closed side; "
+           "corridor-blocked: a pipe or box 0.65 m or more before the openings, in the "
+           "corridor the truck sweeps on its final approach; corridor-clear: the same "
+           "obstacle beside that corridor; flush-boxes: boxes standing 0.5-3 cm from the "
+           "pallet's sides or back, one object with it to the LIDAR, another colour to "
+           "the camera. The truth file says what a localizer should "
+           "answer: its verdict, entry face and entry pose)"},
+          {"seed", "N",
+           "seed of the first scene, an integer >= 0; the same seed gives the same files", "1"},
+          {"out", "DIR", "directory to write to"},
+          {"count", "M", "scenes to write, a count", std::to_string(defaults.count)},
+          {"scans", "K", "scans per request, averaged by the localizer, a count",
+           std::to_string(defaults.scans)},
+          {"scanner", "NAME",
+           "simulated scanner: s3000 (default), s3000-field (an S3000 as real warehouse "
+           "scans showed it: 2 cm range offset, 0.5 % scale error, more mixed pixels and "
+           "dropouts) or oem1000"},
+          {"model", "NAME", "built-in pallet model", kDefaultModelName},
+          {"range-noise", "M", "range noise standard deviation, metres",
+           "the scanner's, 0.01 for s3000, 0.012 for s3000-field"},
+          {"no-prior", "", "leave the prior out: the localizer then detects"},
+          {"image", "",
+           "also write DIR/scene-0001.png, what the simulated truck's camera sees, and "
+           "DIR/calib.json, its calibration"},
+          {"pallet-look", "LOOK",
+           "with --image: how the pallets look: simulated-wood (default), new-pine, brown, "
+           "grey-wood, blue, red or plastic"},
+          {"brightness", "B",
+           "with --image: light level, a factor, 1 nominal (0.3 .. 2 are a warehouse's range)",
+           cli::FormatNumber(defaults.lighting.brightness)},
+          {"colour-temperature", "T",
+           "with --image: -1 cold (about 9000 K) .. +1 warm (about 3500 K) light",
+           cli::FormatNumber(defaults.lighting.colour_temperature)},
+          {"wood-boxes", "P",
+           "with --image: chance in [0, 1] that a box is wood-coloured (kraft cardboard with "
+           "the other looks)",
+           cli::FormatNumber(defaults.appearance.wood_like_probability)},
+      },
+      "\n"
+      "Exit status: 0 when every file was written, 2 for bad options, 1 when a file\n"
+      "could not be written.\n"};
 }
 
 // --kind, --seed, --out, --count and --scans into `s`.

@@ -288,6 +288,13 @@ class Generator {
         }
         break;
       }
+      case SceneKind::kFlushBoxes: {
+        const int count = 1 + static_cast<int>(rng_.UniformIndex(3));
+        for (int i = 0; i < count; ++i) {
+          if (!AddFlushBox(*pose, &out.scene)) return std::nullopt;
+        }
+        break;
+      }
       case SceneKind::kPipes: {
         const int count = 1 + static_cast<int>(rng_.UniformIndex(4));
         for (int i = 0; i < count; ++i) {
@@ -566,6 +573,42 @@ class Generator {
     return false;
   }
 
+  // A box square to the pallet, 0.5-3 cm from its left or right side or its
+  // back: what the scan shows as one object with the pallet.
+  bool AddFlushBox(const Pose2d& pallet, Scene* scene) {
+    constexpr double kMinGap = 0.005, kMaxGap = 0.03;
+    const Solid footprint = Footprint(model_, pallet);
+    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
+      SceneBox box = SampleBoxShape();
+      box.pose.theta = 0.0;
+      const double gap = rng_.Uniform(kMinGap, kMaxGap);
+      Pose2d local;
+      switch (rng_.UniformIndex(3)) {
+        case 0:  // left side, level with the pallet
+          local = {rng_.Uniform(model_.min_x(), model_.max_x()),
+                   model_.max_y() + gap + 0.5 * box.size_y, 0.0};
+          break;
+        case 1:  // right side
+          local = {rng_.Uniform(model_.min_x(), model_.max_x()),
+                   model_.min_y() - gap - 0.5 * box.size_y, 0.0};
+          break;
+        default:  // behind
+          local = {model_.max_x() + gap + 0.5 * box.size_x,
+                   rng_.Uniform(model_.min_y(), model_.max_y()), 0.0};
+          break;
+      }
+      box.pose = Compose(pallet, local);
+      const Solid solid = BoxSolid(box);
+      const double actual_gap = Distance(solid, footprint);
+      if (actual_gap < kMinGap || actual_gap > kMaxGap) continue;
+      if (!placement_.Fits(solid)) continue;
+      placement_.obstacles.push_back(solid);
+      scene->boxes.push_back(box);
+      return true;
+    }
+    return false;
+  }
+
   // A pipe (10-20 cm across) or a block-sized box wholly 12-45 cm in front of
   // the pallet's front face, between its outer front blocks: what a real scan
   // shows as "an obstacle in front of the pallet which prevents forking".
@@ -776,6 +819,8 @@ const char* SceneKindName(SceneKind kind) {
       return "corridor-blocked";
     case SceneKind::kCorridorClear:
       return "corridor-clear";
+    case SceneKind::kFlushBoxes:
+      return "flush-boxes";
   }
   return "unknown";
 }
@@ -787,7 +832,8 @@ std::vector<SceneKind> AllSceneKinds() {
           SceneKind::kEmpty,           SceneKind::kWorn,
           SceneKind::kSideOn,          SceneKind::kBlocked,
           SceneKind::kLongSide,        SceneKind::kClosedSide,
-          SceneKind::kCorridorBlocked, SceneKind::kCorridorClear};
+          SceneKind::kCorridorBlocked, SceneKind::kCorridorClear,
+          SceneKind::kFlushBoxes};
 }
 
 StatusOr<SceneKind> ParseSceneKind(const std::string& name) {

@@ -37,6 +37,10 @@ enum class SceneKind {
   kClosedSide,       // a two-way pallet seen along its closed long side: no entry in view
   kCorridorBlocked,  // a pipe or box in the approach corridor, 0.65 m or more out: blocked
   kCorridorClear,    // the same obstacle beside the corridor: pickable (the control)
+  // Boxes standing flush (0.5-3 cm) against the pallet's sides or back: the
+  // LIDAR sees them as part of the pallet; a camera tells them apart by
+  // colour (boxes are kraft-coloured unless --wood-boxes says otherwise).
+  kFlushBoxes,
 };
 
 // "clean", "boxes", ... as on the command line.

@@ -48,8 +48,8 @@ class PalletctlVisionTest : public PalletctlTest {
     render.supersampling = 2;
     const CameraRenderer renderer = *CameraRenderer::Create(camera, render);
     std::vector<std::string> paths;
-    for (std::uint64_t seed = first_seed; seed < first_seed + 3 * count && static_cast<int>(paths.size()) < count;
-         ++seed) {
+    for (std::uint64_t seed = first_seed;
+         seed < first_seed + 3 * count && static_cast<int>(paths.size()) < count; ++seed) {
       const StatusOr<CalibrationBoard> held =
           SampleCalibrationBoard(Board(), camera, render.lidar_height, seed);
       EXPECT_TRUE(held.ok()) << held.status().ToString();
@@ -166,6 +166,55 @@ TEST_F(PalletctlVisionTest, LocalizeWithAnImageFindsThePallet) {
       EXPECT_EQ(r.points_removed_by_filter(), with_image.points_removed_by_filter());
     }
   }
+}
+
+// The README's camera example: boxes of another colour flush against the
+// pallet. On flush-boxes seed 5 (a kraft box 1-3 cm from the pallet's side)
+// LIDAR alone rejects the pallet; the colour filter removes the box's
+// returns and the pallet is accepted at its true pose. Over seeds 1-40 the
+// camera never turns a right answer into a wrong or missing one.
+TEST_F(PalletctlVisionTest, FlushBoxesOfAnotherColourNeedTheCamera) {
+  const fs::path dir = dir_ / "flush";
+  const Outcome simulated = Palletctl(
+      "simulate-scan --kind flush-boxes --seed 1 --count 40 --out '" + dir.string() + "' --image");
+  ASSERT_EQ(simulated.exit_status, 0) << simulated.err;
+  std::string requests;
+  for (int i = 1; i <= 40; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "scene-%04d.json", i);
+    requests += " '" + (dir / name).string() + "'";
+  }
+  const Outcome plain = Palletctl("localize --local --json" + requests);
+  const Outcome camera = Palletctl("localize --local --json --image-dir '" + dir.string() +
+                                   "' --calib '" + (dir / "calib.json").string() + "'" + requests);
+  ASSERT_EQ(plain.exit_status, 0) << plain.err;
+  ASSERT_EQ(camera.exit_status, 0) << camera.err;
+  const std::vector<std::string> plain_lines = Lines(plain.out), camera_lines = Lines(camera.out);
+  ASSERT_EQ(plain_lines.size(), 40u) << plain.out;
+  ASSERT_EQ(camera_lines.size(), 40u) << camera.out;
+  // Right: accepted within 3 cm and 1.5 deg of the truth file's pose.
+  auto right = [](const v1::LocalizeResult& r, const Pose2d& truth) {
+    return r.accepted() && std::hypot(r.pose().x() - truth.x, r.pose().y() - truth.y) <= 0.03 &&
+           std::abs(AngleDifference(r.pose().theta(), truth.theta)) <= DegToRad(1.5);
+  };
+  int plain_right = 0, camera_right = 0;
+  for (int i = 0; i < 40; ++i) {
+    v1::LocalizeResult without_image, with_image;
+    ASSERT_TRUE(JsonToMessage(plain_lines[i], &without_image).ok()) << plain_lines[i];
+    ASSERT_TRUE(JsonToMessage(camera_lines[i], &with_image).ok()) << camera_lines[i];
+    const Pose2d truth =
+        Truth(dir / (fs::path(without_image.file()).stem().string() + ".truth.json"));
+    plain_right += right(without_image, truth);
+    camera_right += right(with_image, truth);
+    EXPECT_TRUE(right(with_image, truth) || !right(without_image, truth))
+        << "the camera cost " << with_image.file() << ": " << with_image.reason();
+    if (i == 4) {  // seed 5, the README's example
+      EXPECT_FALSE(without_image.accepted()) << plain_lines[i];
+      EXPECT_TRUE(right(with_image, truth)) << camera_lines[i];
+      EXPECT_GT(with_image.points_removed_by_filter(), 10) << camera_lines[i];
+    }
+  }
+  EXPECT_GT(camera_right, plain_right);
 }
 
 TEST_F(PalletctlVisionTest, AnImageOfTheWrongSizeIsBadInputNamingIt) {

@@ -203,8 +203,9 @@ TEST(SceneGeneratorTest, ParseSceneKindKnowsEveryKindAndListsThem) {
   auto bad = ParseSceneKind("crowded");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
-  for (const char* name : {"clean", "boxes", "pipes", "wall", "adjacent", "frontal", "empty",
-                           "long-side", "closed-side", "corridor-blocked", "corridor-clear"})
+  for (const char* name :
+       {"clean", "boxes", "pipes", "wall", "adjacent", "frontal", "empty", "long-side",
+        "closed-side", "corridor-blocked", "corridor-clear", "flush-boxes"})
     EXPECT_NE(bad.status().message().find(name), std::string::npos) << name;
 }
 
@@ -257,6 +258,34 @@ TEST(SceneGeneratorTest, BoxesStandBesideThePallet) {
   }
   EXPECT_GT(block_sized, kSeeds / 5);
   EXPECT_GT(crates, kSeeds / 5);
+}
+
+TEST(SceneGeneratorTest, FlushBoxesStandAgainstThePalletsSidesOrBack) {
+  const SceneGeneratorOptions options;
+  int beside = 0, behind = 0;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    SCOPED_TRACE(seed);
+    const GeneratedScene g = Generate(SceneKind::kFlushBoxes, seed, options);
+    CheckTargetScene(g, options, Euro(), false);
+    EXPECT_GE(g.scene.boxes.size(), 1u);
+    EXPECT_LE(g.scene.boxes.size(), 3u);
+    for (const SceneBox& box : g.scene.boxes) {
+      const double gap = Gap(Euro(), *g.target, SamplePolyline(box.Corners(), true));
+      EXPECT_GE(gap, 0.005 - 1e-9);
+      EXPECT_LE(gap, 0.03 + kSampleStep);
+      const Eigen::Vector2d local = g.target->InverseTransform(box.pose.Translation());
+      // Never in front of the face the forks enter.
+      EXPECT_GT(local.x(), Euro().min_x());
+      if (local.x() > Euro().max_x()) {
+        ++behind;
+      } else {
+        EXPECT_GT(std::abs(local.y()), 0.5 * Euro().Width());
+        ++beside;
+      }
+    }
+  }
+  EXPECT_GT(beside, kSeeds / 5);
+  EXPECT_GT(behind, kSeeds / 5);
 }
 
 TEST(SceneGeneratorTest, PipesStandAroundThePallet) {
