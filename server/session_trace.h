@@ -10,13 +10,14 @@
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/docking/docking_events.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_verdict.h"
 #include "core/localize/localizer.h"
 #include "core/model/model_deviation.h"
 #include "core/model/model_outline.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/laser_scan.h"
-#include "palletdock/v1/palletdock_service.pb.h"
 
 namespace palletdock::server {
 
@@ -35,6 +36,13 @@ struct LocalizationView {
   double time = 0.0;  // s since the Unix epoch, when its answer came
   bool initial = false;
   bool accepted = false;
+  // The localizer's verdict (LocalizeVerdictName: "pickable", "blocked",
+  // "no_entry_in_view", "nothing_found"); "" when it gave no answer (reason
+  // says why).
+  std::string verdict;
+  std::string entry_face;  // of `pose` ("short", "long"); "" without one
+  // With "blocked": what stands in the approach corridor, in the entry frame.
+  std::optional<ApproachObstruction> obstruction;
   std::string reason;        // why not accepted
   double match_ratio = 0.0;  // of the pallet drawn (the best rejected when not accepted)
   std::string vision;        // "off", "applied" or "fallback"
@@ -55,14 +63,14 @@ struct LocalizationView {
 struct TruckView {
   std::string truck_id;
   std::string model;
-  bool camera = false;   // the truck streams images (vision filter)
-  std::string state;     // "localizing", "following", "final_approach", "docked", "aborted"
-  std::string cause;     // why it ended (DockEndCauseName), "" before
-  std::string reason;    // of the last state change
-  bool parked = false;   // its stream broke; kept for a resume
-  bool ended = false;    // over for good (kept for a while for the page)
+  bool camera = false;    // the truck streams images (vision filter)
+  std::string state;      // "localizing", "following", "final_approach", "docked", "aborted"
+  std::string cause;      // why it ended (DockEndCauseName), "" before
+  std::string reason;     // of the last state change
+  bool parked = false;    // its stream broke; kept for a resume
+  bool ended = false;     // over for good (kept for a while for the page)
   std::string ended_why;  // why the server dropped it ("" when it ended by itself)
-  double started = 0.0;  // s since the Unix epoch
+  double started = 0.0;   // s since the Unix epoch
   double updated = 0.0;
   // The estimate of the last command (odometry frame), with its speed and
   // following errors.
@@ -81,8 +89,8 @@ struct TruckView {
 };
 
 // What one docking has done, kept for the fleet page beside the session.
-// The session's stream thread records its outputs here (the responses it
-// sends, the localizations it gets back); the page's threads copy a
+// The session's stream thread records its events here (the core's
+// DockingEvents, the localizations it gets back); the page's threads copy a
 // TruckView. Both hold only this trace's own lock, for a bounded copy, so a
 // page never waits on, or slows, the session (which stays single-threaded,
 // see DockSessionSlot). Every list is capped, so a page costs the same
@@ -99,9 +107,10 @@ class SessionTrace {
   SessionTrace(std::string truck_id, std::string model, bool camera,
                std::shared_ptr<const PalletModel> pallet_model);
 
-  // The responses the session produced (state changes, paths, commands,
-  // localization reports), in order.
-  void Record(const std::vector<v1::DockResponse>& responses);
+  // The session's events (state changes, paths, commands, localizations),
+  // in order, as the core reports them: the trace reads the codes and
+  // poses, never the protos they are written to.
+  void Record(const std::vector<DockingEvent>& events);
   // A localization answer of the session (`initial`: the first fit, on the
   // averaged scans of the standing truck), before the session applies it.
   void Localized(bool initial, const LocalizeRequest& request,
@@ -117,6 +126,11 @@ class SessionTrace {
 
  private:
   void AddEvent(const std::string& kind, const std::string& detail);  // mutex_ held
+  // One event of Record (mutex_ held).
+  void OnEvent(const DockingStateChange& change);
+  void OnEvent(const DockingLocalization& localization);
+  void OnEvent(const DockingPathAnnouncement& announcement);
+  void OnEvent(const DockingCommand& command);
   // Fills the drawing of view->last_localization from the raw answer (the
   // page's thread, outside the lock).
   void Draw(const LaserScan& scan, const ModelDeviation& deviation, TruckView* view) const;
@@ -125,6 +139,7 @@ class SessionTrace {
   const std::shared_ptr<const PalletModel> model_;
   mutable std::mutex mutex_;
   TruckView view_;
+  DockingState state_ = DockingState::kLocalizing;  // view_.state's code
   // The last localization's scan and the fit's deviation: drawn only when a
   // page asks (View), so that the session's thread only copies them.
   LaserScan last_scan_;
