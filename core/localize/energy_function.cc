@@ -36,6 +36,8 @@ EnergyFunction::EnergyFunction(const ModelDistanceField& field,
                                const std::vector<Eigen::Vector2d>& points, double sigma, double k)
     : field_(field), points_(points), sigma_(sigma), k_(k) {}
 
+double EnergyFunction::Cutoff() const { return kCutoffSigmas * sigma_; }
+
 double EnergyFunction::Evaluate(const Pose2d& pose) const {
   ++evaluations_;
   const ExpTable& exp_table = Table();

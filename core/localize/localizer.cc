@@ -56,6 +56,9 @@ constexpr double kExplainedDistance = 0.015;
 constexpr double kBlockShrinkStep = 0.1;
 // Most pallets reported by one detection.
 constexpr int kMaxPallets = 8;
+// How far a local minimisation's pose moves from its start, at most, for
+// the points it can feel to be known beforehand (see MinimizeNear).
+constexpr double kLocalTravel = 0.3;
 
 bool SamePose(const PalletModel& model, const Pose2d& a, const Pose2d& b) {
   for (const Pose2d& q : {b, model.EquivalentPose(b)}) {
@@ -306,6 +309,8 @@ class LocalizeRun {
   void RefitFrom(const Pose2d& start, FittedCandidate* candidate) const;
   void TryTurnedStarts(FittedCandidate* candidate) const;
   PalletModel RowModel(const ModelDeviation& deviation) const;
+  Pose2d MinimizeNear(const EnergyFunction& energy, const std::vector<Eigen::Vector2d>& positions,
+                      const Pose2d& start, double step_scale);
   void Admit(const LocalizedPallet& pallet, RoundState* round);
   // After a round: the neighbour pass's bookkeeping, failures, explaining
   // away. False when the rounds are over.
@@ -358,6 +363,25 @@ std::unique_ptr<LocalizeRun::RoundEnergies> LocalizeRun::MakeEnergies() const {
   return e;
 }
 
+// Nelder-Mead on `energy` from `start`, over only the points it can feel:
+// a point farther from the start's origin than the model's reach, the
+// energy's cutoff and kLocalTravel adds nothing at any pose the
+// minimisation visits, so the answer is the same as over the whole region
+// at a fraction of the cost (a detection region holds several times the
+// points one pallet's neighbourhood does).
+Pose2d LocalizeRun::MinimizeNear(const EnergyFunction& energy,
+                                 const std::vector<Eigen::Vector2d>& positions, const Pose2d& start,
+                                 double step_scale) {
+  const double radius = model_.BoundingRadius() + energy.Cutoff() + kLocalTravel;
+  std::vector<Eigen::Vector2d> near;
+  for (const Eigen::Vector2d& p : positions)
+    if ((p - start.Translation()).squaredNorm() <= radius * radius) near.push_back(p);
+  const EnergyFunction local(field_, near, energy.sigma(), options_.energy_k);
+  const Pose2d minimum = NelderMeadMinimize(local, start, options_.nelder_mead, step_scale).pose;
+  diag_.energy_evaluations += local.evaluations();
+  return minimum;
+}
+
 Status LocalizeRun::Run() {
   while (AttemptsLeft() && static_cast<int>(result_.pallets.size()) < kMaxPallets) {
     if (static_cast<int>(remaining_.size()) < options_.acceptance.min_visible_points) break;
@@ -408,7 +432,7 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
       continue;
     if (Stopped(e)) return Cancellation(Evaluations(e));
     proposed_.push_back(h);
-    optima->push_back(NelderMeadMinimize(*e.coarse, h, options_.nelder_mead).pose);
+    optima->push_back(MinimizeNear(*e.coarse, e.thinned, h, 1.0));
   }
   return Status::Ok();
 }
@@ -503,8 +527,7 @@ void LocalizeRun::RefitFrom(const Pose2d& start, FittedCandidate* candidate) con
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                                   RoundState* round) {
   ++diag_.candidates_tested;
-  const NelderMeadResult polished = NelderMeadMinimize(*e.fine, optimum, options_.nelder_mead, 0.5);
-  const Pose2d start = model_.CanonicalPose(polished.pose);
+  const Pose2d start = model_.CanonicalPose(MinimizeNear(*e.fine, e.positions, optimum, 0.5));
   // The real pallet's rows where this pose's points put them, within their
   // bounds; the test and the fit then hold the real pallet to the model it
   // actually is.
