@@ -1,5 +1,6 @@
 target_sources(palletdock_core PRIVATE
   acceptance_check.cc
+  candidate_evaluation.cc
   distance_field_cache.cc
   energy_function.cc
   front_row_hypotheses.cc

@@ -11,6 +11,7 @@
 
 #include "core/common/random.h"
 #include "core/localize/acceptance_check.h"
+#include "core/localize/candidate_evaluation.h"
 #include "core/localize/deviation_estimator.h"
 #include "core/localize/distance_field_cache.h"
 #include "core/localize/energy_function.h"
@@ -33,37 +34,18 @@ constexpr double kFieldResolution = 0.01;
 // Farther than this from every face a point adds nothing to the energy even
 // at the coarse sigma, so the grid need not reach beyond it.
 constexpr double kFieldMargin = 0.3;
-// Trial poses closer than this are the same optimum.
-constexpr double kDistinctPosition = 0.10;
-constexpr double kDistinctHeading = 0.10;
 // Farthest a prior may be from the sensor; beyond it no scanner sees a pallet.
 constexpr double kMaxPriorDistance = 100.0;
 constexpr double kMaxSearchRadius = 20.0;
-// Candidates whose match ratio before the fit is below this share of the
-// acceptance threshold are rejected without fitting.
-constexpr double kMinRatioToFit = 0.6;
-// A fitted candidate this near the match ratio it needs (as a share of it)
-// is worth a second estimate of its deviation and a second fit.
-constexpr double kNearMissRatio = 0.85;
-// A near miss is fitted again from its heading turned by this much either
-// way (degrees): the fit's point-to-face association has basins, and a
-// turn of a few degrees moves the rear row's face ends, a metre back, by
-// centimetres onto the faces they belong to.
-constexpr double kTurnedStartDeg = 3.0;
-// A point this close to a visible face of an accepted pallet is its point.
-constexpr double kExplainedDistance = 0.015;
-// Step of the block-size nuisance (share of the drawing's size).
-constexpr double kBlockShrinkStep = 0.1;
-// Most pallets reported by one detection.
-constexpr int kMaxPallets = 8;
 // How far a local minimisation's pose moves from its start, at most, for
 // the points it can feel to be known beforehand (see MinimizeNear).
 constexpr double kLocalTravel = 0.3;
 
-bool SamePose(const PalletModel& model, const Pose2d& a, const Pose2d& b) {
+bool SamePose(const PalletModel& model, const CandidateOptions& options, const Pose2d& a,
+              const Pose2d& b) {
   for (const Pose2d& q : {b, model.EquivalentPose(b)}) {
-    if (std::hypot(a.x - q.x, a.y - q.y) < kDistinctPosition &&
-        std::abs(AngleDifference(a.theta, q.theta)) < kDistinctHeading)
+    if (std::hypot(a.x - q.x, a.y - q.y) < options.distinct_position &&
+        std::abs(AngleDifference(a.theta, q.theta)) < options.distinct_heading)
       return true;
   }
   return false;
@@ -180,14 +162,15 @@ std::vector<Pose2d> InitialPopulation(const SearchRegion& region, bool detection
 // acceptance distance) stay for the next search.
 std::vector<ScanPoint> UnexplainedPoints(const std::vector<ScanPoint>& points,
                                          const std::vector<LocalizedPallet>& pallets,
-                                         const ModelDistanceField& field) {
+                                         const ModelDistanceField& field,
+                                         double explained_distance) {
   std::vector<ScanPoint> unexplained;
   for (const ScanPoint& p : points) {
     bool explained = false;
     for (const LocalizedPallet& pallet : pallets) {
       const Eigen::Vector2d q = pallet.pose.InverseTransform(p.position);
       const Eigen::Vector2d sensor = pallet.pose.InverseTransform(Eigen::Vector2d::Zero());
-      explained = explained || field.VisibleDistance(q, sensor) < kExplainedDistance;
+      explained = explained || field.VisibleDistance(q, sensor) < explained_distance;
     }
     if (!explained) unexplained.push_back(p);
   }
@@ -222,6 +205,17 @@ Status Cancellation(long evaluations) {
 // and the test of every candidate; rounds go on after rejections (the
 // paper's restarts), after a prior's window failed (one widened neighbour
 // pass) and after an accepted pallet (detection looks for more).
+// Where a run stands. Detection searches its region round after round;
+// with a prior, a failed search of the window is followed by one search
+// beside it, whose neighbours are explained away before the window is
+// searched again.
+enum class RunPhase {
+  kSearching,           // the region: the window, or in detection the whole range
+  kBesideTheWindow,     // the one search over the window widened by the pallet's reach
+  kAfterTheNeighbours,  // the window again, the neighbours beside it explained away
+  kDone,                // no round can find more
+};
+
 class LocalizeRun {
  public:
   LocalizeRun(const LocalizerOptions& options, const LocalizeRequest& request,
@@ -254,7 +248,6 @@ class LocalizeRun {
     // answers, but their points are explained away before the window is
     // searched again.
     widened_ = {region_.center, region_.radius + model.BoundingRadius(), kPi};
-    neighbour_pass_done_ = detection_;  // detection has no window to look beside
     for (const ScanPoint& p : remaining_) region_positions_.push_back(p.position);
     // Fine energy over the whole region: compares accepted poses of one pallet.
     region_energy_ =
@@ -295,25 +288,11 @@ class LocalizeRun {
   Status Round();
   Status Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima, int* from_search);
   Status TestCandidate(const RoundEnergies& e, const Pose2d& optimum, RoundState* round);
-  void TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation, PalletModel* seen_model,
-                       AcceptanceResult* acceptance) const;
-  // A candidate fitted from `start` with the model as `deviation` has it.
-  struct FittedCandidate {
-    PoseFit fit;
-    Pose2d pose;
-    AcceptanceResult acceptance;
-    ModelDeviation deviation;
-  };
-  FittedCandidate FitWithDeviation(const Pose2d& start, const ModelDeviation& deviation) const;
-  bool NearMiss(const FittedCandidate& candidate) const;
-  void RefitFrom(const Pose2d& start, FittedCandidate* candidate) const;
-  void TryTurnedStarts(FittedCandidate* candidate) const;
-  PalletModel RowModel(const ModelDeviation& deviation) const;
   Pose2d MinimizeNear(const EnergyFunction& energy, const std::vector<Eigen::Vector2d>& positions,
                       const Pose2d& start, double step_scale);
   void Admit(const LocalizedPallet& pallet, RoundState* round);
-  // After a round: the neighbour pass's bookkeeping, failures, explaining
-  // away. False when the rounds are over.
+  // After a round: the next phase, failures, explaining away. False when
+  // the rounds are over.
   bool AfterRound(RoundState& round);
   void Answer();
 
@@ -339,9 +318,7 @@ class LocalizeRun {
   std::vector<Pose2d> window_restarts_;    // kept for the window's search after the widened one
   std::vector<Pose2d> proposed_;           // front-row hypotheses tested so far
   Rejection last_rejection_{RejectionCode::kNoCandidate, "no candidate pose found"};
-  bool neighbour_pass_done_ = false;
-  bool neighbour_pass_ = false;
-  bool more_rounds_ = true;
+  RunPhase phase_ = RunPhase::kSearching;
   int failures_ = 0;
 };
 
@@ -383,12 +360,13 @@ Pose2d LocalizeRun::MinimizeNear(const EnergyFunction& energy,
 }
 
 Status LocalizeRun::Run() {
-  while (AttemptsLeft() && static_cast<int>(result_.pallets.size()) < kMaxPallets) {
+  while (AttemptsLeft() &&
+         static_cast<int>(result_.pallets.size()) < options_.candidates.max_pallets) {
     if (static_cast<int>(remaining_.size()) < options_.acceptance.min_visible_points) break;
     if (cancelled_ && cancelled_(diag_.energy_evaluations))
       return Cancellation(diag_.energy_evaluations);
     PALLETDOCK_RETURN_IF_ERROR(Round());
-    if (!more_rounds_) break;
+    if (phase_ == RunPhase::kDone) break;
   }
   Answer();
   return Status::Ok();
@@ -401,7 +379,7 @@ Status LocalizeRun::Run() {
 // energy first.
 Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima,
                                int* from_search) {
-  const SearchRegion& attempt_region = neighbour_pass_ ? widened_ : region_;
+  const SearchRegion& attempt_region = phase_ == RunPhase::kBesideTheWindow ? widened_ : region_;
   std::vector<Pose2d> initial =
       InitialPopulation(attempt_region, detection_, e.positions, restarts_, options_.genetic, rng_);
   restarts_.clear();
@@ -416,7 +394,8 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
   for (const Individual& ind : summary.population) {
     if (static_cast<int>(optima->size()) >= options_.max_candidates) break;
     bool seen = false;
-    for (const Pose2d& o : *optima) seen = seen || SamePose(model_, ind.pose, o);
+    for (const Pose2d& o : *optima)
+      seen = seen || SamePose(model_, options_.candidates, ind.pose, o);
     if (!seen) optima->push_back(ind.pose);
   }
   *from_search = static_cast<int>(optima->size());
@@ -428,7 +407,7 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
     if (!detection_ && !attempt_region.Contains(h)) continue;
     // A later round sees the same pattern again where nothing was accepted.
     if (std::any_of(proposed_.begin(), proposed_.end(),
-                    [&](const Pose2d& p) { return SamePose(model_, p, h); }))
+                    [&](const Pose2d& p) { return SamePose(model_, options_.candidates, p, h); }))
       continue;
     if (Stopped(e)) return Cancellation(Evaluations(e));
     proposed_.push_back(h);
@@ -437,129 +416,28 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
   return Status::Ok();
 }
 
-// Real blocks are often smaller than drawn (worn, chamfered, a smaller
-// section): a near miss is tested again with the blocks shrunk, within the
-// bound, the nearest size that passes kept.
-void LocalizeRun::TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation,
-                                  PalletModel* seen_model, AcceptanceResult* acceptance) const {
-  const double near_miss = kMinRatioToFit * options_.acceptance.min_match_ratio;
-  for (double shrink = kBlockShrinkStep;
-       !acceptance->accepted && acceptance->match_ratio >= near_miss &&
-       options_.deviation.enabled && shrink <= options_.deviation.max_block_shrink + 1e-9;
-       shrink += kBlockShrinkStep) {
-    ModelDeviation smaller = *deviation;
-    smaller.block_scale = -shrink;
-    StatusOr<PalletModel> shrunk = WithDeviation(model_, smaller);
-    if (!shrunk.ok()) break;
-    AcceptanceResult retest = TestAcceptance(*shrunk, pose, scan_, options_.acceptance);
-    if (!retest.accepted) continue;
-    *deviation = smaller;
-    *seen_model = *shrunk;
-    *acceptance = retest;
-  }
-}
-
-// The model the fit holds the pallet to: its rows as `deviation` has them.
-// Single blocks off their row are a nuisance of the test only, where
-// noise-level offsets cost nothing; in the fit they would move the pose by
-// the noise they were estimated from.
-PalletModel LocalizeRun::RowModel(const ModelDeviation& deviation) const {
-  ModelDeviation rows_only = deviation;
-  rows_only.block_dx.clear();
-  rows_only.block_dy.clear();
-  StatusOr<PalletModel> row_model = WithDeviation(model_, rows_only);
-  return row_model.ok() ? std::move(row_model).value() : model_;
-}
-
-LocalizeRun::FittedCandidate LocalizeRun::FitWithDeviation(const Pose2d& start,
-                                                           const ModelDeviation& deviation) const {
-  FittedCandidate c;
-  c.deviation = deviation;
-  const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
-  PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
-  const PalletModel row_model = RowModel(deviation);
-  const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry,
-                                  &options_.deviation, &deviation);
-  c.fit = refinement.Fit(remaining_, start);
-  c.pose = c.fit.points_fitted > 0 ? c.fit.pose : start;
-  c.acceptance = TestAcceptance(seen_model, c.pose, scan_, options_.acceptance);
-  TryShrunkBlocks(c.pose, &c.deviation, &seen_model, &c.acceptance);
-  return c;
-}
-
-// On real scans a pallet's search optimum lay 3 deg off the heading its
-// fit needed, and the fit from there settled in the wrong basin with the
-// match ratio a few points short: a near miss gets two more starts.
-void LocalizeRun::TryTurnedStarts(FittedCandidate* candidate) const {
-  if (!NearMiss(*candidate)) return;
-  const Pose2d from = candidate->pose;
-  for (const double turn : {-DegToRad(kTurnedStartDeg), DegToRad(kTurnedStartDeg)}) {
-    RefitFrom({from.x, from.y, NormalizeAngle(from.theta + turn)}, candidate);
-    if (candidate->acceptance.accepted) return;
-  }
-}
-
-// Only a rejection by a measure that a pose a centimetre or two off moves
-// continuously (the share of predicted returns found, a return at the
-// corridor's edge) is worth the refits, each a full fit. A block or a row
-// that matched nothing, or a face seen from the wrong side, is what the
-// pallet (or the clutter taken for one) is, not where it was put.
-bool RefitCanChange(RejectionCode code) {
-  return code == RejectionCode::kLowMatchRatio || code == RejectionCode::kApproachBlocked;
-}
-
-bool LocalizeRun::NearMiss(const FittedCandidate& candidate) const {
-  return !candidate.acceptance.accepted && RefitCanChange(candidate.acceptance.code) &&
-         candidate.acceptance.match_ratio >= kNearMissRatio * options_.acceptance.min_match_ratio &&
-         options_.deviation.enabled;
-}
-
-// The deviation estimated again at `start`, and the candidate fitted from
-// there; it replaces `candidate` when accepted or better matched.
-void LocalizeRun::RefitFrom(const Pose2d& start, FittedCandidate* candidate) const {
-  const ModelDeviation deviation = EstimateDeviation(
-      model_, start, remaining_, options_.acceptance.match_distance, options_.deviation);
-  FittedCandidate other = FitWithDeviation(start, deviation);
-  if (other.acceptance.accepted || other.acceptance.match_ratio > candidate->acceptance.match_ratio)
-    *candidate = std::move(other);
-}
-
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                                   RoundState* round) {
   ++diag_.candidates_tested;
   const Pose2d start = model_.CanonicalPose(MinimizeNear(*e.fine, e.positions, optimum, 0.5));
-  // The real pallet's rows where this pose's points put them, within their
-  // bounds; the test and the fit then hold the real pallet to the model it
-  // actually is.
-  ModelDeviation deviation = EstimateDeviation(
-      model_, start, remaining_, options_.acceptance.match_distance, options_.deviation);
-  const StatusOr<PalletModel> offset_model = WithDeviation(model_, deviation);
-  PalletModel seen_model = offset_model.ok() ? *offset_model : model_;
-  // The fit moves a right pose by millimetres only, so a pose far from
-  // acceptance before it is not worth fitting.
-  const AcceptanceResult before = TestAcceptance(seen_model, start, scan_, options_.acceptance);
-  if (!before.accepted &&
-      before.match_ratio < kMinRatioToFit * options_.acceptance.min_match_ratio) {
+  const CandidateEvaluator evaluator(model_, options_, scan_, remaining_);
+  CandidateEvaluation c = evaluator.Evaluate(start);
+  if (c.outcome == CandidateOutcome::kFarFromAcceptance) {
+    const AcceptanceResult& before = c.acceptance;
     last_rejection_ = {before.code, before.reason};
-    NoteRejected(start, before, deviation, &result_);
+    NoteRejected(start, before, c.deviation, &result_);
     restarts_.push_back(
         {start.x + before.centroid_offset.x(), start.y + before.centroid_offset.y(), start.theta});
     return Status::Ok();
   }
-  FittedCandidate c = FitWithDeviation(start, deviation);
-  // The deviation was estimated at the search's pose, found with the
-  // drawing's geometry; a near miss is estimated again at its fitted pose
-  // and fitted once more (on real scans a pose 2 cm off put the width scale
-  // at its bound and the match ratio below the gate).
-  if (NearMiss(c)) RefitFrom(c.pose, &c);
-  TryTurnedStarts(&c);
   const PoseFit& fit = c.fit;
   const Pose2d& pose = c.pose;
   AcceptanceResult& acceptance = c.acceptance;
-  deviation = c.deviation;
+  const ModelDeviation& deviation = c.deviation;
   const bool in_region =
       detection_ || region_.Contains(pose) || region_.Contains(model_.EquivalentPose(pose));
-  const bool in_attempt_region = in_region || (neighbour_pass_ && widened_.Contains(pose));
+  const bool in_attempt_region =
+      in_region || (phase_ == RunPhase::kBesideTheWindow && widened_.Contains(pose));
   if (!acceptance.accepted || !fit.covariance_ok || !in_attempt_region) {
     last_rejection_ = !acceptance.accepted ? Rejection{acceptance.code, acceptance.reason}
                       : !in_region
@@ -568,7 +446,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                           : Rejection{RejectionCode::kDegenerateFit,
                                       "the fit does not determine the pose (degenerate view)"};
     NoteRejected(pose, acceptance, deviation, &result_, last_rejection_);
-    if (!neighbour_pass_)
+    if (phase_ != RunPhase::kBesideTheWindow)
       restarts_.push_back({pose.x + acceptance.centroid_offset.x(),
                            pose.y + acceptance.centroid_offset.y(), pose.theta});
     return Status::Ok();
@@ -593,7 +471,7 @@ Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
   if (options_.uncertainty.monte_carlo) {
     Rng mc_rng(Rng::Derive(options_.seed, 1000 + result_.pallets.size()));
     std::function<bool()> stop = [&] { return Stopped(e); };
-    const PalletModel row_model = RowModel(deviation);
+    const PalletModel row_model = evaluator.RowModel(deviation);
     const PoseRefinement refinement(row_model, options_.refinement, scan_.geometry,
                                     &options_.deviation, &deviation);
     pallet.monte_carlo_covariance = refinement.MonteCarloCovariance(
@@ -656,32 +534,36 @@ Status LocalizeRun::Round() {
   for (size_t k = 0; k < optima.size(); ++k) {
     const Pose2d& optimum = optima[k];
     if (static_cast<int>(k) >= from_search &&
-        std::any_of(optima.begin(), optima.begin() + k,
-                    [&](const Pose2d& o) { return SamePose(model_, optimum, o); }))
+        std::any_of(optima.begin(), optima.begin() + k, [&](const Pose2d& o) {
+          return SamePose(model_, options_.candidates, optimum, o);
+        }))
       continue;
     // With a prior only the accepted pallet nearest to it is the answer:
     // candidates no nearer than one already accepted need no test.
-    if (!detection_ && !neighbour_pass_ &&
+    if (!detection_ && phase_ != RunPhase::kBesideTheWindow &&
         DistanceToPrior(model_, *request_.prior, optimum) >= round.found_distance)
       continue;
     if (Stopped(e)) return Cancellation(Evaluations(e));
     PALLETDOCK_RETURN_IF_ERROR(TestCandidate(e, optimum, &round));
   }
   diag_.energy_evaluations += e.coarse->evaluations() + e.fine->evaluations();
-  more_rounds_ = AfterRound(round);
+  if (!AfterRound(round)) phase_ = RunPhase::kDone;
   return Status::Ok();
 }
 
 bool LocalizeRun::AfterRound(RoundState& round) {
-  if (neighbour_pass_) {
-    neighbour_pass_ = false;
-    std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, round.neighbours, field_);
+  if (phase_ == RunPhase::kBesideTheWindow) {
+    phase_ = RunPhase::kAfterTheNeighbours;
+    std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, round.neighbours, field_,
+                                                           options_.candidates.explained_distance);
     remaining_.swap(unexplained);
     restarts_.swap(window_restarts_);
     if (!round.found) return true;  // the widened pass is no failure of the window's search
-  } else if (!round.found && !neighbour_pass_done_ && failures_ + 1 < options_.max_attempts) {
+  } else if (!round.found && !detection_ && phase_ == RunPhase::kSearching &&
+             failures_ + 1 < options_.max_attempts) {
+    // Detection has no window to look beside.
     ++failures_;
-    neighbour_pass_ = neighbour_pass_done_ = true;
+    phase_ = RunPhase::kBesideTheWindow;
     window_restarts_.swap(restarts_);
     return true;
   }
@@ -692,7 +574,8 @@ bool LocalizeRun::AfterRound(RoundState& round) {
   // Explain away the accepted pallets' points and look again, but only where
   // another pallet could still be: in detection anywhere, with a prior only
   // nearer to the prior than the nearest pallet found so far.
-  std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, result_.pallets, field_);
+  std::vector<ScanPoint> unexplained = UnexplainedPoints(remaining_, result_.pallets, field_,
+                                                         options_.candidates.explained_distance);
   remaining_.swap(unexplained);
   if (!detection_) {
     double nearest = std::numeric_limits<double>::infinity();
@@ -771,7 +654,8 @@ int RejectionRank(const RejectedCandidate& c) {
 // (in the order the model declares them) that passed the acceptance test, so
 // a site orders a model's entry_faces as it prefers them; with none, the
 // most telling rejected candidate.
-LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization>& faces) {
+LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization>& faces,
+                          int max_pallets) {
   const std::optional<Pose2d>& prior = faces.front().prior;
   LocalizeResult merged;
   std::vector<Pose2d> model_poses;
@@ -825,7 +709,7 @@ LocalizeResult MergeFaces(const PalletModel& model, std::vector<FaceLocalization
                        return a.match_ratio > b.match_ratio;
                      });
   }
-  if (static_cast<int>(merged.pallets.size()) > kMaxPallets) merged.pallets.resize(kMaxPallets);
+  if (static_cast<int>(merged.pallets.size()) > max_pallets) merged.pallets.resize(max_pallets);
   if (!merged.pallets.empty()) merged.best_rejected.reset();
   return merged;
 }
@@ -959,9 +843,11 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     std::vector<LocalizedPallet> clean;
     for (const LocalizedPallet& p : f.result.pallets)
       if (p.variance_factor <= options_.acceptance.max_variance_factor) clean.push_back(p);
-    if (!clean.empty()) face_points = UnexplainedPoints(face_points, clean, *field);
+    if (!clean.empty())
+      face_points =
+          UnexplainedPoints(face_points, clean, *field, options_.candidates.explained_distance);
   }
-  LocalizeResult merged = MergeFaces(model, faces);
+  LocalizeResult merged = MergeFaces(model, faces, options_.candidates.max_pallets);
   result.pallets = std::move(merged.pallets);
   result.best_rejected = std::move(merged.best_rejected);
   result.reason = std::move(merged.reason);

@@ -106,6 +106,26 @@ bool UncertaintyOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool CandidateOptions::IsValid(std::string* error) const {
+  if (!(min_ratio_to_fit > 0.0 && min_ratio_to_fit <= 1.0))
+    return OptionError(error, "candidates.min_ratio_to_fit: must be in (0, 1]");
+  if (!(near_miss_ratio > 0.0 && near_miss_ratio <= 1.0))
+    return OptionError(error, "candidates.near_miss_ratio: must be in (0, 1]");
+  if (!(turned_start_deg >= 0.0 && turned_start_deg <= 45.0))
+    return OptionError(error, "candidates.turned_start_deg: must be in [0, 45] deg");
+  if (!(block_shrink_step > 0.0 && block_shrink_step <= 1.0))
+    return OptionError(error, "candidates.block_shrink_step: must be in (0, 1]");
+  if (!(distinct_position > 0.0 && distinct_position <= 1.0))
+    return OptionError(error, "candidates.distinct_position: must be in (0, 1] m");
+  if (!(distinct_heading > 0.0 && distinct_heading <= 1.0))
+    return OptionError(error, "candidates.distinct_heading: must be in (0, 1] rad");
+  if (!(explained_distance > 0.0 && explained_distance <= 0.2))
+    return OptionError(error, "candidates.explained_distance: must be in (0, 0.2] m");
+  if (max_pallets < 1 || max_pallets > 1000)
+    return OptionError(error, "candidates.max_pallets: must be in [1, 1000]");
+  return true;
+}
+
 bool LocalizerOptions::IsValid(std::string* error) const {
   if (!IsPositiveFinite(range_sigma)) return OptionError(error, "range_sigma: must be positive");
   if (!(energy_sigma >= 0.0 && std::isfinite(energy_sigma)))
@@ -120,7 +140,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (max_hypotheses < 0) return OptionError(error, "max_hypotheses: must be >= 0");
   return averaging.IsValid(error) && genetic.IsValid(error) && nelder_mead.IsValid(error) &&
          refinement.IsValid(error) && deviation.IsValid(error) && acceptance.IsValid(error) &&
-         uncertainty.IsValid(error);
+         uncertainty.IsValid(error) && candidates.IsValid(error);
 }
 
 }  // namespace palletdock

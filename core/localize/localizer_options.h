@@ -202,6 +202,35 @@ struct UncertaintyOptions {
   bool IsValid(std::string* error) const;
 };
 
+// How candidates are tested and told apart (core/localize/candidate_evaluation.h).
+struct CandidateOptions {
+  // Candidates whose match ratio before the fit is below this share of the
+  // acceptance threshold are rejected without fitting: the fit moves a
+  // right pose by millimetres only.
+  double min_ratio_to_fit = 0.6;
+  // A fitted candidate this near the match ratio it needs (as a share of
+  // it) is worth a second estimate of its deviation and a second fit.
+  double near_miss_ratio = 0.85;
+  // A near miss is fitted again from its heading turned by this much either
+  // way (degrees): the fit's point-to-face association has basins, and a
+  // turn of a few degrees moves the rear row's face ends, a metre back, by
+  // centimetres onto the faces they belong to.
+  double turned_start_deg = 3.0;
+  // Step of the block-size nuisance (share of the drawing's size), up to
+  // deviation.max_block_shrink.
+  double block_shrink_step = 0.1;
+  // Trial poses closer than these are one optimum (metres, radians).
+  double distinct_position = 0.10;
+  double distinct_heading = 0.10;
+  // A point this close to a visible face of an accepted pallet is its
+  // point (metres): about the scanner's range noise after averaging.
+  double explained_distance = 0.015;
+  // Most pallets reported by one detection.
+  int max_pallets = 8;
+
+  bool IsValid(std::string* error) const;
+};
+
 struct LocalizerOptions {
   // One scan's range standard uncertainty (metres); the scanner's datasheet
   // figure. Drives the energy's sigma, the fit weights and the covariance.
@@ -232,6 +261,7 @@ struct LocalizerOptions {
   DeviationOptions deviation;
   AcceptanceOptions acceptance;
   UncertaintyOptions uncertainty;
+  CandidateOptions candidates;
 
   // The sigma of eq. (1) actually used.
   double EffectiveEnergySigma() const { return energy_sigma > 0.0 ? energy_sigma : range_sigma; }
