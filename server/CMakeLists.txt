@@ -2,7 +2,15 @@
 # main() is a library so the tests can run the pieces in-process too.
 add_library(palletdock_server STATIC
   allocator_tuning.cc
+  call_ledger.cc
+  dock_attach.cc
   dock_handler.cc
+  dock_kind_names.cc
+  dock_localizations.cc
+  dock_message_checks.cc
+  dock_start_checks.cc
+  dock_stream_messages.cc
+  event_loop.cc
   fair_queue.cc
   fleet_outcome.cc
   fd_limit_watch.cc
@@ -14,12 +22,14 @@ add_library(palletdock_server STATIC
   listening_socket.cc
   localization_metrics.cc
   localize_handler.cc
+  localize_job.cc
   log.cc
   malformed_request.cc
   metrics_page.cc
   palletdock_server.cc
   palletdock_service.cc
   plan_path_handler.cc
+  plan_path_job.cc
   process_metrics.cc
   prometheus_metrics.cc
   rate_limiter.cc
@@ -28,8 +38,10 @@ add_library(palletdock_server STATIC
   session_registry.cc
   session_trace.cc
   start_banner.cc
+  stream_rpc.cc
   tls_credentials.cc
   tls_identity.cc
+  unary_rpc.cc
   work_pool.cc
 )
 palletdock_include_root(palletdock_server server)

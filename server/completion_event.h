@@ -15,6 +15,19 @@ class CompletionEvent {
   virtual void Complete(bool ok) = 0;
 };
 
+// An event that calls a member function of its owner (a call's arrival,
+// read, write, end).
+template <typename Owner>
+class MemberEvent final : public CompletionEvent {
+ public:
+  MemberEvent(Owner* owner, void (Owner::*handler)(bool)) : owner_(owner), handler_(handler) {}
+  void Complete(bool ok) override { (owner_->*handler_)(ok); }
+
+ private:
+  Owner* owner_;
+  void (Owner::*handler_)(bool);
+};
+
 }  // namespace palletdock::server
 
 #endif  // PALLETDOCK_SERVER_COMPLETION_EVENT_H_

@@ -1,202 +1,91 @@
 #include "server/localize_handler.h"
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include <memory>
 #include <utility>
 
-#include "core/localize/distance_field_cache.h"
-#include "core/model/builtin_models.h"
-#include "core/vision/colour_model.h"
-#include "core/vision/colour_point_filter.h"
 #include "core/vision/vision_localization.h"
-#include "proto/convert/calibration_adapter.h"
-#include "proto/convert/call_model.h"
-#include "proto/convert/colour_model_adapter.h"
 #include "proto/convert/diagnostics_adapter.h"
-#include "proto/convert/image_decoding.h"
 #include "proto/convert/localize_adapter.h"
-#include "server/grpc_status.h"
+#include "server/cancellation_status.h"
 #include "server/localization_metrics.h"
-#include "server/log.h"
-#include "server/pool_call.h"
-#include "server/request_checks.h"
-#include "server/unary_done.h"
 
 namespace palletdock::server {
-namespace {
 
-// The status of a localization that ran (`result` empty when its call was
-// cancelled before it started), with `reply` and the log filled on success.
-grpc::Status LocalizeAnswer(const std::optional<StatusOr<LocalizeResult>>& result, bool cancelled,
-                            std::chrono::system_clock::time_point deadline, double queue_seconds,
-                            v1::LocalizeReply* reply, LogFields* log) {
-  if (cancelled || !result) return CancellationStatus(deadline);
-  if (!result->ok()) return ToGrpcStatus(result->status());
-  const LocalizeResult& r = **result;
-  log->emplace_back("outcome", r.accepted ? "accepted" : "rejected");
-  if (!r.accepted) log->emplace_back("reason", r.reason);
-  log->emplace_back("queue_ms", Millis(queue_seconds));
-
-  *reply->mutable_result() = ResultToProto("", r);
-  reply->mutable_result()->clear_file();
-  *reply->mutable_diagnostics() = DiagnosticsToProto(r.diagnostics);
-  reply->mutable_diagnostics()->set_queue_seconds(queue_seconds);
-  return grpc::Status::OK;
+void LocalizeHandler::OnMessage(grpc::ByteBuffer* message) {
+  if (message->Length() <= kLargeRequestBytes) {
+    RpcHandler::OnMessage(message);
+    return;
+  }
+  // Parse, checks and the work it asks for go to the lane whole (the work
+  // then runs on that lane thread too, when the estimate says expensive).
+  // When the lane's queue is full it is refused unparsed.
+  auto bytes = std::make_shared<grpc::ByteBuffer>();
+  bytes->Swap(message);
+  if (parts().pool->TrySubmit([this, bytes] { RpcHandler::OnMessage(bytes.get()); },
+                              {context()->peer(), true}))
+    return;
+  log().emplace_back("lane", "expensive");
+  Finish(PoolBusyStatus(*parts().pool, true));
 }
 
-}  // namespace
-
-StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
-                                         const ServerOptions& options) {
-  const size_t bytes = call.ByteSizeLong();
-  if (bytes > static_cast<size_t>(options.limits.max_message_bytes))
-    return Status::InvalidArgument("request: message of " + std::to_string(bytes) +
-                                   " bytes, more than the limit of " +
-                                   std::to_string(options.limits.max_message_bytes));
-  PALLETDOCK_RETURN_IF_ERROR(
-      CheckScanLimits(call.request().scans(), options.limits, "request.scans"));
-  LocalizeJob job;
-  job.options = options.localizer;
-  if (call.has_seed()) job.options.seed = call.seed();
-  if (call.has_range_sigma()) {
-    if (!(std::isfinite(call.range_sigma()) && call.range_sigma() > 0.0))
-      return Status::InvalidArgument("range_sigma: must be positive (metres)");
-    job.options.range_sigma = call.range_sigma();
-  }
-  if (call.has_monte_carlo_samples()) {
-    const int samples = call.monte_carlo_samples();
-    if (samples < 2 || samples > options.limits.max_monte_carlo_samples)
-      return Status::InvalidArgument("monte_carlo_samples: must be in [2, " +
-                                     std::to_string(options.limits.max_monte_carlo_samples) + "]");
-    job.options.uncertainty.monte_carlo = true;
-    job.options.uncertainty.monte_carlo_samples = samples;
-  }
-  if (std::string error; !job.options.IsValid(&error))
-    return Status::InvalidArgument("localizer options: " + error);
-
-  StatusOr<CallModel> model =
-      ModelOfCall(call.request().has_model() ? std::optional<std::string>(call.request().model())
-                                             : std::nullopt,
-                  call.has_model_definition() ? &call.model_definition() : nullptr,
-                  ClientModelLimitsOf(options.limits), "request.model", "model_definition",
-                  &options.site_models);
-  if (!model.ok()) return model.status();
-  job.model = std::move(model->model);
-  job.model_name = std::move(model->name);
-  job.client_model = model->client_model;
-
-  StatusOr<LocalizeRequest> request = RequestFromProto(call.request());
-  if (!request.ok()) return request.status().WithPrefix("request.");
-  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return s.WithPrefix("request.");
-  job.request = std::move(request).value();
-
-  if (call.has_image() != call.has_calibration())
-    return Status::InvalidArgument(call.has_image() ? "calibration: missing (needed with image)"
-                                                    : "image: missing (needed with calibration)");
-  if (call.has_colour_model() && !call.has_image())
-    return Status::InvalidArgument("colour_model: given without image and calibration");
-  if (call.has_image()) {
-    ColourModel colour = options.colour_model;
-    if (call.has_colour_model()) {
-      StatusOr<ColourModel> sent = ColourModelFromProto(call.colour_model());
-      if (!sent.ok()) return sent.status().WithPrefix("colour_model.");
-      colour = std::move(sent).value();
-    }
-    StatusOr<CameraCalibration> calibration = CalibrationFromProto(call.calibration());
-    if (!calibration.ok()) return calibration.status().WithPrefix("calibration.");
-    job.image_limits = ImageLimitsOf(options.limits);
-    StatusOr<int64_t> pixels = ImagePixels(call.image(), job.image_limits);
-    if (!pixels.ok()) return pixels.status();
-    job.image_pixels = *pixels;
-    job.image = std::make_shared<const v1::Image>(call.image());
-    job.calibration = std::move(calibration).value();
-    job.colour_model = std::move(colour);
-  }
-  return job;
-}
-
-Status PrepareVision(LocalizeJob* job) {
-  if (!job->image || job->vision_filter) return Status::Ok();
-  StatusOr<cv::Mat> image = DecodeImage(*job->image, job->image_limits);
-  if (!image.ok()) return image.status();
-  StatusOr<std::shared_ptr<ColourPointFilter>> filter =
-      ColourPointFilter::Create(*job->calibration, *image, job->colour_model, ColourFilterOptions(),
-                                *job->model, job->request.prior, job->request.search);
-  if (!filter.ok()) return filter.status();
-  job->vision_filter = std::move(filter).value();
-  job->image.reset();  // the encoded bytes are not needed any more
-  return Status::Ok();
-}
-
-double LocalizeWorkUnits(const LocalizeJob& job) {
-  // Measured (release build, this repository's 2-core VM): a search costs
-  // ~2 us per beam of its scans, a distance-field build ~15 ns per cell and
-  // face, so one beam evaluation is worth ~100 cell-face distances.
-  constexpr double kFaceCellsPerBeam = 100.0;
-  // Decoding a PNG or JPEG takes 30-70 ns per pixel here (4096 x 4096: 0.5
-  // to 1.2 s, measured with OpenCV's imdecode), the colour filter's pass
-  // over the whole image a little more: ~50 pixels per beam evaluation.
-  constexpr double kPixelsPerBeam = 50.0;
-  double beams = 0.0;
-  for (const LaserScan& scan : job.request.scans) beams += static_cast<double>(scan.ranges.size());
-  const UncertaintyOptions& u = job.options.uncertainty;
-  double units = beams * (1.0 + (u.monte_carlo ? u.monte_carlo_samples : 0));
-  if (job.model && !DistanceFieldCached(*job.model)) {
-    const double cells = static_cast<double>(DistanceFieldBytes(*job.model)) / (4 * sizeof(float));
-    units += cells * static_cast<double>(job.model->segments().size()) / kFaceCellsPerBeam;
-  }
-  units += static_cast<double>(job.image_pixels) / kPixelsPerBeam;
-  return units;
-}
-
-LocalizeHandler::LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics)
-    : options_(options), pool_(pool), metrics_(metrics) {}
-
-void LocalizeHandler::Start(const std::string& client, const v1::LocalizeCall& call,
-                            v1::LocalizeReply* reply,
-                            std::shared_ptr<const std::atomic<bool>> cancelled,
-                            std::chrono::system_clock::time_point deadline, UnaryDone done) const {
-  StatusOr<LocalizeJob> job = PrepareLocalizeJob(call, *options_);
+void LocalizeHandler::OnRequest(const v1::LocalizeCall& request) {
+  StatusOr<LocalizeJob> job = PrepareLocalizeJob(request, *parts().options);
   if (!job.ok()) {
-    done(ToGrpcStatus(job.status()), {});
+    Finish(ToGrpcStatus(job.status()));
     return;
   }
   const double work_units = LocalizeWorkUnits(*job);
-  const double threshold = options_->expensive_lane.work_units;
-  const WorkClass work_class{client, threshold > 0.0 && work_units > threshold};
-  LogFields log = {{"model", CappedText(job->model_name, 128)},
-                   {"scans", std::to_string(job->request.scans.size())}};
-  if (work_class.expensive) log.emplace_back("lane", "expensive");
+  const double threshold = parts().options->expensive_lane.work_units;
+  const WorkClass work_class{context()->peer(), threshold > 0.0 && work_units > threshold};
+  log().emplace_back("model", CappedText(job->model_name, 128));
+  log().emplace_back("scans", std::to_string(job->request.scans.size()));
+  if (work_class.expensive) log().emplace_back("lane", "expensive");
   auto shared_job = std::make_shared<LocalizeJob>(std::move(job).value());
-  using Outcome = PoolOutcome<StatusOr<LocalizeResult>>;
   RunOnPoolThen<StatusOr<LocalizeResult>>(
-      pool_, std::move(cancelled),
+      parts().pool, call()->cancelled(),
       [shared_job](const std::function<bool()>& abandoned) -> StatusOr<LocalizeResult> {
-        // Here, on the lane the estimate chose, not on the thread that took
-        // the call from gRPC.
+        // Here, on the lane the estimate chose, not on the event loop.
         if (Status s = PrepareVision(shared_job.get()); !s.ok()) return s;
         return LocalizeWithVision(Localizer(shared_job->options), shared_job->request,
                                   *shared_job->model, shared_job->vision_filter, {},
                                   [&abandoned](long) { return abandoned(); });
       },
-      [metrics = metrics_, shared_job, reply, deadline, log = std::move(log),
-       done = std::move(done)](Outcome outcome) mutable {
-        if (!outcome.status.ok()) {
-          done(outcome.status, std::move(log));
-          return;
-        }
-        // Every search that ran is counted, a stopped one as cancelled.
-        if (outcome.result)
-          ReportLocalization(metrics, ModelLabel(shared_job->model_name, shared_job->client_model),
-                             *outcome.result);
-        const grpc::Status status = LocalizeAnswer(outcome.result, outcome.cancelled, deadline,
-                                                   outcome.queue_seconds, reply, &log);
-        done(status, std::move(log));
+      [this, shared_job](PoolOutcome<StatusOr<LocalizeResult>> outcome) {
+        Answer(std::move(outcome), *shared_job);
       },
       work_class);
+}
+
+void LocalizeHandler::Answer(PoolOutcome<StatusOr<LocalizeResult>> outcome,
+                             const LocalizeJob& job) {
+  if (!outcome.status.ok()) {
+    Finish(outcome.status);
+    return;
+  }
+  // Every search that ran is counted, a stopped one as cancelled.
+  if (outcome.result)
+    ReportLocalization(parts().metrics, ModelLabel(job.model_name, job.client_model),
+                       *outcome.result);
+  if (outcome.cancelled || !outcome.result) {
+    Finish(CancellationStatus(context()->deadline()));
+    return;
+  }
+  if (!outcome.result->ok()) {
+    Finish(ToGrpcStatus(outcome.result->status()));
+    return;
+  }
+  const LocalizeResult& r = **outcome.result;
+  log().emplace_back("outcome", r.accepted ? "accepted" : "rejected");
+  if (!r.accepted) log().emplace_back("reason", r.reason);
+  log().emplace_back("queue_ms", Millis(outcome.queue_seconds));
+  v1::LocalizeReply reply;
+  *reply.mutable_result() = ResultToProto("", r);
+  reply.mutable_result()->clear_file();
+  *reply.mutable_diagnostics() = DiagnosticsToProto(r.diagnostics);
+  reply.mutable_diagnostics()->set_queue_seconds(outcome.queue_seconds);
+  reply.mutable_diagnostics()->set_total_seconds(elapsed_seconds());
+  Send(reply);
+  Finish(grpc::Status::OK);
 }
 
 }  // namespace palletdock::server

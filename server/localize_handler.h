@@ -3,87 +3,36 @@
 
 #include <grpcpp/grpcpp.h>
 
-#include <atomic>
-#include <chrono>
-#include <functional>
-#include <memory>
-#include <optional>
-#include <string>
+#include <cstddef>
 
-#include "core/common/status.h"
-#include "core/localize/localizer.h"
-#include "core/model/pallet_model.h"
-#include "core/vision/camera_calibration.h"
-#include "core/vision/colour_model.h"
-#include "core/vision/colour_point_filter.h"
 #include "palletdock/v1/palletdock_service.pb.h"
-#include "proto/convert/image_decoding.h"
-#include "server/log.h"
-#include "server/metrics_sink.h"
-#include "server/server_options.h"
-#include "server/unary_done.h"
-#include "server/work_pool.h"
+#include "server/localize_job.h"
+#include "server/pool_call.h"
+#include "server/rpc_handler.h"
 
 namespace palletdock::server {
 
-// A Localize call translated and validated: what the localizer needs.
-struct LocalizeJob {
-  LocalizeRequest request;
-  std::shared_ptr<const PalletModel> model;
-  std::string model_name;
-  bool client_model = false;  // from model_definition
-  LocalizerOptions options;
-  // The colour filter when the call sent an image: the localization then
-  // runs through LocalizeWithVision (request.point_filter stays empty). Made
-  // by PrepareVision from the parts below, on the pool thread the call runs
-  // on: decoding a large image takes as long as a large search.
-  std::shared_ptr<const ColourPointFilter> vision_filter;
-  std::shared_ptr<const v1::Image> image;  // checked, not decoded yet
-  std::optional<CameraCalibration> calibration;
-  ColourModel colour_model;
-  ImageLimits image_limits;
-  int64_t image_pixels = 0;  // width x height, from the image's header
-};
-
-// Every field of the call checked against `limits` and translated; errors are
-// InvalidArgument naming the field from
-// the call's root ("request.scans[1].ranges: ...", "model_definition.blocks[0].width: ...").
-StatusOr<LocalizeJob> PrepareLocalizeJob(const v1::LocalizeCall& call,
-                                         const ServerOptions& options);
-
-// Decodes the job's image and makes its colour filter (job->vision_filter);
-// nothing for a job without an image. Errors name the field ("image.data:
-// not a PNG or JPEG image").
-Status PrepareVision(LocalizeJob* job);
-
-// The estimated work of a localization in beam evaluations, known before it
-// runs: its beams x (1 + Monte Carlo samples: each sample refines the pose
-// again on every beam), plus, for a model whose distance field is not
-// cached yet, the field's build (grid cells x model faces, at
-// kFaceCellsPerBeam per beam evaluation), plus the image's decoding and
-// filtering (its pixels, at kPixelsPerBeam per beam evaluation). Above
-// expensive_lane.work_units the call goes to the work pool's expensive lane.
-double LocalizeWorkUnits(const LocalizeJob& job);
-
-// The Localize RPC: validate, run on the work pool, translate back.
-class LocalizeHandler {
+// The Localize RPC, one handler per call: validate (PrepareLocalizeJob),
+// localize on the work pool (on the expensive lane when LocalizeWorkUnits
+// is above expensive_lane.work_units), translate back. The search stops when
+// the call's cancel flag rises (a cancel or a passed deadline).
+class LocalizeHandler final : public RpcHandler<v1::LocalizeCall, v1::LocalizeReply> {
  public:
-  // All must outlive the handler.
-  LocalizeHandler(const ServerOptions* options, WorkPool* pool, MetricsSink* metrics);
+  // A request of more bytes than this is parsed and checked on the work
+  // pool's expensive lane (8 MB of beams take milliseconds that the event
+  // loop owes every other call); typical calls are tens of KB.
+  static constexpr size_t kLargeRequestBytes = 1 << 20;
 
-  // Validates `call` here and localizes on the pool; `done` runs exactly
-  // once, here (bad input, full queue) or on the worker, after `reply` is
-  // filled. `cancelled` is the call's cancel flag (a passed `deadline`
-  // raises it too); the search stops when it rises. `client` (the caller's
-  // connection) is its turn in the pool's queue.
-  void Start(const std::string& client, const v1::LocalizeCall& call, v1::LocalizeReply* reply,
-             std::shared_ptr<const std::atomic<bool>> cancelled,
-             std::chrono::system_clock::time_point deadline, UnaryDone done) const;
+  LocalizeHandler(const ServiceParts& parts, RpcCall* call) : RpcHandler("Localize", parts, call) {}
+
+  void OnMessage(grpc::ByteBuffer* message) override;
+
+ protected:
+  void OnRequest(const v1::LocalizeCall& request) override;
 
  private:
-  const ServerOptions* options_;
-  WorkPool* pool_;
-  MetricsSink* metrics_;
+  // The localization's outcome (on the worker): the reply, or the error.
+  void Answer(PoolOutcome<StatusOr<LocalizeResult>> outcome, const LocalizeJob& job);
 };
 
 }  // namespace palletdock::server

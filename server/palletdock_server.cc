@@ -34,6 +34,14 @@ std::string HostOf(const std::string& address) {
   return colon == std::string::npos ? address : address.substr(0, colon);
 }
 
+// The event loop's threads (see EventLoop): a few more than this VM's 2
+// cores, so that a longer step on one leaves the others to every stream.
+constexpr int kEventLoopThreads = 4;
+
+// How long the shutdown waits for the last calls' events after the server
+// and the pool have stopped (they come within milliseconds).
+constexpr double kLastEventsSeconds = 10.0;
+
 int MaxGrpcThreads(const ServerOptions& options) {
   return options.limits.max_streams + 4 * options.EffectiveWorkers() + 16;
 }
@@ -68,7 +76,8 @@ PalletdockServer::PalletdockServer(const ServerOptions& options)
       sessions_(options_.limits.max_streams, options_.dock_streams.resume_grace,
                 options_.dock_streams.idle_timeout, &metrics_),
       truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
-      service_(&options_, &pool_, &sessions_, &truck_limits_, &metrics_) {}
+      service_(&options_, &pool_, &sessions_, &truck_limits_, &metrics_),
+      loop_(kEventLoopThreads) {}
 
 StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const ServerOptions& options) {
   if (std::string error; !options.IsValid(&error)) return Status::InvalidArgument(error);
@@ -116,31 +125,23 @@ StatusOr<std::unique_ptr<PalletdockServer>> PalletdockServer::Start(const Server
   // gRPC sets SO_REUSEPORT by default: a second server on a busy port would
   // start and take half of its calls.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  {
-    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
-    auto malformed = std::make_unique<MalformedRequestInterceptorFactory>(&server->metrics_);
-    server->malformed_ = malformed.get();
-    creators.push_back(std::move(malformed));
-    builder.experimental().SetInterceptorCreators(std::move(creators));
-  }
   builder.RegisterService(&server->service_);
   builder.RegisterService(&server->health_);
   builder.SetMaxReceiveMessageSize(options.limits.max_message_bytes + kReceiveSlackBytes);
-  // Dock and PlanPath calls each hold a gRPC thread (the synchronous API):
-  // bounded, so that streams that never send a first message cannot make
-  // thousands (beyond it gRPC answers RESOURCE_EXHAUSTED). Room for every
-  // Dock stream allowed, PlanPath calls and gRPC's pollers.
+  // Only the health service is synchronous (a gRPC thread per call): its
+  // threads are bounded all the same, so that no client can make thousands
+  // (beyond it gRPC answers RESOURCE_EXHAUSTED). The Palletdock RPCs hold no
+  // thread of their own (the event loop's are fixed).
   grpc::ResourceQuota quota("palletdockd");
   quota.SetMaxThreads(MaxGrpcThreads(options));
   builder.SetResourceQuota(quota);
-  // The workers' completion queue (see WorkPool).
+  // The event loop's completion queue (see EventLoop).
   std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
   server->server_ = builder.BuildAndStart();
-  if (server->server_) {  // even without a port: Shutdown() then stops the pool
-    server->pool_.Start(std::move(queue),
-                        [service = &server->service_](grpc::ServerCompletionQueue* queue) {
-                          service->RequestCalls(queue);
-                        });
+  if (server->server_) {  // even without a port: Shutdown() then stops the loop
+    server->pool_.Start();
+    server->loop_.Start(std::move(queue));
+    server->service_.Start(server->loop_.queue());
   } else {  // nothing was built on the queue
     queue->Shutdown();
     void* tag = nullptr;
@@ -186,17 +187,20 @@ void PalletdockServer::Shutdown(double drain_seconds) {
   const bool drained = service_.Drain(drain_seconds);
   LogEvent("drained", {{"complete", drained ? "yes" : "no, cancelling the rest"}});
   // No call is asked for from here on; those asked for end with the server.
-  pool_.StopReceiving();
+  service_.StopReceiving();
   // The Dock sessions' localizations stop (the streams end with the server).
   sessions_.EndAll();
   health_.Shutdown();
   server_->Shutdown(std::chrono::system_clock::now() + kShutdownGrace);
   server_->Wait();
-  // The work still running sees its call cancelled and ends, then the
-  // workers take the last events of their queue (gRPC requires the queue to
-  // be shut down after the server and after the last operation on it) and
-  // end; the service they report to is destroyed after this.
+  // The work still running sees its call cancelled and ends, answering it;
+  // the loop takes those calls' last events (gRPC requires the queue to be
+  // shut down after the server and after the last operation on it), then
+  // stops. The service they report to is destroyed after this.
   pool_.Stop();
+  if (!service_.WaitCallsGone(kLastEventsSeconds))
+    LogEvent("stop_warning", {{"what", "calls still alive after the server stopped"}});
+  loop_.Stop();
   LogEvent("stopped", {});
 }
 

@@ -7,11 +7,11 @@
 #include <string>
 
 #include "core/common/status.h"
+#include "server/event_loop.h"
 #include "server/fd_limit_watch.h"
 #include "server/fleet_page.h"
 #include "server/health_service.h"
 #include "server/http_endpoint.h"
-#include "server/malformed_request.h"
 #include "server/palletdock_service.h"
 #include "server/process_metrics.h"
 #include "server/prometheus_metrics.h"
@@ -23,8 +23,8 @@
 namespace palletdock::server {
 
 // palletdockd as an object: the gRPC server (Palletdock service, health
-// checking, reflection), the work pool, the truck sessions and the /metrics
-// endpoint.
+// checking, reflection), the event loop its calls run on, the work pool, the
+// truck sessions and the /metrics endpoint.
 class PalletdockServer {
  public:
   // Binds both addresses, each refusing one in use (no port sharing with
@@ -53,9 +53,9 @@ class PalletdockServer {
   SessionRegistry sessions_;
   TruckLimits truck_limits_;
   PalletdockService service_;
+  EventLoop loop_;
   HealthService health_;
   std::shared_ptr<ProcessMetrics> process_metrics_ = std::make_shared<ProcessMetrics>();
-  MalformedRequestInterceptorFactory* malformed_ = nullptr;  // owned by the builder's server
   // Declared before http_, so that it outlives the listener's threads.
   std::unique_ptr<FleetPage> fleet_page_;
   std::unique_ptr<HttpEndpoint> http_;

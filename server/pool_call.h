@@ -41,12 +41,13 @@ struct PoolOutcome {
 };
 
 // Runs `work` on the pool for a unary call and hands the outcome to `then`,
-// exactly once: on the worker when the work ends (the calling thread itself
-// when it is the idle worker the call arrived on, see WorkPool::TrySubmit),
-// or at once on the calling thread when the queue is full (nobody's call
-// waits in a queue that cannot take it). Work whose call was cancelled before a worker took it
-// never runs, so no core goes to an answer nobody waits for; running work sees the cancel through
-// the `abandoned` check it is given (the localizer polls it between generations and stops).
+// exactly once: on the worker when the work ends, or at once on the calling
+// thread when the queue is full (nobody's call waits in a queue that cannot
+// take it). Work whose call was cancelled before a worker took it never
+// runs, so no core goes to an answer nobody waits for; running work sees the
+// cancel through the `abandoned` check it is given (the localizer polls it
+// between generations and stops): `cancelled` is the flag the event loop
+// raises when the call's done event says so (RpcCall::cancelled).
 // `work_class` says whose turn the work waits in and whether it goes to the
 // expensive lane (WorkPool::TrySubmit).
 template <typename T>
@@ -61,12 +62,7 @@ void RunOnPoolThen(WorkPool* pool, std::shared_ptr<const std::atomic<bool>> canc
         PoolOutcome<T> outcome;
         outcome.queue_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - queued).count();
-        // Asked between generations: also when the worker looks at the events
-        // of its completion queue, this call's cancel among them.
-        const std::function<bool()> abandoned = [&cancelled] {
-          WorkPool::HandleEventsWhileBusy();
-          return cancelled->load();
-        };
+        const std::function<bool()> abandoned = [&cancelled] { return cancelled->load(); };
         if (!abandoned()) outcome.result = work(abandoned);
         outcome.cancelled = abandoned();
         (*shared_then)(std::move(outcome));

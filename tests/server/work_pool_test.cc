@@ -1,6 +1,7 @@
-// The work pool on a completion queue of a real (portless) gRPC server: the
-// wake-ups, the bound and the drain that the server relies on, checked
-// without calls (the loopback tests cover the calls).
+// The work pool and the event loop on a completion queue of a real
+// (portless) gRPC server: the wake-ups, the bound and the drain that the
+// server relies on, and that the loop takes events however busy the workers
+// are, checked without calls (the loopback tests cover the calls).
 #include "server/work_pool.h"
 
 #include <grpcpp/alarm.h>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "server/completion_event.h"
+#include "server/event_loop.h"
 #include "server/health_service.h"
 #include "server/metrics_sink.h"
 
@@ -25,7 +27,8 @@ namespace palletdock::server {
 namespace {
 
 // A gRPC server with no port (and no service but `service`, if given),
-// owning the pool's queue.
+// whose completion queue an event loop of one thread takes, beside a pool,
+// as palletdockd has them.
 class PoolOnServer {
  public:
   PoolOnServer(int threads, int capacity, ExpensiveLane lane = {}, grpc::Service* service = nullptr)
@@ -33,29 +36,29 @@ class PoolOnServer {
     grpc::ServerBuilder builder;
     if (service != nullptr) builder.RegisterService(service);
     std::unique_ptr<grpc::ServerCompletionQueue> queue = builder.AddCompletionQueue();
-    queue_ = queue.get();
     server_ = builder.BuildAndStart();
-    pool_.Start(std::move(queue), [](grpc::ServerCompletionQueue*) {});
+    pool_.Start();
+    loop_.Start(std::move(queue));
   }
   ~PoolOnServer() { Stop(); }
   WorkPool& pool() { return pool_; }
-  // The pool's completion queue (events for it stand in for calls).
-  grpc::ServerCompletionQueue* queue() { return queue_; }
+  // The loop's completion queue (events for it stand in for calls).
+  grpc::ServerCompletionQueue* queue() { return loop_.queue(); }
   // A channel to the server's services.
   std::shared_ptr<grpc::Channel> channel() { return server_->InProcessChannel({}); }
   void Stop() {
     if (!server_) return;
-    pool_.StopReceiving();
     server_->Shutdown();
     server_->Wait();
     pool_.Stop();
+    loop_.Stop();
     server_.reset();
   }
 
  private:
   NullMetricsSink metrics_;
   WorkPool pool_;
-  grpc::ServerCompletionQueue* queue_ = nullptr;
+  EventLoop loop_{1};
   std::unique_ptr<grpc::Server> server_;
 };
 
@@ -141,35 +144,23 @@ class TestEvent final : public CompletionEvent {
   std::function<void()> handle_;
 };
 
-TEST(WorkPoolTest, WhatArrivedWhileEveryWorkerWasBusyIsTakenBeforeTheNextTask) {
+// What replaced the workers' looks at the queue (issue 27): an event (a
+// call's arrival, its cancel) is taken by the event loop while every worker
+// is busy, not when a task ends, so a cancel's flag rises at once.
+TEST(WorkPoolTest, TheLoopTakesEventsWhileEveryWorkerIsBusy) {
   PoolOnServer server(/*threads=*/1, /*capacity=*/4);
   Gate gate;
   ASSERT_TRUE(OccupyTheWorker(server.pool(), gate));
-  std::mutex mutex;
-  std::vector<std::string> order;
-  auto note = [&](const std::string& what) {
-    std::lock_guard<std::mutex> lock(mutex);
-    order.push_back(what);
-  };
-  // While the one worker is busy: a task waits, then a "call" arrives.
-  std::atomic<int> finished{0};
-  ASSERT_TRUE(server.pool().TrySubmit([&] {
-    note("queued task");
-    ++finished;
-  }));
-  auto* arrival = new TestEvent([&] { note("arrival"); });
+  std::atomic<int> queued_ran{0};
+  ASSERT_TRUE(server.pool().TrySubmit([&] { ++queued_ran; }));
+  std::atomic<int> handled{0};
+  auto* arrival = new TestEvent([&] { ++handled; });
   arrival->alarm.Set(server.queue(), std::chrono::system_clock::now(), arrival);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    EXPECT_TRUE(order.empty()) << "handled while the only worker was busy";
-  }
-  // The task ends: the arrival is taken (into the bounded queue, where a
-  // call would wait) before the worker runs the next task.
+  EXPECT_TRUE(WaitFor(handled, 1)) << "the event waited for the busy worker";
+  // The one worker is still held: the task queued before still waits.
+  EXPECT_EQ(queued_ran.load(), 0);
   gate.Open();
-  ASSERT_TRUE(WaitFor(finished, 1));
-  std::lock_guard<std::mutex> lock(mutex);
-  EXPECT_EQ(order, (std::vector<std::string>{"arrival", "queued task"}));
+  EXPECT_TRUE(WaitFor(queued_ran, 1));
 }
 
 // Issue 15's isolation, as an order of events rather than a timing: while

@@ -1,19 +1,11 @@
-#ifndef PALLETDOCK_SERVER_UNARY_DONE_H_
-#define PALLETDOCK_SERVER_UNARY_DONE_H_
+#ifndef PALLETDOCK_SERVER_CANCELLATION_STATUS_H_
+#define PALLETDOCK_SERVER_CANCELLATION_STATUS_H_
 
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
-#include <functional>
-
-#include "server/log.h"
 
 namespace palletdock::server {
-
-// Receives a unary call's answer once it is known: its status and what the
-// call's log line should say (outcome, model, ...). Handlers call it from
-// whichever thread the answer is known on; the service finishes the call.
-using UnaryDone = std::function<void(const grpc::Status& status, LogFields log)>;
 
 // What a cancelled call is counted as: DEADLINE_EXCEEDED when its deadline
 // has passed (gRPC cancels on its own clock reading, so within a few ms of
@@ -29,4 +21,4 @@ inline grpc::Status CancellationStatus(std::chrono::system_clock::time_point dea
 
 }  // namespace palletdock::server
 
-#endif  // PALLETDOCK_SERVER_UNARY_DONE_H_
+#endif  // PALLETDOCK_SERVER_CANCELLATION_STATUS_H_
