@@ -17,11 +17,11 @@ namespace palletdock::server {
 // NOT_SERVING after. Load balancers, Kubernetes' gRPC probes and
 // palletdock-health-probe ask Check; Watch streams every change.
 //
-// Why not gRPC's default health service: it uses the callback API, whose
-// threads are gRPC pollers and take the reading of Localize calls from the
-// work pool's workers (see WorkPool). This one uses
-// the synchronous API, whose queues are not polled in a server that also
-// has async ones.
+// Why not gRPC's default health service: it uses the callback API, which
+// would start gRPC's own callback threads beside the event loop (see
+// docs/design.md, "How calls are served"). This one uses the synchronous
+// API: its threads are gRPC's synchronous ones, so health answers even
+// while the event loop and every worker are busy.
 class HealthService final : public grpc::health::v1::Health::Service {
  public:
   // Every known service's status; Watch streams send the change.
