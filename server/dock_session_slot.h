@@ -21,7 +21,7 @@
 
 namespace palletdock::server {
 
-// Finished localizations of a session, waiting for its stream's thread.
+// Finished localizations of a session, waiting for its stream's next message.
 struct LocalizationMailbox {
   std::mutex mutex;
   std::deque<std::pair<SessionLocalization, StatusOr<LocalizeResult>>> done;
@@ -35,8 +35,9 @@ struct StampedImage {
 
 // One truck's docking as the server keeps it while streams come and go: the
 // session and what its localizations need. The session and the images are
-// touched only by the thread of the stream attached to the slot (the
-// registry lets one attach at a time); the atomics by anyone.
+// touched only by the handler of the stream attached to the slot, one
+// message at a time (the registry lets one attach at a time); the atomics
+// by anyone.
 struct DockSessionSlot {
   std::string truck_id;
   // The secret a broken stream's successor presents to take the session over.

@@ -27,7 +27,7 @@ namespace palletdock::server {
 // which may come before the server has noticed the old stream break).
 //
 // A watchdog thread cancels attached streams idle for longer than the idle
-// timeout (the stream's thread then aborts and frees the session) and drops
+// timeout (the stream's handler then aborts and frees the session) and drops
 // parked sessions older than the resume grace.
 class SessionRegistry {
  public:
