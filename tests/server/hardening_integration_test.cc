@@ -145,9 +145,10 @@ TEST(HardeningTest, MetricsListenerAnswersEveryPathAndJunkAndStaysUp) {
         HttpExchange(port, std::string("GET ") + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     EXPECT_EQ(answer.rfind("HTTP/1.1 404", 0), 0u) << path << ": " << answer;
   }
-  EXPECT_EQ(HttpExchange(port, "POST /metrics HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n")
-                .rfind("HTTP/1.1 405", 0),
-            0u);
+  EXPECT_EQ(
+      HttpExchange(port, "POST /metrics HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\n\r\n")
+          .rfind("HTTP/1.1 405", 0),
+      0u);
   // Junk: refused or closed, never a crash.
   for (const std::string& junk :
        {std::string("GARBAGE\r\n\r\n"), std::string("\x00\x01\xff\r\n\r\n", 7),
@@ -511,6 +512,51 @@ TEST(HardeningTest, OnlyItsOwnTruckEndsAParkedSession) {
   while (resumed->Read(&response)) {
   }
   resumed->Finish();
+  EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
+}
+
+// With gRPC's async API a server hears of a cancel only from the call's
+// done event (issue 27's one RPC model): a truck that closes its side ends
+// its docking ("stream ended by the truck", counted as cancelled, not
+// parked), while one whose stream breaks has its session parked for a
+// resume.
+TEST(HardeningTest, ClosingItsSideEndsTheDockingButABrokenStreamParksIt) {
+  ServerProcess server;
+  std::string error;
+  ASSERT_TRUE(server.Start({"--dock-resume-grace", "30"}, &error)) << error;
+  client::PalletdockClient truck(server.address());
+  v1::DockResponse first;
+  v1::DockResponse response;
+  auto eventually = [&](const std::function<bool()>& condition) {
+    for (int i = 0; i < 100 && !condition(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return condition();
+  };
+
+  std::unique_ptr<client::DockStream> closing;
+  ASSERT_TRUE(truck.OpenDock(StartFor("t-close"), Once(), &closing, &first).ok());
+  closing->CloseSend();
+  while (closing->Read(&response)) {
+  }
+  EXPECT_TRUE(closing->Finish().ok());
+  EXPECT_TRUE(eventually([&] {
+    return server.Log().find("stream ended by the truck") != std::string::npos;
+  })) << server.Log();
+  EXPECT_TRUE(eventually([&] { return Metric(server, "palletdock_trucks_active", {}) == 0.0; }));
+  EXPECT_EQ(Metric(server, "palletdock_dockings_total", {"cause=\"cancelled\""}), 1.0);
+  EXPECT_EQ(server.Log().find("event=dock_parked truck=t-close"), std::string::npos);
+
+  std::unique_ptr<client::DockStream> breaking;
+  ASSERT_TRUE(truck.OpenDock(StartFor("t-break"), Once(), &breaking, &first).ok());
+  breaking->Cancel();
+  while (breaking->Read(&response)) {
+  }
+  breaking->Finish();
+  EXPECT_TRUE(eventually([&] {
+    return server.Log().find("event=dock_parked truck=t-break") != std::string::npos;
+  })) << server.Log();
+  EXPECT_EQ(Metric(server, "palletdock_trucks_active", {}), 1.0);  // parked, still there
+  EXPECT_EQ(Metric(server, "palletdock_dockings_total", {"cause=\"cancelled\""}), 1.0);
   EXPECT_EQ(server.Stop(SIGTERM, 15.0), 0);
 }
 
