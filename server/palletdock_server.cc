@@ -73,8 +73,9 @@ PalletdockServer::PalletdockServer(const ServerOptions& options)
       metrics_(PROJECT_VERSION),
       pool_(options_.EffectiveWorkers(), options_.EffectiveQueueCapacity(), &metrics_,
             {options_.expensive_lane.threads, options_.expensive_lane.queue_capacity}),
+      // Resumes waiting for an old stream hold loop threads: two stay free.
       sessions_(options_.limits.max_streams, options_.dock_streams.resume_grace,
-                options_.dock_streams.idle_timeout, &metrics_),
+                options_.dock_streams.idle_timeout, &metrics_, kEventLoopThreads - 2),
       truck_limits_(options_.rate_limits.requests, options_.rate_limits.stream_messages),
       service_(&options_, &pool_, &sessions_, &truck_limits_, &metrics_),
       loop_(kEventLoopThreads) {}

@@ -31,8 +31,10 @@ std::string NewSessionToken() {
 }
 
 SessionRegistry::SessionRegistry(int max_sessions, double resume_grace_seconds,
-                                 double idle_timeout_seconds, MetricsSink* metrics)
+                                 double idle_timeout_seconds, MetricsSink* metrics,
+                                 int max_takeover_waits)
     : max_sessions_(max_sessions),
+      max_takeover_waits_(max_takeover_waits),
       resume_grace_(resume_grace_seconds),
       idle_timeout_(idle_timeout_seconds),
       metrics_(metrics),
@@ -88,8 +90,11 @@ SessionRegistry::ResumeOutcome SessionRegistry::Resume(const std::string& truck_
     // The truck knows the token, so this is its own reconnect racing the
     // server's notice of the break: end the old stream.
     entries_[truck_id].context->TryCancel();
+    if (takeover_waits_ >= max_takeover_waits_) return ResumeOutcome::kBusy;
+    ++takeover_waits_;
     const bool released = changed_.wait_for(
         lock, kTakeoverWait, [&] { return !known() || entries_[truck_id].context == nullptr; });
+    --takeover_waits_;
     if (!released) return ResumeOutcome::kBusy;
     if (!known()) return ResumeOutcome::kUnknown;
   }

@@ -32,9 +32,11 @@ namespace palletdock::server {
 class SessionRegistry {
  public:
   // `max_sessions` >= 1 counts attached and parked sessions; `metrics`
-  // (palletdock_trucks_active) must outlive the registry.
+  // (palletdock_trucks_active) must outlive the registry. At most
+  // `max_takeover_waits` resumes wait at once for an old stream to let go
+  // (see Resume).
   SessionRegistry(int max_sessions, double resume_grace_seconds, double idle_timeout_seconds,
-                  MetricsSink* metrics);
+                  MetricsSink* metrics, int max_takeover_waits = 2);
   ~SessionRegistry();
 
   SessionRegistry(const SessionRegistry&) = delete;
@@ -62,8 +64,12 @@ class SessionRegistry {
 
   // The session of `truck_id` whose token is `token`, attached to `context`.
   // If its old stream is still attached it is cancelled and, once it has
-  // let go, taken over (kBusy if it does not within seconds). kUnknown: no
-  // such session (never was, expired, or the server restarted).
+  // let go, taken over (kBusy if it does not within seconds). The wait holds
+  // the calling thread, an event-loop thread, while the old stream's end
+  // needs another: when `max_takeover_waits` resumes wait already, kBusy at
+  // once (the old stream is cancelled all the same; the truck's retry takes
+  // the session over). kUnknown: no such session (never was, expired, or
+  // the server restarted).
   ResumeOutcome Resume(const std::string& truck_id, const std::string& token,
                        grpc::ServerContext* context, std::shared_ptr<DockSessionSlot>* slot);
 
@@ -101,6 +107,8 @@ class SessionRegistry {
   void Erase(std::map<std::string, Entry>::iterator it, const char* why);
 
   const int max_sessions_;
+  const int max_takeover_waits_;
+  int takeover_waits_ = 0;  // mutex_ held
   const std::chrono::duration<double> resume_grace_;
   const std::chrono::duration<double> idle_timeout_;
   MetricsSink* const metrics_;
