@@ -412,10 +412,17 @@ int BenchLocalize(const std::string& target, const client::TlsOptions& tls, int 
 
 int BenchDock(const std::string& target, const client::TlsOptions& tls, int trucks,
               double seconds) {
-  client::PalletdockClient client(target, tls);
-  if (!client.WaitForConnected(5.0)) {
-    std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
-    return kExitFailure;
+  // Each truck on its own connection, as real trucks are: on one shared
+  // connection the server's per-connection cap on Dock sessions
+  // (limits.max_streams_per_connection) refuses all but the first trucks.
+  std::vector<std::unique_ptr<client::PalletdockClient>> clients;
+  for (int w = 0; w < trucks; ++w) {
+    clients.push_back(
+        std::make_unique<client::PalletdockClient>(target, tls, client::Connection::kOwn));
+    if (!clients.back()->WaitForConnected(5.0)) {
+      std::fprintf(stderr, "palletctl bench: cannot connect to %s\n", target.c_str());
+      return kExitFailure;
+    }
   }
   std::mutex mutex;
   std::vector<double> latencies;
@@ -439,7 +446,7 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
           seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (left < 1.0) break;
       options.max_time = left;
-      const SimulatedTruckResult r = RunSimulatedTruck(client, options);
+      const SimulatedTruckResult r = RunSimulatedTruck(*clients[static_cast<size_t>(w)], options);
       std::lock_guard<std::mutex> lock(mutex);
       latencies.insert(latencies.end(), r.command_latencies.begin(), r.command_latencies.end());
       odometry_sent += r.odometry_sent;
@@ -477,6 +484,14 @@ int BenchDock(const std::string& target, const client::TlsOptions& tls, int truc
         Percentile(longitudinal_errors, 1.0));
     std::printf("docked: re-localizations applied per docking p10 %.0f, p50 %.0f\n",
                 Percentile(fixes_applied, 0.1), Percentile(fixes_applied, 0.5));
+    // The docking bars of docs/accuracy.md: 10 mm longitudinal, 5 mm
+    // lateral, 0.3 deg heading.
+    int outside = 0;
+    for (size_t i = 0; i < lateral_errors.size(); ++i)
+      outside += longitudinal_errors[i] > 0.010 || lateral_errors[i] > 0.005 ||
+                 heading_errors[i] > 0.3 * M_PI / 180.0;
+    std::printf("docked: %d of %zu outside the docking bars (10 mm / 5 mm / 0.3 deg)\n", outside,
+                lateral_errors.size());
   }
   return odometry_sent == commands ? kExitOk : kExitFailure;
 }
