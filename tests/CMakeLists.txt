@@ -9,7 +9,9 @@ include(GoogleTest)
 # simulated scenes, minutes under the sanitizers, so the asan tree does not
 # build it (the release tree runs it).
 function(palletdock_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "LIBS" ${ARGN})
+  # PROCESSORS N: the cores the test needs to itself (ctest runs nothing
+  # beside it beyond -j), for tests whose figures are real-time behaviour.
+  cmake_parse_arguments(ARG "" "LABEL;PROCESSORS" "LIBS" ${ARGN})
   set(label ${palletdock_test_label})
   if(ARG_LABEL)
     set(label ${ARG_LABEL})
@@ -27,6 +29,9 @@ function(palletdock_add_test name)
   set(properties TIMEOUT 900)
   if(label)
     list(APPEND properties LABELS ${label})
+  endif()
+  if(ARG_PROCESSORS)
+    list(APPEND properties PROCESSORS ${ARG_PROCESSORS})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
   if(label STREQUAL "unit")

@@ -104,9 +104,15 @@ target_compile_definitions(dock_accuracy_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>")
 add_dependencies(dock_accuracy_integration_test palletdockd)
 # Issue 26: three replicas behind a real haproxy (deploy/haproxy/haproxy.cfg),
-# simulated trucks docking in real time, one replica killed mid-docking.
+# simulated trucks docking in real time, one replica killed mid-docking. The
+# 30 real-time trucks and three servers need the 2 cores to themselves: beside
+# two processes that kept both cores busy, one truck in 30 docked 0.32-0.39 deg
+# off (bar 0.3) in 5 of 12 runs, of this code and of the code before it alike;
+# alone, 5 of 5 runs passed (worst 0.20 deg), beside one busy core 4 of 4
+# (worst 0.25 deg).
 palletdock_add_test(replica_failover_integration_test
   replica_failover_integration_test.cc
+  PROCESSORS 2
   LIBS palletdock_server_process palletdock_simulated_truck palletdock_client palletdock_proto)
 target_compile_definitions(replica_failover_integration_test PRIVATE
   PALLETDOCKD_PATH="$<TARGET_FILE:palletdockd>"
