@@ -51,6 +51,15 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   params.session.velocity = options.docking.controller.velocity;
   PALLETDOCK_RETURN_IF_ERROR(ApplyVehicleParameters(
       start.vehicle(), "start.vehicle", &params.session.limits, &params.session.velocity));
+  // A docking aborted for want of a path names the limit where this
+  // stream's value came from (docs/api.md), as PlanPath does.
+  VehicleLimits& limits = params.session.limits;
+  limits.max_curvature_name = start.vehicle().has_max_curvature()
+                                  ? "the start's vehicle.max_curvature"
+                                  : "the server's planner.max_curvature";
+  limits.max_curvature_rate_name = start.vehicle().has_max_curvature_rate()
+                                       ? "the start's vehicle.max_curvature_rate"
+                                       : "the server's planner.max_curvature_rate";
   if (std::string error; !params.session.velocity.IsValid(&error))
     return Status::InvalidArgument("start.vehicle: " + error);
   if (start.vehicle().has_stopping_lag()) {

@@ -36,6 +36,9 @@ palletdock_add_test(work_pool_test work_pool_test.cc LIBS palletdock_server)
 # The fleet page's per-session trace: bounded lists, its drawing, the registry's list.
 palletdock_add_test(session_trace_test session_trace_test.cc LIBS palletdock_server)
 
+# A Dock start's limits, and the words a no-path abort uses for them.
+palletdock_add_test(dock_start_checks_test dock_start_checks_test.cc LIBS palletdock_server)
+
 # grpc.health.v1 Check and Watch over an in-process channel.
 palletdock_add_test(health_service_test health_service_test.cc LIBS palletdock_server)
 
