@@ -2,10 +2,11 @@
 // replicas behind a real haproxy (Debian's, started here with
 // deploy/haproxy/haproxy.cfg as deploy/ ships it: HTTP/2 to each replica,
 // the gRPC health check, trucks pinned by id), simulated trucks docking in
-// real time through it, and one replica killed with SIGKILL mid-docking.
-// Every truck must dock within the docking bars (docs/accuracy.md), the
-// killed replica's trucks by starting over on another one from where they
-// stand, with none lost or stuck.
+// real time through it, and one replica lost mid-docking: killed with
+// SIGKILL, or drained with SIGTERM as a rolling update does. Every truck must
+// dock within the docking bars (docs/accuracy.md), the lost replica's trucks
+// by starting over on another one from where they stand, with none lost or
+// stuck.
 //
 // The truck count is PALLETDOCK_FAILOVER_TRUCKS (default 30), so that the
 // same test runs larger by hand.
@@ -196,17 +197,24 @@ struct TruckLog {
   std::vector<Clock::time_point> paths;  // each path announcement
 };
 
-TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
+// Three replicas behind haproxy, the trucks docking through it, and the
+// replica holding the most dockings sent `signal` once every truck drives:
+// SIGKILL (it dies) or SIGTERM (it drains, `drain_seconds` short enough
+// that some of its streams are still running when the drain ends).
+void RunFleetThroughALostReplica(int signal) {
   if (std::system("command -v haproxy > /dev/null 2>&1") != 0)
     FAIL() << "haproxy is not installed (deploy/install-deps.sh installs it)";
   constexpr int kReplicas = 3;
+  constexpr double kDrainSeconds = 2.0;
   std::vector<std::unique_ptr<ServerProcess>> replicas;
   std::vector<std::string> addresses;
   for (int i = 0; i < kReplicas; ++i) {
     replicas.push_back(std::make_unique<ServerProcess>());
     std::string error;
     // Each replica on one worker: three share this machine's cores.
-    ASSERT_TRUE(replicas.back()->Start({"--workers", "1"}, &error)) << error;
+    ASSERT_TRUE(replicas.back()->Start(
+        {"--workers", "1", "--drain-seconds", std::to_string(kDrainSeconds)}, &error))
+        << error;
     addresses.push_back(replicas.back()->address());
   }
   HaproxyProcess haproxy;
@@ -277,10 +285,14 @@ TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
     }
   }
   const Clock::time_point killed_at = Clock::now();
-  replicas[victim]->Signal(SIGKILL);
-  std::printf(
-      "killed replica %d (%.0f of the trucks on %.0f / %.0f / %.0f) %.1f s after the start\n",
-      victim + 1, most, active[0], active[1], active[2], Seconds(start, killed_at));
+  replicas[victim]->Signal(signal);
+  std::printf("%s replica %d (%.0f of the trucks on %.0f / %.0f / %.0f) %.1f s after the start\n",
+              signal == SIGKILL ? "killed" : "drained", victim + 1, most, active[0], active[1],
+              active[2], Seconds(start, killed_at));
+  // A draining replica finishes its drain and exits cleanly.
+  if (signal == SIGTERM) {
+    EXPECT_EQ(replicas[victim]->Wait(kDrainSeconds + 10.0), 0);
+  }
   EXPECT_GT(most, 0.0);
 
   int docked = 0, within = 0, lost = 0, stuck = 0, restarted = 0, resumed = 0;
@@ -342,13 +354,24 @@ TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
   EXPECT_EQ(stuck, 0);
   EXPECT_EQ(lost, 0);
   EXPECT_EQ(within, trucks);
-  // The killed replica's trucks started over elsewhere.
+  // The lost replica's trucks started over elsewhere (a drained replica's
+  // too, those still docking when its drain ended).
   EXPECT_GE(restarted, 1);
   // haproxy took the dead replica out.
   EXPECT_EQ(haproxy.CountUp(), kReplicas - 1) << haproxy.Stat();
   haproxy.Stop();
   for (int i = 0; i < kReplicas; ++i)
     if (i != victim) replicas[i]->Stop(SIGTERM, 10.0);
+}
+
+TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsKilledMidDocking) {
+  RunFleetThroughALostReplica(SIGKILL);
+}
+
+// A rolling update or the autoscaler: SIGTERM, the replica drains
+// (docs/operations.md, "Several replicas behind a load balancer").
+TEST(ReplicaFailoverTest, EveryTruckDocksWhenAReplicaIsDrainedMidDocking) {
+  RunFleetThroughALostReplica(SIGTERM);
 }
 
 }  // namespace
