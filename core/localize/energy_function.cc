@@ -38,8 +38,19 @@ EnergyFunction::EnergyFunction(const ModelDistanceField& field,
 
 double EnergyFunction::Cutoff() const { return kCutoffSigmas * sigma_; }
 
+EnergyFunction EnergyFunction::Near(const Pose2d& start, double travel,
+                                    std::vector<Eigen::Vector2d>* kept) const {
+  const double radius = field_.Reach() + travel;
+  kept->clear();
+  for (const Eigen::Vector2d& p : points_)
+    if ((p - start.Translation()).squaredNorm() <= radius * radius) kept->push_back(p);
+  EnergyFunction near(field_, *kept, sigma_, k_);
+  near.parent_evaluations_ = parent_evaluations_ ? parent_evaluations_ : &evaluations_;
+  return near;
+}
+
 double EnergyFunction::Evaluate(const Pose2d& pose) const {
-  ++evaluations_;
+  ++(parent_evaluations_ ? *parent_evaluations_ : evaluations_);
   const ExpTable& exp_table = Table();
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   // The sensor (LIDAR origin) in the pallet frame decides which faces are seen.

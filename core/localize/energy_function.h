@@ -20,12 +20,20 @@ class EnergyFunction {
 
   double Evaluate(const Pose2d& pose) const;
 
+  // The same energy over only the points it can feel at the poses a local
+  // minimisation from `start` visits while its origin stays within `travel`
+  // of the start's: every other point lies beyond the model's distance
+  // field at all of them and adds the same constant to every pose, so the
+  // minimum is the one over all the points. The points are kept in `kept`
+  // (it must outlive the result); evaluations count on this energy's count.
+  EnergyFunction Near(const Pose2d& start, double travel, std::vector<Eigen::Vector2d>* kept) const;
+
   // Changes sigma (the genetic search works coarse to fine).
   void set_sigma(double sigma) { sigma_ = sigma; }
   double sigma() const { return sigma_; }
   // Beyond this distance from every visible model face a point adds nothing.
   double Cutoff() const;
-  long evaluations() const { return evaluations_; }
+  long evaluations() const { return parent_evaluations_ ? *parent_evaluations_ : evaluations_; }
 
  private:
   const ModelDistanceField& field_;
@@ -33,6 +41,7 @@ class EnergyFunction {
   double sigma_;
   double k_;
   mutable long evaluations_ = 0;
+  long* parent_evaluations_ = nullptr;  // a Near() energy counts on its parent's
 };
 
 }  // namespace palletdock

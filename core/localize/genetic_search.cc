@@ -97,11 +97,15 @@ GeneticSearchSummary GeneticSearch::Run(const EnergyFunction& energy, const Sear
     const int local = std::min<int>(options_.local_searches_per_generation, children.size());
     std::partial_sort(children.begin(), children.begin() + local, children.end(), Better);
     for (int k = 0; k < local && !stopped(); ++k) {
-      const NelderMeadResult polished = NelderMeadMinimize(energy, children[k].pose, nelder_mead_);
-      const Pose2d pose = region.Clamp(polished.pose);
-      if (polished.energy < children[k].energy && region.Contains(polished.pose)) {
-        children[k] = {pose, polished.energy};
-      }
+      // Over the points near the child only (the same minimum); the energy
+      // that competes is the whole region's, which differs by a constant.
+      std::vector<Eigen::Vector2d> near;
+      const NelderMeadResult polished = NelderMeadMinimize(
+          energy.Near(children[k].pose, kLocalSearchTravel, &near), children[k].pose, nelder_mead_);
+      if (!region.Contains(polished.pose)) continue;
+      const double polished_energy = energy.Evaluate(polished.pose);
+      if (polished_energy < children[k].energy)
+        children[k] = {region.Clamp(polished.pose), polished_energy};
     }
     for (const Individual& child : children) {
       const size_t w =

@@ -37,10 +37,6 @@ constexpr double kFieldMargin = 0.3;
 // Farthest a prior may be from the sensor; beyond it no scanner sees a pallet.
 constexpr double kMaxPriorDistance = 100.0;
 constexpr double kMaxSearchRadius = 20.0;
-// How far a local minimisation's pose moves from its start, at most, for
-// the points it can feel to be known beforehand (see MinimizeNear).
-constexpr double kLocalTravel = 0.3;
-
 bool SamePose(const PalletModel& model, const CandidateOptions& options, const Pose2d& a,
               const Pose2d& b) {
   for (const Pose2d& q : {b, model.EquivalentPose(b)}) {
@@ -288,8 +284,7 @@ class LocalizeRun {
   Status Round();
   Status Candidates(const RoundEnergies& e, std::vector<Pose2d>* optima, int* from_search);
   Status TestCandidate(const RoundEnergies& e, const Pose2d& optimum, RoundState* round);
-  Pose2d MinimizeNear(const EnergyFunction& energy, const std::vector<Eigen::Vector2d>& positions,
-                      const Pose2d& start, double step_scale);
+  Pose2d MinimizeNear(const EnergyFunction& energy, const Pose2d& start, double step_scale) const;
   void Admit(const LocalizedPallet& pallet, RoundState* round);
   // After a round: the next phase, failures, explaining away. False when
   // the rounds are over.
@@ -340,23 +335,16 @@ std::unique_ptr<LocalizeRun::RoundEnergies> LocalizeRun::MakeEnergies() const {
   return e;
 }
 
-// Nelder-Mead on `energy` from `start`, over only the points it can feel:
-// a point farther from the start's origin than the model's reach, the
-// energy's cutoff and kLocalTravel adds nothing at any pose the
-// minimisation visits, so the answer is the same as over the whole region
-// at a fraction of the cost (a detection region holds several times the
-// points one pallet's neighbourhood does).
-Pose2d LocalizeRun::MinimizeNear(const EnergyFunction& energy,
-                                 const std::vector<Eigen::Vector2d>& positions, const Pose2d& start,
-                                 double step_scale) {
-  const double radius = model_.BoundingRadius() + energy.Cutoff() + kLocalTravel;
+// Nelder-Mead on `energy` from `start`, over only the points it can feel
+// (EnergyFunction::Near): the same minimum at a fraction of the cost, a
+// detection region holding several times the points of one pallet's
+// neighbourhood.
+Pose2d LocalizeRun::MinimizeNear(const EnergyFunction& energy, const Pose2d& start,
+                                 double step_scale) const {
   std::vector<Eigen::Vector2d> near;
-  for (const Eigen::Vector2d& p : positions)
-    if ((p - start.Translation()).squaredNorm() <= radius * radius) near.push_back(p);
-  const EnergyFunction local(field_, near, energy.sigma(), options_.energy_k);
-  const Pose2d minimum = NelderMeadMinimize(local, start, options_.nelder_mead, step_scale).pose;
-  diag_.energy_evaluations += local.evaluations();
-  return minimum;
+  return NelderMeadMinimize(energy.Near(start, kLocalSearchTravel, &near), start,
+                            options_.nelder_mead, step_scale)
+      .pose;
 }
 
 Status LocalizeRun::Run() {
@@ -411,7 +399,7 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
       continue;
     if (Stopped(e)) return Cancellation(Evaluations(e));
     proposed_.push_back(h);
-    optima->push_back(MinimizeNear(*e.coarse, e.thinned, h, 1.0));
+    optima->push_back(MinimizeNear(*e.coarse, h, 1.0));
   }
   return Status::Ok();
 }
@@ -419,7 +407,7 @@ Status LocalizeRun::Candidates(const RoundEnergies& e, std::vector<Pose2d>* opti
 Status LocalizeRun::TestCandidate(const RoundEnergies& e, const Pose2d& optimum,
                                   RoundState* round) {
   ++diag_.candidates_tested;
-  const Pose2d start = model_.CanonicalPose(MinimizeNear(*e.fine, e.positions, optimum, 0.5));
+  const Pose2d start = model_.CanonicalPose(MinimizeNear(*e.fine, optimum, 0.5));
   const CandidateEvaluator evaluator(model_, options_, scan_, remaining_);
   CandidateEvaluation c = evaluator.Evaluate(start);
   if (c.outcome == CandidateOutcome::kFarFromAcceptance) {

@@ -71,4 +71,12 @@ ModelDistanceField::ModelDistanceField(const PalletModel& model, double resoluti
   if (complete != nullptr) *complete = true;
 }
 
+double ModelDistanceField::Reach() const {
+  double reach = 0.0;
+  for (const double x : {origin_x_, origin_x_ + (cols_ - 1) * resolution_})
+    for (const double y : {origin_y_, origin_y_ + (rows_ - 1) * resolution_})
+      reach = std::max(reach, std::hypot(x, y));
+  return reach;
+}
+
 }  // namespace palletdock

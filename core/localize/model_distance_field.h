@@ -74,6 +74,9 @@ class ModelDistanceField {
 
   double margin() const { return margin_; }
   double resolution() const { return resolution_; }
+  // The farthest a point of the grid lies from the pallet frame's origin:
+  // beyond it every point is at `margin` from the model, whatever the pose.
+  double Reach() const;
 
  private:
   ModelDistanceField(const PalletModel& model, double resolution, double margin,

@@ -15,6 +15,12 @@ struct NelderMeadResult {
 // Derivative-free local search of the energy from `start` (as the paper: Nelder &
 // Mead 1965, so that no gradient of eq. (1) is needed). OpenCV's
 // DownhillSolver does the simplex work.
+// How far a local minimisation's origin moves from its start, at most, for
+// the points it can feel to be known beforehand (EnergyFunction::Near): its
+// first simplex spans 2 cm and 0.02 rad, and a right candidate settles
+// within centimetres.
+constexpr double kLocalSearchTravel = 0.3;
+
 NelderMeadResult NelderMeadMinimize(const EnergyFunction& energy, const Pose2d& start,
                                     const NelderMeadOptions& options, double step_scale = 1.0);
 
