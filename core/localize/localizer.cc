@@ -826,7 +826,14 @@ StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
     for (const FaceLocalization& before : faces)
       f.result.diagnostics.energy_evaluations = std::max(
           f.result.diagnostics.energy_evaluations, before.result.diagnostics.energy_evaluations);
-    LocalizeRun run(options_, request, view, scan, *field, cancelled, face_points, &f.result);
+    // In detection a later face's retry round repeats the first face's: the
+    // retry re-seeds the search with the rejected candidates' shifted poses
+    // (the paper's case C), and a pose's energy does not depend on the face
+    // it is written for, so the first face's retry has searched there.
+    LocalizerOptions face_options = options_;
+    if (!request.prior && faces.size() > 1)
+      face_options.max_attempts = std::min(options_.max_attempts, options_.later_face_attempts);
+    LocalizeRun run(face_options, request, view, scan, *field, cancelled, face_points, &f.result);
     PALLETDOCK_RETURN_IF_ERROR(run.Run());
     std::vector<LocalizedPallet> clean;
     for (const LocalizedPallet& p : f.result.pallets)

@@ -136,6 +136,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (!IsPositiveFinite(max_detection_range))
     return OptionError(error, "max_detection_range: must be positive");
   if (max_attempts < 1) return OptionError(error, "max_attempts: must be at least 1");
+  if (later_face_attempts < 1) return OptionError(error, "later_face_attempts: must be at least 1");
   if (max_candidates < 1) return OptionError(error, "max_candidates: must be at least 1");
   if (max_hypotheses < 0) return OptionError(error, "max_hypotheses: must be >= 0");
   return averaging.IsValid(error) && genetic.IsValid(error) && nelder_mead.IsValid(error) &&

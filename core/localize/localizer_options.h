@@ -247,6 +247,10 @@ struct LocalizerOptions {
   double max_detection_range = 5.0;
   // Search rounds (each a fresh genetic search) before giving up.
   int max_attempts = 2;
+  // In detection, the rounds of each entry face after the first (at most
+  // max_attempts): on both halves of the real development split a later
+  // face's second round changed no answer and took a seventh of the time.
+  int later_face_attempts = 1;
   // Distinct optima kept from each search and tested for acceptance.
   int max_candidates = 4;
   // Poses proposed per search round by the model's front-row pattern in the
