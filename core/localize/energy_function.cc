@@ -36,8 +36,6 @@ EnergyFunction::EnergyFunction(const ModelDistanceField& field,
                                const std::vector<Eigen::Vector2d>& points, double sigma, double k)
     : field_(field), points_(points), sigma_(sigma), k_(k) {}
 
-double EnergyFunction::Cutoff() const { return kCutoffSigmas * sigma_; }
-
 EnergyFunction EnergyFunction::Near(const Pose2d& start, double travel,
                                     std::vector<Eigen::Vector2d>* kept) const {
   const double radius = field_.Reach() + travel;

@@ -31,8 +31,6 @@ class EnergyFunction {
   // Changes sigma (the genetic search works coarse to fine).
   void set_sigma(double sigma) { sigma_ = sigma; }
   double sigma() const { return sigma_; }
-  // Beyond this distance from every visible model face a point adds nothing.
-  double Cutoff() const;
   long evaluations() const { return parent_evaluations_ ? *parent_evaluations_ : evaluations_; }
 
  private:
