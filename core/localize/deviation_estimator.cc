@@ -61,12 +61,17 @@ Fit FitOf(const PalletModel& model, const std::vector<int>& blocks, double dx, d
           const std::vector<Eigen::Vector2d>& near, const Eigen::Vector2d& sensor,
           double match_distance, std::vector<double>* front_residuals = nullptr) {
   Fit fit;
+  // The blocks as this fit places them, once for all the points.
+  std::vector<PalletBlock> placed;
+  placed.reserve(blocks.size());
+  for (const int b : blocks) {
+    placed.push_back(model.blocks()[b]);
+    placed.back().y *= 1.0 + scale;
+  }
   for (const Eigen::Vector2d& q : near) {
     double best = match_distance;
     double best_front = std::numeric_limits<double>::quiet_NaN();
-    for (const int b : blocks) {
-      PalletBlock block = model.blocks()[b];
-      block.y *= 1.0 + scale;
+    for (const PalletBlock& block : placed) {
       double front;
       const double d = VisibleBlockDistance(block, dx, q, sensor, &front);
       if (d < best) {
@@ -211,7 +216,8 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
   ModelDeviation deviation;
   deviation.row_offsets.assign(rows.size(), 0.0);
   if (!options.enabled || rows.empty()) return deviation;
-  const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
+  const PoseTransform transform(pose);
+  const Eigen::Vector2d sensor = transform.InverseTransform(Eigen::Vector2d::Zero());
   const double reach_x = match_distance + options.min_row_bound +
                          options.max_row_fraction * (rows.back().x - rows.front().x);
   const double reach_y =
@@ -219,7 +225,7 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
       options.max_width_scale * std::max(std::abs(model.min_y()), std::abs(model.max_y()));
   std::vector<Eigen::Vector2d> near;  // pallet frame, within reach of the footprint
   for (const ScanPoint& p : points) {
-    const Eigen::Vector2d q = pose.InverseTransform(p.position);
+    const Eigen::Vector2d q = transform.InverseTransform(p.position);
     if (q.x() > model.min_x() - reach_x && q.x() < model.max_x() + reach_x &&
         q.y() > model.min_y() - reach_y && q.y() < model.max_y() + reach_y)
       near.push_back(q);

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 
 #include "core/geometry/angle.h"
 #include "core/model/model_deviation.h"
@@ -125,25 +124,44 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
                      const std::vector<double>& placement_sigma, double face_end_sigma,
                      Rng* edge_jitter, bool width_free_wear = false) {
   Observations out;
-  const Eigen::Vector2d sensor = pose.InverseTransform(Eigen::Vector2d::Zero());
-  std::unordered_map<int, int> point_of_beam;
-  for (int i = 0; i < static_cast<int>(points.size()); ++i) point_of_beam[points[i].beam] = i;
+  const PoseTransform transform(pose);
+  const Eigen::Vector2d sensor = transform.InverseTransform(Eigen::Vector2d::Zero());
+  // Which point each beam gave (-1: none); a beam's neighbours are looked up below.
+  std::vector<int> point_of_beam(std::max(0, geometry.beam_count), -1);
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    const int beam = points[i].beam;
+    if (beam >= 0 && beam < geometry.beam_count) point_of_beam[beam] = i;
+  }
 
   const std::vector<Segment2d>& faces = model.segments();
+  // The faces turned towards the sensor, with their directions and lengths
+  // computed once: every point asks each of them.
+  struct SeenFace {
+    int index;
+    Eigen::Vector2d along;
+    double length;
+  };
+  std::vector<SeenFace> seen;
+  seen.reserve(faces.size());
+  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    const Segment2d& face = faces[f];
+    if (face.normal.dot(sensor - face.a) <= 0.0) continue;  // faces away from the sensor
+    const double length = face.Length();
+    seen.push_back({f, (face.b - face.a) / length, length});
+  }
   // Per face: the points on it (within slack of its ends), for the edges.
   std::vector<int> first(faces.size(), -1), last(faces.size(), -1);
   std::vector<double> first_t(faces.size()), last_t(faces.size());
   for (int i = 0; i < static_cast<int>(points.size()); ++i) {
-    const Eigen::Vector2d q = pose.InverseTransform(points[i].position);
+    const Eigen::Vector2d q = transform.InverseTransform(points[i].position);
     double best = max_distance;
     int best_face = -1;
     double best_t = 0.0;
-    for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    for (const SeenFace& candidate : seen) {
+      const int f = candidate.index;
       const Segment2d& face = faces[f];
-      if (face.normal.dot(sensor - face.a) <= 0.0) continue;  // faces away from the sensor
-      const Eigen::Vector2d along = (face.b - face.a) / face.Length();
-      const double t = (q - face.a).dot(along);
-      if (t < -kEdgeSlack || t > face.Length() + kEdgeSlack) continue;
+      const double t = (q - face.a).dot(candidate.along);
+      if (t < -kEdgeSlack || t > candidate.length + kEdgeSlack) continue;
       const double d = std::abs(face.normal.dot(q - face.a));
       if (d < best) {
         best = d;
@@ -180,7 +198,7 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
     if (first[f] < 0 || first[f] == last[f]) continue;
     const Segment2d& face = faces[f];
     const Eigen::Vector2d n_lidar = Rotate(pose.theta, face.normal);
-    const Eigen::Vector2d a_lidar = pose.Transform(face.a);
+    const Eigen::Vector2d a_lidar = transform.Transform(face.a);
     for (const int side : {-1, +1}) {
       const int extreme = side < 0 ? first[f] : last[f];
       const int neighbour_beam = points[extreme].beam + side;
@@ -190,10 +208,9 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
       const double denominator = n_lidar.dot(u);
       if (std::abs(denominator) < 1e-9) continue;
       const double line_range = n_lidar.dot(a_lidar) / denominator;
-      const auto it = point_of_beam.find(neighbour_beam);
-      if (it != point_of_beam.end()) {
-        const ScanPoint& n = points[it->second];
-        const Eigen::Vector2d q = pose.InverseTransform(n.position);
+      if (const int neighbour = point_of_beam[neighbour_beam]; neighbour >= 0) {
+        const ScanPoint& n = points[neighbour];
+        const Eigen::Vector2d q = transform.InverseTransform(n.position);
         const bool on_face = std::abs(face.normal.dot(q - face.a)) < kEdgeSlack;
         const bool occluding = line_range > 0.0 && n.range < line_range - kOcclusionDepth;
         if (on_face || occluding) continue;
@@ -205,7 +222,7 @@ Observations Observe(const PalletModel& model, const std::vector<ScanPoint>& poi
       // The corner's own wear, and for a block behind the front row where it
       // was nailed: seen from the sensor, bearing uncertainties of their own.
       const double placement = placement_sigma[f / 4];
-      const double range = pose.Transform(end).norm();
+      const double range = transform.Transform(end).norm();
       // The Monte Carlo propagation draws the corner's wear as well.
       // Where the fit frees the block's half width, whose prior the Monte
       // Carlo draws too, each end keeps the half difference of two corners'
@@ -304,6 +321,7 @@ JointStep SolveJointStep(const std::vector<ScanPoint>& points, const Observation
   const int rows_count = static_cast<int>(obs.faces.size() + obs.edges.size());
   Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(rows_count, n);
   Eigen::VectorXd residual(rows_count), weight(rows_count);
+  const PoseTransform transform(pose);
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   Eigen::Matrix2d rotation;
   rotation << c, -s, s, c;
@@ -330,7 +348,7 @@ JointStep SolveJointStep(const std::vector<ScanPoint>& points, const Observation
     weight(k) = a <= huber_scale ? 1.0 : huber_scale / a;
   };
   for (const FaceObservation& o : obs.faces) {
-    const Eigen::Vector2d q = pose.InverseTransform(points[o.point].position);
+    const Eigen::Vector2d q = transform.InverseTransform(points[o.point].position);
     const double inv_sigma = 1.0 / o.sensor_sigma;
     jacobian.row(k).head<2>() = -(rotation * o.face_normal).transpose() * inv_sigma;
     jacobian(k, 2) = o.face_normal.dot(Eigen::Vector2d(q.y(), -q.x())) * inv_sigma;
