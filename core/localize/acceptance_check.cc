@@ -173,6 +173,7 @@ struct Tally {
 struct Caster {
   const PalletModel& model;
   const Pose2d& pose;
+  const PoseTransform& transform;  // the pose's, its sine and cosine once for every beam
   const AveragedScan& scan;
   const AcceptanceOptions& options;
   const VisibleFaces& faces;
@@ -201,7 +202,7 @@ struct Caster {
   // The match distance at a simulated point: the paper's at the front face,
   // growing with depth into the pallet (AcceptanceOptions).
   double Gate(const Eigen::Vector2d& simulated) const {
-    const double depth = std::max(0.0, pose.InverseTransform(simulated).x() - model.min_x());
+    const double depth = std::max(0.0, transform.InverseTransform(simulated).x() - model.min_x());
     return options.match_distance + options.match_distance_per_depth * depth;
   }
 
@@ -287,8 +288,9 @@ void Caster::CastBeam(int i) {
     // The beam passes through the pallet's openings: a real return inside
     // the footprint, away from every block, is something solid where the
     // fork pockets are (a wall or a crate face the pose was fitted to).
-    if (scan.IsReturn(i) && InOpening(model, pose.InverseTransform(BeamPoint(i, scan.ranges[i])),
-                                      options.match_distance)) {
+    if (scan.IsReturn(i) &&
+        InOpening(model, transform.InverseTransform(BeamPoint(i, scan.ranges[i])),
+                  options.match_distance)) {
       ++result.simulated_points;
       ++result.in_openings;
       AddSimulated(BeamPoint(i, scan.ranges[i]), false);
@@ -305,7 +307,7 @@ void Caster::CastBeam(int i) {
   // box face or the real pallet's front row seen by a pose shifted back all
   // land there.
   if (scan.IsReturn(i) && scan.ranges[i] < hit - options.match_distance) {
-    const Eigen::Vector2d q = pose.InverseTransform(BeamPoint(i, scan.ranges[i]));
+    const Eigen::Vector2d q = transform.InverseTransform(BeamPoint(i, scan.ranges[i]));
     const double m = options.match_distance;
     if (q.y() <= model.min_y() - m || q.y() >= model.max_y() + m || OnAColumnBoard(model, q, m)) {
       ++result.occluded_points;
@@ -686,7 +688,8 @@ AcceptanceResult TestAcceptance(const PalletModel& model, const Pose2d& pose,
   result.matched_per_block.assign(model.blocks().size(), 0);
   Tally tally(model.blocks().size());
   BeamDirections direction(g);
-  Caster caster{model, pose, scan, options, faces, direction, result, tally};
+  const PoseTransform transform(pose);
+  Caster caster{model, pose, transform, scan, options, faces, direction, result, tally};
 
   // Only beams whose bearing falls within the model's angular extent can hit it.
   const BearingWindow window = ModelBearings(model, pose);

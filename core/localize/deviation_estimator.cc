@@ -88,6 +88,46 @@ Fit FitOf(const PalletModel& model, const std::vector<int>& blocks, double dx, d
   return fit;
 }
 
+// The points of `near` a fit of `blocks` shifted along x by up to `shift`
+// can reach within `match_distance`; `left_out` counts the others. Each of
+// those lies at least the match distance from every face of the row at
+// every shift and adds match_distance^2 to every cost on the grid, so a
+// fit over the band plus that constant (FitOfBand) is the fit over all of
+// `near`: the width and row searches ask each point a few dozen times, and
+// most of the footprint's points belong to other rows.
+struct Band {
+  std::vector<Eigen::Vector2d> points;
+  int left_out = 0;
+};
+
+Band RowBand(const PalletModel& model, const std::vector<int>& blocks, double shift,
+             const std::vector<Eigen::Vector2d>& near, double match_distance) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const int b : blocks) {
+    const PalletBlock& block = model.blocks()[b];
+    lo = std::min(lo, block.x - 0.5 * block.depth);
+    hi = std::max(hi, block.x + 0.5 * block.depth);
+  }
+  lo -= shift + match_distance;
+  hi += shift + match_distance;
+  Band band;
+  for (const Eigen::Vector2d& q : near) {
+    if (q.x() > lo && q.x() < hi)
+      band.points.push_back(q);
+    else
+      ++band.left_out;
+  }
+  return band;
+}
+
+Fit FitOfBand(const PalletModel& model, const std::vector<int>& blocks, double dx, double scale,
+              const Band& band, const Eigen::Vector2d& sensor, double match_distance,
+              std::vector<double>* front_residuals = nullptr) {
+  Fit fit = FitOf(model, blocks, dx, scale, band.points, sensor, match_distance, front_residuals);
+  fit.cost += band.left_out * match_distance * match_distance;
+  return fit;
+}
+
 // The grid value in -bound..bound of least cost; nullopt when fewer than
 // min_points points are near there.
 template <typename FitAt>
@@ -232,9 +272,10 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
   }
 
   if (rows.front().blocks.size() >= 2 && options.max_width_scale > 0.0) {
+    const Band band = RowBand(model, rows.front().blocks, 0.0, near, match_distance);
     const std::optional<double> scale =
         BestOnGrid(options.max_width_scale, options.step, options.min_points, [&](double s) {
-          return FitOf(model, rows.front().blocks, 0.0, s, near, sensor, match_distance);
+          return FitOfBand(model, rows.front().blocks, 0.0, s, band, sensor, match_distance);
         });
     if (scale) deviation.width_scale = *scale;
   }
@@ -244,18 +285,19 @@ ModelDeviation EstimateDeviation(const PalletModel& model, const Pose2d& pose,
   std::vector<bool> placed(rows.size(), false);
   for (size_t r = 1; r < rows.size(); ++r) {
     const double bound = row_bound(r);
+    const Band band = RowBand(model, rows[r].blocks, bound, near, match_distance);
     const std::optional<double> dx =
         BestOnGrid(bound, options.step, options.min_points, [&](double d) {
-          return FitOf(model, rows[r].blocks, d, deviation.width_scale, near, sensor,
-                       match_distance);
+          return FitOfBand(model, rows[r].blocks, d, deviation.width_scale, band, sensor,
+                           match_distance);
         });
     if (!dx) continue;
     placed[r] = true;
     // Below the grid's step: the median residual on the row's front faces
     // puts the row where its faces are.
     std::vector<double> residuals;
-    FitOf(model, rows[r].blocks, *dx, deviation.width_scale, near, sensor, match_distance,
-          &residuals);
+    FitOfBand(model, rows[r].blocks, *dx, deviation.width_scale, band, sensor, match_distance,
+              &residuals);
     const double refined = residuals.empty() ? *dx : *dx + Median(residuals);
     deviation.row_offsets[r] = std::clamp(refined, -bound, bound);
   }
