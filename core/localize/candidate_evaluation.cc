@@ -1,5 +1,7 @@
 #include "core/localize/candidate_evaluation.h"
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "core/geometry/angle.h"
@@ -51,6 +53,7 @@ CandidateEvaluation CandidateEvaluator::Evaluate(const Pose2d& start) const {
   // at its bound and the match ratio below the gate).
   if (NearMiss(c)) RefitFrom(c.pose, &c);
   TryTurnedStarts(&c);
+  TrySidewaysStarts(&c);
   c.outcome = c.acceptance.accepted ? CandidateOutcome::kPassed : CandidateOutcome::kRejected;
   return c;
 }
@@ -118,6 +121,36 @@ void CandidateEvaluator::TryTurnedStarts(CandidateEvaluation* candidate) const {
   for (const double t : {-turn, turn}) {
     RefitFrom({from.x, from.y, NormalizeAngle(from.theta + t)}, candidate);
     if (candidate->acceptance.accepted) return;
+  }
+}
+
+// A candidate that passed only with its blocks shrunk by a share s was
+// fitted with the drawing's widths to blocks narrower than drawn: the fit
+// can hold it anywhere a full-width block still covers the narrower one it
+// sees, up to s times a front block's half width to either side of the
+// real pallet. On real scans the 4-frame answer of a pallet stood 18-27 mm
+// beside its single frames, which matched full-width blocks at 0.92 where
+// it matched shrunk ones at 0.80. Two more fits start that far to either
+// side; a pass that finds more of the returns it predicts is kept.
+void CandidateEvaluator::TrySidewaysStarts(CandidateEvaluation* candidate) const {
+  if (!candidate->acceptance.accepted || !(candidate->deviation.block_scale < 0.0)) return;
+  const std::vector<BlockRow> rows = BlockRows(model_);
+  if (rows.empty() || rows.front().blocks.empty()) return;
+  double half_width = 0.0;
+  for (const int b : rows.front().blocks)
+    half_width = std::max(half_width, 0.5 * model_.blocks()[b].width);
+  const double shift = -candidate->deviation.block_scale * half_width;
+  const Pose2d from = candidate->pose;
+  const Eigen::Vector2d across(-std::sin(from.theta), std::cos(from.theta));
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector2d at = from.Translation() + side * shift * across;
+    const Pose2d start{at.x(), at.y(), from.theta};
+    const ModelDeviation deviation = EstimateDeviation(
+        model_, start, points_, options_.acceptance.match_distance, options_.deviation);
+    CandidateEvaluation other = FitWithDeviation(start, deviation);
+    if (other.acceptance.accepted &&
+        other.acceptance.match_ratio > candidate->acceptance.match_ratio)
+      *candidate = std::move(other);
   }
 }
 

@@ -52,6 +52,7 @@ class CandidateEvaluator {
   bool NearMiss(const CandidateEvaluation& candidate) const;
   void RefitFrom(const Pose2d& start, CandidateEvaluation* candidate) const;
   void TryTurnedStarts(CandidateEvaluation* candidate) const;
+  void TrySidewaysStarts(CandidateEvaluation* candidate) const;
   void TryShrunkBlocks(const Pose2d& pose, ModelDeviation* deviation, PalletModel* seen_model,
                        AcceptanceResult* acceptance) const;
 
