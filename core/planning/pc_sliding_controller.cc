@@ -10,6 +10,13 @@
 namespace palletdock {
 namespace {
 
+// `p` moved `offset` to its left (negative: right), heading unchanged.
+Posture ShiftedLeft(Posture p, double offset) {
+  p.x -= std::sin(p.theta) * offset;
+  p.y += std::cos(p.theta) * offset;
+  return p;
+}
+
 std::string Format(const char* format, double a, double b) {
   char buffer[160];
   std::snprintf(buffer, sizeof(buffer), format, a, b);
@@ -161,12 +168,27 @@ ControlCommand PcSlidingController::Replan(const Posture& estimate,
   Posture from = estimate;
   const double max_kappa = options_.replan.limits.max_curvature;
   from.kappa = std::clamp(from.kappa, -max_kappa, max_kappa);
+  // Within the last lookahead of the path the re-plan removes only the share
+  // remaining / lookahead of the lateral error, none at the end: it aims at
+  // the reference shifted towards the vehicle by the rest. A lateral error
+  // is removed over about a lookahead by turning towards the path (about
+  // 1.5 lateral / lookahead rad); a correction begun with less than that
+  // left is cut off by the stop, the truck still turned. A fix applied in
+  // the last centimetres (sparse when the server is short of CPU) moves
+  // the estimate by a millimetre or two, which the lateral bar allows and
+  // which, steered out, left the truck 0.3-0.5 deg off at the stop; aligned
+  // with the path instead, the heading ends right and the lateral error
+  // stays what it was.
+  const double remaining = reference().Length() - projection.s;
+  const double lateral_kept =
+      (1.0 - std::clamp(remaining / options_.lookahead, 0.0, 1.0)) * projection.lateral_error;
   // A deviation too large to remove within one lookahead (the vehicle put
   // down off the path, a late fix) is aimed further ahead instead: twice,
   // then four times as far, before the cycle counts as a failed re-plan.
   StatusOr<Path> replan = Status::Internal("no re-plan tried");
   for (double stretch : {1.0, 2.0, 4.0}) {
-    const Posture target = projector_.PostureAt(projection.s + stretch * options_.lookahead);
+    const Posture target = ShiftedLeft(
+        projector_.PostureAt(projection.s + stretch * options_.lookahead), lateral_kept);
     replan = last_replan_.empty() || stretch > 1.0
                  ? solver_.Solve(from, target)
                  : solver_.Solve(from, target, last_replan_.segments().front());

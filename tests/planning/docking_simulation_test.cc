@@ -87,6 +87,48 @@ TEST(DockingSimulationTest, DifferentialDriveDocksPrecisely) {
   ExpectDocksPrecisely(VehicleKind::kDifferentialDrive, 0.01, 0.93);
 }
 
+// A server short of CPU answers fits late, so the session, which runs one at
+// a time, gets about a third of its fixes over the last 1.5 m, each applied
+// at its scan's stamp a third of a second after the truck drove on (what
+// 100 trucks on 2 cores gave, issue 26). Near the goal such a fix moves the
+// estimate by a millimetre or two; the truck must still end within the
+// docking bars of the fleet (5 mm lateral, 0.3 deg), judged against the true
+// pallet. 200 seeded forklift dockings from the bench's starts (pallet 2.5 to
+// 3.5 m ahead, +-0.5 m aside, turned +-0.2 rad), the server's defaults.
+// Longitudinal is not judged: the noise model's 5 mm along the pallet is the
+// stop's matter, not the steering's.
+TEST(DockingSimulationTest, LateFixesStillDockWithinTheBars) {
+  constexpr int kRuns = 200;
+  int docked = 0, within = 0;
+  double worst_lateral = 0.0, worst_heading = 0.0;
+  for (int run = 0; run < kRuns; ++run) {
+    Rng rng(Rng::Derive(2026, run));
+    const Pose2d pallet{rng.Uniform(2.5, 3.5), rng.Uniform(-0.5, 0.5), rng.Uniform(-0.2, 0.2)};
+    DockingSimulationOptions options;
+    options.seed = run + 1;
+    options.localization_latency = 0.3;
+    const StatusOr<DockingSimulationResult> r = SimulateDocking({0, 0, 0, 0}, pallet, options);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    if (r->final_state != DockingState::kDocked) continue;
+    ++docked;
+    worst_lateral = std::max(worst_lateral, std::abs(r->final_lateral_error));
+    worst_heading = std::max(worst_heading, std::abs(r->final_heading_error));
+    const bool in = std::abs(r->final_lateral_error) <= 0.005 &&
+                    std::abs(r->final_heading_error) <= DegToRad(0.3);
+    within += in;
+    if (!in)
+      std::printf("run %d: longitudinal %.2f mm, lateral %.2f mm, heading %.3f deg\n", run,
+                  1e3 * r->final_longitudinal_error, 1e3 * r->final_lateral_error,
+                  RadToDeg(r->final_heading_error));
+  }
+  std::printf(
+      "late fixes: %d of %d docked, %d within 5 mm / 0.3 deg; worst |lateral| %.2f mm, |heading| "
+      "%.3f deg\n",
+      docked, kRuns, within, 1e3 * worst_lateral, RadToDeg(worst_heading));
+  EXPECT_EQ(docked, kRuns);
+  EXPECT_EQ(within, docked);
+}
+
 // The paper's Fig. 11 case on its differential-drive mockup.
 TEST(DockingSimulationTest, PaperFigure11ClosedLoop) {
   const StatusOr<Path> plan = PathSolver().Solve({0, 0, 0, 0}, {4.41, 0.98, DegToRad(48.7), 0.1});
