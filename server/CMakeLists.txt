@@ -33,7 +33,7 @@ add_library(palletdock_server STATIC
   process_metrics.cc
   prometheus_metrics.cc
   rate_limiter.cc
-  request_checks.cc
+  request_limits.cc
   server_options.cc
   server_settings.cc
   session_registry.cc

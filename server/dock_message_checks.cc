@@ -12,7 +12,7 @@
 #include "proto/convert/path_adapter.h"
 #include "proto/convert/pose_adapter.h"
 #include "proto/convert/scan_adapter.h"
-#include "server/request_checks.h"
+#include "server/request_limits.h"
 
 namespace palletdock::server {
 namespace {
@@ -127,7 +127,7 @@ StatusOr<Posture> PrepareOdometry(const v1::Odometry& odometry) {
 }
 
 StatusOr<LaserScan> PrepareDockScan(const v1::LaserScan& scan, const RequestLimits& limits) {
-  PALLETDOCK_RETURN_IF_ERROR(CheckBeamLimits(scan, limits, "scan"));
+  PALLETDOCK_RETURN_IF_ERROR(CheckBeamLimits(scan, ScanLimitsOf(limits), "scan"));
   StatusOr<LaserScan> translated = ScanFromProto(scan);
   if (!translated.ok()) return translated.status().WithPrefix("scan.");
   if (Status s = ValidateScan(*translated); !s.ok()) return s.WithContext("scan");

@@ -11,7 +11,7 @@
 #include "proto/convert/pose_adapter.h"
 #include "proto/convert/vehicle_adapter.h"
 #include "server/dock_message_checks.h"
-#include "server/request_checks.h"
+#include "server/request_limits.h"
 
 namespace palletdock::server {
 namespace {

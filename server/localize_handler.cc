@@ -29,16 +29,17 @@ void LocalizeHandler::OnMessage(grpc::ByteBuffer* message) {
 }
 
 void LocalizeHandler::OnRequest(const v1::LocalizeCall& request) {
+  // The call's one check: nothing after it checks the request again.
   StatusOr<LocalizeJob> job = PrepareLocalizeJob(request, *parts().options);
   if (!job.ok()) {
-    Finish(ToGrpcStatus(job.status()));
+    Finish(job.status());
     return;
   }
   const double work_units = LocalizeWorkUnits(*job);
   const double threshold = parts().options->expensive_lane.work_units;
   const WorkClass work_class{context()->peer(), threshold > 0.0 && work_units > threshold};
   log().emplace_back("model", CappedText(job->model_name, 128));
-  log().emplace_back("scans", std::to_string(job->request.scans.size()));
+  log().emplace_back("scans", std::to_string(job->request->scans.size()));
   if (work_class.expensive) log().emplace_back("lane", "expensive");
   auto shared_job = std::make_shared<LocalizeJob>(std::move(job).value());
   RunOnPoolThen<StatusOr<LocalizeResult>>(
@@ -46,8 +47,8 @@ void LocalizeHandler::OnRequest(const v1::LocalizeCall& request) {
       [shared_job](const std::function<bool()>& abandoned) -> StatusOr<LocalizeResult> {
         // Here, on the lane the estimate chose, not on the event loop.
         if (Status s = PrepareVision(shared_job.get()); !s.ok()) return s;
-        return LocalizeWithVision(Localizer(shared_job->options), shared_job->request,
-                                  *shared_job->model, shared_job->vision_filter, {},
+        return LocalizeWithVision(shared_job->localizer, shared_job->request, *shared_job->model,
+                                  shared_job->vision_filter, {},
                                   [&abandoned](long) { return abandoned(); });
       },
       [this, shared_job](PoolOutcome<StatusOr<LocalizeResult>> outcome) {
@@ -71,7 +72,7 @@ void LocalizeHandler::Answer(PoolOutcome<StatusOr<LocalizeResult>> outcome,
     return;
   }
   if (!outcome.result->ok()) {
-    Finish(ToGrpcStatus(outcome.result->status()));
+    Finish(outcome.result->status());
     return;
   }
   const LocalizeResult& r = **outcome.result;

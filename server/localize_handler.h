@@ -12,10 +12,10 @@
 
 namespace palletdock::server {
 
-// The Localize RPC, one handler per call: validate (PrepareLocalizeJob),
-// localize on the work pool (on the expensive lane when LocalizeWorkUnits
-// is above expensive_lane.work_units), translate back. The search stops when
-// the call's cancel flag rises (a cancel or a passed deadline).
+// The Localize RPC, one handler per call: translate and check the call
+// once (PrepareLocalizeJob), localize on the work pool (on the expensive lane when
+// LocalizeWorkUnits is above expensive_lane.work_units), translate back. The search stops when the
+// call's cancel flag rises (a cancel or a passed deadline).
 class LocalizeHandler final : public RpcHandler<v1::LocalizeCall, v1::LocalizeReply> {
  public:
   // A request of more bytes than this is parsed and checked on the work

@@ -10,7 +10,7 @@ namespace palletdock::server {
 void PlanPathHandler::OnRequest(const v1::PlanPathCall& request) {
   StatusOr<PlanJob> prepared = PreparePlanJob(request, *parts().options);
   if (!prepared.ok()) {
-    Finish(ToGrpcStatus(prepared.status()));
+    Finish(prepared.status());
     return;
   }
   auto job = std::make_shared<const PlanJob>(std::move(prepared).value());
@@ -32,7 +32,7 @@ void PlanPathHandler::Answer(PoolOutcome<StatusOr<v1::PlanPathReply>> outcome) {
   MetricsSink* metrics = parts().metrics;
   if (!outcome.result->ok()) {
     metrics->Increment("palletdock_plans_total", {{"outcome", "error"}});
-    Finish(ToGrpcStatus(outcome.result->status()));
+    Finish(outcome.result->status());
     return;
   }
   const v1::PlanPathReply& reply = **outcome.result;

@@ -105,6 +105,9 @@ class RpcHandler : public RpcReceiver {
     call_->Close(answer);
   }
 
+  // Ends the call with core's status, in gRPC's codes (ToGrpcStatus).
+  void Finish(const Status& status) { Finish(ToGrpcStatus(status)); }
+
   // Seconds since the call arrived.
   double elapsed_seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();

@@ -135,7 +135,7 @@ int RunCalibrateColour(const std::vector<std::string>& args) {
     sample.name = path;
     sample.image = cv::imread(*image_path, cv::IMREAD_COLOR);
     if (sample.image.empty()) return BadInput(*image_path + ": not a readable image");
-    sample.request = file->request;
+    sample.request = *file->request;
     samples.push_back(std::move(sample));
     if (!first) first = std::move(file).value();
   }

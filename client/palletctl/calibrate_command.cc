@@ -191,7 +191,7 @@ int RunExtrinsics(const CommandLine& flags) {
     const StatusOr<LocalizeFile> scans = ReadLocalizeRequestFile(scan_path.string());
     if (!scans.ok()) return BadInput(scans.status().message());
     const StatusOr<std::vector<Eigen::Vector2d>> hits =
-        ExtractBoardPoints(scans->request.scans, points);
+        ExtractBoardPoints(scans->request->scans, points);
     if (!hits.ok()) {
       std::fprintf(stderr, "palletctl calibrate: %s: rejected, %s\n", scan_path.string().c_str(),
                    hits.status().message().c_str());

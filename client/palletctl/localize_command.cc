@@ -253,7 +253,7 @@ StatusOr<LocalizeResult> LocalizeOnServer(client::PalletdockClient& client,
     *call.mutable_calibration() = CalibrationToProto(*calibration);
     if (colour) *call.mutable_colour_model() = ColourModelToProto(*colour);
   }
-  *call.mutable_request() = RequestToProto(file.request, file.model_name);
+  *call.mutable_request() = RequestToProto(*file.request, file.model_name);
   // A site model goes by name: the server has the file.
   if (!site_model && !BuiltinModel(file.model_name).ok()) {
     call.mutable_request()->clear_model();
@@ -302,7 +302,7 @@ StatusOr<std::shared_ptr<const ColourPointFilter>> VisionFilterFor(
   if (image.empty()) return Status::InvalidArgument(*image_path + ": not a readable image");
   StatusOr<std::shared_ptr<ColourPointFilter>> filter =
       ColourPointFilter::Create(calibration, image, colour, ColourFilterOptions(), file.model,
-                                file.request.prior, file.request.search);
+                                file.request->prior, file.request->search);
   if (!filter.ok()) return filter.status().WithContext(*image_path);
   return std::shared_ptr<const ColourPointFilter>(*filter);
 }
@@ -467,7 +467,7 @@ Status LocalizeOne(const LocalizeSetup& setup, const std::string& path, std::vec
                                    (std::filesystem::path(path).stem().string() + ".png"))
                                       .string();
     if (const Status drawn =
-            WriteLocalizePlot(png, path, file->request, file->model, *result, setup.options);
+            WriteLocalizePlot(png, path, *file->request, file->model, *result, setup.options);
         !drawn.ok())
       return drawn.WithContext(flags.Has("plot") ? "--plot" : "--plot-dir");
   }

@@ -83,22 +83,20 @@ int RunFit(const std::vector<std::string>& args) {
     StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
     if (!file.ok()) return Fail(kExitBadInput, file.status().message());
     if (!base) base = file->model;
-    requests.push_back(std::move(file->request));
+    requests.push_back(*file->request);
   }
   const std::string name = flags.Value("name").value_or(base->name() + "-site");
   const Localizer localizer(options);
   const int total = static_cast<int>(requests.size());
-  StatusOr<SiteModelFit> fit =
-      FitSiteModel(localizer, requests, *base, name, SiteModelFitOptions{},
-                   [&](int round, int index) {
-                     if (index + 1 != total) return;
-                     if (round < SiteModelFitOptions{}.rounds)
-                       std::fprintf(stderr, "palletctl model fit: round %d: %d requests localized\n",
-                                    round + 1, total);
-                     else
-                       std::fprintf(stderr, "palletctl model fit: fitted model checked on %d requests\n",
-                                    total);
-                   });
+  StatusOr<SiteModelFit> fit = FitSiteModel(
+      localizer, requests, *base, name, SiteModelFitOptions{}, [&](int round, int index) {
+        if (index + 1 != total) return;
+        if (round < SiteModelFitOptions{}.rounds)
+          std::fprintf(stderr, "palletctl model fit: round %d: %d requests localized\n", round + 1,
+                       total);
+        else
+          std::fprintf(stderr, "palletctl model fit: fitted model checked on %d requests\n", total);
+      });
   if (!fit.ok()) {
     const bool bad = fit.status().code() == StatusCode::kInvalidArgument ||
                      fit.status().code() == StatusCode::kFailedPrecondition;
@@ -121,10 +119,9 @@ int RunFit(const std::vector<std::string>& args) {
       "model '%s' fitted from %d requests: a pallet accepted in %d on '%s', in %d on '%s'\n"
       "rows behind the front face moved by [%s] m along x; blocks across the face at %+.1f %% "
       "of their spacing; blocks %+.0f %% in size\nwritten to %s\n",
-      name.c_str(), fit->requests, fit->accepted_before, base->name().c_str(),
-      fit->accepted_after, name.c_str(), rows.empty() ? "none" : rows.c_str(),
-      100.0 * fit->deviation.width_scale, 100.0 * fit->deviation.block_scale,
-      flags.Value("out")->c_str());
+      name.c_str(), fit->requests, fit->accepted_before, base->name().c_str(), fit->accepted_after,
+      name.c_str(), rows.empty() ? "none" : rows.c_str(), 100.0 * fit->deviation.width_scale,
+      100.0 * fit->deviation.block_scale, flags.Value("out")->c_str());
   return kExitOk;
 }
 

@@ -11,6 +11,7 @@ target_sources(palletdock_core PRIVATE
   nelder_mead.cc
   pose_refinement.cc
   deviation_estimator.cc
+  localize_request.cc
   localize_verdict.cc
   search_region.cc
   site_model_fit.cc

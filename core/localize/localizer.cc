@@ -34,9 +34,6 @@ constexpr double kFieldResolution = 0.01;
 // Farther than this from every face a point adds nothing to the energy even
 // at the coarse sigma, so the grid need not reach beyond it.
 constexpr double kFieldMargin = 0.3;
-// Farthest a prior may be from the sensor; beyond it no scanner sees a pallet.
-constexpr double kMaxPriorDistance = 100.0;
-constexpr double kMaxSearchRadius = 20.0;
 bool SamePose(const PalletModel& model, const CandidateOptions& options, const Pose2d& a,
               const Pose2d& b) {
   for (const Pose2d& q : {b, model.EquivalentPose(b)}) {
@@ -712,32 +709,6 @@ bool DistanceFieldCached(const PalletModel& model) {
   return DistanceFieldCache::Shared().Contains(model, kFieldResolution, kFieldMargin);
 }
 
-Status ValidateLocalizeRequest(const LocalizeRequest& request) {
-  PALLETDOCK_RETURN_IF_ERROR(ValidateScanSet(request.scans));
-  return ValidatePriorAndSearch(request.prior, request.search);
-}
-
-Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWindow& search) {
-  LocalizeRequest request;
-  request.prior = prior;
-  request.search = search;
-  if (request.prior) {
-    const Pose2d& p = *request.prior;
-    if (!std::isfinite(p.x) || std::abs(p.x) > kMaxPriorDistance)
-      return Status::InvalidArgument("prior.x: must be finite and within 100 m of the sensor");
-    if (!std::isfinite(p.y) || std::abs(p.y) > kMaxPriorDistance)
-      return Status::InvalidArgument("prior.y: must be finite and within 100 m of the sensor");
-    if (!std::isfinite(p.theta)) return Status::InvalidArgument("prior.theta: must be finite");
-  }
-  if (!std::isfinite(request.search.radius) || request.search.radius <= 0.0 ||
-      request.search.radius > kMaxSearchRadius)
-    return Status::InvalidArgument("search.radius: must be in (0, 20] m");
-  if (!std::isfinite(request.search.angle) || request.search.angle <= 0.0 ||
-      request.search.angle > kPi + 1e-9)
-    return Status::InvalidArgument("search.angle: must be in (0, pi] rad");
-  return Status::Ok();
-}
-
 Localizer::Localizer(const LocalizerOptions& options) : options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) options_error_ = "localizer options: " + error;
@@ -746,11 +717,24 @@ Localizer::Localizer(const LocalizerOptions& options) : options_(options) {
 StatusOr<LocalizeResult> Localizer::Localize(const LocalizeRequest& request,
                                              const PalletModel& model,
                                              const CancelCheck& cancelled) const {
+  PALLETDOCK_RETURN_IF_ERROR(options_status());
+  PALLETDOCK_RETURN_IF_ERROR(ValidateLocalizeRequest(request));
+  return LocalizeChecked(request, model, cancelled);
+}
+
+StatusOr<LocalizeResult> Localizer::Localize(const ValidatedLocalizeRequest& request,
+                                             const PalletModel& model,
+                                             const CancelCheck& cancelled) const {
+  return LocalizeChecked(*request, model, cancelled);
+}
+
+StatusOr<LocalizeResult> Localizer::LocalizeChecked(const LocalizeRequest& request,
+                                                    const PalletModel& model,
+                                                    const CancelCheck& cancelled) const {
   const auto started = std::chrono::steady_clock::now();
   // Checked in every build (an assert would vanish in release builds and let
   // invalid options run): the error names the option.
   if (!options_error_.empty()) return Status::InvalidArgument(options_error_);
-  PALLETDOCK_RETURN_IF_ERROR(ValidateLocalizeRequest(request));
   if (cancelled && cancelled(0)) return Cancellation(0);
   // The gate against mixed-pixel flicker must not cut into the scanner's own
   // noise, or a noisier scanner's averages would lose their tails.

@@ -11,6 +11,7 @@
 #include "core/common/status.h"
 #include "core/geometry/angle.h"
 #include "core/geometry/pose2d.h"
+#include "core/localize/localize_request.h"
 #include "core/localize/localize_verdict.h"
 #include "core/localize/localizer_options.h"
 #include "core/localize/point_filter.h"
@@ -19,33 +20,6 @@
 #include "core/scan/laser_scan.h"
 
 namespace palletdock {
-
-// Where to look for the pallet around a prior (docs/formats.md defaults).
-struct SearchWindow {
-  double radius = 1.0;     // metres around the prior position
-  double angle = kPi / 2;  // radians either side of the prior heading
-};
-
-struct LocalizeRequest {
-  // One or more scans from a standing truck, averaged beam by beam.
-  std::vector<LaserScan> scans;
-  // The expected pallet pose in the LIDAR frame: the entry pose (docs/formats.md)
-  // of the face the caller expects to enter, any of the model's. Without it: detection.
-  std::optional<Pose2d> prior;
-  SearchWindow search;
-  // When set, only this entry face is searched for; it must be one of the model's.
-  std::optional<EntryFace> only_face;
-  // Optional: removes returns that are not the pallet's (vision, docs/method.md).
-  std::shared_ptr<const PointFilter> point_filter;
-};
-
-// Checks every field of the request; errors name the field
-// ("scans[1].ranges: ...", "prior.theta: ...", "search.radius: ...").
-Status ValidateLocalizeRequest(const LocalizeRequest& request);
-
-// The prior and search window part of ValidateLocalizeRequest, for callers
-// that get the scans later (a Dock stream's start).
-Status ValidatePriorAndSearch(const std::optional<Pose2d>& prior, const SearchWindow& search);
 
 // Bytes of the distance field a localization on `model` builds (before
 // building it: a server refuses models whose field would be too large).
@@ -145,10 +119,22 @@ class Localizer {
   // result, accepted or with the reason nothing was accepted. Deterministic
   // for a given options.seed, and the same whether or not `cancelled` is
   // given as long as it never says true; when it does, a Cancelled status.
+  // The request is checked here (ValidateLocalizeRequest), for callers that
+  // hold no ValidatedLocalizeRequest.
   StatusOr<LocalizeResult> Localize(const LocalizeRequest& request, const PalletModel& model,
                                     const CancelCheck& cancelled = nullptr) const;
 
+  // The same for a request checked where it entered: its fields are not
+  // checked again (an only_face the model lacks is still an error).
+  StatusOr<LocalizeResult> Localize(const ValidatedLocalizeRequest& request,
+                                    const PalletModel& model,
+                                    const CancelCheck& cancelled = nullptr) const;
+
  private:
+  // Localize on a request whose fields are valid.
+  StatusOr<LocalizeResult> LocalizeChecked(const LocalizeRequest& request, const PalletModel& model,
+                                           const CancelCheck& cancelled) const;
+
   LocalizerOptions options_;
   std::string options_error_;  // empty when the options are valid
 };

@@ -113,13 +113,25 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
                                             const CancelCheck& cancelled) {
   if (std::string error; !options.IsValid(&error))
     return Status::InvalidArgument("vision fallback: " + error);
-  LocalizeRequest plain = request;
-  plain.point_filter = nullptr;
+  PALLETDOCK_RETURN_IF_ERROR(localizer.options_status());
+  StatusOr<ValidatedLocalizeRequest> checked = ValidatedLocalizeRequest::Check(request);
+  if (!checked.ok()) return checked.status();
+  return LocalizeWithVision(localizer, *checked, model, filter, options, cancelled);
+}
+
+StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
+                                            const ValidatedLocalizeRequest& request,
+                                            const PalletModel& model,
+                                            const std::shared_ptr<const ColourPointFilter>& filter,
+                                            const VisionFallbackOptions& options,
+                                            const CancelCheck& cancelled) {
+  if (std::string error; !options.IsValid(&error))
+    return Status::InvalidArgument("vision fallback: " + error);
+  const ValidatedLocalizeRequest plain = request.WithPointFilter(nullptr);
   if (!filter) return localizer.Localize(plain, model, cancelled);
 
   auto guarded = std::make_shared<GuardedFilter>(filter, options.max_removed_share);
-  LocalizeRequest filtered = plain;
-  filtered.point_filter = guarded;
+  const ValidatedLocalizeRequest filtered = plain.WithPointFilter(guarded);
   StatusOr<LocalizeResult> result = localizer.Localize(filtered, model, cancelled);
   if (!result.ok()) return result;
   if (guarded->vetoed()) {
@@ -137,7 +149,7 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
   StatusOr<LocalizeResult> alone = localizer.Localize(plain, model, cancelled);
   if (!alone.ok()) return alone;
   const double elapsed = result->diagnostics.elapsed_seconds + alone->diagnostics.elapsed_seconds;
-  const std::string why = FallbackReason(*result, *alone, *filter, model, request, options);
+  const std::string why = FallbackReason(*result, *alone, *filter, model, *request, options);
   if (why.empty()) {
     result->diagnostics.elapsed_seconds = elapsed;
     return result;

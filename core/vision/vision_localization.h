@@ -46,8 +46,18 @@ struct VisionFallbackOptions {
 // LIDAR alone's (points_removed_by_filter 0), elapsed_seconds counting every
 // search. Without `filter` this is localizer.Localize(request) (filter_use
 // kOff); request.point_filter is ignored. Errors as Localizer::Localize.
+// The request is checked here (ValidateLocalizeRequest), once for all the
+// searches.
 StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
                                             const LocalizeRequest& request,
+                                            const PalletModel& model,
+                                            const std::shared_ptr<const ColourPointFilter>& filter,
+                                            const VisionFallbackOptions& options = {},
+                                            const CancelCheck& cancelled = nullptr);
+
+// The same for a request checked where it entered: not checked again.
+StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
+                                            const ValidatedLocalizeRequest& request,
                                             const PalletModel& model,
                                             const std::shared_ptr<const ColourPointFilter>& filter,
                                             const VisionFallbackOptions& options = {},

@@ -11,12 +11,14 @@ target_sources(palletdock_proto PRIVATE
   image_decoding.cc
   json_io.cc
   localize_adapter.cc
+  localize_call.cc
   model_adapter.cc
   path_adapter.cc
   pose_adapter.cc
   request_files.cc
   ros_message_request.cc
   scan_adapter.cc
+  scan_limits.cc
   vehicle_adapter.cc
 )
 

@@ -5,11 +5,25 @@
 namespace palletdock {
 namespace {
 
-template <typename Field>
-Status ExpectCount(const Field& field, int count, const char* name) {
-  if (field.size() != count)
-    return Status::InvalidArgument(std::string(name) + ": expected " + std::to_string(count) +
-                                   " numbers, got " + std::to_string(field.size()));
+// The fixed-length lists of numbers each have their count
+// (extrinsic_covariance only when given).
+Status CheckCounts(const v1::CameraCalibration& proto) {
+  struct Expected {
+    int size;
+    int count;
+    const char* name;
+  };
+  const int covariance = proto.extrinsic_covariance_size();
+  const Expected lists[] = {{proto.camera_matrix_size(), 9, "camera_matrix"},
+                            {proto.rotation_size(), 9, "rotation"},
+                            {proto.translation_size(), 3, "translation"},
+                            {covariance == 0 ? 36 : covariance, 36, "extrinsic_covariance"}};
+  for (const Expected& list : lists) {
+    if (list.size != list.count)
+      return Status::InvalidArgument(std::string(list.name) + ": expected " +
+                                     std::to_string(list.count) + " numbers, got " +
+                                     std::to_string(list.size));
+  }
   return Status::Ok();
 }
 
@@ -18,13 +32,7 @@ Status ExpectCount(const Field& field, int count, const char* name) {
 StatusOr<CameraCalibration> CalibrationFromProto(const v1::CameraCalibration& proto) {
   if (!proto.has_image_width()) return Status::InvalidArgument("image_width: missing");
   if (!proto.has_image_height()) return Status::InvalidArgument("image_height: missing");
-  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.camera_matrix(), 9, "camera_matrix"));
-  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.rotation(), 9, "rotation"));
-  PALLETDOCK_RETURN_IF_ERROR(ExpectCount(proto.translation(), 3, "translation"));
-  if (proto.extrinsic_covariance_size() != 0) {
-    PALLETDOCK_RETURN_IF_ERROR(
-        ExpectCount(proto.extrinsic_covariance(), 36, "extrinsic_covariance"));
-  }
+  if (Status counts = CheckCounts(proto); !counts.ok()) return counts;
   CameraCalibration c;
   c.image_width = proto.image_width();
   c.image_height = proto.image_height();

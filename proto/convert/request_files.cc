@@ -110,9 +110,12 @@ StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path,
                                    " scans, more than the limit of " +
                                    std::to_string(kMaxScansPerRequest))
         .WithContext(path);
-  StatusOr<LocalizeRequest> request = RequestFromProto(proto);
+  StatusOr<LocalizeRequest> translated = RequestFromProto(proto);
+  if (!translated.ok()) return in_file(translated.status());
+  // The request's one check: what localizes it does not check it again.
+  StatusOr<ValidatedLocalizeRequest> request =
+      ValidatedLocalizeRequest::Check(std::move(translated).value());
   if (!request.ok()) return in_file(request.status());
-  if (Status s = ValidateLocalizeRequest(*request); !s.ok()) return in_file(s);
 
   if (proto.has_model() && proto.model().empty())
     return Status::InvalidArgument("model: empty (leave it out for the default '" +
@@ -136,7 +139,7 @@ StatusOr<LocalizeFile> ReadLocalizeRequestFile(const std::string& path,
                      "(palletctl localize --server)");
     return s.WithContext("model").WithContext(path);
   }
-  std::vector<std::string> warnings = UnitWarnings(*request);
+  std::vector<std::string> warnings = UnitWarnings(**request);
   warnings.insert(warnings.begin(), notes.begin(), notes.end());
   return LocalizeFile{std::move(request).value(), std::move(model).value(), std::move(model_name),
                       site_model, std::move(warnings)};

@@ -17,7 +17,7 @@ namespace palletdock {
 
 // A localize request file of docs/formats.md, read and validated.
 struct LocalizeFile {
-  LocalizeRequest request;
+  ValidatedLocalizeRequest request;  // checked: localized without a second check
   PalletModel model;
   std::string model_name;  // as the file gave it (built-in name or path), default "euro"
   // model_name is left to a server to resolve (one of its site models, see

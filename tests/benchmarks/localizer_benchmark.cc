@@ -3,8 +3,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <vector>
@@ -14,9 +14,9 @@
 #include "core/localize/energy_function.h"
 #include "core/localize/localizer.h"
 #include "core/localize/model_distance_field.h"
+#include "core/model/builtin_models.h"
 #include "core/scan/scan_averaging.h"
 #include "core/scan/scan_points.h"
-#include "core/model/builtin_models.h"
 #include "core/sim/lidar_simulator.h"
 #include "core/sim/scanner.h"
 #include "core/sim/scene_generator.h"
@@ -76,7 +76,9 @@ void Run(benchmark::State& state, SceneKind kind, bool with_prior) {
 }
 
 void BM_LocalizeWithPrior_10x761(benchmark::State& state) { Run(state, SceneKind::kClean, true); }
-void BM_LocalizeWithPriorBoxes_10x761(benchmark::State& state) { Run(state, SceneKind::kBoxes, true); }
+void BM_LocalizeWithPriorBoxes_10x761(benchmark::State& state) {
+  Run(state, SceneKind::kBoxes, true);
+}
 void BM_Detect_10x761_5m(benchmark::State& state) { Run(state, SceneKind::kClean, false); }
 // Detection as on real warehouse scans: a worn pallet, the field S3000, 4 scans.
 void BM_DetectWornField_4x761_5m(benchmark::State& state) {
@@ -99,7 +101,7 @@ void BM_DetectRealRequests(benchmark::State& state) {
     std::sort(paths.begin(), paths.end());
     for (const std::string& path : paths) {
       StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
-      if (file.ok()) requests.push_back(std::move(file->request));
+      if (file.ok()) requests.push_back(*file->request);
     }
   }
   if (requests.empty()) {
@@ -129,7 +131,8 @@ EnergyScene MakeEnergyScene() {
     out.points.push_back(p.position);
   Rng rng(1);
   for (int i = 0; i < 256; ++i) {
-    out.poses.push_back({scene.target->x + rng.Normal(0.0, 0.05), scene.target->y + rng.Normal(0.0, 0.05),
+    out.poses.push_back({scene.target->x + rng.Normal(0.0, 0.05),
+                         scene.target->y + rng.Normal(0.0, 0.05),
                          scene.target->theta + rng.Normal(0.0, 0.05)});
   }
   return out;
@@ -159,7 +162,8 @@ void BM_EnergyDistanceField(benchmark::State& state) {
   const ModelDistanceField field(euro, 0.01, 0.3);
   const EnergyFunction energy(field, scene.points, 0.06, 1.0);
   size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(energy.Evaluate(scene.poses[i++ % scene.poses.size()]));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(energy.Evaluate(scene.poses[i++ % scene.poses.size()]));
   state.counters["points"] = static_cast<double>(scene.points.size());
 }
 
@@ -168,7 +172,8 @@ void BM_EnergyExactSegments(benchmark::State& state) {
   const PalletModel euro = *BuiltinModel("euro");
   size_t i = 0;
   for (auto _ : state)
-    benchmark::DoNotOptimize(ExactEnergy(euro, scene.points, scene.poses[i++ % scene.poses.size()], 0.06));
+    benchmark::DoNotOptimize(
+        ExactEnergy(euro, scene.points, scene.poses[i++ % scene.poses.size()], 0.06));
   state.counters["points"] = static_cast<double>(scene.points.size());
 }
 

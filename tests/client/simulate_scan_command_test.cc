@@ -62,15 +62,15 @@ TEST_F(SimulateScanCommandTest, WritesTheGeneratorsSceneAndScansForConsecutiveSe
   auto file = ReadLocalizeRequestFile((dir_ / "scene-0002.json").string());
   ASSERT_TRUE(file.ok()) << file.status().ToString();
   EXPECT_EQ(file->model_name, "euro");
-  ASSERT_EQ(file->request.scans.size(), 4u);
+  ASSERT_EQ(file->request->scans.size(), 4u);
   for (size_t k = 0; k < 4; ++k) {
-    ASSERT_EQ(file->request.scans[k].ranges.size(), 761u);
-    EXPECT_EQ(file->request.scans[k].ranges, scans[k].ranges) << "scan " << k;
+    ASSERT_EQ(file->request->scans[k].ranges.size(), 761u);
+    EXPECT_EQ(file->request->scans[k].ranges, scans[k].ranges) << "scan " << k;
   }
-  ASSERT_TRUE(file->request.prior);
-  EXPECT_EQ(file->request.prior->x, expected.prior->x);
-  EXPECT_EQ(file->request.prior->theta, expected.prior->theta);
-  EXPECT_EQ(file->request.search.radius, expected.search.radius);
+  ASSERT_TRUE(file->request->prior);
+  EXPECT_EQ(file->request->prior->x, expected.prior->x);
+  EXPECT_EQ(file->request->prior->theta, expected.prior->theta);
+  EXPECT_EQ(file->request->search.radius, expected.search.radius);
 
   auto text = ReadTextFile((dir_ / "scene-0002.truth.json").string(), kMaxJsonFileBytes);
   ASSERT_TRUE(text.ok());
@@ -91,10 +91,10 @@ TEST_F(SimulateScanCommandTest, OptionsReachTheFiles) {
             palletctl::kExitOk);
   auto file = ReadLocalizeRequestFile((dir_ / "scene-0001.json").string());
   ASSERT_TRUE(file.ok()) << file.status().ToString();
-  EXPECT_FALSE(file->request.prior);
+  EXPECT_FALSE(file->request->prior);
   EXPECT_EQ(file->model_name, "half_euro");
-  ASSERT_EQ(file->request.scans.size(), 2u);
-  EXPECT_EQ(file->request.scans[0].ranges.size(), 2880u);
+  ASSERT_EQ(file->request->scans.size(), 2u);
+  EXPECT_EQ(file->request->scans[0].ranges.size(), 2880u);
   auto text = ReadTextFile((dir_ / "scene-0001.truth.json").string(), kMaxJsonFileBytes);
   ASSERT_TRUE(text.ok());
   v1::SceneTruth truth;

@@ -63,11 +63,11 @@ TEST_F(RequestFilesTest, ConventionsExampleIsRead) {
                                                     "model": "euro"})");
   const StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
   ASSERT_TRUE(file.ok()) << file.status().ToString();
-  EXPECT_EQ(file->request.scans.size(), 2u);
-  EXPECT_EQ(file->request.scans[0].ranges.size(), 7u);
-  ASSERT_TRUE(file->request.prior.has_value());
-  EXPECT_EQ(file->request.prior->theta, 0.2);
-  EXPECT_EQ(file->request.search.angle, 1.5708);
+  EXPECT_EQ(file->request->scans.size(), 2u);
+  EXPECT_EQ(file->request->scans[0].ranges.size(), 7u);
+  ASSERT_TRUE(file->request->prior.has_value());
+  EXPECT_EQ(file->request->prior->theta, 0.2);
+  EXPECT_EQ(file->request->search.angle, 1.5708);
   EXPECT_EQ(file->model_name, "euro");
   EXPECT_EQ(file->model.name(), "euro");
   EXPECT_EQ(file->model.blocks().size(), 9u);
@@ -78,7 +78,7 @@ TEST_F(RequestFilesTest, ModelDefaultsToEuroAndPriorIsOptional) {
       ReadLocalizeRequestFile(Write("detect.json", "{\"scans\": [" + ScanJson() + "]}"));
   ASSERT_TRUE(file.ok()) << file.status().ToString();
   EXPECT_EQ(file->model_name, "euro");
-  EXPECT_FALSE(file->request.prior.has_value());
+  EXPECT_FALSE(file->request->prior.has_value());
 }
 
 TEST_F(RequestFilesTest, WrittenRequestReadsBackTheSame) {
@@ -97,8 +97,8 @@ TEST_F(RequestFilesTest, WrittenRequestReadsBackTheSame) {
   const StatusOr<LocalizeFile> file = ReadLocalizeRequestFile(path);
   ASSERT_TRUE(file.ok()) << file.status().ToString();
   EXPECT_EQ(file->model_name, "gma_48x40");
-  ASSERT_EQ(file->request.scans.size(), 2u);
-  const LaserScan& back = file->request.scans[1];
+  ASSERT_EQ(file->request->scans.size(), 2u);
+  const LaserScan& back = file->request->scans[1];
   EXPECT_EQ(back.angle_min, scan.angle_min);
   EXPECT_EQ(back.angle_increment, scan.angle_increment);
   ASSERT_EQ(back.ranges.size(), scan.ranges.size());
@@ -109,9 +109,9 @@ TEST_F(RequestFilesTest, WrittenRequestReadsBackTheSame) {
       EXPECT_EQ(back.ranges[i], scan.ranges[i]) << i;
   }
   EXPECT_EQ(*back.stamp, 12.5);
-  EXPECT_EQ(file->request.prior->theta, -2.5);
-  EXPECT_EQ(file->request.search.radius, 0.5);
-  EXPECT_EQ(file->request.search.angle, 0.25);
+  EXPECT_EQ(file->request->prior->theta, -2.5);
+  EXPECT_EQ(file->request->search.radius, 0.5);
+  EXPECT_EQ(file->request->search.angle, 0.25);
 }
 
 TEST_F(RequestFilesTest, NonFiniteAndNullRangesAreNoReturns) {
@@ -121,7 +121,7 @@ TEST_F(RequestFilesTest, NonFiniteAndNullRangesAreNoReturns) {
                                      R"(, "intensities": [1, null, 3, 4, 5, NaN, 7])") +
                             "]}"));
   ASSERT_TRUE(file.ok()) << file.status().ToString();
-  const LaserScan& scan = file->request.scans[0];
+  const LaserScan& scan = file->request->scans[0];
   ASSERT_EQ(scan.ranges.size(), 7u);  // nothing dropped: beam i keeps its angle
   ASSERT_EQ(scan.intensities.size(), 7u);
   EXPECT_TRUE(scan.IsReturn(0));

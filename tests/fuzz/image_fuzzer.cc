@@ -60,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     at = 5;
   }
   image->set_data(std::string(reinterpret_cast<const char*>(data) + at, size - at));
-  StatusOr<server::LocalizeJob> job = server::PrepareLocalizeJob(call, options);
+  StatusOr<LocalizeJob> job = server::PrepareLocalizeJob(call, options);
   if (!job.ok()) {
     fuzz::ExpectRejection(job.status());
     return 0;

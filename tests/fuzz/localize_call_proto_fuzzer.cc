@@ -19,14 +19,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   v1::LocalizeCall call;
   // gRPC answers bytes that do not parse with INTERNAL before the handler runs.
   if (!call.ParseFromArray(data, static_cast<int>(size))) return 0;
-  StatusOr<server::LocalizeJob> job = server::PrepareLocalizeJob(call, options);
+  StatusOr<LocalizeJob> job = server::PrepareLocalizeJob(call, options);
   if (!job.ok()) {
     fuzz::ExpectRejection(job.status());
     return 0;
   }
   fuzz::Require(job->model != nullptr, "an accepted call has a model");
-  fuzz::Require(ValidateLocalizeRequest(job->request).ok(), "an accepted request is valid");
-  fuzz::Require(static_cast<int>(job->request.scans.size()) <= options.limits.max_scans_per_request,
-                "an accepted call is within limits.max_scans_per_request");
+  fuzz::Require(ValidateLocalizeRequest(*job->request).ok(), "an accepted request is valid");
+  fuzz::Require(
+      static_cast<int>(job->request->scans.size()) <= options.limits.max_scans_per_request,
+      "an accepted call is within limits.max_scans_per_request");
   return 0;
 }

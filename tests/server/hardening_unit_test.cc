@@ -12,8 +12,8 @@
 #include "server/image_memory_budget.h"
 #include "server/localize_handler.h"
 #include "server/log.h"
-#include "server/request_checks.h"
 #include "server/metrics_sink.h"
+#include "server/request_limits.h"
 #include "server/server_options.h"
 #include "server/session_registry.h"
 
@@ -35,16 +35,24 @@ TEST(CappedTextTest, ReplacesControlCharactersAndCutsLongText) {
 // Which calls go to the expensive lane (expensive_lane.work_units, 200000
 // beam evaluations by default): the count follows from the request alone.
 TEST(LocalizeWorkUnitsTest, CountsBeamsMonteCarloSamplesAndAnUncachedFieldBuild) {
-  LocalizeJob job;
-  job.model = std::make_shared<const PalletModel>(*BuiltinModel("euro"));
   LaserScan scan;
+  scan.angle_min = -1.65;
+  scan.angle_increment = 0.00436;
+  scan.range_max = 30.0;
   scan.ranges.assign(761, 2.0);
-  job.request.scans.assign(5, scan);
+  LocalizeRequest request;
+  request.scans.assign(5, scan);
+  StatusOr<ValidatedLocalizeRequest> five = ValidatedLocalizeRequest::Check(request);
+  ASSERT_TRUE(five.ok()) << five.status().message();
+  LocalizeJob job(*five);
+  job.model = std::make_shared<const PalletModel>(*BuiltinModel("euro"));
   const double euro_field = LocalizeWorkUnits(job) - 5 * 761;  // not built in this process
   EXPECT_GT(euro_field, 0.0);
   EXPECT_LT(LocalizeWorkUnits(job), 20000.0);  // a typical call: cheap
-  job.options.uncertainty.monte_carlo = true;
-  job.options.uncertainty.monte_carlo_samples = 1000;
+  LocalizerOptions monte_carlo;
+  monte_carlo.uncertainty.monte_carlo = true;
+  monte_carlo.uncertainty.monte_carlo_samples = 1000;
+  job.localizer = Localizer(monte_carlo);
   EXPECT_DOUBLE_EQ(LocalizeWorkUnits(job), 5 * 761 * 1001 + euro_field);
 
   // A client model of 64 small blocks over 2.9 x 2.9 m: its first field
@@ -62,9 +70,11 @@ TEST(LocalizeWorkUnitsTest, CountsBeamsMonteCarloSamplesAndAnUncachedFieldBuild)
   StatusOr<std::shared_ptr<const PalletModel>> model =
       ClientModel(blocks, ClientModelLimitsOf(RequestLimits()), "model_definition");
   ASSERT_TRUE(model.ok()) << model.status().message();
-  LocalizeJob client;
+  request.scans.assign(1, scan);
+  StatusOr<ValidatedLocalizeRequest> one = ValidatedLocalizeRequest::Check(request);
+  ASSERT_TRUE(one.ok()) << one.status().message();
+  LocalizeJob client(*one);
   client.model = *model;
-  client.request.scans.assign(1, scan);
   EXPECT_GT(LocalizeWorkUnits(client), ExpensiveLaneOptions().work_units);
 }
 
