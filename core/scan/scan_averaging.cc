@@ -16,12 +16,19 @@ bool ScanAveragingOptions::IsValid(std::string* error) const {
 
 StatusOr<AveragedScan> AverageScans(const std::vector<LaserScan>& scans,
                                     const ScanAveragingOptions& options) {
-  PALLETDOCK_RETURN_IF_ERROR(ValidateScanSet(scans));
+  // Only what the loop below needs to stay within the scans: their values
+  // were checked where they entered (ValidateScanSet).
+  if (scans.empty()) return Status::InvalidArgument("scans: none to average");
+  const LaserScan& first = scans.front();
+  const int beam_count = static_cast<int>(first.ranges.size());
+  for (const LaserScan& scan : scans) {
+    if (static_cast<int>(scan.ranges.size()) != beam_count)
+      return Status::InvalidArgument(
+          "scans: to average, every scan needs as many beams as the first");
+  }
   std::string error;
   if (!options.IsValid(&error)) return Status::InvalidArgument(error);
 
-  const LaserScan& first = scans.front();
-  const int beam_count = static_cast<int>(first.ranges.size());
   const int scan_count = static_cast<int>(scans.size());
   AveragedScan out;
   out.geometry = first.Geometry();

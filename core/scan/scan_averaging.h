@@ -35,7 +35,9 @@ struct ScanAveragingOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Averages validated scans (see ValidateScanSet). A beam counts when more than
+// Averages scans that ValidateScanSet has passed (it checks only that there
+// are scans and that they have the same number of beams, what the averaging
+// needs to stay within them). A beam counts when more than
 // half the scans returned it; its range is then the mean of the returns within
 // `outlier_gate` of their median.
 StatusOr<AveragedScan> AverageScans(const std::vector<LaserScan>& scans,
