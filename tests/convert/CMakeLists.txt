@@ -9,6 +9,7 @@ palletdock_add_test(convert_test
   image_decoding_test.cc
   json_io_test.cc
   localize_adapter_test.cc
+  localize_call_test.cc
   model_adapter_test.cc
   path_adapter_test.cc
   request_files_test.cc
