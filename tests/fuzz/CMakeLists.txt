@@ -78,16 +78,18 @@ add_library(palletdock_fuzz_instrumented OBJECT
   ${PROJECT_SOURCE_DIR}/proto/convert/image_decoding.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/json_io.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/localize_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/localize_call.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/model_adapter.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/path_adapter.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/pose_adapter.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/request_files.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/scan_adapter.cc
+  ${PROJECT_SOURCE_DIR}/proto/convert/scan_limits.cc
   ${PROJECT_SOURCE_DIR}/proto/convert/vehicle_adapter.cc
   ${PROJECT_SOURCE_DIR}/server/dock_handler.cc
   ${PROJECT_SOURCE_DIR}/server/localize_handler.cc
   ${PROJECT_SOURCE_DIR}/server/plan_path_handler.cc
-  ${PROJECT_SOURCE_DIR}/server/request_checks.cc
+  ${PROJECT_SOURCE_DIR}/server/request_limits.cc
   ${PROJECT_SOURCE_DIR}/server/server_options.cc
   ${PROJECT_SOURCE_DIR}/core/common/status.cc
   ${PROJECT_SOURCE_DIR}/core/model/builtin_models.cc
