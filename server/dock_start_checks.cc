@@ -5,6 +5,7 @@
 #include <tuple>
 #include <utility>
 
+#include "core/docking/docking_session_options.h"
 #include "proto/convert/calibration_adapter.h"
 #include "proto/convert/call_model.h"
 #include "proto/convert/colour_model_adapter.h"
@@ -63,9 +64,13 @@ StatusOr<DockStartParams> PrepareDockStart(const v1::DockStart& start,
   if (std::string error; !params.session.velocity.IsValid(&error))
     return Status::InvalidArgument("start.vehicle: " + error);
   if (start.vehicle().has_stopping_lag()) {
+    // The range of config key docking.stopping_lag, spelt as docs/api.md
+    // gives it ("in [0, 2] seconds").
+    constexpr OptionRange kRange = DockingSessionOptions::kStoppingLagRange;
     const double lag = start.vehicle().stopping_lag();
-    if (!(std::isfinite(lag) && lag >= 0.0 && lag <= 2.0))
-      return Status::InvalidArgument("start.vehicle.stopping_lag: must be in [0, 2] seconds");
+    if (!kRange.Contains(lag))
+      return Status::InvalidArgument("start.vehicle.stopping_lag: must be " +
+                                     kRange.WithUnit("seconds").Text());
     params.session.stopping_lag = lag;
   }
   if (start.has_sensor_mounting()) {

@@ -10,47 +10,13 @@
 #include <type_traits>
 #include <variant>
 
+#include "core/common/number_text.h"
+#include "core/common/option_range.h"
 #include "palletdock/v1/server_config.pb.h"
 #include "proto/convert/json_io.h"
 
 namespace palletdock::server {
 namespace {
-
-constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-// The values a numeric setting may take: from `min` to `max`, either end
-// open. Non-finite values are never in range (a NaN or an infinity in a
-// config is a mistake, not a setting).
-struct Range {
-  double min = -kInfinity;
-  double max = kInfinity;
-  bool min_open = true;
-  bool max_open = true;
-
-  constexpr bool bounded() const { return min > -kInfinity && max < kInfinity; }
-  constexpr bool unbounded() const { return min == -kInfinity && max == kInfinity; }
-
-  bool Contains(double v) const {
-    return std::isfinite(v) && (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
-  }
-
-  // "in [0, 256]", "in (0, 1] s", ">= 0 s", "> 0 m", "a finite number".
-  std::string Text(const std::string& unit) const {
-    const std::string in_unit = unit.empty() ? "" : " " + unit;
-    if (unbounded()) return "a finite number" + in_unit;
-    if (max == kInfinity) return (min_open ? "> " : ">= ") + cli::FormatNumber(min) + in_unit;
-    return std::string("in ") + (min_open ? "(" : "[") + cli::FormatNumber(min) + ", " +
-           cli::FormatNumber(max) + (max_open ? ")" : "]") + in_unit;
-  }
-};
-
-constexpr Range In(double min, double max) { return {min, max, false, false}; }
-constexpr Range AtLeast(double min) { return {min, kInfinity, false, true}; }
-constexpr Range Above(double min) { return {min, kInfinity, true, true}; }
-constexpr Range AboveUpTo(double min, double max) { return {min, max, true, false}; }
-constexpr Range FromBelow(double min, double max) { return {min, max, false, true}; }
-// Any finite number; for an unsigned 64-bit setting (a seed), any value.
-constexpr Range Any() { return {}; }
 
 // The option a setting sets: a function returning a reference to one member
 // of ServerOptions, generated from a chain of member pointers
@@ -145,8 +111,9 @@ struct Setting {
   // default are added from the fields below.
   const char* help;
   OptionField option;  // std::monostate: handled by the parser (--config, --help, lists)
-  Range range = Any();
-  const char* unit = "";
+  // A core option's range is the one declared next to it
+  // (LocalizerOptions::kMaxAttemptsRange), not a copy of its numbers.
+  OptionRange range = OptionRange::Any();
   // Shown instead of the default read from ServerOptions{} (nullptr: that
   // value; "": none).
   const char* default_text = nullptr;
@@ -169,30 +136,33 @@ constexpr Setting kSettings[] = {
      "`localhost`: a request whose `Host` header names another gets `421` (a web page cannot "
      "read `/fleet.json` by DNS rebinding); e.g. `palletdock.example.com` when Prometheus "
      "scrapes by name",
-     &Option<&ServerOptions::metrics_hosts>, Any(), "", "none"},
+     &Option<&ServerOptions::metrics_hosts>, OptionRange::Any(), "none"},
     {Section::kGeneral, "config", kNoKey, "FILE",
      "the JSON config file (keys below); flags override it", std::monostate()},
     {Section::kGeneral, "workers", PALLETDOCK_KEY(workers), "N",
-     "threads doing localizations and plans", &Option<&ServerOptions::workers>, In(0, 256), "",
-     "0: one per core"},
+     "threads doing localizations and plans", &Option<&ServerOptions::workers>,
+     OptionRange::In(0, 256), "0: one per core"},
     {Section::kGeneral, "queue-capacity", PALLETDOCK_KEY(queue_capacity), "N",
      "calls that may wait for a worker (-1: 4 per worker); beyond it a new call gets "
      "`RESOURCE_EXHAUSTED` at once",
-     &Option<&ServerOptions::queue_capacity>, In(-1, 100000), "", "4 per worker"},
+     &Option<&ServerOptions::queue_capacity>, OptionRange::In(-1, 100000), "4 per worker"},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(expensive_lane, work_units), "",
      "a Localize call whose estimated work exceeds this many beam evaluations is expensive and "
      "runs on the expensive lane's own threads at a lower priority (see \"Isolation between "
      "clients\"); 0: none is",
-     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::work_units>, AtLeast(0)},
+     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::work_units>,
+     OptionRange::AtLeast(0)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(expensive_lane, threads), "",
      "threads of the expensive lane",
-     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::threads>, In(1, 256)},
+     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::threads>,
+     OptionRange::In(1, 256)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(expensive_lane, queue_capacity), "",
      "expensive calls that may wait for them; beyond it `RESOURCE_EXHAUSTED` at once",
-     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::queue_capacity>, In(0, 100000)},
+     &Option<&ServerOptions::expensive_lane, &ExpensiveLaneOptions::queue_capacity>,
+     OptionRange::In(0, 100000)},
     {Section::kGeneral, "drain-seconds", PALLETDOCK_KEY(drain_seconds), "S",
      "on SIGTERM or SIGINT, time given to calls and streams in flight before the server exits",
-     &Option<&ServerOptions::drain_seconds>, AtLeast(0), "s"},
+     &Option<&ServerOptions::drain_seconds>, OptionRange::AtLeast(0, "s")},
     {Section::kSecurity, "tls-cert", PALLETDOCK_NESTED_KEY(tls, cert_file), "FILE",
      "server certificate chain (PEM): serve gRPC over TLS",
      &Option<&ServerOptions::tls, &TlsOptions::cert_file>},
@@ -213,109 +183,118 @@ constexpr Setting kSettings[] = {
      "unary calls per second of a truck certificate, and Dock stream opens per second of a truck "
      "(0: no limit)",
      &Option<&ServerOptions::rate_limits, &RateLimitOptions::requests, &RateLimit::per_second>,
-     AtLeast(0)},
+     OptionRange::AtLeast(0)},
     {Section::kRateLimits, "rate-limit-requests-burst",
      PALLETDOCK_NESTED_KEY(rate_limits, requests_burst), "B",
      "calls at once after an idle time (at least 1 when the rate is not 0)",
      &Option<&ServerOptions::rate_limits, &RateLimitOptions::requests, &RateLimit::burst>,
-     AtLeast(0)},
+     OptionRange::AtLeast(0)},
     {Section::kRateLimits, "rate-limit-stream-messages",
      PALLETDOCK_NESTED_KEY(rate_limits, stream_messages_per_second), "R",
      "messages per second in one truck's Dock stream (13 x a truck's 25 Hz scans + 50 Hz "
      "odometry; 0: no limit)",
      &Option<&ServerOptions::rate_limits, &RateLimitOptions::stream_messages,
              &RateLimit::per_second>,
-     AtLeast(0)},
+     OptionRange::AtLeast(0)},
     {Section::kRateLimits, "rate-limit-stream-burst",
      PALLETDOCK_NESTED_KEY(rate_limits, stream_messages_burst), "B",
      "stream messages at once (an unpaced simulated docking; replay long logs slower or raise "
      "it; at least 1 when the rate is not 0)",
      &Option<&ServerOptions::rate_limits, &RateLimitOptions::stream_messages, &RateLimit::burst>,
-     AtLeast(0)},
+     OptionRange::AtLeast(0)},
     {Section::kConnections, "max-connection-age",
      PALLETDOCK_NESTED_KEY(connections, max_connection_age), "S",
      "connections older than this are asked to go away, so clients reconnect and rebalance onto "
      "new pods behind a headless Service; 0: never",
-     &Option<&ServerOptions::connections, &ConnectionOptions::max_connection_age>, In(0, 2e6), "s"},
+     &Option<&ServerOptions::connections, &ConnectionOptions::max_connection_age>,
+     OptionRange::In(0, 2e6, "s")},
     {Section::kConnections, "max-connection-age-grace",
      PALLETDOCK_NESTED_KEY(connections, max_connection_age_grace), "S",
      "calls and Dock streams on such a connection get this long to finish",
-     &Option<&ServerOptions::connections, &ConnectionOptions::max_connection_age_grace>, In(0, 2e6),
-     "s"},
+     &Option<&ServerOptions::connections, &ConnectionOptions::max_connection_age_grace>,
+     OptionRange::In(0, 2e6, "s")},
     {Section::kConnections, "keepalive-time", PALLETDOCK_NESTED_KEY(connections, keepalive_time),
      "S", "ping an idle connection this often",
-     &Option<&ServerOptions::connections, &ConnectionOptions::keepalive_time>, In(1, 2e6), "s"},
+     &Option<&ServerOptions::connections, &ConnectionOptions::keepalive_time>,
+     OptionRange::In(1, 2e6, "s")},
     {Section::kConnections, "keepalive-timeout",
      PALLETDOCK_NESTED_KEY(connections, keepalive_timeout), "S",
      "close a connection when a ping gets no answer this long",
-     &Option<&ServerOptions::connections, &ConnectionOptions::keepalive_timeout>, In(1, 2e6), "s"},
+     &Option<&ServerOptions::connections, &ConnectionOptions::keepalive_timeout>,
+     OptionRange::In(1, 2e6, "s")},
     {Section::kConnections, "", PALLETDOCK_NESTED_KEY(connections, handshake_timeout), "",
      "a new connection that has not finished its TLS handshake and sent the HTTP/2 preface "
      "within this time is closed",
-     &Option<&ServerOptions::connections, &ConnectionOptions::handshake_timeout>, In(0.1, 2e6),
-     "s"},
+     &Option<&ServerOptions::connections, &ConnectionOptions::handshake_timeout>,
+     OptionRange::In(0.1, 2e6, "s")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_message_bytes), "",
      "largest request message", &Option<&ServerOptions::limits, &RequestLimits::max_message_bytes>,
-     In(1024, 1 << 30), "bytes"},
+     OptionRange::In(1024, 1 << 30, "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_scans_per_request), "",
      "scans in one Localize call",
-     &Option<&ServerOptions::limits, &RequestLimits::max_scans_per_request>, In(1, 100000)},
+     &Option<&ServerOptions::limits, &RequestLimits::max_scans_per_request>,
+     OptionRange::In(1, 100000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_beams_per_scan), "",
      "beams in one scan", &Option<&ServerOptions::limits, &RequestLimits::max_beams_per_scan>,
-     In(2, 1000000)},
+     OptionRange::In(2, 1000000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_monte_carlo_samples), "",
      "`monte_carlo_samples` of a call",
-     &Option<&ServerOptions::limits, &RequestLimits::max_monte_carlo_samples>, In(2, 1000000)},
+     &Option<&ServerOptions::limits, &RequestLimits::max_monte_carlo_samples>,
+     OptionRange::In(2, 1000000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_streams), "",
      "simultaneous Dock streams", &Option<&ServerOptions::limits, &RequestLimits::max_streams>,
-     In(1, 100000)},
+     OptionRange::In(1, 100000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_streams_per_connection), "",
      "Dock sessions (streaming or parked) one client connection may hold when the server runs "
      "without mutual TLS; beyond it `RESOURCE_EXHAUSTED` \"too many Dock streams on this "
      "connection\" (a truck needs one). 0: no limit; raise it behind a proxy that carries many "
      "trucks on one HTTP/2 connection",
-     &Option<&ServerOptions::limits, &RequestLimits::max_streams_per_connection>, In(0, 100000)},
+     &Option<&ServerOptions::limits, &RequestLimits::max_streams_per_connection>,
+     OptionRange::In(0, 100000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_image_bytes), "",
      "image data in one call", &Option<&ServerOptions::limits, &RequestLimits::max_image_bytes>,
-     In(1, 1 << 30), "bytes"},
+     OptionRange::In(1, 1 << 30, "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_image_pixels), "",
      "decoded width x height, checked on the header before decoding",
-     &Option<&ServerOptions::limits, &RequestLimits::max_image_pixels>, In(1, 1 << 30), "pixels"},
+     &Option<&ServerOptions::limits, &RequestLimits::max_image_pixels>,
+     OptionRange::In(1, 1 << 30, "pixels")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_model_blocks), "",
      "blocks of a `model_definition` (Localize and Dock `start`); checked first, since a "
      "model's overlap check is quadratic in its blocks",
-     &Option<&ServerOptions::limits, &RequestLimits::max_model_blocks>, In(1, 10000)},
+     &Option<&ServerOptions::limits, &RequestLimits::max_model_blocks>, OptionRange::In(1, 10000)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_model_extent), "",
      "depth and width of a `model_definition`'s bounding box",
-     &Option<&ServerOptions::limits, &RequestLimits::max_model_extent>, AboveUpTo(0, 20), "m"},
+     &Option<&ServerOptions::limits, &RequestLimits::max_model_extent>,
+     OptionRange::AboveUpTo(0, 20, "m")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_distance_field_bytes), "",
      "the distance field a localization on a `model_definition` would build (16 bytes per 1 cm "
      "cell over the model plus 0.3 m on each side; a 3 x 3 m model needs about 2 MB)",
      &Option<&ServerOptions::limits, &RequestLimits::max_distance_field_bytes>,
-     In(64 << 10, std::numeric_limits<int>::max()), "bytes"},
+     OptionRange::In(64 << 10, std::numeric_limits<int>::max(), "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_model_name_length), "",
      "characters of a `model_definition.name` (model names and error messages echoed back are "
      "cut to it)",
-     &Option<&ServerOptions::limits, &RequestLimits::max_model_name_length>, In(8, 4096)},
+     &Option<&ServerOptions::limits, &RequestLimits::max_model_name_length>,
+     OptionRange::In(8, 4096)},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, distance_field_cache_bytes), "",
      "distance fields kept for reuse, all models together, least recently used dropped beyond "
      "it; 0 keeps none",
-     &Option<&ServerOptions::limits, &RequestLimits::distance_field_cache_bytes>, In(0, 1LL << 40),
-     "bytes"},
+     &Option<&ServerOptions::limits, &RequestLimits::distance_field_cache_bytes>,
+     OptionRange::In(0, 1LL << 40, "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_stream_image_bytes), "",
      "encoded bytes of one Dock stream image (`image.image.data`)",
-     &Option<&ServerOptions::limits, &RequestLimits::max_stream_image_bytes>, In(1, 1 << 30),
-     "bytes"},
+     &Option<&ServerOptions::limits, &RequestLimits::max_stream_image_bytes>,
+     OptionRange::In(1, 1 << 30, "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_session_image_bytes), "",
      "decoded image bytes one Dock session keeps (width x height x 3 per image); a "
      "`start.calibration` whose one image would not fit is refused at `start`",
-     &Option<&ServerOptions::limits, &RequestLimits::max_session_image_bytes>, In(1, 1LL << 40),
-     "bytes"},
+     &Option<&ServerOptions::limits, &RequestLimits::max_session_image_bytes>,
+     OptionRange::In(1, 1LL << 40, "bytes")},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(limits, max_image_memory_bytes), "",
      "decoded Dock stream images of all streams together; an image beyond it is dropped and "
      "counted; at least `limits.max_session_image_bytes`",
-     &Option<&ServerOptions::limits, &RequestLimits::max_image_memory_bytes>, In(1, 1LL << 40),
-     "bytes"},
+     &Option<&ServerOptions::limits, &RequestLimits::max_image_memory_bytes>,
+     OptionRange::In(1, 1LL << 40, "bytes")},
     {Section::kGeneral, "model-file", PALLETDOCK_LIST_KEY(models, files), "FILE",
      "site models: pallet model files ([formats.md](formats.md#pallet-model-json); `palletctl "
      "model fit` writes one), read and validated at start. A call names one by the model's "
@@ -325,94 +304,103 @@ constexpr Setting kSettings[] = {
      "file's directory; the flag's from the working directory; flags add to the file's. A name "
      "that is a built-in model's or another site model's stops the server at start "
      "(`config.json: models.files[0]: site.json: name: ...`)",
-     std::monostate(), Any(), "", "none"},
+     std::monostate(), OptionRange::Any(), "none"},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(vision, colour_model_file), "",
      "a colour model file ([formats.md](formats.md#colour-model-json)) for every call and Dock "
      "stream that sends images but no model of its own; read and validated at start",
-     &Option<&ServerOptions::colour_model_file>, Any(), "", "the shipped model"},
+     &Option<&ServerOptions::colour_model_file>, OptionRange::Any(), "the shipped model"},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(localizer, seed), "",
      "seed when a call gives none", &Option<&ServerOptions::localizer, &LocalizerOptions::seed>},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(localizer, range_sigma), "",
      "scanner range sigma when a call gives none",
-     &Option<&ServerOptions::localizer, &LocalizerOptions::range_sigma>, Above(0), "m"},
+     &Option<&ServerOptions::localizer, &LocalizerOptions::range_sigma>,
+     LocalizerOptions::kRangeSigmaRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(localizer, max_detection_range), "",
      "detection range without a prior",
-     &Option<&ServerOptions::localizer, &LocalizerOptions::max_detection_range>, Above(0), "m"},
+     &Option<&ServerOptions::localizer, &LocalizerOptions::max_detection_range>,
+     LocalizerOptions::kMaxDetectionRangeRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(localizer, max_attempts), "",
      "genetic-search rounds before giving up",
-     &Option<&ServerOptions::localizer, &LocalizerOptions::max_attempts>, In(1, 1000)},
+     &Option<&ServerOptions::localizer, &LocalizerOptions::max_attempts>,
+     LocalizerOptions::kMaxAttemptsRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(planner, max_curvature), "",
      "largest curvature of PlanPath and Dock plans",
      &Option<&ServerOptions::docking, &DockingSessionOptions::planner, &PathSolverOptions::limits,
              &VehicleLimits::max_curvature>,
-     Above(0), "1/m"},
+     VehicleLimits::kMaxCurvatureRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(planner, max_curvature_rate), "",
      "largest curvature rate of PlanPath and Dock plans",
      &Option<&ServerOptions::docking, &DockingSessionOptions::planner, &PathSolverOptions::limits,
              &VehicleLimits::max_curvature_rate>,
-     Above(0), "1/m^2"},
+     VehicleLimits::kMaxCurvatureRateRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, initial_scans), "",
      "scans averaged for a stream's first fit",
-     &Option<&ServerOptions::docking, &DockingSessionOptions::initial_scans>, In(1, 100)},
+     &Option<&ServerOptions::docking, &DockingSessionOptions::initial_scans>,
+     DockingSessionOptions::kInitialScansRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, max_localize_attempts), "",
      "first-fit attempts before the docking aborts",
-     &Option<&ServerOptions::docking, &DockingSessionOptions::max_localize_attempts>, In(1, 1000)},
+     &Option<&ServerOptions::docking, &DockingSessionOptions::max_localize_attempts>,
+     DockingSessionOptions::kMaxLocalizeAttemptsRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, relocalize_period), "",
      "time between re-localizations while driving",
-     &Option<&ServerOptions::docking, &DockingSessionOptions::relocalize_period>, AtLeast(0), "s"},
+     &Option<&ServerOptions::docking, &DockingSessionOptions::relocalize_period>,
+     DockingSessionOptions::kRelocalizePeriodRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, near_relocalize_period), "",
      "time between re-localizations once at most `docking.near_distance` of path is left",
-     &Option<&ServerOptions::docking, &DockingSessionOptions::near_relocalize_period>, AtLeast(0),
-     "s"},
+     &Option<&ServerOptions::docking, &DockingSessionOptions::near_relocalize_period>,
+     DockingSessionOptions::kNearRelocalizePeriodRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, near_distance), "",
      "path left from which `docking.near_relocalize_period` applies",
-     &Option<&ServerOptions::docking, &DockingSessionOptions::near_distance>, AtLeast(0), "m"},
+     &Option<&ServerOptions::docking, &DockingSessionOptions::near_distance>,
+     DockingSessionOptions::kNearDistanceRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, fix_gain), "",
      "share of a re-localization in the position estimate",
      &Option<&ServerOptions::docking, &DockingSessionOptions::fusion,
              &OdometryFusionOptions::position_gain>,
-     AboveUpTo(0, 1)},
+     OdometryFusionOptions::kPositionGainRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, heading_fix_gain), "",
      "share of a re-localization in the heading estimate",
      &Option<&ServerOptions::docking, &DockingSessionOptions::fusion,
              &OdometryFusionOptions::heading_gain>,
-     AboveUpTo(0, 1)},
+     OdometryFusionOptions::kHeadingGainRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, drift_gain), "",
      "share of a re-localization's heading innovation in an estimated odometry heading-drift "
      "rate (an alpha-beta filter); 0 turns it off; below `docking.heading_fix_gain`",
      &Option<&ServerOptions::docking, &DockingSessionOptions::fusion,
              &OdometryFusionOptions::drift_gain>,
-     FromBelow(0, 1)},
+     OdometryFusionOptions::kDriftGainRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, stopping_lag), "",
      "drive lag for trucks whose start gives no `vehicle.stopping_lag`",
      &Option<&ServerOptions::docking, &DockingSessionOptions::controller,
              &PcSlidingOptions::stopping_lead_time>,
-     In(0, 2), "s"},
+     DockingSessionOptions::kStoppingLagRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, standoff), "",
      "final posture's distance before the pallet face",
      &Option<&ServerOptions::docking, &DockingSessionOptions::goal, &DockingGoalOptions::standoff>,
-     Any(), "m"},
+     DockingGoalOptions::kStandoffRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, final_approach_length), "",
      "straight final approach",
      &Option<&ServerOptions::docking, &DockingSessionOptions::goal,
              &DockingGoalOptions::final_approach_length>,
-     AtLeast(0), "m"},
+     DockingGoalOptions::kFinalApproachLengthRange},
     {Section::kGeneral, "", PALLETDOCK_NESTED_KEY(docking, lookahead), "", "PC-Sliding lookahead",
      &Option<&ServerOptions::docking, &DockingSessionOptions::controller,
              &PcSlidingOptions::lookahead>,
-     Above(0), "m"},
+     PcSlidingOptions::kLookaheadRange},
     {Section::kGeneral, "dock-idle-timeout", PALLETDOCK_NESTED_KEY(docking, idle_timeout), "S",
      "time a Dock stream may be silent (nothing read, or a write blocked) before it is "
      "cancelled and its docking aborted",
-     &Option<&ServerOptions::dock_streams, &DockStreamOptions::idle_timeout>, In(0.1, 3600), "s"},
+     &Option<&ServerOptions::dock_streams, &DockStreamOptions::idle_timeout>,
+     OptionRange::In(0.1, 3600, "s")},
     {Section::kGeneral, "dock-resume-grace", PALLETDOCK_NESTED_KEY(docking, resume_grace), "S",
      "time a Dock session whose stream broke is kept for the truck to resume it",
-     &Option<&ServerOptions::dock_streams, &DockStreamOptions::resume_grace>, In(0, 3600), "s"},
+     &Option<&ServerOptions::dock_streams, &DockStreamOptions::resume_grace>,
+     OptionRange::In(0, 3600, "s")},
     {Section::kGeneral, "print-config-table", kNoKey, "",
      "print this table of flags and config keys in Markdown (docs/operations.md) and exit",
-     std::monostate(), Any(), "", ""},
-    {Section::kGeneral, "help", kNoKey, "", "print this text and exit", std::monostate(), Any(), "",
-     ""},
+     std::monostate(), OptionRange::Any(), ""},
+    {Section::kGeneral, "help", kNoKey, "", "print this text and exit", std::monostate(),
+     OptionRange::Any(), ""},
 };
 
 #undef PALLETDOCK_KEY
@@ -535,16 +523,13 @@ std::string NumberText(T value) {
   if constexpr (std::is_integral_v<T>)
     return std::to_string(value);
   else
-    return std::isfinite(value) ? cli::FormatNumber(value)
-                                : std::string(std::isnan(value) ? "NaN"
-                                              : value > 0       ? "Infinity"
-                                                                : "-Infinity");
+    return FormatValue(value);
 }
 
 // "limits.max_streams: must be in [1, 100000], not 0".
 template <typename T>
 Status RangeError(const std::string& name, const Setting& s, T value) {
-  return Status::InvalidArgument(name + ": must be " + s.range.Text(s.unit) + ", not " +
+  return Status::InvalidArgument(name + ": must be " + s.range.Text() + ", not " +
                                  NumberText(value));
 }
 
@@ -596,9 +581,9 @@ std::string PlainText(const std::string& markdown) {
 std::string HelpText(const Setting& s) {
   std::vector<std::string> notes;
   if (IsNumeric(s) && !s.range.unbounded())
-    notes.push_back(s.range.Text(s.unit));
-  else if (IsNumeric(s) && *s.unit != '\0')
-    notes.push_back(s.unit);
+    notes.push_back(s.range.Text());
+  else if (IsNumeric(s) && *s.range.unit != '\0')
+    notes.push_back(s.range.unit);
   if (const std::string d = DefaultText(s); !d.empty()) {
     const std::string note = cli::DefaultNote(d);  // " (default 10)"
     notes.push_back(note.substr(2, note.size() - 3));
@@ -656,7 +641,7 @@ std::string MarkdownDefault(const Setting& s) {
   const std::string text = DefaultText(s);
   if (text.empty() || s.default_text != nullptr) return text;
   if (Holds<std::string>(s.option)) return "`" + text + "`";
-  if (std::string(s.unit) == "bytes") {
+  if (std::string(s.range.unit) == "bytes") {
     const double bytes = NumericValue(s, ServerOptions());
     const double mib = bytes / (1 << 20);
     if (bytes >= (1 << 20) && mib == std::floor(mib))
@@ -837,10 +822,10 @@ std::string ServerConfigTable() {
     }
     std::string range;
     if (IsNumeric(s) && !s.range.unbounded()) {
-      range = s.range.Text(s.unit);
+      range = s.range.Text();
       if (range.rfind("in ", 0) == 0) range.erase(0, 3);
-    } else if (IsNumeric(s) && *s.unit != '\0') {
-      range = s.unit;
+    } else if (IsNumeric(s) && *s.range.unit != '\0') {
+      range = s.range.unit;
     }
     std::string row = "|";
     for (const std::string& cell : {key, flag, Cell(MarkdownDefault(s)), Cell(range), Cell(s.help)})

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -154,10 +155,15 @@ StatusOr<PlanRequest> PlanRequestFromFlags(const CommandLine& flags) {
     if (!v.ok()) return v.status();
     *target = *v;
   }
-  for (const auto& [flag, value] :
-       {std::pair{"max-curvature", request.options.limits.max_curvature},
-        std::pair{"max-curvature-rate", request.options.limits.max_curvature_rate}}) {
-    if (!(std::isfinite(value) && value > 0.0))
+  // The ranges of palletdockd's planner.max_curvature and
+  // max_curvature_rate, declared with the limits; "a positive number" as
+  // docs/formats.md gives it.
+  for (const auto& [flag, value, range] :
+       {std::tuple{"max-curvature", request.options.limits.max_curvature,
+                   VehicleLimits::kMaxCurvatureRange},
+        std::tuple{"max-curvature-rate", request.options.limits.max_curvature_rate,
+                   VehicleLimits::kMaxCurvatureRateRange}}) {
+    if (!range.Contains(value))
       return Status::InvalidArgument(std::string("--") + flag + ": must be a positive number");
   }
   request.options.limits.max_curvature_name = kCurvatureLimitName;

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "core/common/number_text.h"
+
 namespace palletdock::cli {
 namespace {
 
@@ -14,19 +16,7 @@ constexpr char kJoin = '\x01';
 
 }  // namespace
 
-
-std::string FormatNumber(double value) {
-  char text[32];
-  if (value == std::floor(value) && std::abs(value) < 1e15) {
-    std::snprintf(text, sizeof(text), "%.0f", value);
-    return text;
-  }
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(text, sizeof(text), "%.*g", precision, value);
-    if (std::strtod(text, nullptr) == value) break;
-  }
-  return text;
-}
+std::string FormatNumber(double value) { return palletdock::FormatNumber(value); }
 
 std::string DefaultNote(const std::string& default_text) {
   const char c = default_text[0];

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/common/option_checks.h"
+#include "core/common/option_range.h"
 #include "core/geometry/angle.h"
 
 namespace palletdock {
@@ -20,11 +21,11 @@ Pose2d Interpolate(const Pose2d& a, const Pose2d& b, double f) {
 }  // namespace
 
 bool OdometryFusionOptions::IsValid(std::string* error) const {
-  if (!(position_gain > 0.0 && position_gain <= 1.0))
-    return OptionError(error, "fusion.position_gain: must be in (0, 1]");
-  if (!(heading_gain > 0.0 && heading_gain <= 1.0))
-    return OptionError(error, "fusion.heading_gain: must be in (0, 1]");
-  if (!(drift_gain >= 0.0 && drift_gain < heading_gain))
+  if (!CheckOptionRange("fusion.position_gain", position_gain, kPositionGainRange, error) ||
+      !CheckOptionRange("fusion.heading_gain", heading_gain, kHeadingGainRange, error) ||
+      !CheckOptionRange("fusion.drift_gain", drift_gain, kDriftGainRange, error))
+    return false;
+  if (!(drift_gain < heading_gain))
     return OptionError(error, "fusion.drift_gain: must be in [0, heading_gain)");
   if (!(max_position_jump > 0.0))
     return OptionError(error, "fusion.max_position_jump: must be > 0");

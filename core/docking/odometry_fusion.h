@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "core/common/option_range.h"
 #include "core/geometry/pose2d.h"
 
 namespace palletdock {
@@ -18,6 +19,7 @@ struct OdometryFusionOptions {
   // complementary filter: fixes are noisy, odometry drifts slowly, so each
   // fix moves the estimate only part of the way).
   double position_gain = 0.3;
+  static constexpr OptionRange kPositionGainRange = OptionRange::AboveUpTo(0, 1);
   // Heading is fused by an alpha-beta filter: the fix's share in the heading
   // and in an estimated odometry heading drift rate. Wheels slipping
   // differently make the odometry heading drift steadily (a constant rate),
@@ -27,7 +29,11 @@ struct OdometryFusionOptions {
   // faster gains from it (0.01: 95 % of the simulated mockup's dockings
   // within 10 mm / 0.5 deg against 76 % without; docs/accuracy.md).
   double heading_gain = 0.25;
+  static constexpr OptionRange kHeadingGainRange = OptionRange::AboveUpTo(0, 1);
+  // Also below heading_gain (IsValid): the rate must not follow the noise
+  // faster than the heading itself does.
   double drift_gain = 0.0;
+  static constexpr OptionRange kDriftGainRange = OptionRange::FromBelow(0, 1);
   // A fix whose pose differs from the prediction by more than these is taken
   // as a wrong match and ignored (a re-localization in its +-0.25 m window
   // locked onto something else: odometry drifts by centimetres between fixes).

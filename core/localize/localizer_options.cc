@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/common/option_checks.h"
+#include "core/common/option_range.h"
 
 namespace palletdock {
 
@@ -127,15 +128,15 @@ bool CandidateOptions::IsValid(std::string* error) const {
 }
 
 bool LocalizerOptions::IsValid(std::string* error) const {
-  if (!IsPositiveFinite(range_sigma)) return OptionError(error, "range_sigma: must be positive");
+  if (!CheckOptionRange("range_sigma", range_sigma, kRangeSigmaRange, error)) return false;
   if (!(energy_sigma >= 0.0 && std::isfinite(energy_sigma)))
     return OptionError(error, "energy_sigma: must be >= 0 (0 derives it from range_sigma)");
   if (!IsPositiveFinite(energy_k)) return OptionError(error, "energy_k: must be positive");
   if (!(coarse_sigma_factor >= 1.0 && std::isfinite(coarse_sigma_factor)))
     return OptionError(error, "coarse_sigma_factor: must be >= 1");
-  if (!IsPositiveFinite(max_detection_range))
-    return OptionError(error, "max_detection_range: must be positive");
-  if (max_attempts < 1) return OptionError(error, "max_attempts: must be at least 1");
+  if (!CheckOptionRange("max_detection_range", max_detection_range, kMaxDetectionRangeRange, error))
+    return false;
+  if (!CheckOptionRange("max_attempts", max_attempts, kMaxAttemptsRange, error)) return false;
   if (later_face_attempts < 1) return OptionError(error, "later_face_attempts: must be at least 1");
   if (max_candidates < 1) return OptionError(error, "max_candidates: must be at least 1");
   if (max_hypotheses < 0) return OptionError(error, "max_hypotheses: must be >= 0");

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/common/option_range.h"
 #include "core/scan/scan_averaging.h"
 
 namespace palletdock {
@@ -234,7 +235,9 @@ struct CandidateOptions {
 struct LocalizerOptions {
   // One scan's range standard uncertainty (metres); the scanner's datasheet
   // figure. Drives the energy's sigma, the fit weights and the covariance.
+  // Config key localizer.range_sigma, and a Localize call's range_sigma.
   double range_sigma = 0.01;
+  static constexpr OptionRange kRangeSigmaRange = OptionRange::Above(0, "m");
   // Energy of eq. (1): E = -sum exp(-d / sigma) / (k sigma). sigma = 0 means
   // derive it from range_sigma.
   double energy_sigma = 0.0;
@@ -243,10 +246,15 @@ struct LocalizerOptions {
   // so that its basin can be found from a coarse population; Nelder-Mead and
   // the fit then work on the sensor's own sigma.
   double coarse_sigma_factor = 6.0;
-  // Detection mode (no prior): search the scan out to this range.
+  // Detection mode (no prior): search the scan out to this range (config
+  // key localizer.max_detection_range).
   double max_detection_range = 5.0;
-  // Search rounds (each a fresh genetic search) before giving up.
+  static constexpr OptionRange kMaxDetectionRangeRange = OptionRange::Above(0, "m");
+  // Search rounds (each a fresh genetic search) before giving up (config key
+  // localizer.max_attempts; each round costs a search, so a config cannot
+  // ask for a million).
   int max_attempts = 2;
+  static constexpr OptionRange kMaxAttemptsRange = OptionRange::In(1, 1000);
   // In detection, the rounds of each entry face after the first (at most
   // max_attempts): on both halves of the real development split a later
   // face's second round changed no answer and took a seventh of the time.

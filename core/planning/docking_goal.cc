@@ -2,18 +2,14 @@
 
 #include <cmath>
 
+#include "core/common/option_range.h"
+
 namespace palletdock {
 
 bool DockingGoalOptions::IsValid(std::string* error) const {
-  if (!std::isfinite(standoff)) {
-    if (error) *error = "docking.standoff: must be a finite number";
-    return false;
-  }
-  if (!(std::isfinite(final_approach_length) && final_approach_length >= 0.0)) {
-    if (error) *error = "docking.final_approach_length: must be >= 0";
-    return false;
-  }
-  return true;
+  return CheckOptionRange("docking.standoff", standoff, kStandoffRange, error) &&
+         CheckOptionRange("docking.final_approach_length", final_approach_length,
+                          kFinalApproachLengthRange, error);
 }
 
 StatusOr<DockingGoal> ComputeDockingGoal(const Pose2d& pallet, const DockingGoalOptions& options) {

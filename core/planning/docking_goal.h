@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "core/common/option_range.h"
 #include "core/common/status.h"
 #include "core/geometry/pose2d.h"
 #include "core/planning/path.h"
@@ -19,10 +20,12 @@ struct DockingGoalOptions {
   // Set it to the control point's distance behind the fork tips to have the
   // tips at the face, or less to end with the forks inside.
   double standoff = 0.3;  // m
+  static constexpr OptionRange kStandoffRange = OptionRange::Any("m");
   // The path ends with this much straight line on the pallet axis, so the
   // forks travel parallel to the pallet's stringers while entering and the
   // controller has room to remove the last lateral error.
   double final_approach_length = 0.8;  // m
+  static constexpr OptionRange kFinalApproachLengthRange = OptionRange::AtLeast(0, "m");
 
   bool IsValid(std::string* error) const;
 };

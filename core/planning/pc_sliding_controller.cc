@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/common/option_checks.h"
+#include "core/common/option_range.h"
 
 namespace palletdock {
 namespace {
@@ -26,8 +27,7 @@ std::string Format(const char* format, double a, double b) {
 }  // namespace
 
 bool PcSlidingOptions::IsValid(std::string* error) const {
-  if (!IsPositiveFinite(lookahead))
-    return OptionError(error, "controller.lookahead: must be positive");
+  if (!CheckOptionRange("controller.lookahead", lookahead, kLookaheadRange, error)) return false;
   if (!(std::isfinite(final_approach_distance) && final_approach_distance >= 0.0))
     return OptionError(error, "controller.final_approach_distance: must be >= 0");
   if (!(std::isfinite(command_horizon) && command_horizon >= 0.0))

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/common/option_range.h"
 #include "core/common/status.h"
 #include "core/planning/docking_state.h"
 #include "core/planning/path.h"
@@ -34,6 +35,7 @@ struct PcSlidingOptions {
   // ~ lateral noise / lookahead). 0.45 m docked best over the seeded
   // closed-loop runs of both vehicle models (0.35 to 0.6 m all work).
   double lookahead = 0.45;  // m
+  static constexpr OptionRange kLookaheadRange = OptionRange::Above(0, "m");
   // Remaining arc length at which the state becomes final approach (the
   // docking goal's straight approach by default).
   double final_approach_distance = 0.8;  // m

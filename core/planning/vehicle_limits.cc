@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/common/option_range.h"
+
 namespace palletdock {
 namespace {
 
@@ -17,15 +19,9 @@ void Consider(double s, double value, double* best, double* best_s) {
 }  // namespace
 
 bool VehicleLimits::IsValid(std::string* error) const {
-  if (!(std::isfinite(max_curvature) && max_curvature > 0.0)) {
-    if (error) *error = "limits.max_curvature: must be a positive number";
-    return false;
-  }
-  if (!(std::isfinite(max_curvature_rate) && max_curvature_rate > 0.0)) {
-    if (error) *error = "limits.max_curvature_rate: must be a positive number";
-    return false;
-  }
-  return true;
+  return CheckOptionRange("limits.max_curvature", max_curvature, kMaxCurvatureRange, error) &&
+         CheckOptionRange("limits.max_curvature_rate", max_curvature_rate, kMaxCurvatureRateRange,
+                          error);
 }
 
 CurvatureExtrema FindCurvatureExtrema(const CurvatureSegment& seg) {

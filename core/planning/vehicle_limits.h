@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "core/common/option_range.h"
 #include "core/common/status.h"
 #include "core/planning/curvature_segment.h"
 #include "core/planning/path.h"
@@ -15,6 +16,8 @@ namespace palletdock {
 struct VehicleLimits {
   double max_curvature = 3.0;        // 1/m (turning radius 0.33 m)
   double max_curvature_rate = 10.0;  // 1/m^2
+  static constexpr OptionRange kMaxCurvatureRange = OptionRange::Above(0, "1/m");
+  static constexpr OptionRange kMaxCurvatureRateRange = OptionRange::Above(0, "1/m^2");
   // How messages about an exceeded limit name it: where its user sets it (a
   // command's flag, a server's config key, a request's field), so that the
   // message is not rewritten afterwards. String literals: the struct stays a

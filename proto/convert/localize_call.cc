@@ -51,7 +51,7 @@ StatusOr<LocalizerOptions> OptionsOfCall(const v1::LocalizeCall& call,
   LocalizerOptions options = defaults;
   if (call.has_seed()) options.seed = call.seed();
   if (call.has_range_sigma()) {
-    if (!(std::isfinite(call.range_sigma()) && call.range_sigma() > 0.0))
+    if (!LocalizerOptions::kRangeSigmaRange.Contains(call.range_sigma()))
       return Status::InvalidArgument("range_sigma: must be positive (metres)");
     options.range_sigma = call.range_sigma();
   }
