@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -18,6 +19,7 @@
 
 #include "google/protobuf/descriptor.h"
 #include "palletdock/v1/server_config.pb.h"
+#include "proto/convert/json_io.h"
 #include "server/server_settings.h"
 #include "tests/support/temp_dir.h"
 
@@ -255,12 +257,11 @@ std::string ConfigSetting(const std::string& key, const std::string& value) {
   return "{\"" + key.substr(0, dot) + "\": {" + inner + "}}";
 }
 
-TEST(ServerOptionsTableTest, EveryDocumentedRangeIsTheOneEnforced) {
-  // Read from the documentation (the users' contract), not the table: each
-  // closed bound is accepted, the values just outside the range are errors
-  // naming the key.
+// The range cell of each config key's row of docs/operations.md
+// ("limits.max_streams" -> "[1, 100000]").
+std::map<std::string, std::string> DocumentedRanges() {
+  std::map<std::string, std::string> ranges;
   std::stringstream rows(DocumentedTable());
-  int checked = 0;
   for (std::string line; std::getline(rows, line);) {
     std::vector<std::string> cells;
     std::stringstream split(line);
@@ -268,28 +269,46 @@ TEST(ServerOptionsTableTest, EveryDocumentedRangeIsTheOneEnforced) {
     if (cells.size() < 5 || cells[1].find('`') == std::string::npos) continue;
     const std::string key =
         cells[1].substr(cells[1].find('`') + 1, cells[1].rfind('`') - cells[1].find('`') - 1);
-    const std::string range = cells[4];
-    double min = 0.0, max = 0.0;
-    char open = 0, close = 0;
-    std::vector<std::pair<double, bool>> probes;  // value, accepted
-    if (std::sscanf(range.c_str(), " %c%lf, %lf%c", &open, &min, &max, &close) == 4 &&
-        (open == '[' || open == '(')) {
-      const double step = std::max(1.0, std::abs(max - min) * 1e-3);
-      probes = {{open == '[' ? min : min + step * 1e-3, true},
-                {close == ']' ? max : max - step * 1e-3, true},
-                {open == '[' ? min - step : min, false},
-                {close == ']' ? max + step : max, false}};
-    } else if (std::sscanf(range.c_str(), " >= %lf", &min) == 1) {
-      probes = {{min, true}, {min - 1.0, false}};
-    } else if (std::sscanf(range.c_str(), " > %lf", &min) == 1) {
-      probes = {{min + 0.5, true}, {min, false}};
-    } else {
-      continue;
-    }
+    ranges[key] = cells[4];
+  }
+  return ranges;
+}
+
+// Values at and just beyond each bound of a documented range, each with
+// whether it is in the range; none for a range without bounds.
+std::vector<std::pair<double, bool>> RangeProbes(const std::string& range) {
+  double min = 0.0, max = 0.0;
+  char open = 0, close = 0;
+  if (std::sscanf(range.c_str(), " %c%lf, %lf%c", &open, &min, &max, &close) == 4 &&
+      (open == '[' || open == '(')) {
+    const double step = std::max(1.0, std::abs(max - min) * 1e-3);
+    return {{open == '[' ? min : min + step * 1e-3, true},
+            {close == ']' ? max : max - step * 1e-3, true},
+            {open == '[' ? min - step : min, false},
+            {close == ']' ? max + step : max, false}};
+  }
+  if (std::sscanf(range.c_str(), " >= %lf", &min) == 1) return {{min, true}, {min - 1.0, false}};
+  if (std::sscanf(range.c_str(), " > %lf", &min) == 1) return {{min + 0.5, true}, {min, false}};
+  return {};
+}
+
+std::string JsonNumber(double value) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.17g", value);
+  return text;
+}
+
+TEST(ServerOptionsTableTest, EveryDocumentedRangeIsTheOneEnforced) {
+  // Read from the documentation (the users' contract), not the table: each
+  // closed bound is accepted, the values just outside the range are errors
+  // naming the key.
+  int checked = 0;
+  for (const auto& [key, range] : DocumentedRanges()) {
+    const std::vector<std::pair<double, bool>> probes = RangeProbes(range);
+    if (probes.empty()) continue;
     ++checked;
     for (const auto& [value, accepted] : probes) {
-      char text[64];
-      std::snprintf(text, sizeof(text), "%.17g", value);
+      const std::string text = JsonNumber(value);
       const std::string message = ConfigMessage(ConfigSetting(key, text));
       if (accepted)
         EXPECT_EQ(message, "ok") << key << " = " << text << " (range " << range << ")";
@@ -299,6 +318,86 @@ TEST(ServerOptionsTableTest, EveryDocumentedRangeIsTheOneEnforced) {
     }
   }
   EXPECT_GE(checked, 45);
+}
+
+// The config keys that set an option of core's, with the option: its range
+// is declared once, in core, beside the option, and both the server's table
+// and the option struct's IsValid check it.
+struct CoreOptionKey {
+  const char* key;
+  bool integer;
+  void (*set)(ServerOptions&, double);
+};
+
+const CoreOptionKey kCoreOptionKeys[] = {
+    {"localizer.range_sigma", false,
+     [](ServerOptions& o, double v) { o.localizer.range_sigma = v; }},
+    {"localizer.max_detection_range", false,
+     [](ServerOptions& o, double v) { o.localizer.max_detection_range = v; }},
+    {"localizer.max_attempts", true,
+     [](ServerOptions& o, double v) { o.localizer.max_attempts = static_cast<int>(v); }},
+    {"planner.max_curvature", false,
+     [](ServerOptions& o, double v) { o.docking.planner.limits.max_curvature = v; }},
+    {"planner.max_curvature_rate", false,
+     [](ServerOptions& o, double v) { o.docking.planner.limits.max_curvature_rate = v; }},
+    {"docking.initial_scans", true,
+     [](ServerOptions& o, double v) { o.docking.initial_scans = static_cast<int>(v); }},
+    {"docking.max_localize_attempts", true,
+     [](ServerOptions& o, double v) { o.docking.max_localize_attempts = static_cast<int>(v); }},
+    {"docking.relocalize_period", false,
+     [](ServerOptions& o, double v) { o.docking.relocalize_period = v; }},
+    {"docking.near_relocalize_period", false,
+     [](ServerOptions& o, double v) { o.docking.near_relocalize_period = v; }},
+    {"docking.near_distance", false,
+     [](ServerOptions& o, double v) { o.docking.near_distance = v; }},
+    {"docking.fix_gain", false,
+     [](ServerOptions& o, double v) { o.docking.fusion.position_gain = v; }},
+    {"docking.heading_fix_gain", false,
+     [](ServerOptions& o, double v) { o.docking.fusion.heading_gain = v; }},
+    // With the heading's gain at 1, as ConfigSetting moves it along.
+    {"docking.drift_gain", false,
+     [](ServerOptions& o, double v) {
+       o.docking.fusion.heading_gain = 1.0;
+       o.docking.fusion.drift_gain = v;
+     }},
+    {"docking.stopping_lag", false,
+     [](ServerOptions& o, double v) { o.docking.controller.stopping_lead_time = v; }},
+    {"docking.standoff", false, [](ServerOptions& o, double v) { o.docking.goal.standoff = v; }},
+    {"docking.final_approach_length", false,
+     [](ServerOptions& o, double v) { o.docking.goal.final_approach_length = v; }},
+    {"docking.lookahead", false,
+     [](ServerOptions& o, double v) { o.docking.controller.lookahead = v; }},
+};
+
+TEST(ServerOptionsTableTest, TheServerTableRejectsExactlyWhatCoreRejects) {
+  // The table's check alone (ApplyServerConfig, before any IsValid) against
+  // core's alone (the option struct's IsValid on the value set directly), at
+  // and beyond each documented bound, and for an infinity: a range copied
+  // into one of them and changed in the other (core took any number of
+  // search rounds, the table at most 1000) shows here.
+  const std::map<std::string, std::string> documented = DocumentedRanges();
+  for (const CoreOptionKey& entry : kCoreOptionKeys) {
+    const auto row = documented.find(entry.key);
+    ASSERT_NE(row, documented.end()) << entry.key << " has no row in docs/operations.md";
+    std::vector<std::pair<double, bool>> probes = RangeProbes(row->second);
+    if (probes.empty()) probes = {{-1.0, true}, {1.0, true}};  // any finite number
+    if (!entry.integer) probes.push_back({std::numeric_limits<double>::infinity(), false});
+    for (const auto& [value, in_range] : probes) {
+      const std::string text = std::isinf(value) ? "\"Infinity\"" : JsonNumber(value);
+      v1::ServerConfig config;
+      ASSERT_TRUE(JsonToMessage(ConfigSetting(entry.key, text), &config).ok()) << entry.key;
+      ServerOptions through_table;
+      const bool table_accepts = ApplyServerConfig(config, &through_table).ok();
+      ServerOptions direct;
+      entry.set(direct, value);
+      std::string error;
+      const bool core_accepts = direct.localizer.IsValid(&error) && direct.docking.IsValid(&error);
+      EXPECT_EQ(table_accepts, core_accepts)
+          << entry.key << " = " << text << " (documented " << row->second << "): core says '"
+          << (core_accepts ? "ok" : error) << "'";
+      EXPECT_EQ(table_accepts, in_range) << entry.key << " = " << text;
+    }
+  }
 }
 
 TEST(ServerOptionsTableTest, OperationsDocShowsTheTable) {
