@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "core/localize/localizer.h"
 #include "core/model/builtin_models.h"
 #include "core/sim/lidar_simulator.h"
@@ -31,6 +34,29 @@ TEST(LocalizerOptionsValidationTest, InvalidOptionsAreAnErrorNamingTheOption) {
   // Valid options: the same request is answered.
   EXPECT_TRUE(Localizer(LocalizerOptions{}).options_status().ok());
   EXPECT_TRUE(Localizer(LocalizerOptions{}).Localize(request, *BuiltinModel("euro")).ok());
+}
+
+// The message names the option, its range as declared and the value; an
+// open bound itself and a non-finite value are out of range.
+TEST(LocalizerOptionsValidationTest, MessagesGiveTheRangeAndTheValue) {
+  const auto message = [](void (*change)(LocalizerOptions&)) {
+    LocalizerOptions options;
+    change(options);
+    std::string error;
+    return options.IsValid(&error) ? std::string("ok") : error;
+  };
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.acceptance.min_match_ratio = 0.0; }),
+            "acceptance.min_match_ratio: must be in (0, 1], not 0");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.acceptance.min_match_ratio = 1.0; }), "ok");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.refinement.face_end_sigma = 0.1; }),
+            "refinement.face_end_sigma: must be in [0, 0.1) m, not 0.1");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.range_sigma = std::nan(""); }),
+            "range_sigma: must be > 0 m, not NaN");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.genetic.stall_tolerance = HUGE_VAL; }),
+            "genetic.stall_tolerance: must be >= 0, not Infinity");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.max_attempts = 1001; }),
+            "max_attempts: must be in [1, 1000], not 1001");
+  EXPECT_EQ(message([](LocalizerOptions& o) { o.candidates.max_pallets = 1000; }), "ok");
 }
 
 }  // namespace
