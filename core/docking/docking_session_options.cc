@@ -19,9 +19,9 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
                         kNearRelocalizePeriodRange, error) ||
       !CheckOptionRange("docking.near_distance", near_distance, kNearDistanceRange, error))
     return false;
-  if (!IsPositiveFinite(near_max_fix_age))
-    return OptionError(error, "docking.near_max_fix_age: must be positive");
-  if (!CheckOptionRange("docking.stopping_lag", controller.stopping_lead_time, kStoppingLagRange,
+  if (!CheckOptionRange("docking.near_max_fix_age", near_max_fix_age, OptionRange::Above(0, "s"),
+                        error) ||
+      !CheckOptionRange("docking.stopping_lag", controller.stopping_lead_time, kStoppingLagRange,
                         error) ||
       !CheckOptionRange("docking.fix_gain", fusion.position_gain,
                         OdometryFusionOptions::kPositionGainRange, error) ||
@@ -32,10 +32,8 @@ bool DockingSessionOptions::IsValid(std::string* error) const {
     return false;
   if (!(fusion.drift_gain < fusion.heading_gain))
     return OptionError(error, "docking.drift_gain: must be in [0, docking.heading_fix_gain)");
-  if (!IsPositiveFinite(fusion.max_position_jump))
-    return OptionError(error, "docking.max_fix_position_jump: must be positive");
-  if (!IsPositiveFinite(fusion.max_heading_jump))
-    return OptionError(error, "docking.max_fix_heading_jump: must be positive");
+  // The fusion's other options, which no config key sets, as
+  // "docking.fusion.max_position_jump".
   std::string sub;
   if (!fusion.IsValid(&sub)) return OptionError(error, "docking." + sub);
   if (!goal.IsValid(&sub)) return OptionError(error, "docking.goal: " + sub);

@@ -27,11 +27,11 @@ bool OdometryFusionOptions::IsValid(std::string* error) const {
     return false;
   if (!(drift_gain < heading_gain))
     return OptionError(error, "fusion.drift_gain: must be in [0, heading_gain)");
-  if (!(max_position_jump > 0.0))
-    return OptionError(error, "fusion.max_position_jump: must be > 0");
-  if (!(max_heading_jump > 0.0)) return OptionError(error, "fusion.max_heading_jump: must be > 0");
-  if (!IsPositiveFinite(history)) return OptionError(error, "fusion.history: must be positive");
-  return true;
+  return CheckOptionRange("fusion.max_position_jump", max_position_jump, OptionRange::Above(0, "m"),
+                          error) &&
+         CheckOptionRange("fusion.max_heading_jump", max_heading_jump, OptionRange::Above(0, "rad"),
+                          error) &&
+         CheckOptionRange("fusion.history", history, OptionRange::Above(0, "s"), error);
 }
 
 OdometryFusion::OdometryFusion(const OdometryFusionOptions& options) : options_(options) {}

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/common/option_checks.h"
+#include "core/common/option_range.h"
 #include "core/geometry/angle.h"
 #include "core/planning/initial_guess_table.h"
 
@@ -61,18 +62,18 @@ bool PathSolverOptions::IsValid(std::string* error) const {
   std::string sub;
   if (!newton.IsValid(&sub)) return OptionError(error, sub);
   if (!limits.IsValid(&sub)) return OptionError(error, sub);
-  if (!IsPositiveFinite(acceptance_position_tolerance))
-    return OptionError(error, "acceptance_position_tolerance: must be positive");
-  if (!IsPositiveFinite(acceptance_heading_tolerance))
-    return OptionError(error, "acceptance_heading_tolerance: must be positive");
-  if (!IsPositiveFinite(acceptance_curvature_tolerance))
-    return OptionError(error, "acceptance_curvature_tolerance: must be positive");
-  if (!IsPositiveFinite(min_distance)) return OptionError(error, "min_distance: must be positive");
+  using R = OptionRange;
+  if (!CheckOptionRange("acceptance_position_tolerance", acceptance_position_tolerance,
+                        R::Above(0, "m"), error) ||
+      !CheckOptionRange("acceptance_heading_tolerance", acceptance_heading_tolerance,
+                        R::Above(0, "rad"), error) ||
+      !CheckOptionRange("acceptance_curvature_tolerance", acceptance_curvature_tolerance,
+                        R::Above(0, "1/m"), error) ||
+      !CheckOptionRange("min_distance", min_distance, R::Above(0, "m"), error))
+    return false;
   if (!(std::isfinite(max_distance) && max_distance > min_distance))
     return OptionError(error, "max_distance: must be finite and above min_distance");
-  if (!(std::isfinite(max_length_ratio) && max_length_ratio >= 1.0))
-    return OptionError(error, "max_length_ratio: must be at least 1");
-  return true;
+  return CheckOptionRange("max_length_ratio", max_length_ratio, R::AtLeast(1), error);
 }
 
 PathSolver::PathSolver(PathSolverOptions options) : options_(std::move(options)) {}

@@ -28,25 +28,24 @@ std::string Format(const char* format, double a, double b) {
 
 bool PcSlidingOptions::IsValid(std::string* error) const {
   if (!CheckOptionRange("controller.lookahead", lookahead, kLookaheadRange, error)) return false;
-  if (!(std::isfinite(final_approach_distance) && final_approach_distance >= 0.0))
-    return OptionError(error, "controller.final_approach_distance: must be >= 0");
-  if (!(std::isfinite(command_horizon) && command_horizon >= 0.0))
-    return OptionError(error, "controller.command_horizon: must be >= 0");
-  if (!IsPositiveFinite(min_speed))
-    return OptionError(error, "controller.min_speed: must be positive");
-  if (!IsPositiveFinite(dock_tolerance))
-    return OptionError(error, "controller.dock_tolerance: must be positive");
-  if (!(std::isfinite(stopping_lead_time) && stopping_lead_time >= 0.0))
-    return OptionError(error, "controller.stopping_lead_time: must be >= 0");
-  if (!IsPositiveFinite(max_lateral_error))
-    return OptionError(error, "controller.max_lateral_error: must be positive");
-  if (!IsPositiveFinite(max_heading_error))
-    return OptionError(error, "controller.max_heading_error: must be positive");
-  if (!IsPositiveFinite(timeout)) return OptionError(error, "controller.timeout: must be positive");
-  if (max_consecutive_replan_failures < 0)
-    return OptionError(error, "controller.max_consecutive_replan_failures: must be >= 0");
-  if (!IsPositiveFinite(projection_window))
-    return OptionError(error, "controller.projection_window: must be positive");
+  using R = OptionRange;
+  if (!CheckOptionRange("controller.final_approach_distance", final_approach_distance,
+                        R::AtLeast(0, "m"), error) ||
+      !CheckOptionRange("controller.command_horizon", command_horizon, R::AtLeast(0, "s"), error) ||
+      !CheckOptionRange("controller.min_speed", min_speed, R::Above(0, "m/s"), error) ||
+      !CheckOptionRange("controller.dock_tolerance", dock_tolerance, R::Above(0, "m"), error) ||
+      // Any lag here; a docking allows at most DockingSessionOptions::kStoppingLagRange.
+      !CheckOptionRange("controller.stopping_lead_time", stopping_lead_time, R::AtLeast(0, "s"),
+                        error) ||
+      !CheckOptionRange("controller.max_lateral_error", max_lateral_error, R::Above(0, "m"),
+                        error) ||
+      !CheckOptionRange("controller.max_heading_error", max_heading_error, R::Above(0, "rad"),
+                        error) ||
+      !CheckOptionRange("controller.timeout", timeout, R::Above(0, "s"), error) ||
+      !CheckOptionRange("controller.max_consecutive_replan_failures",
+                        max_consecutive_replan_failures, R::AtLeast(0), error) ||
+      !CheckOptionRange("controller.projection_window", projection_window, R::Above(0, "m"), error))
+    return false;
   std::string sub;
   if (!replan.IsValid(&sub)) return OptionError(error, "controller.replan." + sub);
   if (!velocity.IsValid(&sub)) return OptionError(error, "controller." + sub);

@@ -4,28 +4,26 @@
 #include <cmath>
 
 #include "core/common/option_checks.h"
+#include "core/common/option_range.h"
 
 namespace palletdock {
 
 bool VelocityProfileOptions::IsValid(std::string* error) const {
-  if (!IsPositiveFinite(max_speed))
-    return OptionError(error, "velocity.max_speed: must be positive");
-  if (!IsPositiveFinite(max_acceleration))
-    return OptionError(error, "velocity.max_acceleration: must be positive");
-  if (!IsPositiveFinite(max_deceleration))
-    return OptionError(error, "velocity.max_deceleration: must be positive");
-  if (!IsPositiveFinite(max_lateral_acceleration))
-    return OptionError(error, "velocity.max_lateral_acceleration: must be positive");
-  if (!IsPositiveFinite(max_curvature_change_rate))
-    return OptionError(error, "velocity.max_curvature_change_rate: must be positive");
-  if (!IsPositiveFinite(approach_speed))
-    return OptionError(error, "velocity.approach_speed: must be positive");
-  if (!(std::isfinite(approach_distance) && approach_distance >= 0.0))
-    return OptionError(error, "velocity.approach_distance: must be >= 0");
-  if (!(std::isfinite(start_speed) && start_speed >= 0.0))
-    return OptionError(error, "velocity.start_speed: must be >= 0");
-  if (!IsPositiveFinite(step)) return OptionError(error, "velocity.step: must be positive");
-  return true;
+  using R = OptionRange;
+  return CheckOptionRange("velocity.max_speed", max_speed, R::Above(0, "m/s"), error) &&
+         CheckOptionRange("velocity.max_acceleration", max_acceleration, R::Above(0, "m/s^2"),
+                          error) &&
+         CheckOptionRange("velocity.max_deceleration", max_deceleration, R::Above(0, "m/s^2"),
+                          error) &&
+         CheckOptionRange("velocity.max_lateral_acceleration", max_lateral_acceleration,
+                          R::Above(0, "m/s^2"), error) &&
+         CheckOptionRange("velocity.max_curvature_change_rate", max_curvature_change_rate,
+                          R::Above(0, "1/(m s)"), error) &&
+         CheckOptionRange("velocity.approach_speed", approach_speed, R::Above(0, "m/s"), error) &&
+         CheckOptionRange("velocity.approach_distance", approach_distance, R::AtLeast(0, "m"),
+                          error) &&
+         CheckOptionRange("velocity.start_speed", start_speed, R::AtLeast(0, "m/s"), error) &&
+         CheckOptionRange("velocity.step", step, R::Above(0, "m"), error);
 }
 
 StatusOr<VelocityProfile> VelocityProfile::Compute(const Path& path,
