@@ -34,7 +34,7 @@ bool SubmitDockLocalization(const ServiceParts& parts, const DockSessionSlot& sl
   return parts.pool->TrySubmit(
       [shared_job, image, calibration = slot.calibration, colour = slot.colour_model,
        mailbox = slot.mailbox, ended = slot.ended, model = slot.model,
-       localizer_options = parts.options->localizer] {
+       localizer = parts.docking_localizer] {
         StatusOr<LocalizeResult> result = Status::Internal("not run");
         Status filter_status;
         std::shared_ptr<const ColourPointFilter> vision;
@@ -48,8 +48,8 @@ bool SubmitDockLocalization(const ServiceParts& parts, const DockSessionSlot& sl
             filter_status = filter.status().WithContext("vision");
         }
         if (filter_status.ok())
-          result = LocalizeWithVision(Localizer(localizer_options), shared_job->request, *model,
-                                      vision, {}, [&ended](long) { return ended->load(); });
+          result = LocalizeWithVision(*localizer, shared_job->request, *model, vision, {},
+                                      [&ended](long) { return ended->load(); });
         else
           result = filter_status;
         std::lock_guard<std::mutex> lock(mailbox->mutex);

@@ -13,7 +13,9 @@ PalletdockService::PalletdockService(const ServerOptions* options, WorkPool* poo
                                      MetricsSink* metrics)
     : ledger_(options, truck_limits, metrics),
       image_budget_(options->limits.max_image_memory_bytes, metrics),
-      parts_{options, pool, sessions, truck_limits, metrics, &ledger_, &image_budget_} {}
+      docking_localizer_(options->localizer),
+      parts_{options, pool,     sessions,       truck_limits,
+             metrics, &ledger_, &image_budget_, &docking_localizer_} {}
 
 void PalletdockService::Start(grpc::ServerCompletionQueue* queue) {
   localize_ = {

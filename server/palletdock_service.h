@@ -54,6 +54,7 @@ class PalletdockService final : public PalletdockAsyncService {
  private:
   CallLedger ledger_;
   ImageMemoryBudget image_budget_;
+  const Localizer docking_localizer_;
   const ServiceParts parts_;
   UnaryRpc::Method localize_;
   UnaryRpc::Method plan_path_;

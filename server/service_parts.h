@@ -1,6 +1,7 @@
 #ifndef PALLETDOCK_SERVER_SERVICE_PARTS_H_
 #define PALLETDOCK_SERVER_SERVICE_PARTS_H_
 
+#include "core/localize/localizer.h"
 #include "server/call_ledger.h"
 #include "server/image_memory_budget.h"
 #include "server/metrics_sink.h"
@@ -22,6 +23,9 @@ struct ServiceParts {
   CallLedger* ledger = nullptr;
   // Decoded images of every Dock stream (limits.max_image_memory_bytes).
   ImageMemoryBudget* image_budget = nullptr;
+  // The dockings' localizer: the server's options, checked once at start
+  // (Localize calls carry options of their own and make theirs).
+  const Localizer* docking_localizer = nullptr;
 };
 
 }  // namespace palletdock::server
