@@ -37,6 +37,7 @@ add_library(palletdock_server STATIC
   server_options.cc
   server_settings.cc
   session_registry.cc
+  session_drop.cc
   session_trace.cc
   start_banner.cc
   stream_rpc.cc

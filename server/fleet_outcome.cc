@@ -6,10 +6,6 @@
 namespace palletdock::server {
 namespace {
 
-bool StartsWith(const std::string& text, const std::string& prefix) {
-  return text.rfind(prefix, 0) == 0;
-}
-
 // The page's code for a docking's end cause (DockEndCause's name, as the
 // session reports it): the page keeps one set of words per outcome.
 std::string OutcomeOfCause(const std::string& cause) {
@@ -28,10 +24,7 @@ std::string FleetOutcome(const TruckView& truck) {
   if (truck.state == "docked") return "docked";
   if (truck.state == "aborted") return "aborted";
   // Dropped by the registry before an end of its own.
-  if (truck.ended) {
-    if (StartsWith(truck.ended_why, "the truck started")) return "replaced";
-    return "not_resumed";
-  }
+  if (truck.ended) return truck.dropped == SessionDrop::kReplaced ? "replaced" : "not_resumed";
   if (truck.parked) return "parked";
   return truck.state == "localizing" ? "localizing" : "docking";
 }

@@ -61,7 +61,7 @@ SessionRegistry::Outcome SessionRegistry::Register(std::shared_ptr<DockSessionSl
     const bool owner =
         truck_verified || (!replaces_token.empty() && replaces_token == it->second.slot->token);
     if (!owner) return Outcome::kParked;
-    Erase(it, "the truck started a new docking");
+    Erase(it, SessionDrop::kReplaced);
   }
   if (static_cast<int>(entries_.size()) >= max_sessions_) return Outcome::kFull;
   if (max_per_connection > 0 && !peer.empty()) {
@@ -119,15 +119,16 @@ void SessionRegistry::Detach(const DockSessionSlot& slot, bool park) {
       LogEvent("dock_parked",
                {{"truck", slot.truck_id}, {"grace_s", std::to_string(resume_grace_.count())}});
     } else {
-      Erase(it, "");
+      Erase(it, SessionDrop::kClosed);
     }
   }
   changed_.notify_all();
 }
 
-void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, const char* why) {
+void SessionRegistry::Erase(std::map<std::string, Entry>::iterator it, SessionDrop why) {
   *it->second.slot->ended = true;
-  if (why[0] != '\0') LogEvent("dock_dropped", {{"truck", it->first}, {"reason", why}});
+  if (const char* text = SessionDropText(why); text[0] != '\0')
+    LogEvent("dock_dropped", {{"truck", it->first}, {"reason", text}});
   if (const std::shared_ptr<SessionTrace>& trace = it->second.slot->trace) {
     trace->Ended(why);
     ended_.push_front(trace);
@@ -194,7 +195,7 @@ void SessionRegistry::Watch() {
       Entry& entry = it->second;
       if (entry.context == nullptr) {
         if (now - entry.parked_at > resume_grace_) {
-          Erase(it++, "not resumed within the grace period");
+          Erase(it++, SessionDrop::kNotResumed);
           continue;
         }
       } else if (!entry.slot->idle_expired && now_ns - entry.slot->last_progress > idle_ns) {

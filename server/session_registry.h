@@ -15,6 +15,7 @@
 
 #include "server/dock_session_slot.h"
 #include "server/metrics_sink.h"
+#include "server/session_drop.h"
 
 namespace palletdock::server {
 
@@ -104,7 +105,7 @@ class SessionRegistry {
 
   void Watch();
   // Removes `it`, ending its session; mutex_ held.
-  void Erase(std::map<std::string, Entry>::iterator it, const char* why);
+  void Erase(std::map<std::string, Entry>::iterator it, SessionDrop why);
 
   const int max_sessions_;
   const int max_takeover_waits_;

@@ -201,15 +201,15 @@ void SessionTrace::Resumed() {
   AddEvent("resumed", "");
 }
 
-void SessionTrace::Ended(const std::string& why) {
+void SessionTrace::Ended(SessionDrop why) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (view_.ended) return;
   view_.ended = true;
-  view_.ended_why = why;
+  view_.dropped = why;
   view_.parked = false;
   view_.speed = 0.0;
   // A docking that ended by itself has its state event already.
-  if (!why.empty()) AddEvent("ended", why);
+  if (const char* text = SessionDropText(why); text[0] != '\0') AddEvent("ended", text);
 }
 
 TruckView SessionTrace::View() const {

@@ -18,6 +18,7 @@
 #include "core/model/model_outline.h"
 #include "core/model/pallet_model.h"
 #include "core/scan/laser_scan.h"
+#include "server/session_drop.h"
 
 namespace palletdock::server {
 
@@ -63,14 +64,14 @@ struct LocalizationView {
 struct TruckView {
   std::string truck_id;
   std::string model;
-  bool camera = false;    // the truck streams images (vision filter)
-  std::string state;      // "localizing", "following", "final_approach", "docked", "aborted"
-  std::string cause;      // why it ended (DockEndCauseName), "" before
-  std::string reason;     // of the last state change
-  bool parked = false;    // its stream broke; kept for a resume
-  bool ended = false;     // over for good (kept for a while for the page)
-  std::string ended_why;  // why the server dropped it ("" when it ended by itself)
-  double started = 0.0;   // s since the Unix epoch
+  bool camera = false;  // the truck streams images (vision filter)
+  std::string state;    // "localizing", "following", "final_approach", "docked", "aborted"
+  std::string cause;    // why it ended (DockEndCauseName), "" before
+  std::string reason;   // of the last state change
+  bool parked = false;  // its stream broke; kept for a resume
+  bool ended = false;   // over for good (kept for a while for the page)
+  SessionDrop dropped = SessionDrop::kNone;  // why the server dropped it, when it did
+  double started = 0.0;                      // s since the Unix epoch
   double updated = 0.0;
   // The estimate of the last command (odometry frame), with its speed and
   // following errors.
@@ -117,9 +118,9 @@ class SessionTrace {
                  const StatusOr<LocalizeResult>& result);
   void Parked();
   void Resumed();
-  // Over for good: `why` when the server dropped it (the resume grace ran
-  // out, the truck started anew), else "".
-  void Ended(const std::string& why);
+  // Over for good: `why` the server dropped it (the resume grace ran out,
+  // the truck started anew), kNone or kClosed when it ended by itself.
+  void Ended(SessionDrop why);
 
   TruckView View() const;
   const std::string& truck_id() const { return truck_id_; }

@@ -226,18 +226,18 @@ TEST(FleetOutcomeTest, LiveParkedAndDroppedSessions) {
   trace.Parked();
   EXPECT_EQ(FleetOutcome(trace.View()), "parked");
   EXPECT_FALSE(IsEndOutcome("parked"));
-  trace.Ended("not resumed within the grace period");
+  trace.Ended(SessionDrop::kNotResumed);
   EXPECT_EQ(FleetOutcome(trace.View()), "not_resumed");
   EXPECT_EQ(trace.View().speed, 0.0);
 
   SessionTrace replaced("t2", "euro", false, Euro());
   replaced.Record({State(DockingState::kFollowing, ""), Command(1.0)});
-  replaced.Ended("the truck started a new docking");
+  replaced.Ended(SessionDrop::kReplaced);
   EXPECT_EQ(FleetOutcome(replaced.View()), "replaced");
 
   SessionTrace docked("t3", "euro", false, Euro());
   docked.Record({State(DockingState::kDocked, "reached the goal", DockEndCause::kDocked)});
-  docked.Ended("");
+  docked.Ended(SessionDrop::kClosed);
   EXPECT_EQ(FleetOutcome(docked.View()), "docked");
 }
 
