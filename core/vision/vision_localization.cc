@@ -111,9 +111,8 @@ StatusOr<LocalizeResult> LocalizeWithVision(const Localizer& localizer,
                                             const std::shared_ptr<const ColourPointFilter>& filter,
                                             const VisionFallbackOptions& options,
                                             const CancelCheck& cancelled) {
-  if (std::string error; !options.IsValid(&error))
-    return Status::InvalidArgument("vision fallback: " + error);
-  PALLETDOCK_RETURN_IF_ERROR(localizer.options_status());
+  // The fallback's options and the localizer's are checked where the checked
+  // request goes next.
   StatusOr<ValidatedLocalizeRequest> checked = ValidatedLocalizeRequest::Check(request);
   if (!checked.ok()) return checked.status();
   return LocalizeWithVision(localizer, *checked, model, filter, options, cancelled);
